@@ -1,0 +1,17 @@
+//! biped-core: a planar two-link walker with curved feet, a PD hip controller and a tabular
+//! Sarsa(λ) learning controller that makes it robust to step-down disturbances — the system of
+//! "Reinforcement Learning Control for Biped Robot Walking on Uneven Surfaces" (Delft).
+//!
+//! The crate knows nothing of FMI, JavaScript or the command line; adapters translate its API.
+#![forbid(unsafe_code)]
+
+pub mod dynamics;
+pub mod gait;
+pub mod impact;
+pub mod integrator;
+pub mod params;
+pub mod sarsa;
+pub mod terrain;
+pub mod walker;
+
+pub use params::{ParamError, PdParams, SimOptions, WalkerParams};

@@ -1,0 +1,834 @@
+//! Hybrid simulation of the walker: swing phases integrated by DOP853, heel strikes and failures
+//! located on the dense output, impacts applied, and a hook for the set-point controller.
+
+use crate::dynamics::{Joint, Model, Vec2};
+use crate::impact::impact_momentum_balance;
+use crate::integrator::{find_root, Dop853, StepOutcome, System, Tolerances};
+use crate::params::{ParamError, PdParams, SimOptions, WalkerParams};
+use crate::terrain::{StepDown, Terrain};
+use libm::{cos, sin};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// ODE state of the swing phase: q1, q2, q1', q2', net hip work (J), absolute hip work (J).
+pub type OdeState = [f64; 6];
+const ERROR_COMPONENTS: usize = 4;
+/// Event times are located to this accuracy, s.
+pub const EVENT_TIME_TOL: f64 = 1e-13;
+/// Depth of the swing sole below the floor that counts as scuffing when that is a failure, m.
+pub const SCUFF_DEPTH: f64 = 1e-4;
+
+/// How a walk failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FailureKind {
+    /// Fell forward: stance angle beyond the limit, or no heel strike within the time limit.
+    FellForward,
+    /// Fell backward: the stance leg stopped and turned back before the heel strike.
+    FellBackward,
+    /// "Running": the vertical contact force turned negative (the stance foot would lift off).
+    Flight,
+}
+
+/// The detail behind a failure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FailureCause {
+    /// The stance angle passed `SimOptions::fall_angle`.
+    StanceAngleLimit,
+    /// No heel strike within `SimOptions::step_time_limit`.
+    StepTimeLimit,
+    /// The stance rate crossed zero.
+    StanceRateZero,
+    /// The normal contact force crossed zero during the swing.
+    NegativeContactForce,
+    /// The impact impulse would pull the floor (it must push).
+    ImpactPulls,
+    /// After the impact the new stance leg rotates backwards.
+    ImpactReverses,
+    /// After the impact the trailing foot would move into the floor.
+    TrailingFootStuck,
+    /// The swing sole passed below the floor (only with `scuff_is_failure`).
+    Scuffing,
+}
+
+/// A failure event.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    /// Time of the failure, s.
+    pub time: f64,
+    /// Kind of failure (the paper's three).
+    pub kind: FailureKind,
+    /// What was detected.
+    pub cause: FailureCause,
+    /// Walker state at the failure.
+    pub state: Joint,
+}
+
+/// A heel strike event with the states around it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HeelStrike {
+    /// Time of the impact, s.
+    pub time: f64,
+    /// Number of this step since the start (1 for the first heel strike).
+    pub step: u32,
+    /// State just before the impact (old labels).
+    pub pre: Joint,
+    /// State just after the impact, relabelled (q1 is the new stance leg).
+    pub post: Joint,
+    /// Hip position at the impact, m.
+    pub hip: Vec2,
+    /// Contact point of the new stance foot, m.
+    pub contact: Vec2,
+    /// How much lower the new stance floor is than the old one, m.
+    pub drop: f64,
+    /// Distance from the previous footprint (touch-down point) to this one, m.
+    pub step_length: f64,
+    /// Duration of the step that ended here, s.
+    pub step_duration: f64,
+    /// Hip work during the step (net, absolute), J.
+    pub hip_work: (f64, f64),
+    /// Deepest penetration of the swing sole below the floor during the step (scuffing), m.
+    pub scuff_depth: f64,
+    /// Impact impulse (tangential, normal), N·s.
+    pub impulse: Vec2,
+    /// Largest |tangential/normal| force ratio at the stance foot seen at integrator nodes.
+    pub friction_needed: f64,
+}
+
+/// Something that happened inside an `advance` interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Event {
+    /// A heel strike (the walker continues).
+    HeelStrike(HeelStrike),
+    /// A failure (the walker stops).
+    Failure(Failure),
+}
+
+/// A rectangular set-point pulse: φ_act added to φ_d until `until`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pulse {
+    /// Amplitude φ_act, rad.
+    pub amplitude: f64,
+    /// End time of the pulse, s (absolute).
+    pub until: f64,
+}
+
+/// The controller's say at a heel strike.
+pub trait HeelStrikeHook {
+    /// Called after each impact (post state relabelled); returns a set-point pulse, if any.
+    fn on_heel_strike(&mut self, strike: &HeelStrike) -> Option<Pulse>;
+}
+
+/// A hook that never acts: the PD controller alone.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoPulse;
+impl HeelStrikeHook for NoPulse {
+    fn on_heel_strike(&mut self, _: &HeelStrike) -> Option<Pulse> {
+        None
+    }
+}
+
+/// Errors of the hybrid simulation (bad requests or numerical breakdown; falls are events).
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// A parameter was invalid.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The requested interval is not a finite, non-negative duration.
+    #[error("advance interval must be finite and >= 0, got {0}")]
+    BadInterval(f64),
+    /// The step size fell below round-off.
+    #[error("integrator step size underflow at t = {0} s")]
+    StepUnderflow(f64),
+    /// A state variable became non-finite.
+    #[error("non-finite state at t = {0} s")]
+    NonFinite(f64),
+}
+
+/// The serialisable state of the walker (everything needed to continue bit-identically).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkerState {
+    /// Time, s.
+    pub time: f64,
+    /// Angles and rates.
+    pub joint: Joint,
+    /// Stance arc centre is at x = `x0 + R q1`, m.
+    pub x0: f64,
+    /// Height of the stance floor, m.
+    pub floor_y: f64,
+    /// The floor.
+    pub terrain: Terrain,
+    /// A step-down to apply at the next heel strike, m.
+    pub pending_drop: f64,
+    /// Set-point offset from outside (host or external controller), rad.
+    pub external_offset: f64,
+    /// Active set-point pulse.
+    pub pulse: Option<Pulse>,
+    /// Heel strikes so far.
+    pub steps: u32,
+    /// Time of the last heel strike (start of this step), s.
+    pub step_start: f64,
+    /// Where the stance foot touched down at the start of this step (x), m.
+    pub landing_x: f64,
+    /// Hip work since the start (net, absolute), J.
+    pub work: (f64, f64),
+    /// Hip work at the start of this step (net, absolute), J.
+    pub work_at_step_start: (f64, f64),
+    /// Deepest scuff of this step, m.
+    pub scuff_depth: f64,
+    /// Largest friction ratio of this step.
+    pub friction_needed: f64,
+    /// The failure, once fallen.
+    pub fallen: Option<Failure>,
+    /// Integrator step proposal, s (part of the state for bit-identical continuation).
+    pub h_next: f64,
+}
+
+/// The swing-phase ODE with PD hip torque: y = (q1, q2, q1', q2', net hip work, |hip work|).
+pub struct SwingOde<'a> {
+    /// The walker's mechanics.
+    pub model: &'a Model,
+    /// The hip controller.
+    pub pd: &'a PdParams,
+    /// Set-point offset added to φ_d, rad.
+    pub offset: f64,
+}
+use SwingOde as Ode;
+
+impl System<6> for SwingOde<'_> {
+    #[inline]
+    fn rhs(&self, y: &OdeState, dy: &mut OdeState) {
+        let s = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
+        let tau = self.pd.torque(s.hip_angle(), s.hip_rate(), self.offset);
+        let (a1, a2) = self.model.accelerations(&s, tau);
+        let power = tau * s.hip_rate();
+        *dy = [y[2], y[3], a1, a2, power, power.abs()];
+    }
+}
+
+/// Event functions evaluated at a point: each fires on a downward crossing of zero.
+#[derive(Debug, Clone, Copy)]
+struct Guards {
+    heel: f64,
+    heel_rate: f64,
+    stance_rate: f64,
+    normal_force: f64,
+    fall_forward: f64,
+    scuff: f64,
+    friction: f64,
+}
+
+/// The hybrid walker simulation.
+#[derive(Debug, Clone)]
+pub struct Walker {
+    model: Model,
+    pd: PdParams,
+    options: SimOptions,
+    state: WalkerState,
+    stepper: Dop853<6>,
+    guards: Guards,
+}
+
+impl Walker {
+    /// A walker at `joint` just after a heel strike at t = 0 on a floor `terrain`.
+    pub fn new(
+        params: WalkerParams,
+        pd: PdParams,
+        options: SimOptions,
+        terrain: Terrain,
+        joint: Joint,
+    ) -> Result<Self, SimError> {
+        let model = Model::new(params)?;
+        pd.validate()?;
+        options.validate()?;
+        for (name, v) in [("q1", joint.q1), ("q2", joint.q2), ("q1d", joint.q1d), ("q2d", joint.q2d)] {
+            crate::params::check(name, v, v.abs() < 100.0, "initial state must be finite and |value| < 100")?;
+        }
+        let x0 = -params.foot_radius * joint.q1;
+        let state = WalkerState {
+            time: 0.0,
+            joint,
+            x0,
+            floor_y: terrain.height_at(0.0),
+            terrain,
+            pending_drop: 0.0,
+            external_offset: 0.0,
+            pulse: None,
+            steps: 0,
+            step_start: 0.0,
+            landing_x: 0.0,
+            work: (0.0, 0.0),
+            work_at_step_start: (0.0, 0.0),
+            scuff_depth: 0.0,
+            friction_needed: 0.0,
+            fallen: None,
+            h_next: 1e-3,
+        };
+        Ok(Self::from_state(model, pd, options, state))
+    }
+
+    /// Rebuilds a walker from a saved state (the parameters are validated by the caller).
+    pub fn from_parts(
+        params: WalkerParams,
+        pd: PdParams,
+        options: SimOptions,
+        state: WalkerState,
+    ) -> Result<Self, SimError> {
+        let model = Model::new(params)?;
+        pd.validate()?;
+        options.validate()?;
+        let finite = [
+            state.time,
+            state.joint.q1,
+            state.joint.q2,
+            state.joint.q1d,
+            state.joint.q2d,
+            state.x0,
+            state.floor_y,
+            state.h_next,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !finite || state.h_next <= 0.0 {
+            return Err(SimError::NonFinite(state.time));
+        }
+        Ok(Self::from_state(model, pd, options, state))
+    }
+
+    fn from_state(model: Model, pd: PdParams, options: SimOptions, state: WalkerState) -> Self {
+        let tol = Tolerances {
+            rtol: options.rtol,
+            atol: options.atol,
+            max_step: options.max_step,
+            error_components: ERROR_COMPONENTS,
+        };
+        let stepper = Dop853::new(tol, state.h_next);
+        let mut w = Self { model, pd, options, state, stepper, guards: Guards::zero() };
+        w.restart_stepper();
+        w
+    }
+
+    /// The mechanical model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+    /// PD gains.
+    pub fn pd(&self) -> &PdParams {
+        &self.pd
+    }
+    /// Simulation options.
+    pub fn options(&self) -> &SimOptions {
+        &self.options
+    }
+    /// The full state.
+    pub fn state(&self) -> &WalkerState {
+        &self.state
+    }
+    /// Time, s.
+    pub fn time(&self) -> f64 {
+        self.state.time
+    }
+    /// Whether the walker has fallen.
+    pub fn fallen(&self) -> Option<&Failure> {
+        self.state.fallen.as_ref()
+    }
+    /// Right-hand-side evaluations so far (a cost measure).
+    pub fn evaluations(&self) -> u64 {
+        self.stepper.evaluations
+    }
+
+    /// Sets the external set-point offset, rad (takes effect now).
+    pub fn set_external_offset(&mut self, offset: f64) -> Result<(), ParamError> {
+        crate::params::check("external_offset", offset, offset.abs() <= 3.0, "must be finite with |offset| <= 3 rad")?;
+        if offset != self.state.external_offset {
+            self.state.external_offset = offset;
+            self.restart_stepper();
+        }
+        Ok(())
+    }
+
+    /// Lowers the floor under the next landing foot by `height`, m (applied at the next heel strike).
+    pub fn schedule_step_down(&mut self, height: f64) -> Result<(), ParamError> {
+        crate::params::check("step_down_height", height, (0.0..=0.5).contains(&height), "must be in [0, 0.5] m")?;
+        self.state.pending_drop = height;
+        self.restart_stepper();
+        Ok(())
+    }
+
+    /// Set-point offset in effect at time `t`, rad.
+    pub fn offset_at(&self, t: f64) -> f64 {
+        let pulse = match self.state.pulse {
+            Some(p) if t < p.until => p.amplitude,
+            _ => 0.0,
+        };
+        self.state.external_offset + pulse
+    }
+
+    /// Hip torque now, N·m.
+    pub fn hip_torque(&self) -> f64 {
+        let j = &self.state.joint;
+        if self.state.fallen.is_some() {
+            return 0.0;
+        }
+        self.pd.torque(j.hip_angle(), j.hip_rate(), self.offset_at(self.state.time))
+    }
+
+    /// Hip position, m (absolute, slope frame).
+    pub fn hip(&self) -> Vec2 {
+        self.model.hip(&self.state.joint, self.state.x0, self.state.floor_y)
+    }
+
+    /// Lowest sole points of the stance and swing feet, m.
+    pub fn feet(&self) -> (Vec2, Vec2) {
+        let hip = self.hip();
+        (self.model.sole(hip, self.state.joint.q1), self.model.sole(hip, self.state.joint.q2))
+    }
+
+    /// Total mechanical energy (kinetic + potential), J.
+    pub fn energy(&self) -> f64 {
+        let j = &self.state.joint;
+        self.model.kinetic_energy(j) + self.model.potential_energy(j, self.hip())
+    }
+
+    fn ode_state(&self) -> OdeState {
+        let j = &self.state.joint;
+        [j.q1, j.q2, j.q1d, j.q2d, self.state.work.0, self.state.work.1]
+    }
+
+    fn restart_stepper(&mut self) {
+        let y = self.ode_state();
+        let ode = Ode { model: &self.model, pd: &self.pd, offset: self.offset_at(self.state.time) };
+        self.stepper.h_next = self.state.h_next;
+        self.stepper.reset(&ode, &y);
+        let mut f = [0.0; 6];
+        ode.rhs(&y, &mut f);
+        self.guards = self.guards_at(&y, &f);
+    }
+
+    /// Landing floor height under the swing foot at state `y`, m (absolute), with the pending drop.
+    fn landing_floor(&self, y: &OdeState) -> f64 {
+        let j = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
+        let hip = self.model.hip(&j, self.state.x0, self.state.floor_y);
+        let x = hip[0] - self.model.d * sin(y[1]);
+        self.state.terrain.height_at(x) - self.state.pending_drop
+    }
+
+    fn guards_at(&self, y: &OdeState, f: &OdeState) -> Guards {
+        let j = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
+        let d = self.model.d;
+        let sole = self.state.floor_y + self.model.swing_sole_height(j.q1, j.q2);
+        let heel = sole - self.landing_floor(y);
+        let heel_rate = d * (-sin(j.q1) * j.q1d + sin(j.q2) * j.q2d);
+        let force = self.model.contact_force(&j, f[2], f[3]);
+        let friction = if force[1] > 0.0 { (force[0] / force[1]).abs() } else { f64::INFINITY };
+        Guards {
+            heel,
+            heel_rate,
+            stance_rate: j.q1d,
+            normal_force: force[1],
+            fall_forward: self.options.fall_angle - j.q1,
+            scuff: sole - self.state.floor_y + SCUFF_DEPTH,
+            friction,
+        }
+    }
+
+    /// Advances by `dt` seconds with the PD controller alone; returns the events inside.
+    pub fn advance_pd(&mut self, dt: f64) -> Result<Vec<Event>, SimError> {
+        let mut events = Vec::new();
+        self.advance(dt, &mut NoPulse, &mut events)?;
+        Ok(events)
+    }
+
+    /// Advances by `dt` seconds, appending the events inside to `events`. After a failure the
+    /// walker stays where it fell and only time advances.
+    pub fn advance(&mut self, dt: f64, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) -> Result<(), SimError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(SimError::BadInterval(dt));
+        }
+        let t_end = self.state.time + dt;
+        while self.state.time < t_end {
+            if self.state.fallen.is_some() {
+                self.state.time = t_end;
+                break;
+            }
+            // Stop at the end of the interval, at the end of a pulse, and at the step time limit.
+            let mut t_stop = t_end;
+            if let Some(p) = self.state.pulse {
+                if p.until > self.state.time {
+                    t_stop = t_stop.min(p.until);
+                }
+            }
+            let limit = self.state.step_start + self.options.step_time_limit;
+            t_stop = t_stop.min(limit);
+            self.integrate_until(t_stop, hook, events)?;
+            if self.state.fallen.is_none() && self.state.time >= limit {
+                let state = self.state.joint;
+                self.fail(self.state.time, FailureKind::FellForward, FailureCause::StepTimeLimit, state, events);
+            }
+            if let Some(p) = self.state.pulse {
+                if self.state.time >= p.until {
+                    self.state.pulse = None;
+                    self.restart_stepper();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs until `n` more heel strikes happened or the walker fell (or `t_max` seconds passed).
+    pub fn run_steps(
+        &mut self,
+        n: u32,
+        t_max: f64,
+        hook: &mut dyn HeelStrikeHook,
+        events: &mut Vec<Event>,
+    ) -> Result<(), SimError> {
+        let target = self.state.steps + n;
+        let t_end = self.state.time + t_max;
+        while self.state.steps < target && self.state.fallen.is_none() && self.state.time < t_end {
+            // Advance in slices; heel strikes stop a slice early.
+            let before = self.state.steps;
+            self.advance_until_event(t_end, hook, events)?;
+            if self.state.steps == before && self.state.fallen.is_none() && self.state.time >= t_end {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Advances until the next heel strike or failure, or `t_end`.
+    fn advance_until_event(
+        &mut self,
+        t_end: f64,
+        hook: &mut dyn HeelStrikeHook,
+        events: &mut Vec<Event>,
+    ) -> Result<(), SimError> {
+        let n0 = events.len();
+        while self.state.time < t_end && events.len() == n0 {
+            let dt = (t_end - self.state.time).min(0.05);
+            let mut t_stop = self.state.time + dt;
+            if let Some(p) = self.state.pulse {
+                if p.until > self.state.time {
+                    t_stop = t_stop.min(p.until);
+                }
+            }
+            let limit = self.state.step_start + self.options.step_time_limit;
+            t_stop = t_stop.min(limit);
+            self.integrate_until_first(t_stop, hook, events, true)?;
+            if self.state.fallen.is_none() && self.state.time >= limit && events.len() == n0 {
+                let state = self.state.joint;
+                self.fail(self.state.time, FailureKind::FellForward, FailureCause::StepTimeLimit, state, events);
+            }
+            if let Some(p) = self.state.pulse {
+                if self.state.time >= p.until {
+                    self.state.pulse = None;
+                    self.restart_stepper();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn integrate_until(
+        &mut self,
+        t_stop: f64,
+        hook: &mut dyn HeelStrikeHook,
+        events: &mut Vec<Event>,
+    ) -> Result<(), SimError> {
+        self.integrate_until_first(t_stop, hook, events, false)
+    }
+
+    /// Integrates to `t_stop` (handling events); with `stop_at_event`, returns after the first.
+    fn integrate_until_first(
+        &mut self,
+        t_stop: f64,
+        hook: &mut dyn HeelStrikeHook,
+        events: &mut Vec<Event>,
+        stop_at_event: bool,
+    ) -> Result<(), SimError> {
+        while self.state.time < t_stop && self.state.fallen.is_none() {
+            let t = self.state.time;
+            let y = self.ode_state();
+            let remaining = t_stop - t;
+            let mut h = self.stepper.h_next.min(self.options.max_step);
+            // Land exactly on t_stop rather than leaving a sliver step.
+            if h >= remaining * 0.999 {
+                h = remaining;
+            }
+            if h <= t.abs().max(1.0) * 1e-15 {
+                if remaining <= t.abs().max(1.0) * 1e-14 {
+                    self.state.time = t_stop;
+                    break;
+                }
+                return Err(SimError::StepUnderflow(t));
+            }
+            let offset = self.offset_at(t);
+            let ode = Ode { model: &self.model, pd: &self.pd, offset };
+            let outcome = self.stepper.attempt(&ode, t, &y, h);
+            if outcome == StepOutcome::Rejected {
+                self.state.h_next = self.stepper.h_next;
+                continue;
+            }
+            let y_new = *self.stepper.y_new();
+            if !y_new.iter().all(|v| v.is_finite()) {
+                return Err(SimError::NonFinite(t));
+            }
+            let f_new = *self.stepper.f_new();
+            let g_new = self.guards_at(&y_new, &f_new);
+            let t_new = if h == remaining { t_stop } else { t + h };
+            if let Some(ev) = self.find_event(t, t_new, &g_new) {
+                self.handle_event(ev, hook, events)?;
+                if stop_at_event {
+                    return Ok(());
+                }
+                continue;
+            }
+            // Diagnostics at integrator nodes.
+            let g_old = self.guards;
+            if g_new.heel < 0.0 && self.state.joint.hip_angle() <= self.options.phi_min {
+                self.state.scuff_depth = self.state.scuff_depth.max(-(g_new.scuff - SCUFF_DEPTH));
+            }
+            let _ = g_old;
+            self.state.friction_needed = self.state.friction_needed.max(g_new.friction);
+            self.state.time = t_new;
+            self.state.joint = Joint { q1: y_new[0], q2: y_new[1], q1d: y_new[2], q2d: y_new[3] };
+            self.state.work = (y_new[4], y_new[5]);
+            self.state.h_next = self.stepper.h_next;
+            self.guards = g_new;
+        }
+        Ok(())
+    }
+
+    /// Looks for the earliest event in the last accepted step [t, t_new].
+    fn find_event(&mut self, t: f64, t_new: f64, g_new: &Guards) -> Option<(f64, EventKind)> {
+        let g_old = self.guards;
+        let mut candidates: [Option<EventKind>; 5] = [None; 5];
+        let down = |a: f64, b: f64| a > 0.0 && b <= 0.0;
+        let hip_angle_new = g_new_hip_angle(self.stepper.y_new());
+        if down(g_old.heel, g_new.heel)
+            || (g_old.heel <= 0.0
+                && g_new.heel <= 0.0
+                && g_old.heel_rate > 0.0
+                && g_new.heel_rate < 0.0
+                && hip_angle_new > self.options.phi_min)
+        {
+            candidates[0] = Some(EventKind::HeelStrike);
+        }
+        if down(g_old.stance_rate, g_new.stance_rate) {
+            candidates[1] = Some(EventKind::Fail(FailureKind::FellBackward, FailureCause::StanceRateZero));
+        }
+        if down(g_old.normal_force, g_new.normal_force) {
+            candidates[2] = Some(EventKind::Fail(FailureKind::Flight, FailureCause::NegativeContactForce));
+        }
+        if down(g_old.fall_forward, g_new.fall_forward) {
+            candidates[3] = Some(EventKind::Fail(FailureKind::FellForward, FailureCause::StanceAngleLimit));
+        }
+        if self.options.scuff_is_failure && down(g_old.scuff, g_new.scuff) {
+            candidates[4] = Some(EventKind::Fail(FailureKind::FellForward, FailureCause::Scuffing));
+        }
+        if candidates.iter().all(|c| c.is_none()) {
+            return None;
+        }
+        let ode = Ode { model: &self.model, pd: &self.pd, offset: self.offset_at(t) };
+        self.stepper.prepare_dense(&ode);
+        let mut best: Option<(f64, EventKind)> = None;
+        for kind in candidates.into_iter().flatten() {
+            let root = match kind {
+                EventKind::HeelStrike => self.locate_heel_strike(t, t_new, &g_old, g_new),
+                _ => {
+                    let field = kind;
+                    let ga = g_old.value(field);
+                    let gb = g_new.value(field);
+                    let r = find_root(|tt| self.guard_value_at(tt, field), t, t_new, ga, gb, EVENT_TIME_TOL);
+                    // Scuffing before the heel strike guard opens only counts with the hip closed.
+                    if let EventKind::Fail(_, FailureCause::Scuffing) = kind {
+                        if self.hip_angle_at(r) > self.options.phi_min {
+                            None
+                        } else {
+                            Some(r)
+                        }
+                    } else {
+                        Some(r)
+                    }
+                }
+            };
+            if let Some(r) = root {
+                if best.is_none_or(|(bt, _)| r < bt) {
+                    best = Some((r, kind));
+                }
+            }
+        }
+        best
+    }
+
+    fn interpolated(&self, t: f64) -> OdeState {
+        let mut y = [0.0; 6];
+        self.stepper.interpolate(t, &mut y);
+        y
+    }
+
+    fn hip_angle_at(&self, t: f64) -> f64 {
+        self.stepper.interpolate_component(t, 0) - self.stepper.interpolate_component(t, 1)
+    }
+
+    fn guard_value_at(&self, t: f64, kind: EventKind) -> f64 {
+        let y = self.interpolated(t);
+        let mut f = [0.0; 6];
+        if matches!(kind, EventKind::Fail(FailureKind::Flight, _)) {
+            Ode { model: &self.model, pd: &self.pd, offset: self.offset_at(self.state.time) }.rhs(&y, &mut f);
+        }
+        self.guards_at(&y, &f).value(kind)
+    }
+
+    /// Heel strike: a genuine downward crossing of the landing floor with φ_r > φ_min at the root.
+    fn locate_heel_strike(&self, t: f64, t_new: f64, g_old: &Guards, g_new: &Guards) -> Option<f64> {
+        let heel = |tt: f64| self.guard_value_at(tt, EventKind::HeelStrike);
+        let mut a = t;
+        let mut ga = g_old.heel;
+        if ga <= 0.0 {
+            // Both ends below the floor: the sole may rise above it and come down again inside.
+            let rate = |tt: f64| {
+                let y = self.interpolated(tt);
+                self.model.d * (-sin(y[0]) * y[2] + sin(y[1]) * y[3])
+            };
+            let t_peak = find_root(rate, t, t_new, g_old.heel_rate, g_new.heel_rate, EVENT_TIME_TOL);
+            let g_peak = heel(t_peak);
+            if g_peak <= 0.0 {
+                return None;
+            }
+            a = t_peak;
+            ga = g_peak;
+        }
+        let r = find_root(heel, a, t_new, ga, g_new.heel, EVENT_TIME_TOL);
+        (self.hip_angle_at(r) > self.options.phi_min).then_some(r)
+    }
+
+    fn handle_event(
+        &mut self,
+        (t_ev, kind): (f64, EventKind),
+        hook: &mut dyn HeelStrikeHook,
+        events: &mut Vec<Event>,
+    ) -> Result<(), SimError> {
+        let y = self.interpolated(t_ev);
+        self.state.time = t_ev;
+        self.state.joint = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
+        self.state.work = (y[4], y[5]);
+        self.state.h_next = self.stepper.h_next;
+        match kind {
+            EventKind::HeelStrike => self.heel_strike(hook, events),
+            EventKind::Fail(k, c) => {
+                let s = self.state.joint;
+                self.fail(t_ev, k, c, s, events);
+            }
+        }
+        Ok(())
+    }
+
+    fn fail(&mut self, time: f64, kind: FailureKind, cause: FailureCause, state: Joint, events: &mut Vec<Event>) {
+        let f = Failure { time, kind, cause, state };
+        self.state.fallen = Some(f);
+        self.state.pulse = None;
+        events.push(Event::Failure(f));
+    }
+
+    fn heel_strike(&mut self, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) {
+        let pre = self.state.joint;
+        let hip = self.hip();
+        let t = self.state.time;
+        let Some(imp) = impact_momentum_balance(&self.model, &pre, hip) else {
+            self.fail(t, FailureKind::FellForward, FailureCause::ImpactReverses, pre, events);
+            return;
+        };
+        if imp.impulse[1] <= 0.0 {
+            self.fail(t, FailureKind::Flight, FailureCause::ImpactPulls, pre, events);
+            return;
+        }
+        if imp.q2d <= 0.0 {
+            self.fail(t, FailureKind::FellBackward, FailureCause::ImpactReverses, pre, events);
+            return;
+        }
+        if imp.trailing_lift_speed < 0.0 {
+            self.fail(t, FailureKind::FellBackward, FailureCause::TrailingFootStuck, pre, events);
+            return;
+        }
+        let r = self.model.params.foot_radius;
+        let old_contact = [self.state.x0 + r * pre.q1, self.state.floor_y];
+        let arc = self.model.arc_centre(hip, pre.q2);
+        let landing_floor = self.landing_floor(&self.ode_state());
+        if self.state.pending_drop > 0.0 {
+            // The scheduled drop becomes an edge between the feet: the floor stays lower from here.
+            let edge = 0.5 * (old_contact[0] + arc[0]);
+            self.state.terrain.insert(StepDown { position: edge, height: self.state.pending_drop });
+            self.state.pending_drop = 0.0;
+        }
+        let drop = self.state.floor_y - landing_floor;
+        let post = Joint { q1: pre.q2, q2: pre.q1, q1d: imp.q2d, q2d: imp.q1d };
+        self.state.steps += 1;
+        let strike = HeelStrike {
+            time: t,
+            step: self.state.steps,
+            pre,
+            post,
+            hip,
+            contact: [arc[0], landing_floor],
+            drop,
+            step_length: arc[0] - self.state.landing_x,
+            step_duration: t - self.state.step_start,
+            hip_work: (
+                self.state.work.0 - self.state.work_at_step_start.0,
+                self.state.work.1 - self.state.work_at_step_start.1,
+            ),
+            scuff_depth: self.state.scuff_depth,
+            impulse: imp.impulse,
+            friction_needed: self.state.friction_needed,
+        };
+        self.state.joint = post;
+        self.state.x0 = arc[0] - r * post.q1;
+        self.state.floor_y = landing_floor;
+        self.state.step_start = t;
+        self.state.landing_x = arc[0];
+        self.state.work_at_step_start = self.state.work;
+        self.state.scuff_depth = 0.0;
+        self.state.friction_needed = 0.0;
+        self.state.pulse = hook.on_heel_strike(&strike);
+        events.push(Event::HeelStrike(strike));
+        self.restart_stepper();
+    }
+}
+
+fn g_new_hip_angle(y: &OdeState) -> f64 {
+    y[0] - y[1]
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum EventKind {
+    HeelStrike,
+    Fail(FailureKind, FailureCause),
+}
+
+impl Guards {
+    fn zero() -> Self {
+        Self {
+            heel: 0.0,
+            heel_rate: 0.0,
+            stance_rate: 0.0,
+            normal_force: 0.0,
+            fall_forward: 0.0,
+            scuff: 0.0,
+            friction: 0.0,
+        }
+    }
+    fn value(&self, kind: EventKind) -> f64 {
+        match kind {
+            EventKind::HeelStrike => self.heel,
+            EventKind::Fail(FailureKind::FellBackward, _) => self.stance_rate,
+            EventKind::Fail(FailureKind::Flight, _) => self.normal_force,
+            EventKind::Fail(_, FailureCause::Scuffing) => self.scuff,
+            EventKind::Fail(FailureKind::FellForward, _) => self.fall_forward,
+        }
+    }
+}
+
+/// Heights of the swing sole relative to the stance floor, for plots: d (cos q1 − cos q2), m.
+pub fn sole_height(model: &Model, j: &Joint) -> f64 {
+    model.d * (cos(j.q1) - cos(j.q2))
+}
