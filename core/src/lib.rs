@@ -5,13 +5,18 @@
 //! The crate knows nothing of FMI, JavaScript or the command line; adapters translate its API.
 #![forbid(unsafe_code)]
 
+pub mod analysis;
 pub mod dynamics;
 pub mod gait;
 pub mod impact;
 pub mod integrator;
+pub mod learning;
 pub mod params;
 pub mod sarsa;
+pub mod simulation;
 pub mod terrain;
+pub mod trial;
 pub mod walker;
 
 pub use params::{ParamError, PdParams, SimOptions, WalkerParams};
+pub use simulation::{ControllerMode, Observation, SimConfig, SimEvent, Simulation, SimulationError};

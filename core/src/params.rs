@@ -170,7 +170,7 @@ impl Default for SimOptions {
     fn default() -> Self {
         Self {
             phi_min: 0.1,
-            fall_angle: 0.9,
+            fall_angle: 1.2,
             step_time_limit: 3.0,
             scuff_is_failure: false,
             rtol: 1e-10,

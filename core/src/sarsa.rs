@@ -49,11 +49,13 @@
 //! [`Xoshiro256PlusPlus`], `{"s":[u64,u64,u64,u64]}`) and `pending` (`[state, action]` or
 //! `null`).
 //!
-//! Numbers are written in shortest round-trip form. [`QTable::from_json`] and
-//! [`SarsaAgent::from_json`] read them with a strict built-in JSON reader whose numbers come from
-//! Rust's correctly rounded `str::parse::<f64>`, so `from_json(to_json(x))` is bit-exact. (Plain
-//! `serde_json::from_str` is exact only when serde_json's `float_roundtrip` feature is enabled;
-//! without it some 17-digit numbers come back one ulp off.)
+//! Numbers are written in shortest round-trip form and read back with serde_json, whose
+//! `float_roundtrip` feature (enabled by the workspace) makes its float parsing correctly
+//! rounded, so `from_json(to_json(x))` is bit-exact. (Without that feature some 17-digit
+//! numbers come back one ulp off.) [`QTable::from_json`] and [`SarsaAgent::from_json`] check the
+//! `format` tag and `version` first, so a file of another format or version is reported as such
+//! ([`SarsaError::WrongFormat`], [`SarsaError::UnsupportedVersion`]) rather than as a structure
+//! error; malformed JSON, duplicate or unknown fields and wrong types are [`SarsaError::Json`].
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -151,16 +153,9 @@ pub enum SarsaError {
     /// An agent snapshot is internally inconsistent.
     #[error("invalid agent snapshot: {0}")]
     InvalidSnapshot(String),
-    /// The text is not valid JSON.
-    #[error("JSON syntax error at byte {offset}: {message}")]
-    JsonSyntax {
-        /// Byte offset of the error in the input.
-        offset: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// The JSON is well formed but does not have the expected fields or types.
-    #[error("JSON structure error: {0}")]
+    /// The text is not valid JSON (syntax error, truncated input, number out of range), or it
+    /// does not have the expected fields or types; [`serde_json::Error::classify`] tells which.
+    #[error("JSON error: {0}")]
     Json(#[from] serde_json::Error),
 }
 
@@ -349,9 +344,8 @@ impl QTable {
     /// Reads a table written by [`QTable::to_json`], exactly; rejects a wrong format tag or
     /// version, a shape mismatch and non-finite (`null`) values.
     pub fn from_json(text: &str) -> Result<Self, SarsaError> {
-        let value = exact_json::parse(text)?;
-        check_header(&value, Q_TABLE_FORMAT, Q_TABLE_VERSION)?;
-        let file: QTableFile = serde_json::from_value(value)?;
+        check_header(text, Q_TABLE_FORMAT, Q_TABLE_VERSION)?;
+        let file: QTableFile = serde_json::from_str(text)?;
         QTable::try_from(file)
     }
 
@@ -461,17 +455,61 @@ impl<'de> Deserialize<'de> for QTable {
     }
 }
 
-/// Checks the `format` and `version` fields of a parsed JSON document before its structure.
-fn check_header(value: &serde_json::Value, format: &'static str, version: u32) -> Result<(), SarsaError> {
+/// The `format` and `version` fields of a top-level JSON object, whatever their types; all
+/// other fields are checked for syntax only and skipped.
+struct Header {
+    format: Option<serde_json::Value>,
+    version: Option<serde_json::Value>,
+}
+
+impl<'de> Deserialize<'de> for Header {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct HeaderVisitor;
+
+        impl<'de> de::Visitor<'de> for HeaderVisitor {
+            type Value = Header;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+
+            fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<Header, A::Error> {
+                let mut header = Header { format: None, version: None };
+                while let Some(key) = map.next_key::<String>()? {
+                    let (slot, name) = match key.as_str() {
+                        "format" => (&mut header.format, "format"),
+                        "version" => (&mut header.version, "version"),
+                        _ => {
+                            map.next_value::<de::IgnoredAny>()?;
+                            continue;
+                        }
+                    };
+                    if slot.is_some() {
+                        return Err(de::Error::duplicate_field(name));
+                    }
+                    *slot = Some(map.next_value()?);
+                }
+                Ok(header)
+            }
+        }
+
+        deserializer.deserialize_map(HeaderVisitor)
+    }
+}
+
+/// Parses `text` just far enough to check its `format` and `version` before its structure
+/// (malformed JSON or a non-object is a [`SarsaError::Json`]).
+fn check_header(text: &str, format: &'static str, version: u32) -> Result<(), SarsaError> {
+    let header: Header = serde_json::from_str(text)?;
     let text_of = |v: Option<&serde_json::Value>| match v {
         Some(v) => v.to_string(),
         None => "<missing>".to_string(),
     };
-    let found_format = value.get("format");
+    let found_format = header.format.as_ref();
     if found_format.and_then(serde_json::Value::as_str) != Some(format) {
         return Err(SarsaError::WrongFormat { expected: format, found: text_of(found_format) });
     }
-    let found_version = value.get("version");
+    let found_version = header.version.as_ref();
     if found_version.and_then(serde_json::Value::as_u64) != Some(u64::from(version)) {
         return Err(SarsaError::UnsupportedVersion { format, found: text_of(found_version), supported: version });
     }
@@ -680,9 +718,8 @@ impl SarsaAgent {
 
     /// Restores an agent written by [`SarsaAgent::to_json`], bit-exactly.
     pub fn from_json(text: &str) -> Result<Self, SarsaError> {
-        let value = exact_json::parse(text)?;
-        check_header(&value, AGENT_FORMAT, AGENT_VERSION)?;
-        let file: AgentFile = serde_json::from_value(value)?;
+        check_header(text, AGENT_FORMAT, AGENT_VERSION)?;
+        let file: AgentFile = serde_json::from_str(text)?;
         SarsaAgent::try_from(file)
     }
 }
@@ -767,272 +804,6 @@ impl<'de> Deserialize<'de> for SarsaAgent {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let file = AgentFile::deserialize(deserializer)?;
         SarsaAgent::try_from(file).map_err(de::Error::custom)
-    }
-}
-
-/// A strict RFC 8259 JSON reader into [`serde_json::Value`] whose numbers are parsed exactly:
-/// integers as `u64`/`i64` when they fit, everything else with Rust's correctly rounded
-/// `str::parse::<f64>` (serde_json's default float parser may be one ulp off).
-mod exact_json {
-    use super::SarsaError;
-    use serde_json::{Map, Number, Value};
-
-    /// Deepest nesting of arrays and objects accepted.
-    const MAX_DEPTH: usize = 128;
-
-    /// Parses one JSON document (surrounding whitespace allowed, nothing else).
-    pub(super) fn parse(text: &str) -> Result<Value, SarsaError> {
-        let mut parser = Parser { text, pos: 0 };
-        let value = parser.value(0)?;
-        parser.skip_ws();
-        if parser.pos != text.len() {
-            return Err(parser.error("trailing characters after the JSON value"));
-        }
-        Ok(value)
-    }
-
-    struct Parser<'a> {
-        text: &'a str,
-        pos: usize,
-    }
-
-    impl Parser<'_> {
-        fn error(&self, message: &str) -> SarsaError {
-            SarsaError::JsonSyntax { offset: self.pos, message: message.to_string() }
-        }
-
-        fn peek(&self) -> Option<u8> {
-            self.text.as_bytes().get(self.pos).copied()
-        }
-
-        fn skip_ws(&mut self) {
-            while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.peek() {
-                self.pos += 1;
-            }
-        }
-
-        fn expect(&mut self, byte: u8, message: &str) -> Result<(), SarsaError> {
-            if self.peek() == Some(byte) {
-                self.pos += 1;
-                Ok(())
-            } else {
-                Err(self.error(message))
-            }
-        }
-
-        fn value(&mut self, depth: usize) -> Result<Value, SarsaError> {
-            if depth > MAX_DEPTH {
-                return Err(self.error("nesting too deep"));
-            }
-            self.skip_ws();
-            match self.peek() {
-                Some(b'{') => self.object(depth),
-                Some(b'[') => self.array(depth),
-                Some(b'"') => Ok(Value::String(self.string()?)),
-                Some(b't') => self.literal("true", Value::Bool(true)),
-                Some(b'f') => self.literal("false", Value::Bool(false)),
-                Some(b'n') => self.literal("null", Value::Null),
-                Some(b'-' | b'0'..=b'9') => self.number(),
-                Some(_) => Err(self.error("expected a JSON value")),
-                None => Err(self.error("unexpected end of input")),
-            }
-        }
-
-        fn literal(&mut self, word: &str, value: Value) -> Result<Value, SarsaError> {
-            if self.text[self.pos..].starts_with(word) {
-                self.pos += word.len();
-                Ok(value)
-            } else {
-                Err(self.error("invalid literal"))
-            }
-        }
-
-        fn object(&mut self, depth: usize) -> Result<Value, SarsaError> {
-            self.pos += 1; // '{'
-            let mut map = Map::new();
-            self.skip_ws();
-            if self.peek() == Some(b'}') {
-                self.pos += 1;
-                return Ok(Value::Object(map));
-            }
-            loop {
-                self.skip_ws();
-                if self.peek() != Some(b'"') {
-                    return Err(self.error("expected a string key"));
-                }
-                let key_pos = self.pos;
-                let key = self.string()?;
-                self.skip_ws();
-                self.expect(b':', "expected ':'")?;
-                let value = self.value(depth + 1)?;
-                if map.contains_key(&key) {
-                    return Err(SarsaError::JsonSyntax { offset: key_pos, message: format!("duplicate key {key:?}") });
-                }
-                map.insert(key, value);
-                self.skip_ws();
-                match self.peek() {
-                    Some(b',') => self.pos += 1,
-                    Some(b'}') => {
-                        self.pos += 1;
-                        return Ok(Value::Object(map));
-                    }
-                    _ => return Err(self.error("expected ',' or '}'")),
-                }
-            }
-        }
-
-        fn array(&mut self, depth: usize) -> Result<Value, SarsaError> {
-            self.pos += 1; // '['
-            let mut items = Vec::new();
-            self.skip_ws();
-            if self.peek() == Some(b']') {
-                self.pos += 1;
-                return Ok(Value::Array(items));
-            }
-            loop {
-                items.push(self.value(depth + 1)?);
-                self.skip_ws();
-                match self.peek() {
-                    Some(b',') => self.pos += 1,
-                    Some(b']') => {
-                        self.pos += 1;
-                        return Ok(Value::Array(items));
-                    }
-                    _ => return Err(self.error("expected ',' or ']'")),
-                }
-            }
-        }
-
-        fn hex4(&mut self) -> Result<u32, SarsaError> {
-            let digits = self
-                .text
-                .get(self.pos..self.pos + 4)
-                .filter(|d| d.bytes().all(|b| b.is_ascii_hexdigit()))
-                .ok_or_else(|| self.error("expected four hex digits after \\u"))?;
-            let code = u32::from_str_radix(digits, 16).map_err(|_| self.error("expected four hex digits after \\u"))?;
-            self.pos += 4;
-            Ok(code)
-        }
-
-        fn string(&mut self) -> Result<String, SarsaError> {
-            self.pos += 1; // '"'
-            let mut out = String::new();
-            loop {
-                let start = self.pos;
-                while let Some(b) = self.peek() {
-                    if b == b'"' || b == b'\\' || b < 0x20 {
-                        break;
-                    }
-                    self.pos += 1;
-                }
-                // Stops only at ASCII bytes, so the slice lies on char boundaries.
-                out.push_str(&self.text[start..self.pos]);
-                match self.peek() {
-                    Some(b'"') => {
-                        self.pos += 1;
-                        return Ok(out);
-                    }
-                    Some(b'\\') => {
-                        self.pos += 1;
-                        let escaped = self.peek().ok_or_else(|| self.error("unterminated string"))?;
-                        self.pos += 1;
-                        match escaped {
-                            b'"' => out.push('"'),
-                            b'\\' => out.push('\\'),
-                            b'/' => out.push('/'),
-                            b'b' => out.push('\u{8}'),
-                            b'f' => out.push('\u{c}'),
-                            b'n' => out.push('\n'),
-                            b'r' => out.push('\r'),
-                            b't' => out.push('\t'),
-                            b'u' => out.push(self.unicode_escape()?),
-                            _ => return Err(self.error("invalid escape")),
-                        }
-                    }
-                    Some(_) => return Err(self.error("control character in string")),
-                    None => return Err(self.error("unterminated string")),
-                }
-            }
-        }
-
-        fn unicode_escape(&mut self) -> Result<char, SarsaError> {
-            let high = self.hex4()?;
-            let code = match high {
-                0xD800..=0xDBFF => {
-                    if !self.text[self.pos..].starts_with("\\u") {
-                        return Err(self.error("unpaired surrogate"));
-                    }
-                    self.pos += 2;
-                    let low = self.hex4()?;
-                    if !(0xDC00..=0xDFFF).contains(&low) {
-                        return Err(self.error("unpaired surrogate"));
-                    }
-                    0x10000 + ((high - 0xD800) << 10) + (low - 0xDC00)
-                }
-                0xDC00..=0xDFFF => return Err(self.error("unpaired surrogate")),
-                _ => high,
-            };
-            char::from_u32(code).ok_or_else(|| self.error("invalid unicode escape"))
-        }
-
-        fn digits(&mut self) -> usize {
-            let start = self.pos;
-            while let Some(b'0'..=b'9') = self.peek() {
-                self.pos += 1;
-            }
-            self.pos - start
-        }
-
-        fn number(&mut self) -> Result<Value, SarsaError> {
-            let start = self.pos;
-            let negative = self.peek() == Some(b'-');
-            if negative {
-                self.pos += 1;
-            }
-            match self.peek() {
-                Some(b'0') => self.pos += 1,
-                Some(b'1'..=b'9') => {
-                    self.digits();
-                }
-                _ => return Err(self.error("invalid number")),
-            }
-            let mut integer = true;
-            if self.peek() == Some(b'.') {
-                integer = false;
-                self.pos += 1;
-                if self.digits() == 0 {
-                    return Err(self.error("expected digits after '.'"));
-                }
-            }
-            if let Some(b'e' | b'E') = self.peek() {
-                integer = false;
-                self.pos += 1;
-                if let Some(b'+' | b'-') = self.peek() {
-                    self.pos += 1;
-                }
-                if self.digits() == 0 {
-                    return Err(self.error("expected digits in exponent"));
-                }
-            }
-            let token = &self.text[start..self.pos];
-            if integer {
-                if negative {
-                    if let Ok(i) = token.parse::<i64>() {
-                        if i != 0 {
-                            return Ok(Value::Number(Number::from(i)));
-                        }
-                    }
-                } else if let Ok(u) = token.parse::<u64>() {
-                    return Ok(Value::Number(Number::from(u)));
-                }
-            }
-            let x: f64 = token
-                .parse()
-                .map_err(|_| SarsaError::JsonSyntax { offset: start, message: "invalid number".into() })?;
-            Number::from_f64(x)
-                .map(Value::Number)
-                .ok_or(SarsaError::JsonSyntax { offset: start, message: "number out of range".into() })
-        }
     }
 }
 
@@ -1392,15 +1163,17 @@ mod tests {
         let e = bad(&good.replace("4.0", "null"));
         assert!(matches!(e, SarsaError::NonFiniteValue { state: 1, action: 1, value } if value.is_nan()), "{e}");
         let e = bad(&good.replace("4.0", "NaN"));
-        assert!(matches!(e, SarsaError::JsonSyntax { .. }), "{e}");
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_syntax()), "{e}");
         let e = bad(&good.replace("4.0", "1e999"));
-        assert!(matches!(e, SarsaError::JsonSyntax { .. }), "{e}");
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_syntax()), "{e}");
         let e = bad(&good.replace("}", ",\"extra\":1}"));
-        assert!(matches!(e, SarsaError::Json(_)), "{e}");
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_data()), "{e}");
         let e = bad(&good.replace("\"n_actions\":2", "\"n_actions\":2,\"n_actions\":2"));
-        assert!(matches!(e, SarsaError::JsonSyntax { .. }), "{e}");
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_data()), "{e}");
+        let e = bad(&good.replace("\"version\":1", "\"version\":1,\"version\":1"));
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_data()), "{e}");
         let e = bad(&good[..good.len() - 1]);
-        assert!(matches!(e, SarsaError::JsonSyntax { .. }), "{e}");
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_eof()), "{e}");
 
         // Values that cannot be written are refused at the source.
         let mut q = QTable::new(2, 2).unwrap();
@@ -1426,39 +1199,52 @@ mod tests {
     }
 
     #[test]
-    fn exact_json_reader_handles_strings_and_numbers() {
-        let v = exact_json::parse(r#"{"a":"x\"\\\/\b\f\n\r\t\u00e9\ud83d\ude00y","b":[-0,-7,18446744073709551615,18446744073709551616,-0.0]}"#).unwrap();
-        assert_eq!(v["a"], "x\"\\/\u{8}\u{c}\n\r\té😀y");
-        let b = v["b"].as_array().unwrap();
-        assert!(b[0].as_f64().unwrap().is_sign_negative());
-        assert_eq!(b[1].as_i64(), Some(-7));
-        assert_eq!(b[2].as_u64(), Some(u64::MAX));
-        assert_eq!(b[3].as_f64(), Some(18446744073709551616.0));
-        assert!(b[4].as_f64().unwrap().is_sign_negative());
+    fn q_table_json_17_digit_value_round_trips_bit_exactly() {
+        // 17 significant digits; serde_json without `float_roundtrip` reads it one ulp off.
+        let x = -1.809_577_694_641_584_2_f64;
+        assert_eq!(x.to_bits(), 0xbffc_f407_bda0_e828);
+        let q = QTable::from_values(1, 2, vec![x, 0.1 + 0.2]).unwrap();
+        let text = q.to_json().unwrap();
+        assert!(text.contains("-1.8095776946415842"), "{text}");
+        let back = QTable::from_json(&text).unwrap();
+        assert_eq!(back.get(0, 0).unwrap().to_bits(), x.to_bits());
+        assert!(same_bits(back.values(), q.values()));
+        assert_eq!(serde_json::from_str::<f64>("-1.8095776946415842").unwrap().to_bits(), x.to_bits());
+    }
+
+    #[test]
+    fn q_table_json_syntax_errors_are_json_errors() {
+        let good = r#"{"format":"biped-rl/q-table","version":1,"n_states":1,"n_actions":2,"values":[[1.0,2.0]]}"#;
         for bad in [
-            "",
-            "01",
-            "1.",
-            ".5",
-            "+1",
-            "-",
-            "1e",
-            "[1,]",
-            "{\"a\":1,}",
-            "{a:1}",
-            "\"\\x\"",
-            "\"\\ud800\"",
-            "\"a\nb\"",
-            "tru",
-            "[1] 2",
-            "nul",
+            String::new(),
+            good.replace("1.0", "01"),
+            good.replace("1.0", "1."),
+            good.replace("1.0", ".5"),
+            good.replace("1.0", "+1"),
+            good.replace("1.0", "1e"),
+            good.replace("2.0]", "2.0,]"),
+            good.replace("\"format\"", "format"),
+            good.replace("q-table", "q\\x-table"),
+            format!("{good} 2"),
+            format!("{good}}}"),
         ] {
-            assert!(exact_json::parse(bad).is_err(), "accepted {bad:?}");
+            let e = QTable::from_json(&bad).unwrap_err();
+            assert!(matches!(e, SarsaError::Json(ref j) if j.is_syntax() || j.is_eof()), "{bad:?}: {e}");
         }
-        let deep = "[".repeat(200) + &"]".repeat(200);
-        assert!(exact_json::parse(&deep).is_err());
-        let ok = "[".repeat(100) + &"]".repeat(100);
-        assert!(exact_json::parse(&ok).is_ok());
+        // A syntax error after the header is still a syntax error, not a header error.
+        let e = QTable::from_json(&good.replace("[[1.0", "[[tru")).unwrap_err();
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_syntax()), "{e}");
+        // Not an object.
+        let e = QTable::from_json(r#"["biped-rl/q-table",1,1,2,[[1.0,2.0]]]"#).unwrap_err();
+        assert!(matches!(e, SarsaError::Json(ref j) if j.is_data()), "{e}");
+        // Nesting beyond serde_json's recursion limit is refused.
+        let deep = format!("{{\"format\":{}{}}}", "[".repeat(200), "]".repeat(200));
+        assert!(matches!(QTable::from_json(&deep), Err(SarsaError::Json(_))));
+        // A header of the wrong type is reported as such.
+        let e = QTable::from_json(&good.replace("\"version\":1", "\"version\":\"1\"")).unwrap_err();
+        assert!(matches!(e, SarsaError::UnsupportedVersion { ref found, .. } if found == "\"1\""), "{e}");
+        let e = QTable::from_json(&good.replace("\"biped-rl/q-table\"", "7")).unwrap_err();
+        assert!(matches!(e, SarsaError::WrongFormat { ref found, .. } if found == "7"), "{e}");
     }
 
     /// Drives an agent through `n` transitions of a random environment (deterministic in `env`).

@@ -181,6 +181,8 @@ pub struct WalkerState {
     pub fallen: Option<Failure>,
     /// Integrator step proposal, s (part of the state for bit-identical continuation).
     pub h_next: f64,
+    /// Which physical leg (0 or 1) is the stance leg; flips at each heel strike (for drawing).
+    pub stance_leg: u8,
 }
 
 /// The swing-phase ODE with PD hip torque: y = (q1, q2, q1', q2', net hip work, |hip work|).
@@ -262,8 +264,25 @@ impl Walker {
             friction_needed: 0.0,
             fallen: None,
             h_next: 1e-3,
+            stance_leg: 0,
         };
         Ok(Self::from_state(model, pd, options, state))
+    }
+
+    /// A walker as [`Walker::new`] whose clock starts at `time` (s).
+    pub fn new_at(
+        params: WalkerParams,
+        pd: PdParams,
+        options: SimOptions,
+        terrain: Terrain,
+        joint: Joint,
+        time: f64,
+    ) -> Result<Self, SimError> {
+        crate::params::check("time", time, true, "must be finite")?;
+        let mut w = Self::new(params, pd, options, terrain, joint)?;
+        w.state.time = time;
+        w.state.step_start = time;
+        Ok(w)
     }
 
     /// Rebuilds a walker from a saved state (the parameters are validated by the caller).
@@ -495,8 +514,8 @@ impl Walker {
         Ok(())
     }
 
-    /// Advances until the next heel strike or failure, or `t_end`.
-    fn advance_until_event(
+    /// Advances until the next heel strike or failure, or until the absolute time `t_end`.
+    pub fn advance_until_event(
         &mut self,
         t_end: f64,
         hook: &mut dyn HeelStrikeHook,
@@ -782,6 +801,7 @@ impl Walker {
             friction_needed: self.state.friction_needed,
         };
         self.state.joint = post;
+        self.state.stance_leg ^= 1;
         self.state.x0 = arc[0] - r * post.q1;
         self.state.floor_y = landing_floor;
         self.state.step_start = t;

@@ -1,0 +1,639 @@
+//! The running simulation that adapters drive (FMU, wasm, CLI): plant, PD, learning controller,
+//! trials and their statistics, with one serde snapshot of everything.
+
+use crate::gait::{limit_cycle, CycleSolver, LimitCycle, DEFAULT_GUESS};
+use crate::learning::{AgentMode, LearningController, LearningParams};
+use crate::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
+use crate::sarsa::QTable;
+use crate::terrain::{StepDown, Terrain};
+use crate::trial::{TrialContext, TrialSetup, TrialSummary};
+use crate::walker::{Event, FailureKind, HeelStrike, HeelStrikeHook, Pulse, SimError, Walker, WalkerState};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Which controller drives the hip set-point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ControllerMode {
+    /// The PD controller alone.
+    #[default]
+    Pd,
+    /// PD plus the learned policy, greedy (no exploration, no learning).
+    Learned,
+    /// PD plus Sarsa(λ) learning online (exploring, updating).
+    Learning,
+    /// PD plus an offset set from outside (host-side controller).
+    External,
+}
+
+impl ControllerMode {
+    /// All modes in their FMU/JS integer order.
+    pub const ALL: [ControllerMode; 4] = [Self::Pd, Self::Learned, Self::Learning, Self::External];
+
+    /// Mode from its integer code (0 PD, 1 learned, 2 learning, 3 external).
+    pub fn from_code(code: i64) -> Option<Self> {
+        usize::try_from(code).ok().and_then(|i| Self::ALL.get(i).copied())
+    }
+
+    /// Integer code of the mode.
+    pub fn code(self) -> i32 {
+        Self::ALL.iter().position(|m| *m == self).unwrap_or(0) as i32
+    }
+
+    fn agent_mode(self) -> AgentMode {
+        match self {
+            Self::Pd | Self::External => AgentMode::Off,
+            Self::Learned => AgentMode::Greedy,
+            Self::Learning => AgentMode::Learning,
+        }
+    }
+}
+
+/// Everything that defines a simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// Mechanics.
+    pub walker: WalkerParams,
+    /// PD hip controller.
+    pub pd: PdParams,
+    /// Contact, failure and integrator settings.
+    pub options: SimOptions,
+    /// Learning controller.
+    pub learning: LearningParams,
+    /// Trial set-up (used when trials restart).
+    pub trial: TrialSetup,
+    /// Step-downs of the floor.
+    pub terrain: Vec<StepDown>,
+    /// Controller mode.
+    pub mode: ControllerMode,
+    /// Seed of every random draw (exploration, tie-breaks, random trial heights).
+    pub seed: u64,
+    /// After a fall, start a new trial on the limit cycle (a long run becomes an experiment).
+    pub restart_after_fall: bool,
+    /// Step-down of each restarted trial, m (0: none). Several values: one drawn per trial.
+    pub trial_drops: Vec<f64>,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            walker: WalkerParams::default(),
+            pd: PdParams::default(),
+            options: SimOptions::default(),
+            learning: LearningParams::default(),
+            trial: TrialSetup::default(),
+            terrain: Vec::new(),
+            mode: ControllerMode::Pd,
+            seed: 1,
+            restart_after_fall: false,
+            trial_drops: Vec::new(),
+        }
+    }
+}
+
+impl SimConfig {
+    /// Checks every field; the error names the first bad parameter.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.walker.validate()?;
+        self.pd.validate()?;
+        self.options.validate()?;
+        self.learning.validate()?;
+        self.trial.validate()?;
+        Terrain::new(self.terrain.clone())?;
+        for d in &self.trial_drops {
+            check("trial_drops", *d, (0.0..=0.5).contains(d), "each must be in [0, 0.5] m")?;
+        }
+        Ok(())
+    }
+}
+
+/// Errors creating or restoring a simulation.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimulationError {
+    /// A parameter is invalid.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The simulation itself failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The parameters give no stable walking cycle to start from.
+    #[error("no stable walking limit cycle for these parameters: {0}")]
+    NoGait(String),
+    /// A snapshot or policy could not be read.
+    #[error("invalid snapshot: {0}")]
+    Snapshot(String),
+    /// A policy (Q-table) does not fit the learning parameters.
+    #[error("invalid policy: {0}")]
+    Policy(String),
+}
+
+/// Something that happened during `advance`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum SimEvent {
+    /// A heel strike with the controller's ω_dv and φ_act.
+    HeelStrike {
+        /// The impact.
+        strike: HeelStrike,
+        /// ω_dv just after it, rad/s.
+        omega_dv: f64,
+        /// Set-point pulse chosen, rad.
+        phi_act: f64,
+    },
+    /// The walker fell.
+    Fall(crate::walker::Failure),
+    /// A trial ended (fall, convergence or step cap) and its summary was recorded.
+    TrialEnded(TrialSummary),
+}
+
+/// Values for display and FMU outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Observation {
+    /// Time, s.
+    pub time: f64,
+    /// Stance leg angle, rad.
+    pub q1: f64,
+    /// Swing leg angle, rad.
+    pub q2: f64,
+    /// Stance leg rate, rad/s.
+    pub q1d: f64,
+    /// Swing leg rate, rad/s.
+    pub q2d: f64,
+    /// Hip angle φ_r, rad.
+    pub hip_angle: f64,
+    /// Hip torque, N·m.
+    pub hip_torque: f64,
+    /// Hip position (x, y), m.
+    pub hip: [f64; 2],
+    /// Stance sole point, m.
+    pub stance_foot: [f64; 2],
+    /// Swing sole point, m.
+    pub swing_foot: [f64; 2],
+    /// Physical leg (0/1) in stance.
+    pub stance_leg: u8,
+    /// Heel strikes in this trial.
+    pub steps: u32,
+    /// Trials started so far (1 for the first).
+    pub trials: u32,
+    /// Whether the walker lies fallen.
+    pub fallen: bool,
+    /// ω_dv at the last heel strike, rad/s.
+    pub omega_dv: f64,
+    /// Set-point offset from the learning controller in effect now, rad.
+    pub phi_act: f64,
+    /// Reward of the last step.
+    pub last_reward: f64,
+    /// Average reward of the last finished trial.
+    pub last_trial_average_reward: f64,
+    /// Mechanical energy, J.
+    pub energy: f64,
+}
+
+/// Snapshot header: format tag and version.
+pub const SNAPSHOT_FORMAT: &str = "biped-rl/simulation";
+/// Current snapshot version.
+pub const SNAPSHOT_VERSION: u32 = 1;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Snapshot {
+    format: String,
+    version: u32,
+    config: SimConfig,
+    nominal: LimitCycle,
+    walker: WalkerState,
+    controller: LearningController,
+    trials: Vec<TrialSummary>,
+    trial_rng: Xoshiro256PlusPlus,
+    trial_drop: f64,
+    trial_count: u32,
+    last_omega_dv: f64,
+}
+
+/// The running simulation.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    config: SimConfig,
+    nominal: LimitCycle,
+    walker: Walker,
+    controller: LearningController,
+    trials: Vec<TrialSummary>,
+    trial_rng: Xoshiro256PlusPlus,
+    trial_drop: f64,
+    trial_count: u32,
+    last_omega_dv: f64,
+    scratch: Vec<Event>,
+}
+
+/// The controller hook used inside `advance`: learning controller plus step-down scheduling.
+struct Hook<'a> {
+    controller: &'a mut LearningController,
+}
+
+impl HeelStrikeHook for Hook<'_> {
+    fn on_heel_strike(&mut self, strike: &HeelStrike) -> Option<Pulse> {
+        self.controller.on_heel_strike(strike)
+    }
+}
+
+impl Simulation {
+    /// Builds a simulation: validates the configuration, finds the nominal limit cycle (ω*_st)
+    /// and puts the walker on it just after a heel strike at t = 0.
+    pub fn new(config: SimConfig) -> Result<Self, SimulationError> {
+        config.validate()?;
+        let nominal = nominal_cycle(&config)?;
+        let controller =
+            LearningController::new(config.learning, nominal.omega_st, config.mode.agent_mode(), config.seed)?;
+        let trial_rng = Xoshiro256PlusPlus::seed_from_u64(config.seed ^ 0x7472_6961_6c73);
+        let walker = Walker::new(
+            config.walker,
+            config.pd,
+            config.options,
+            Terrain::new(config.terrain.clone())?,
+            context(&config, &nominal).start_joint(),
+        )?;
+        let mut sim = Self {
+            config,
+            nominal,
+            walker,
+            controller,
+            trials: Vec::new(),
+            trial_rng,
+            trial_drop: 0.0,
+            trial_count: 1,
+            last_omega_dv: 0.0,
+            scratch: Vec::new(),
+        };
+        sim.controller.begin_trial();
+        sim.trial_drop = sim.draw_trial_drop();
+        Ok(sim)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+    /// The nominal limit cycle of the PD gait.
+    pub fn nominal(&self) -> &LimitCycle {
+        &self.nominal
+    }
+    /// The hybrid walker.
+    pub fn walker(&self) -> &Walker {
+        &self.walker
+    }
+    /// The learning controller.
+    pub fn controller(&self) -> &LearningController {
+        &self.controller
+    }
+    /// Summaries of the finished trials (the P curve is their `average_reward`).
+    pub fn trials(&self) -> &[TrialSummary] {
+        &self.trials
+    }
+    /// Time, s.
+    pub fn time(&self) -> f64 {
+        self.walker.time()
+    }
+
+    fn trial_context(&self) -> TrialContext {
+        context(&self.config, &self.nominal)
+    }
+
+    fn draw_trial_drop(&mut self) -> f64 {
+        match self.config.trial_drops.len() {
+            0 => 0.0,
+            1 => self.config.trial_drops[0],
+            n => {
+                let i = ((u128::from(self.trial_rng.next_u64()) * n as u128) >> 64) as usize;
+                self.config.trial_drops[i]
+            }
+        }
+    }
+
+    /// Changes the controller mode (keeps the Q-table).
+    pub fn set_mode(&mut self, mode: ControllerMode) {
+        self.config.mode = mode;
+        self.controller.mode = mode.agent_mode();
+    }
+
+    /// Sets the external set-point offset, rad (used in `External` mode; ignored otherwise).
+    pub fn set_external_offset(&mut self, offset: f64) -> Result<(), ParamError> {
+        let effective = if self.config.mode == ControllerMode::External { offset } else { 0.0 };
+        check("external_offset", offset, offset.abs() <= 3.0, "must be finite with |offset| <= 3 rad")?;
+        self.walker.set_external_offset(effective)
+    }
+
+    /// Lowers the floor under the next landing foot by `height` m.
+    pub fn schedule_step_down(&mut self, height: f64) -> Result<(), ParamError> {
+        self.walker.schedule_step_down(height)
+    }
+
+    /// Replaces the Q-table (the learned policy); its shape must match the learning parameters.
+    pub fn load_policy(&mut self, q: QTable) -> Result<(), SimulationError> {
+        let p = &self.config.learning;
+        if q.n_states() != p.n_states() || q.n_actions() != p.n_actions {
+            return Err(SimulationError::Policy(format!(
+                "Q-table is {}x{}, the learning parameters need {}x{}",
+                q.n_states(),
+                q.n_actions(),
+                p.n_states(),
+                p.n_actions
+            )));
+        }
+        let seed = self.config.seed;
+        let agent = crate::sarsa::SarsaAgent::with_q_table(q, p.sarsa, seed)
+            .map_err(|e| SimulationError::Policy(e.to_string()))?;
+        self.controller.agent = agent;
+        Ok(())
+    }
+
+    /// Loads a policy from Q-table JSON (format `biped-rl/q-table`).
+    pub fn load_policy_json(&mut self, json: &str) -> Result<(), SimulationError> {
+        let q = QTable::from_json(json).map_err(|e| SimulationError::Policy(e.to_string()))?;
+        self.load_policy(q)
+    }
+
+    /// The Q-table as JSON.
+    pub fn policy_json(&self) -> String {
+        self.controller.agent.q().to_json().unwrap_or_default()
+    }
+
+    /// Current values for display and outputs.
+    pub fn observe(&self) -> Observation {
+        let s = self.walker.state();
+        let (stance_foot, swing_foot) = self.walker.feet();
+        let j = s.joint;
+        let phi_act = match s.pulse {
+            Some(p) if s.time < p.until => p.amplitude,
+            _ => 0.0,
+        };
+        Observation {
+            time: s.time,
+            q1: j.q1,
+            q2: j.q2,
+            q1d: j.q1d,
+            q2d: j.q2d,
+            hip_angle: j.hip_angle(),
+            hip_torque: self.walker.hip_torque(),
+            hip: self.walker.hip(),
+            stance_foot,
+            swing_foot,
+            stance_leg: s.stance_leg,
+            steps: s.steps,
+            trials: self.trial_count,
+            fallen: s.fallen.is_some(),
+            omega_dv: self.last_omega_dv,
+            phi_act,
+            last_reward: self.controller.trial_steps.last().map_or(0.0, |r| r.reward),
+            last_trial_average_reward: self.trials.last().map_or(0.0, |t| t.average_reward),
+            energy: self.walker.energy(),
+        }
+    }
+
+    /// Advances by `dt` seconds and returns the events inside the interval.
+    pub fn advance(&mut self, dt: f64) -> Result<Vec<SimEvent>, SimError> {
+        let mut out = Vec::new();
+        self.advance_into(dt, &mut out)?;
+        Ok(out)
+    }
+
+    /// Advances by `dt` seconds, appending events to `out` (no allocation when nothing happens).
+    pub fn advance_into(&mut self, dt: f64, out: &mut Vec<SimEvent>) -> Result<(), SimError> {
+        if !(dt.is_finite() && dt >= 0.0) {
+            return Err(SimError::BadInterval(dt));
+        }
+        let t_end = self.walker.time() + dt;
+        while self.walker.time() < t_end {
+            self.scratch.clear();
+            if self.walker.fallen().is_some() {
+                // Lying fallen: only time passes.
+                let remaining = t_end - self.walker.time();
+                self.walker.advance(remaining, &mut crate::walker::NoPulse, &mut self.scratch)?;
+                break;
+            }
+            let mut hook = Hook { controller: &mut self.controller };
+            self.walker.advance_until_event(t_end, &mut hook, &mut self.scratch)?;
+            let mut restart_at = None;
+            if let Some(ev) = self.scratch.first().copied() {
+                match ev {
+                    Event::HeelStrike(hs) => {
+                        let rec = self.controller.trial_steps.last().copied();
+                        let omega_dv = rec.map_or(hs.post.q1d - self.nominal.omega_st, |r| r.omega_dv);
+                        self.last_omega_dv = omega_dv;
+                        out.push(SimEvent::HeelStrike {
+                            strike: hs,
+                            omega_dv,
+                            phi_act: rec.map_or(0.0, |r| r.phi_act),
+                        });
+                        self.after_heel_strike(hs.step);
+                        if self.trial_finished_without_fall(out) {
+                            restart_at = Some(hs.time);
+                        }
+                    }
+                    Event::Failure(f) => {
+                        out.push(SimEvent::Fall(f));
+                        self.controller.fail_trial(f.time);
+                        self.record_trial(Some(f.kind), false, out);
+                        if self.config.restart_after_fall {
+                            restart_at = Some(f.time);
+                        }
+                    }
+                }
+            }
+            if let Some(t) = restart_at {
+                self.restart_trial(t)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn after_heel_strike(&mut self, step: u32) {
+        let setup = self.config.trial.steps_before_drop;
+        if step == setup && self.trial_drop > 0.0 {
+            // Heights were validated; this cannot fail.
+            let _ = self.walker.schedule_step_down(self.trial_drop);
+        }
+    }
+
+    /// In learning mode a trial also ends on convergence or at the step cap.
+    fn trial_finished_without_fall(&mut self, out: &mut Vec<SimEvent>) -> bool {
+        if self.config.mode != ControllerMode::Learning {
+            return false;
+        }
+        let steps = self.walker.state().steps;
+        let past_drop = steps > self.config.trial.steps_before_drop;
+        let converged = past_drop && self.controller.converged();
+        if converged || steps >= self.config.trial.max_steps {
+            self.controller.finish_trial();
+            self.record_trial(None, converged, out);
+            return true;
+        }
+        false
+    }
+
+    fn record_trial(&mut self, failure: Option<FailureKind>, converged: bool, out: &mut Vec<SimEvent>) {
+        let summary = TrialSummary {
+            index: self.trials.len() as u32,
+            drop: self.trial_drop,
+            steps: self.controller.trial_steps.len() as u32,
+            average_reward: self.controller.average_reward(),
+            failure,
+            converged,
+        };
+        self.trials.push(summary);
+        out.push(SimEvent::TrialEnded(summary));
+    }
+
+    fn restart_trial(&mut self, time: f64) -> Result<(), SimError> {
+        let ctx = self.trial_context();
+        let offset = self.walker.state().external_offset;
+        self.walker = Walker::new_at(
+            self.config.walker,
+            self.config.pd,
+            self.config.options,
+            Terrain::new(self.config.terrain.clone())?,
+            ctx.start_joint(),
+            time,
+        )?;
+        self.walker.set_external_offset(offset)?;
+        self.trial_count += 1;
+        self.controller.begin_trial();
+        self.trial_drop = self.draw_trial_drop();
+        if self.config.trial.steps_before_drop == 0 && self.trial_drop > 0.0 {
+            self.walker.schedule_step_down(self.trial_drop)?;
+        }
+        Ok(())
+    }
+
+    /// Resets to a fresh start with the same configuration (the Q-table is kept when `keep_policy`).
+    pub fn reset(&mut self, keep_policy: bool) -> Result<(), SimulationError> {
+        let q = self.controller.agent.q().clone();
+        *self = Self::new(self.config.clone())?;
+        if keep_policy {
+            self.load_policy(q)?;
+        }
+        Ok(())
+    }
+
+    /// Runs `n` complete learning trials off-line (each from the limit cycle with a drawn
+    /// step-down), updating the Q-table; the displayed walk is not disturbed.
+    pub fn train_trials(&mut self, n: u32) -> Result<Vec<TrialSummary>, SimulationError> {
+        let ctx = self.trial_context();
+        let mode = self.controller.mode;
+        let saved_steps = std::mem::take(&mut self.controller.trial_steps);
+        let saved_last = self.controller.last_phi_act;
+        let saved_conv = self.controller.converged_steps;
+        self.controller.mode = AgentMode::Learning;
+        let mut out = Vec::with_capacity(n as usize);
+        for _ in 0..n {
+            let drop = self.draw_trial_drop();
+            let index = self.trials.len() as u32;
+            let summary = ctx.run(&mut self.controller, drop, index)?;
+            self.trials.push(summary);
+            out.push(summary);
+        }
+        self.controller.mode = mode;
+        self.controller.trial_steps = saved_steps;
+        self.controller.last_phi_act = saved_last;
+        self.controller.converged_steps = saved_conv;
+        self.controller.agent.begin_episode();
+        Ok(out)
+    }
+
+    /// Sets the exploration probability ε.
+    pub fn set_epsilon(&mut self, epsilon: f64) -> Result<(), ParamError> {
+        self.controller.agent.set_epsilon(epsilon).map_err(|_| ParamError {
+            name: "epsilon",
+            value: epsilon,
+            rule: "must be in [0, 1]",
+        })
+    }
+
+    /// The whole state as bytes (versioned JSON): plant, controller, Q-table, traces, RNGs, trials.
+    pub fn snapshot(&self) -> Vec<u8> {
+        let snap = Snapshot {
+            format: SNAPSHOT_FORMAT.to_string(),
+            version: SNAPSHOT_VERSION,
+            config: self.config.clone(),
+            nominal: self.nominal.clone(),
+            walker: self.walker.state().clone(),
+            controller: self.controller.clone(),
+            trials: self.trials.clone(),
+            trial_rng: self.trial_rng.clone(),
+            trial_drop: self.trial_drop,
+            trial_count: self.trial_count,
+            last_omega_dv: self.last_omega_dv,
+        };
+        serde_json::to_vec(&snap).unwrap_or_default()
+    }
+
+    /// Restores a simulation from `snapshot()` bytes; garbage, truncated or inconsistent bytes
+    /// give an error.
+    pub fn restore(bytes: &[u8]) -> Result<Self, SimulationError> {
+        #[derive(Deserialize)]
+        struct Header {
+            format: String,
+            version: u32,
+        }
+        let header: Header = serde_json::from_slice(bytes)
+            .map_err(|e| SimulationError::Snapshot(format!("not a biped-rl snapshot: {e}")))?;
+        if header.format != SNAPSHOT_FORMAT {
+            return Err(SimulationError::Snapshot(format!(
+                "format is `{}`, expected `{SNAPSHOT_FORMAT}`",
+                header.format
+            )));
+        }
+        if header.version != SNAPSHOT_VERSION {
+            return Err(SimulationError::Snapshot(format!(
+                "version {} is not supported (this build reads {SNAPSHOT_VERSION})",
+                header.version
+            )));
+        }
+        let snap: Snapshot =
+            serde_json::from_slice(bytes).map_err(|e| SimulationError::Snapshot(format!("corrupt snapshot: {e}")))?;
+        snap.config.validate()?;
+        let walker = Walker::from_parts(snap.config.walker, snap.config.pd, snap.config.options, snap.walker)?;
+        let lp = &snap.config.learning;
+        let q = snap.controller.agent.q();
+        if q.n_states() != lp.n_states() || q.n_actions() != lp.n_actions {
+            return Err(SimulationError::Snapshot("Q-table shape does not match the learning parameters".into()));
+        }
+        Ok(Self {
+            config: snap.config,
+            nominal: snap.nominal,
+            walker,
+            controller: snap.controller,
+            trials: snap.trials,
+            trial_rng: snap.trial_rng,
+            trial_drop: snap.trial_drop,
+            trial_count: snap.trial_count,
+            last_omega_dv: snap.last_omega_dv,
+            scratch: Vec::new(),
+        })
+    }
+}
+
+fn context(config: &SimConfig, nominal: &LimitCycle) -> TrialContext {
+    TrialContext {
+        walker: config.walker,
+        pd: config.pd,
+        options: config.options,
+        nominal: nominal.section,
+        setup: config.trial,
+    }
+}
+
+/// The nominal limit cycle for a configuration (settles from the default guess first).
+pub fn nominal_cycle(config: &SimConfig) -> Result<LimitCycle, SimulationError> {
+    let solver = CycleSolver { settle_steps: 20, ..CycleSolver::default() };
+    let c = limit_cycle(&config.walker, &config.pd, &config.options, DEFAULT_GUESS, &solver)
+        .map_err(|e| SimulationError::NoGait(e.to_string()))?;
+    if !c.stable {
+        return Err(SimulationError::NoGait(format!(
+            "the limit cycle is unstable (|λ|max = {:.3})",
+            c.floquet_moduli[0]
+        )));
+    }
+    Ok(c)
+}
