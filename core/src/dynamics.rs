@@ -89,10 +89,11 @@ impl Model {
     #[inline]
     pub fn accelerations(&self, s: &Joint, tau: f64) -> (f64, f64) {
         let p = &self.params;
-        let (r, m, c, g) = (p.foot_radius, p.leg_mass, p.leg_com, p.gravity);
-        let (s1, c1) = (sin(s.q1), cos(s.q1));
-        let (s2, c2) = (sin(s.q2), cos(s.q2));
-        let (s12, c12) = (sin(s.q1 - s.q2), cos(s.q1 - s.q2));
+        let (r, m, c) = (p.foot_radius, p.leg_mass, p.leg_com);
+        let (s1, c1) = libm::sincos(s.q1);
+        let (s2, c2) = libm::sincos(s.q2);
+        // Angle-difference identities save two transcendental calls per evaluation.
+        let (s12, c12) = (s1 * c2 - c1 * s2, c1 * c2 + s1 * s2);
         let m11 = self.m11_const + 2.0 * r * self.k * c1;
         let m12 = -m * c * (self.d * c12 + r * c2);
         let m22 = self.m22;
@@ -103,7 +104,6 @@ impl Model {
             - m * c * (self.d * s12 - r * s2) * s.q2d * s.q2d
             - (self.k * gs1 + self.m_total * r * self.g_sin);
         let h2 = m * c * self.d * s12 * s.q1d * s.q1d + m * c * gs2;
-        let _ = g;
         let b1 = tau - h1;
         let b2 = -tau - h2;
         let det = m11 * m22 - m12 * m12;

@@ -183,6 +183,32 @@ pub struct WalkerState {
     pub h_next: f64,
     /// Which physical leg (0 or 1) is the stance leg; flips at each heel strike (for drawing).
     pub stance_leg: u8,
+    /// The integrator's last accepted step, which may reach beyond `time` (dense output).
+    pub frontier: Option<FrontierStep>,
+    /// Set-point offset the frontier step was integrated with, rad.
+    pub frontier_offset: f64,
+    /// An event located inside the frontier step but after `time`.
+    pub pending_event: Option<PendingEvent>,
+}
+
+/// An accepted integrator step from (`t0`, `y0`) of size `h`; recomputed on restore.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrontierStep {
+    /// Start time, s.
+    pub t0: f64,
+    /// Start state.
+    pub y0: OdeState,
+    /// Step size, s.
+    pub h: f64,
+}
+
+/// An event found ahead of the reported time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PendingEvent {
+    /// Event time, s.
+    pub time: f64,
+    /// What happens.
+    pub kind: EventKind,
 }
 
 /// The swing-phase ODE with PD hip torque: y = (q1, q2, q1', q2', net hip work, |hip work|).
@@ -265,8 +291,11 @@ impl Walker {
             fallen: None,
             h_next: 1e-3,
             stance_leg: 0,
+            frontier: None,
+            frontier_offset: 0.0,
+            pending_event: None,
         };
-        Ok(Self::from_state(model, pd, options, state))
+        Self::from_state(model, pd, options, state)
     }
 
     /// A walker as [`Walker::new`] whose clock starts at `time` (s).
@@ -310,10 +339,10 @@ impl Walker {
         if !finite || state.h_next <= 0.0 {
             return Err(SimError::NonFinite(state.time));
         }
-        Ok(Self::from_state(model, pd, options, state))
+        Self::from_state(model, pd, options, state)
     }
 
-    fn from_state(model: Model, pd: PdParams, options: SimOptions, state: WalkerState) -> Self {
+    fn from_state(model: Model, pd: PdParams, options: SimOptions, state: WalkerState) -> Result<Self, SimError> {
         let tol = Tolerances {
             rtol: options.rtol,
             atol: options.atol,
@@ -321,9 +350,26 @@ impl Walker {
             error_components: ERROR_COMPONENTS,
         };
         let stepper = Dop853::new(tol, state.h_next);
+        let frontier = state.frontier;
+        let pending = state.pending_event;
         let mut w = Self { model, pd, options, state, stepper, guards: Guards::zero() };
-        w.restart_stepper();
-        w
+        match frontier {
+            Some(f) => {
+                // Redo the frontier step: the same inputs give the same bits, and its dense output.
+                let ode = Ode { model: &w.model, pd: &w.pd, offset: w.state.frontier_offset };
+                w.stepper.reset(&ode, &f.y0);
+                if w.stepper.attempt(&ode, f.t0, &f.y0, f.h) != StepOutcome::Accepted {
+                    return Err(SimError::NonFinite(f.t0));
+                }
+                w.stepper.h_next = w.state.h_next;
+                let y = *w.stepper.y_new();
+                let fy = *w.stepper.f_new();
+                w.guards = w.guards_at(&y, &fy);
+                w.state.pending_event = pending;
+            }
+            None => w.restart_stepper(),
+        }
+        Ok(w)
     }
 
     /// The mechanical model.
@@ -413,7 +459,11 @@ impl Walker {
         [j.q1, j.q2, j.q1d, j.q2d, self.state.work.0, self.state.work.1]
     }
 
+    /// Restarts the integrator at the reported state (after an impact or an input change): the
+    /// frontier beyond the reported time is discarded.
     fn restart_stepper(&mut self) {
+        self.state.frontier = None;
+        self.state.pending_event = None;
         let y = self.ode_state();
         let ode = Ode { model: &self.model, pd: &self.pd, offset: self.offset_at(self.state.time) };
         self.stepper.h_next = self.state.h_next;
@@ -459,38 +509,16 @@ impl Walker {
 
     /// Advances by `dt` seconds, appending the events inside to `events`. After a failure the
     /// walker stays where it fell and only time advances.
+    ///
+    /// The integrator takes its own steps and the state at the end of the interval is read from
+    /// its dense output, so the trajectory does not depend on how the time is sliced (a host's
+    /// communication step, a browser frame) as long as no input changes.
     pub fn advance(&mut self, dt: f64, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) -> Result<(), SimError> {
         if !(dt.is_finite() && dt >= 0.0) {
             return Err(SimError::BadInterval(dt));
         }
         let t_end = self.state.time + dt;
-        while self.state.time < t_end {
-            if self.state.fallen.is_some() {
-                self.state.time = t_end;
-                break;
-            }
-            // Stop at the end of the interval, at the end of a pulse, and at the step time limit.
-            let mut t_stop = t_end;
-            if let Some(p) = self.state.pulse {
-                if p.until > self.state.time {
-                    t_stop = t_stop.min(p.until);
-                }
-            }
-            let limit = self.state.step_start + self.options.step_time_limit;
-            t_stop = t_stop.min(limit);
-            self.integrate_until(t_stop, hook, events)?;
-            if self.state.fallen.is_none() && self.state.time >= limit {
-                let state = self.state.joint;
-                self.fail(self.state.time, FailureKind::FellForward, FailureCause::StepTimeLimit, state, events);
-            }
-            if let Some(p) = self.state.pulse {
-                if self.state.time >= p.until {
-                    self.state.pulse = None;
-                    self.restart_stepper();
-                }
-            }
-        }
-        Ok(())
+        self.advance_to(t_end, false, hook, events)
     }
 
     /// Runs until `n` more heel strikes happened or the walker fell (or `t_max` seconds passed).
@@ -504,12 +532,7 @@ impl Walker {
         let target = self.state.steps + n;
         let t_end = self.state.time + t_max;
         while self.state.steps < target && self.state.fallen.is_none() && self.state.time < t_end {
-            // Advance in slices; heel strikes stop a slice early.
-            let before = self.state.steps;
             self.advance_until_event(t_end, hook, events)?;
-            if self.state.steps == before && self.state.fallen.is_none() && self.state.time >= t_end {
-                break;
-            }
         }
         Ok(())
     }
@@ -521,69 +544,80 @@ impl Walker {
         hook: &mut dyn HeelStrikeHook,
         events: &mut Vec<Event>,
     ) -> Result<(), SimError> {
-        let n0 = events.len();
-        while self.state.time < t_end && events.len() == n0 {
-            let dt = (t_end - self.state.time).min(0.05);
-            let mut t_stop = self.state.time + dt;
+        if !t_end.is_finite() {
+            return Err(SimError::BadInterval(t_end));
+        }
+        self.advance_to(t_end, true, hook, events)
+    }
+
+    /// The integration loop: steps the integrator's frontier past `t_end` (or to the next
+    /// discontinuity), handles events up to `t_end`, and reads the state at `t_end` from the
+    /// dense output. With `stop_at_event`, returns right after the first event.
+    fn advance_to(
+        &mut self,
+        t_end: f64,
+        stop_at_event: bool,
+        hook: &mut dyn HeelStrikeHook,
+        events: &mut Vec<Event>,
+    ) -> Result<(), SimError> {
+        loop {
+            if self.state.fallen.is_some() {
+                self.state.time = self.state.time.max(t_end);
+                return Ok(());
+            }
+            if let Some(ev) = self.state.pending_event {
+                if ev.time <= t_end {
+                    self.handle_event((ev.time, ev.kind), hook, events)?;
+                    if stop_at_event {
+                        return Ok(());
+                    }
+                    continue;
+                }
+                self.report_at(t_end);
+                return Ok(());
+            }
+            let (t, y) = match self.state.frontier {
+                Some(f) if f.t0 + f.h >= t_end => {
+                    self.report_at(t_end);
+                    return Ok(());
+                }
+                Some(f) => (f.t0 + f.h, *self.stepper.y_new()),
+                None => {
+                    if self.state.time >= t_end {
+                        return Ok(());
+                    }
+                    (self.state.time, self.ode_state())
+                }
+            };
+            // Discontinuities of the right-hand side and the step time limit bound the step.
+            let offset = self.offset_at(t);
+            if self.state.frontier.is_some() && offset != self.state.frontier_offset {
+                let ode = Ode { model: &self.model, pd: &self.pd, offset };
+                self.stepper.reset(&ode, &y);
+            }
+            let limit = self.state.step_start + self.options.step_time_limit;
+            let mut t_stop = limit;
             if let Some(p) = self.state.pulse {
-                if p.until > self.state.time {
+                if p.until > t {
                     t_stop = t_stop.min(p.until);
                 }
             }
-            let limit = self.state.step_start + self.options.step_time_limit;
-            t_stop = t_stop.min(limit);
-            self.integrate_until_first(t_stop, hook, events, true)?;
-            if self.state.fallen.is_none() && self.state.time >= limit && events.len() == n0 {
-                let state = self.state.joint;
-                self.fail(self.state.time, FailureKind::FellForward, FailureCause::StepTimeLimit, state, events);
+            if t >= limit {
+                let joint = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
+                self.move_reported(t, &y);
+                self.fail(t, FailureKind::FellForward, FailureCause::StepTimeLimit, joint, events);
+                return Ok(());
             }
-            if let Some(p) = self.state.pulse {
-                if self.state.time >= p.until {
-                    self.state.pulse = None;
-                    self.restart_stepper();
-                }
-            }
-        }
-        Ok(())
-    }
-
-    fn integrate_until(
-        &mut self,
-        t_stop: f64,
-        hook: &mut dyn HeelStrikeHook,
-        events: &mut Vec<Event>,
-    ) -> Result<(), SimError> {
-        self.integrate_until_first(t_stop, hook, events, false)
-    }
-
-    /// Integrates to `t_stop` (handling events); with `stop_at_event`, returns after the first.
-    fn integrate_until_first(
-        &mut self,
-        t_stop: f64,
-        hook: &mut dyn HeelStrikeHook,
-        events: &mut Vec<Event>,
-        stop_at_event: bool,
-    ) -> Result<(), SimError> {
-        while self.state.time < t_stop && self.state.fallen.is_none() {
-            let t = self.state.time;
-            let y = self.ode_state();
             let remaining = t_stop - t;
             let mut h = self.stepper.h_next.min(self.options.max_step);
-            // Land exactly on t_stop rather than leaving a sliver step.
             if h >= remaining * 0.999 {
                 h = remaining;
             }
             if h <= t.abs().max(1.0) * 1e-15 {
-                if remaining <= t.abs().max(1.0) * 1e-14 {
-                    self.state.time = t_stop;
-                    break;
-                }
                 return Err(SimError::StepUnderflow(t));
             }
-            let offset = self.offset_at(t);
             let ode = Ode { model: &self.model, pd: &self.pd, offset };
-            let outcome = self.stepper.attempt(&ode, t, &y, h);
-            if outcome == StepOutcome::Rejected {
+            if self.stepper.attempt(&ode, t, &y, h) == StepOutcome::Rejected {
                 self.state.h_next = self.stepper.h_next;
                 continue;
             }
@@ -591,30 +625,47 @@ impl Walker {
             if !y_new.iter().all(|v| v.is_finite()) {
                 return Err(SimError::NonFinite(t));
             }
+            self.state.frontier = Some(FrontierStep { t0: t, y0: y, h });
+            self.state.frontier_offset = offset;
+            self.state.h_next = self.stepper.h_next;
             let f_new = *self.stepper.f_new();
             let g_new = self.guards_at(&y_new, &f_new);
             let t_new = if h == remaining { t_stop } else { t + h };
-            if let Some(ev) = self.find_event(t, t_new, &g_new) {
-                self.handle_event(ev, hook, events)?;
-                if stop_at_event {
-                    return Ok(());
+            if let Some((time, kind)) = self.find_event(t, t_new, &g_new) {
+                self.state.pending_event = Some(PendingEvent { time, kind });
+            } else {
+                // Diagnostics at integrator nodes.
+                if g_new.heel < 0.0 && g_new_hip_angle(&y_new) <= self.options.phi_min {
+                    self.state.scuff_depth = self.state.scuff_depth.max(-(g_new.scuff - SCUFF_DEPTH));
                 }
-                continue;
+                self.state.friction_needed = self.state.friction_needed.max(g_new.friction);
+                self.guards = g_new;
             }
-            // Diagnostics at integrator nodes.
-            let g_old = self.guards;
-            if g_new.heel < 0.0 && self.state.joint.hip_angle() <= self.options.phi_min {
-                self.state.scuff_depth = self.state.scuff_depth.max(-(g_new.scuff - SCUFF_DEPTH));
-            }
-            let _ = g_old;
-            self.state.friction_needed = self.state.friction_needed.max(g_new.friction);
-            self.state.time = t_new;
-            self.state.joint = Joint { q1: y_new[0], q2: y_new[1], q1d: y_new[2], q2d: y_new[3] };
-            self.state.work = (y_new[4], y_new[5]);
-            self.state.h_next = self.stepper.h_next;
-            self.guards = g_new;
         }
-        Ok(())
+    }
+
+    /// Sets the reported state to the dense output at `t` (inside the frontier step).
+    fn report_at(&mut self, t: f64) {
+        if self.state.time == t {
+            return;
+        }
+        let y = match self.state.frontier {
+            Some(f) if f.t0 + f.h == t => *self.stepper.y_new(),
+            Some(f) => {
+                let ode = Ode { model: &self.model, pd: &self.pd, offset: self.state.frontier_offset };
+                let _ = f;
+                self.stepper.prepare_dense(&ode);
+                self.interpolated(t)
+            }
+            None => return,
+        };
+        self.move_reported(t, &y);
+    }
+
+    fn move_reported(&mut self, t: f64, y: &OdeState) {
+        self.state.time = t;
+        self.state.joint = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
+        self.state.work = (y[4], y[5]);
     }
 
     /// Looks for the earliest event in the last accepted step [t, t_new].
@@ -693,7 +744,7 @@ impl Walker {
         let y = self.interpolated(t);
         let mut f = [0.0; 6];
         if matches!(kind, EventKind::Fail(FailureKind::Flight, _)) {
-            Ode { model: &self.model, pd: &self.pd, offset: self.offset_at(self.state.time) }.rhs(&y, &mut f);
+            Ode { model: &self.model, pd: &self.pd, offset: self.state.frontier_offset }.rhs(&y, &mut f);
         }
         self.guards_at(&y, &f).value(kind)
     }
@@ -727,11 +778,12 @@ impl Walker {
         hook: &mut dyn HeelStrikeHook,
         events: &mut Vec<Event>,
     ) -> Result<(), SimError> {
+        let ode = Ode { model: &self.model, pd: &self.pd, offset: self.state.frontier_offset };
+        self.stepper.prepare_dense(&ode);
         let y = self.interpolated(t_ev);
-        self.state.time = t_ev;
-        self.state.joint = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
-        self.state.work = (y[4], y[5]);
-        self.state.h_next = self.stepper.h_next;
+        self.move_reported(t_ev, &y);
+        self.state.frontier = None;
+        self.state.pending_event = None;
         match kind {
             EventKind::HeelStrike => self.heel_strike(hook, events),
             EventKind::Fail(k, c) => {
@@ -819,9 +871,12 @@ fn g_new_hip_angle(y: &OdeState) -> f64 {
     y[0] - y[1]
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum EventKind {
+/// What an event is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum EventKind {
+    /// A heel strike.
     HeelStrike,
+    /// A failure.
     Fail(FailureKind, FailureCause),
 }
 
