@@ -235,3 +235,28 @@ pub fn calibration_candidate(
         speed: w.cycle.speed,
     }
 }
+
+/// The Fig. 4 map: every (φ_d, kp, kd) of the grids, in grid order (φ_d, then kp, then kd),
+/// evaluated in parallel; `progress` is called once per finished point (from any thread).
+pub fn stability_map(
+    walker: &WalkerParams,
+    options: &SimOptions,
+    phi_ds: &[f64],
+    kps: &[f64],
+    kds: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<StabilityPoint> {
+    let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
+    for &phi_d in phi_ds {
+        for &kp in kps {
+            for &kd in kds {
+                points.push((phi_d, kp, kd));
+            }
+        }
+    }
+    par_map(&points, |&(phi_d, kp, kd)| {
+        let p = stability_point(walker, options, phi_d, kp, kd);
+        progress();
+        p
+    })
+}

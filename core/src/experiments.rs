@@ -205,12 +205,17 @@ impl LearningCurve {
 pub struct PolicyCheck {
     /// Heights tried, m.
     pub heights: Vec<f64>,
-    /// Whether each was overcome (back on the limit cycle without falling).
+    /// Whether each was overcome: back on the limit cycle without falling.
     pub survived: Vec<bool>,
+    /// Whether the walker at least walked on without falling (up to the trial's step cap),
+    /// possibly in another, pulsed gait instead of the nominal cycle.
+    pub walked_on: Vec<bool>,
     /// Failure kind for the heights that were not overcome.
     pub failures: Vec<Option<FailureKind>>,
     /// Largest height h such that every tried height ≤ h was overcome, m (0 if none).
     pub ceiling: f64,
+    /// The same for "walked on without falling", m.
+    pub ceiling_no_fall: f64,
 }
 
 /// Tries a Q-table's greedy policy (or the PD controller alone when `q` is None) on each height.
@@ -236,21 +241,27 @@ pub fn check_policy(config: &SimConfig, q: Option<&QTable>, heights: &[f64]) -> 
         Ok::<_, SimulationError>(w.step_down(*h, &rule, c.as_mut()))
     });
     let mut survived = Vec::new();
+    let mut walked_on = Vec::new();
     let mut failures = Vec::new();
     for o in outcomes {
         let o = o?;
         survived.push(o.survived);
+        walked_on.push(o.failure.is_none());
         failures.push(o.failure);
     }
-    let mut ceiling = 0.0;
-    for (h, s) in heights.iter().zip(&survived) {
-        if *s {
-            ceiling = *h;
-        } else {
-            break;
+    let ceiling_of = |flags: &[bool]| {
+        let mut c = 0.0;
+        for (h, s) in heights.iter().zip(flags) {
+            if *s {
+                c = *h;
+            } else {
+                break;
+            }
         }
-    }
-    Ok(PolicyCheck { heights: heights.to_vec(), survived, failures, ceiling })
+        c
+    };
+    let (ceiling, ceiling_no_fall) = (ceiling_of(&survived), ceiling_of(&walked_on));
+    Ok(PolicyCheck { heights: heights.to_vec(), survived, walked_on, failures, ceiling, ceiling_no_fall })
 }
 
 /// Heights 0, 1, …, `max_mm` mm, for ceilings at 1 mm resolution.
@@ -274,8 +285,9 @@ pub fn feedback_rule_policy(config: &SimConfig, gain: f64) -> QTable {
 }
 
 /// The policy shipped with the FMU and the web demo: of the 20 experiments of the Fig. 9
-/// protocol (base seed `seed`), the one whose greedy policy overcomes the most of the paper's
-/// heights (ties: the lowest experiment number) — the paper also picked "one of the experiments".
+/// protocol (base seed `seed`), the one whose greedy policy walks on without falling after the
+/// most of the paper's heights, then returns to the nominal cycle after the most (ties: the
+/// lowest experiment number) — the paper also picked "one of the experiments".
 pub fn default_policy(seed: u64) -> Result<QTable, SimulationError> {
     let config = SimConfig::default();
     let curve = LearningExperiment::random_steps(config.clone(), seed).run()?;
@@ -291,7 +303,9 @@ pub fn select_best_policy(
     let mut best: Option<(QTable, u32, PolicyCheck, usize)> = None;
     for run in &curve.runs {
         let check = check_policy(config, Some(&run.q), &PAPER_HEIGHTS)?;
-        let score = check.survived.iter().filter(|s| **s).count();
+        // Heights walked on without a fall count most, then returns to the nominal cycle.
+        let score =
+            100 * check.walked_on.iter().filter(|s| **s).count() + check.survived.iter().filter(|s| **s).count();
         if best.as_ref().is_none_or(|b| score > b.3) {
             best = Some((run.q.clone(), run.index, check, score));
         }
@@ -363,6 +377,24 @@ pub struct ScenarioResult {
     pub drops_met: u32,
     /// Step-downs scheduled.
     pub drops_total: u32,
+    /// Absolute mechanical work of the hip over the walk, J.
+    pub hip_work: f64,
+    /// Distance walked by the hip, m.
+    pub distance: f64,
+    /// Steps at which the learning controller acted (φ_act > 0).
+    pub actions: u32,
+}
+
+impl ScenarioResult {
+    /// Whether every step-down was met and the walk ended standing.
+    pub fn passed(&self) -> bool {
+        self.fall.is_none() && self.drops_met == self.drops_total
+    }
+
+    /// Hip work per metre walked, J/m.
+    pub fn work_per_metre(&self) -> f64 {
+        self.hip_work / self.distance
+    }
 }
 
 /// Walks the scenario with the greedy policy of `q` (or PD alone when `q` is None).
@@ -388,7 +420,11 @@ pub fn run_scenario(
         fall: None,
         drops_met: 0,
         drops_total: scenario.heights.len() as u32,
+        hip_work: 0.0,
+        distance: 0.0,
+        actions: 0,
     };
+    let x_start = sim.observe().hip[0];
     let mut next_drop = 0usize;
     let mut events = Vec::new();
     let lp = config.learning;
@@ -409,6 +445,9 @@ pub fn run_scenario(
                         out.drops_met += 1;
                     }
                     let triggered = q.is_some() && *omega_dv > lp.trigger;
+                    if *phi_act > 0.0 {
+                        out.actions += 1;
+                    }
                     out.strikes.push(ScenarioStrike {
                         time: strike.time,
                         contact: strike.contact,
@@ -431,5 +470,8 @@ pub fn run_scenario(
             break;
         }
     }
+    let o = sim.observe();
+    out.hip_work = sim.walker().state().work.1;
+    out.distance = o.hip[0] - x_start;
     Ok(out)
 }

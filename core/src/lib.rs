@@ -7,11 +7,14 @@
 
 pub mod analysis;
 pub mod dynamics;
+pub mod experiments;
 pub mod gait;
+pub mod golden;
 pub mod impact;
 pub mod integrator;
 pub mod learning;
 pub mod params;
+pub mod reproduction;
 pub mod sarsa;
 pub mod simulation;
 pub mod terrain;

@@ -1,0 +1,230 @@
+//! Cross-target determinism reference: a fixed PD walk over a 36 mm step-down, a short fixed
+//! learning experiment and a greedy walk with the learned table, all run through the public
+//! [`Simulation`] API and reduced to a digest (64-bit FNV-1a over the IEEE-754 bits of every
+//! sample, event and Q value).
+//!
+//! The committed [`GOLDEN_DIGEST`] is checked natively (`core/tests/golden.rs`) and in wasm32
+//! under Node and headless Chromium (`wasm/tests/`, `tests/web/bench.mjs`): equal digests show
+//! the physics, the learning and their random draws are bit-for-bit the same on every target.
+//! If a change to the core is meant to change results, record the new value printed by
+//! `cargo test -p biped-core --test golden -- --nocapture`.
+
+use crate::simulation::{ControllerMode, SimConfig, SimEvent, Simulation, SimulationError};
+use crate::terrain::StepDown;
+use crate::walker::FailureKind;
+
+/// The committed digest of [`reference_run`] (trajectory part, then learning part; hex).
+pub const GOLDEN_DIGEST: &str = "0000000000000000-0000000000000000";
+
+/// Seed of the reference learning experiment.
+pub const GOLDEN_SEED: u64 = 2024;
+/// Step-down of the reference runs, m.
+pub const GOLDEN_DROP: f64 = 0.036;
+/// Position of the step-down edge in the PD walk, m along the floor.
+pub const GOLDEN_EDGE: f64 = 0.7;
+/// Duration of each sampled walk, s.
+pub const GOLDEN_WALK_SECONDS: f64 = 5.0;
+/// Sampling interval of the walks, s (also the `advance` interval).
+pub const GOLDEN_SAMPLE_INTERVAL: f64 = 0.01;
+/// Learning trials with exploration (ε = 0.3), then greedy trials (ε = 0).
+pub const GOLDEN_TRIALS: (u32, u32) = (15, 5);
+
+/// 64-bit FNV-1a hash (offset basis 0xcbf29ce484222325, prime 0x100000001b3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fnv1a(u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Fnv1a {
+    /// A fresh hash.
+    pub const fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    /// Hashes bytes.
+    pub fn bytes(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= u64::from(*b);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    /// Hashes an integer (little-endian bytes).
+    pub fn u64(&mut self, v: u64) {
+        self.bytes(&v.to_le_bytes());
+    }
+    /// Hashes a float by its bits (`-0.0` and `0.0` differ, every NaN payload counts).
+    pub fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    /// The hash value.
+    pub fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+/// What [`reference_run`] computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GoldenReport {
+    /// Digest of the PD walk over the step-down (samples and events).
+    pub trajectory: u64,
+    /// Digest of the learning experiment (trial summaries, Q-table, greedy policy, greedy walk).
+    pub learning: u64,
+    /// Samples hashed in both walks.
+    pub samples: u32,
+    /// Heel strikes in both walks.
+    pub heel_strikes: u32,
+    /// Whether the PD walk fell (it should: 36 mm is beyond PD alone).
+    pub pd_fell: bool,
+    /// Whether the greedy walk with the learned table fell.
+    pub learned_fell: bool,
+    /// Average reward per step P of the first learning trial.
+    pub p_first: f64,
+    /// Average reward per step of the last learning trial.
+    pub p_last: f64,
+}
+
+impl GoldenReport {
+    /// The digest as text, comparable with [`GOLDEN_DIGEST`].
+    pub fn digest(&self) -> String {
+        format!("{:016x}-{:016x}", self.trajectory, self.learning)
+    }
+}
+
+fn failure_code(kind: Option<FailureKind>) -> u64 {
+    match kind {
+        None => 0,
+        Some(FailureKind::FellForward) => 1,
+        Some(FailureKind::FellBackward) => 2,
+        Some(FailureKind::Flight) => 3,
+    }
+}
+
+/// Walks `seconds` in steps of [`GOLDEN_SAMPLE_INTERVAL`], hashing the observation after each
+/// step and every event; returns (samples, heel strikes, fell).
+fn sampled_walk(sim: &mut Simulation, seconds: f64, h: &mut Fnv1a) -> Result<(u32, u32, bool), SimulationError> {
+    let n = libm::round(seconds / GOLDEN_SAMPLE_INTERVAL) as u32;
+    let mut events = Vec::new();
+    let (mut strikes, mut fell) = (0, false);
+    for _ in 0..n {
+        events.clear();
+        sim.advance_into(GOLDEN_SAMPLE_INTERVAL, &mut events)?;
+        for e in &events {
+            match e {
+                SimEvent::HeelStrike { strike, omega_dv, phi_act } => {
+                    strikes += 1;
+                    h.u64(1);
+                    for v in [strike.time, strike.post.q1, strike.post.q2, strike.post.q1d, strike.post.q2d] {
+                        h.f64(v);
+                    }
+                    for v in [strike.contact[0], strike.contact[1], strike.drop, *omega_dv, *phi_act] {
+                        h.f64(v);
+                    }
+                }
+                SimEvent::Fall(f) => {
+                    fell = true;
+                    h.u64(2);
+                    h.f64(f.time);
+                    h.u64(failure_code(Some(f.kind)));
+                }
+                SimEvent::TrialEnded(t) => {
+                    h.u64(3);
+                    h.f64(t.average_reward);
+                }
+            }
+        }
+        let o = sim.observe();
+        for v in [o.time, o.q1, o.q2, o.q1d, o.q2d, o.hip_torque, o.hip[0], o.hip[1], o.energy] {
+            h.f64(v);
+        }
+        for v in [o.stance_foot[0], o.stance_foot[1], o.swing_foot[0], o.swing_foot[1], o.phi_act] {
+            h.f64(v);
+        }
+    }
+    Ok((n, strikes, fell))
+}
+
+/// The reference run: (1) a PD walk of [`GOLDEN_WALK_SECONDS`] over a [`GOLDEN_DROP`] step-down
+/// at [`GOLDEN_EDGE`]; (2) [`GOLDEN_TRIALS`] learning trials at that drop (seed
+/// [`GOLDEN_SEED`]); (3) a greedy walk with the learned table over the same drop.
+pub fn reference_run() -> Result<GoldenReport, SimulationError> {
+    let pd_config =
+        SimConfig { terrain: vec![StepDown { position: GOLDEN_EDGE, height: GOLDEN_DROP }], ..SimConfig::default() };
+    let mut sim = Simulation::new(pd_config)?;
+    let mut traj = Fnv1a::new();
+    traj.f64(sim.nominal().omega_st);
+    let (samples_pd, strikes_pd, pd_fell) = sampled_walk(&mut sim, GOLDEN_WALK_SECONDS, &mut traj)?;
+
+    let learn_config = SimConfig {
+        mode: ControllerMode::Learning,
+        seed: GOLDEN_SEED,
+        trial_drops: vec![GOLDEN_DROP],
+        ..SimConfig::default()
+    };
+    let mut sim = Simulation::new(learn_config)?;
+    let mut learn = Fnv1a::new();
+    let mut trials = sim.train_trials(GOLDEN_TRIALS.0)?;
+    sim.set_epsilon(0.0)?;
+    trials.extend(sim.train_trials(GOLDEN_TRIALS.1)?);
+    for t in &trials {
+        learn.u64(u64::from(t.index));
+        learn.f64(t.drop);
+        learn.u64(u64::from(t.steps));
+        learn.f64(t.average_reward);
+        learn.u64(failure_code(t.failure));
+        learn.u64(u64::from(t.converged));
+    }
+    for v in sim.controller().agent.q().values() {
+        learn.f64(*v);
+    }
+    for v in sim.controller().greedy_policy() {
+        learn.f64(v);
+    }
+    sim.set_mode(ControllerMode::Learned);
+    sim.schedule_step_down(GOLDEN_DROP)?;
+    let (samples_l, strikes_l, learned_fell) = sampled_walk(&mut sim, GOLDEN_WALK_SECONDS, &mut learn)?;
+
+    Ok(GoldenReport {
+        trajectory: traj.finish(),
+        learning: learn.finish(),
+        samples: samples_pd + samples_l,
+        heel_strikes: strikes_pd + strikes_l,
+        pd_fell,
+        learned_fell,
+        p_first: trials.first().map_or(0.0, |t| t.average_reward),
+        p_last: trials.last().map_or(0.0, |t| t.average_reward),
+    })
+}
+
+/// Walks the nominal PD gait (no step-down) for `seconds` in `advance` calls of `frame` s, the
+/// workload of the speed benchmark (`core/examples/sim_speed.rs`, `tests/web/bench.mjs`);
+/// returns the heel strikes taken.
+pub fn nominal_walk(sim: &mut Simulation, seconds: f64, frame: f64) -> Result<u32, SimulationError> {
+    let n = libm::round(seconds / frame) as u64;
+    let mut events = Vec::new();
+    let mut strikes = 0;
+    for _ in 0..n {
+        events.clear();
+        sim.advance_into(frame, &mut events)?;
+        strikes += events.iter().filter(|e| matches!(e, SimEvent::HeelStrike { .. })).count() as u32;
+    }
+    Ok(strikes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_matches_the_reference_vectors() {
+        let mut h = Fnv1a::new();
+        assert_eq!(h.finish(), 0xcbf2_9ce4_8422_2325);
+        h.bytes(b"a");
+        assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c);
+        let mut h = Fnv1a::new();
+        h.bytes(b"foobar");
+        assert_eq!(h.finish(), 0x8594_4171_f739_67e8);
+    }
+}
