@@ -181,22 +181,22 @@ impl LearningCurve {
 
     /// Mean of P over trials `from..to` (0-based, half-open).
     pub fn mean_over(&self, from: usize, to: usize) -> f64 {
-        let s = &self.mean[from.min(self.mean.len())..to.min(self.mean.len())];
-        if s.is_empty() {
-            f64::NAN
-        } else {
-            s.iter().sum::<f64>() / s.len() as f64
-        }
+        mean_of_range(&self.mean, from, to)
     }
 
     /// Fraction of all trials in `from..to` that fell.
     pub fn fell_over(&self, from: usize, to: usize) -> f64 {
-        let s = &self.fell_fraction[from.min(self.fell_fraction.len())..to.min(self.fell_fraction.len())];
-        if s.is_empty() {
-            f64::NAN
-        } else {
-            s.iter().sum::<f64>() / s.len() as f64
-        }
+        mean_of_range(&self.fell_fraction, from, to)
+    }
+}
+
+/// Mean of `xs[from..to]` (clamped to the slice; NaN when empty).
+fn mean_of_range(xs: &[f64], from: usize, to: usize) -> f64 {
+    let s = &xs[from.min(xs.len())..to.min(xs.len())];
+    if s.is_empty() {
+        f64::NAN
+    } else {
+        s.iter().sum::<f64>() / s.len() as f64
     }
 }
 

@@ -147,6 +147,12 @@ fn explore_off(trials: u32, paper_off: u32, paper_n: u32) -> u32 {
     ((f64::from(trials) * f64::from(paper_off) / f64::from(paper_n)).round() as u32).min(trials)
 }
 
+/// The paper's experiment with other counts; exploration stops at the same fraction of the trials.
+fn scaled(paper: LearningExperiment, experiments: u32, trials: u32) -> LearningExperiment {
+    let explore_trials = explore_off(trials, paper.explore_trials, paper.trials);
+    LearningExperiment { experiments, trials, explore_trials, ..paper }
+}
+
 /// Runs the whole reproduction; `phase` is told the name of each phase as it starts.
 pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Result<Reproduction, SimulationError> {
     let config = SimConfig::default();
@@ -177,25 +183,18 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
     lap("pd-tolerance", &mut timings, &mut clock);
 
     phase("Fig. 8: fixed 36 mm step-down");
-    let fixed_exp = LearningExperiment {
-        experiments: options.experiments,
-        trials: options.trials_fixed,
-        explore_trials: explore_off(options.trials_fixed, 15, 20),
-        ..LearningExperiment::fixed_step(config.clone(), options.seed)
-    };
-    let fixed = fixed_exp.run()?;
-    let fixed_baseline = fixed_exp.baseline().run()?;
+    let fixed_exp =
+        scaled(LearningExperiment::fixed_step(config.clone(), options.seed), options.experiments, options.trials_fixed);
+    let (fixed, fixed_baseline) = (fixed_exp.run()?, fixed_exp.baseline().run()?);
     lap("fig8", &mut timings, &mut clock);
 
     phase("Fig. 9: random step-downs");
-    let random_exp = LearningExperiment {
-        experiments: options.experiments,
-        trials: options.trials_random,
-        explore_trials: explore_off(options.trials_random, 130, 150),
-        ..LearningExperiment::random_steps(config.clone(), options.seed)
-    };
-    let random = random_exp.run()?;
-    let random_baseline = random_exp.baseline().run()?;
+    let random_exp = scaled(
+        LearningExperiment::random_steps(config.clone(), options.seed),
+        options.experiments,
+        options.trials_random,
+    );
+    let (random, random_baseline) = (random_exp.run()?, random_exp.baseline().run()?);
     lap("fig9", &mut timings, &mut clock);
 
     phase("test scenario (Figs. 10-12)");
@@ -279,12 +278,11 @@ fn forty_mm_variants(base: &SimConfig, options: &ReproduceOptions) -> Result<Vec
     let sc = Scenario::default();
     let mut out = Vec::new();
     for (name, description, config) in list {
-        let exp = LearningExperiment {
-            experiments: options.variant_experiments,
-            trials: options.trials_random,
-            explore_trials: explore_off(options.trials_random, 130, 150),
-            ..LearningExperiment::random_steps(config.clone(), options.seed)
-        };
+        let exp = scaled(
+            LearningExperiment::random_steps(config.clone(), options.seed),
+            options.variant_experiments,
+            options.trials_random,
+        );
         let curve = match exp.run() {
             Ok(c) => c,
             Err(SimulationError::NoGait(_)) => continue,

@@ -7,7 +7,7 @@ use crate::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
 use crate::sarsa::QTable;
 use crate::terrain::{StepDown, Terrain};
 use crate::trial::{TrialContext, TrialSetup, TrialSummary};
-use crate::walker::{Event, FailureKind, HeelStrike, HeelStrikeHook, Pulse, SimError, Walker, WalkerState};
+use crate::walker::{Event, FailureKind, HeelStrike, SimError, Walker, WalkerState};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -196,6 +196,17 @@ pub const SNAPSHOT_FORMAT: &str = "biped-rl/simulation";
 /// Current snapshot version.
 pub const SNAPSHOT_VERSION: u32 = 1;
 
+/// The bookkeeping of trials, shared by the running simulation and its snapshot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrialBook {
+    trials: Vec<TrialSummary>,
+    trial_rng: Xoshiro256PlusPlus,
+    trial_drop: f64,
+    trial_count: u32,
+    last_omega_dv: f64,
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Snapshot {
@@ -205,11 +216,7 @@ struct Snapshot {
     nominal: LimitCycle,
     walker: WalkerState,
     controller: LearningController,
-    trials: Vec<TrialSummary>,
-    trial_rng: Xoshiro256PlusPlus,
-    trial_drop: f64,
-    trial_count: u32,
-    last_omega_dv: f64,
+    book: TrialBook,
 }
 
 /// The running simulation.
@@ -219,23 +226,8 @@ pub struct Simulation {
     nominal: LimitCycle,
     walker: Walker,
     controller: LearningController,
-    trials: Vec<TrialSummary>,
-    trial_rng: Xoshiro256PlusPlus,
-    trial_drop: f64,
-    trial_count: u32,
-    last_omega_dv: f64,
+    book: TrialBook,
     scratch: Vec<Event>,
-}
-
-/// The controller hook used inside `advance`: learning controller plus step-down scheduling.
-struct Hook<'a> {
-    controller: &'a mut LearningController,
-}
-
-impl HeelStrikeHook for Hook<'_> {
-    fn on_heel_strike(&mut self, strike: &HeelStrike) -> Option<Pulse> {
-        self.controller.on_heel_strike(strike)
-    }
 }
 
 impl Simulation {
@@ -254,20 +246,10 @@ impl Simulation {
             Terrain::new(config.terrain.clone())?,
             context(&config, &nominal).start_joint(),
         )?;
-        let mut sim = Self {
-            config,
-            nominal,
-            walker,
-            controller,
-            trials: Vec::new(),
-            trial_rng,
-            trial_drop: 0.0,
-            trial_count: 1,
-            last_omega_dv: 0.0,
-            scratch: Vec::new(),
-        };
+        let book = TrialBook { trials: Vec::new(), trial_rng, trial_drop: 0.0, trial_count: 1, last_omega_dv: 0.0 };
+        let mut sim = Self { config, nominal, walker, controller, book, scratch: Vec::new() };
         sim.controller.begin_trial();
-        sim.trial_drop = sim.draw_trial_drop();
+        sim.book.trial_drop = sim.draw_trial_drop();
         Ok(sim)
     }
 
@@ -289,7 +271,7 @@ impl Simulation {
     }
     /// Summaries of the finished trials (the P curve is their `average_reward`).
     pub fn trials(&self) -> &[TrialSummary] {
-        &self.trials
+        &self.book.trials
     }
     /// Time, s.
     pub fn time(&self) -> f64 {
@@ -305,7 +287,7 @@ impl Simulation {
             0 => 0.0,
             1 => self.config.trial_drops[0],
             n => {
-                let i = ((u128::from(self.trial_rng.next_u64()) * n as u128) >> 64) as usize;
+                let i = ((u128::from(self.book.trial_rng.next_u64()) * n as u128) >> 64) as usize;
                 self.config.trial_drops[i]
             }
         }
@@ -381,12 +363,12 @@ impl Simulation {
             swing_foot,
             stance_leg: s.stance_leg,
             steps: s.steps,
-            trials: self.trial_count,
+            trials: self.book.trial_count,
             fallen: s.fallen.is_some(),
-            omega_dv: self.last_omega_dv,
+            omega_dv: self.book.last_omega_dv,
             phi_act,
             last_reward: self.controller.trial_steps.last().map_or(0.0, |r| r.reward),
-            last_trial_average_reward: self.trials.last().map_or(0.0, |t| t.average_reward),
+            last_trial_average_reward: self.book.trials.last().map_or(0.0, |t| t.average_reward),
             energy: self.walker.energy(),
         }
     }
@@ -412,15 +394,14 @@ impl Simulation {
                 self.walker.advance(remaining, &mut crate::walker::NoPulse, &mut self.scratch)?;
                 break;
             }
-            let mut hook = Hook { controller: &mut self.controller };
-            self.walker.advance_until_event(t_end, &mut hook, &mut self.scratch)?;
+            self.walker.advance_until_event(t_end, &mut self.controller, &mut self.scratch)?;
             let mut restart_at = None;
             if let Some(ev) = self.scratch.first().copied() {
                 match ev {
                     Event::HeelStrike(hs) => {
                         let rec = self.controller.trial_steps.last().copied();
                         let omega_dv = rec.map_or(hs.post.q1d - self.nominal.omega_st, |r| r.omega_dv);
-                        self.last_omega_dv = omega_dv;
+                        self.book.last_omega_dv = omega_dv;
                         out.push(SimEvent::HeelStrike {
                             strike: hs,
                             omega_dv,
@@ -450,9 +431,9 @@ impl Simulation {
 
     fn after_heel_strike(&mut self, step: u32) {
         let setup = self.config.trial.steps_before_drop;
-        if step == setup && self.trial_drop > 0.0 {
+        if step == setup && self.book.trial_drop > 0.0 {
             // Heights were validated; this cannot fail.
-            let _ = self.walker.schedule_step_down(self.trial_drop);
+            let _ = self.walker.schedule_step_down(self.book.trial_drop);
         }
     }
 
@@ -474,14 +455,14 @@ impl Simulation {
 
     fn record_trial(&mut self, failure: Option<FailureKind>, converged: bool, out: &mut Vec<SimEvent>) {
         let summary = TrialSummary {
-            index: self.trials.len() as u32,
-            drop: self.trial_drop,
+            index: self.book.trials.len() as u32,
+            drop: self.book.trial_drop,
             steps: self.controller.trial_steps.len() as u32,
             average_reward: self.controller.average_reward(),
             failure,
             converged,
         };
-        self.trials.push(summary);
+        self.book.trials.push(summary);
         out.push(SimEvent::TrialEnded(summary));
     }
 
@@ -497,11 +478,11 @@ impl Simulation {
             time,
         )?;
         self.walker.set_external_offset(offset)?;
-        self.trial_count += 1;
+        self.book.trial_count += 1;
         self.controller.begin_trial();
-        self.trial_drop = self.draw_trial_drop();
-        if self.config.trial.steps_before_drop == 0 && self.trial_drop > 0.0 {
-            self.walker.schedule_step_down(self.trial_drop)?;
+        self.book.trial_drop = self.draw_trial_drop();
+        if self.config.trial.steps_before_drop == 0 && self.book.trial_drop > 0.0 {
+            self.walker.schedule_step_down(self.book.trial_drop)?;
         }
         Ok(())
     }
@@ -528,9 +509,9 @@ impl Simulation {
         let mut out = Vec::with_capacity(n as usize);
         for _ in 0..n {
             let drop = self.draw_trial_drop();
-            let index = self.trials.len() as u32;
+            let index = self.book.trials.len() as u32;
             let summary = ctx.run(&mut self.controller, drop, index)?;
-            self.trials.push(summary);
+            self.book.trials.push(summary);
             out.push(summary);
         }
         self.controller.mode = mode;
@@ -559,11 +540,7 @@ impl Simulation {
             nominal: self.nominal.clone(),
             walker: self.walker.state().clone(),
             controller: self.controller.clone(),
-            trials: self.trials.clone(),
-            trial_rng: self.trial_rng.clone(),
-            trial_drop: self.trial_drop,
-            trial_count: self.trial_count,
-            last_omega_dv: self.last_omega_dv,
+            book: self.book.clone(),
         };
         serde_json::to_vec(&snap).unwrap_or_default()
     }
@@ -604,11 +581,7 @@ impl Simulation {
             nominal: snap.nominal,
             walker,
             controller: snap.controller,
-            trials: snap.trials,
-            trial_rng: snap.trial_rng,
-            trial_drop: snap.trial_drop,
-            trial_count: snap.trial_count,
-            last_omega_dv: snap.last_omega_dv,
+            book: snap.book,
             scratch: Vec::new(),
         })
     }
