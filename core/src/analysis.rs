@@ -1,7 +1,7 @@
 //! The paper's analyses of the PD controller: the stable (kp, kd) region (Fig. 4), step-down
 //! tolerance, and the calibration search for the open parameters.
 
-use crate::gait::{limit_cycle, CycleSolver, LimitCycle, DEFAULT_GUESS};
+use crate::gait::{find_cycle, CycleSolver, LimitCycle};
 use crate::learning::{AgentMode, LearningController, LearningParams};
 use crate::params::{PdParams, SimOptions, WalkerParams};
 use crate::trial::{TrialContext, TrialSetup, TrialSummary};
@@ -61,7 +61,7 @@ impl PdWalker {
     /// Finds the nominal cycle; `None` when there is no stable one from the default guess.
     pub fn new(walker: WalkerParams, pd: PdParams, options: SimOptions) -> Option<Self> {
         let solver = CycleSolver { settle_steps: 30, ..CycleSolver::default() };
-        let cycle = limit_cycle(&walker, &pd, &options, DEFAULT_GUESS, &solver).ok()?;
+        let cycle = find_cycle(&walker, &pd, &options, &solver).ok()?;
         cycle.stable.then_some(Self { walker, pd, options, cycle })
     }
 
@@ -133,7 +133,7 @@ pub struct StabilityPoint {
     pub kp: f64,
     /// kd, N·m·s/rad.
     pub kd: f64,
-    /// Whether a stable period-1 gait exists (reached from the default start).
+    /// Whether a stable period-1 gait exists (reached from one of `gait::GUESSES`).
     pub stable: bool,
     /// Largest Floquet modulus (NaN when no cycle was found).
     pub max_floquet: f64,
@@ -145,7 +145,7 @@ pub struct StabilityPoint {
 pub fn stability_point(walker: &WalkerParams, options: &SimOptions, phi_d: f64, kp: f64, kd: f64) -> StabilityPoint {
     let pd = PdParams { kp, kd, phi_d, passive: false };
     let solver = CycleSolver { settle_steps: 30, rtol: 1e-10, atol: 1e-12, tolerance: 1e-9, ..CycleSolver::default() };
-    match limit_cycle(walker, &pd, options, DEFAULT_GUESS, &solver) {
+    match find_cycle(walker, &pd, options, &solver) {
         Ok(c) => StabilityPoint { phi_d, kp, kd, stable: c.stable, max_floquet: c.floquet_moduli[0], speed: c.speed },
         Err(_) => StabilityPoint { phi_d, kp, kd, stable: false, max_floquet: f64::NAN, speed: f64::NAN },
     }
@@ -156,7 +156,8 @@ pub fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n <= 1 {
         return vec![lo];
     }
-    (0..n).map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64).collect()
+    // The last point is exactly `hi` (no round-off from the step).
+    (0..n).map(|i| if i == n - 1 { hi } else { lo + (hi - lo) * i as f64 / (n - 1) as f64 }).collect()
 }
 
 /// Maps `f` over `items` in parallel (rayon when the `parallel` feature is on); the order and

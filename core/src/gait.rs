@@ -15,6 +15,42 @@ pub type SectionState = [f64; 3];
 /// The calibrated default gait's section state (model notes §4), a good first guess.
 pub const DEFAULT_GUESS: SectionState = [-0.2018, 1.2849, 1.0346];
 
+/// Starting points tried in turn by [`find_cycle`]: the calibrated gait first, then faster and
+/// slower gaits so that other masses and gains (e.g. the uniform-rod preset) are found too.
+pub const GUESSES: [SectionState; 8] = [
+    DEFAULT_GUESS,
+    [-0.3, 2.5, 0.0],
+    [-0.25, 1.8, 0.5],
+    [-0.15, 1.0, 0.8],
+    [-0.35, 2.0, 1.5],
+    [-0.4, 1.5, 1.0],
+    [-0.45, 2.0, 0.5],
+    [-0.35, 1.0, 1.2],
+];
+
+/// The first stable period-1 cycle reached from [`GUESSES`] (walking `solver.settle_steps`
+/// from each before the Newton solve); else the first cycle found, stable or not.
+pub fn find_cycle(
+    params: &WalkerParams,
+    pd: &PdParams,
+    options: &SimOptions,
+    solver: &CycleSolver,
+) -> Result<LimitCycle, GaitError> {
+    let mut first: Option<Result<LimitCycle, GaitError>> = None;
+    for guess in GUESSES {
+        let r = limit_cycle(params, pd, options, guess, solver);
+        if let Ok(c) = &r {
+            if c.stable {
+                return r;
+            }
+        }
+        if first.as_ref().is_none_or(|f| f.is_err() && r.is_ok()) {
+            first = Some(r);
+        }
+    }
+    first.unwrap_or(Err(GaitError::NoConvergence(f64::NAN)))
+}
+
 /// Why no limit cycle was found.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum GaitError {

@@ -354,7 +354,8 @@ impl<const N: usize> Dop853<N> {
         }
         let err = h.abs() * err * (1.0 / (n_err as f64 * deno)).sqrt();
 
-        let fac11 = libm::pow(err, 1.0 / 8.0);
+        // err^(1/8) by three square roots: exact per IEEE and far cheaper than pow.
+        let fac11 = libm::sqrt(libm::sqrt(libm::sqrt(err)));
         if err <= 1.0 {
             let fac = (fac11 / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_new = (h / fac).min(self.tol.max_step);

@@ -173,8 +173,8 @@ impl Default for SimOptions {
             fall_angle: 1.2,
             step_time_limit: 3.0,
             scuff_is_failure: false,
-            rtol: 1e-10,
-            atol: 1e-12,
+            rtol: 1e-9,
+            atol: 1e-11,
             max_step: 0.05,
         }
     }
@@ -193,7 +193,7 @@ impl SimOptions {
         check("step_time_limit", self.step_time_limit, self.step_time_limit > 0.0, "must be a finite time > 0")?;
         check("rtol", self.rtol, self.rtol >= 1e-14 && self.rtol <= 1e-2, "must be in [1e-14, 1e-2]")?;
         check("atol", self.atol, self.atol > 0.0 && self.atol <= 1e-2, "must be in (0, 1e-2]")?;
-        check("max_step", self.max_step, self.max_step > 0.0 && self.max_step <= 1.0, "must be in (0, 1] s")?;
+        check("max_step", self.max_step, self.max_step >= 1e-6 && self.max_step <= 1.0, "must be in [1e-6, 1] s")?;
         Ok(())
     }
 }

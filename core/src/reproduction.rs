@@ -380,7 +380,7 @@ fn claims(r: &Reproduction) -> Vec<Claim> {
         claim: "the tuned PD gait at φ_d = 0.5 rad lies in the stable region of Fig. 4".into(),
         paper: "stable".into(),
         ours: format!(
-            "kp {} kd {}: |λ|max = {:.3}, speed {:.3} m/s",
+            "kp {} kd {}: largest Floquet modulus {:.3}, speed {:.3} m/s",
             r.config.pd.kp, r.config.pd.kd, r.cycle.floquet_moduli[0], r.cycle.speed
         ),
         holds: stable_default,

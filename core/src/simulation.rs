@@ -1,7 +1,7 @@
 //! The running simulation that adapters drive (FMU, wasm, CLI): plant, PD, learning controller,
 //! trials and their statistics, with one serde snapshot of everything.
 
-use crate::gait::{limit_cycle, CycleSolver, LimitCycle, DEFAULT_GUESS};
+use crate::gait::{find_cycle, CycleSolver, LimitCycle};
 use crate::learning::{AgentMode, LearningController, LearningParams};
 use crate::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
 use crate::sarsa::QTable;
@@ -600,7 +600,7 @@ fn context(config: &SimConfig, nominal: &LimitCycle) -> TrialContext {
 /// The nominal limit cycle for a configuration (settles from the default guess first).
 pub fn nominal_cycle(config: &SimConfig) -> Result<LimitCycle, SimulationError> {
     let solver = CycleSolver { settle_steps: 20, ..CycleSolver::default() };
-    let c = limit_cycle(&config.walker, &config.pd, &config.options, DEFAULT_GUESS, &solver)
+    let c = find_cycle(&config.walker, &config.pd, &config.options, &solver)
         .map_err(|e| SimulationError::NoGait(e.to_string()))?;
     if !c.stable {
         return Err(SimulationError::NoGait(format!(

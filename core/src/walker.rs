@@ -486,7 +486,7 @@ impl Walker {
         let d = self.model.d;
         let sole = self.state.floor_y + self.model.swing_sole_height(j.q1, j.q2);
         let heel = sole - self.landing_floor(y);
-        let heel_rate = d * (-sin(j.q1) * j.q1d + sin(j.q2) * j.q2d);
+        let heel_rate = d * (-libm::sin(j.q1) * j.q1d + libm::sin(j.q2) * j.q2d);
         let force = self.model.contact_force(&j, f[2], f[3]);
         let friction = if force[1] > 0.0 { (force[0] / force[1]).abs() } else { f64::INFINITY };
         Guards {

@@ -1,0 +1,63 @@
+//! The top-level command line: global options and the subcommands.
+
+use crate::commands::{bench, calibrate, cycle, reproduce, stability_map, tolerance, walk};
+use crate::output::Global;
+use clap::{Parser, Subcommand};
+
+const AFTER_HELP: &str = "\
+Parameters: every plant, controller and integrator parameter is a flag of each subcommand.
+Their values come from, in increasing precedence: the built-in defaults (the calibrated
+\"paper\" preset), --preset, --params FILE (TOML or JSON shaped like biped_core::SimConfig:
+sections [walker], [pd], [options], [learning], [trial], ...), then the individual flags.
+Values are checked by biped-core; a bad value names the parameter.
+
+Exit codes: 0 success, 1 the computation failed (e.g. no walking gait, cannot write a file),
+2 usage error (unknown flag, bad flag value, bad parameter file).";
+
+/// Simulate, analyse and calibrate the PD-controlled two-link walker of "Reinforcement Learning
+/// Control for Biped Robot Walking on Uneven Surfaces", and reproduce its Figs. 4 and 5.
+#[derive(Debug, Parser)]
+#[command(name = "biped", version, after_help = AFTER_HELP, propagate_version = true)]
+pub struct Cli {
+    /// Print machine-readable JSON on stdout (and nothing else on stdout).
+    #[arg(long, global = true)]
+    pub json: bool,
+    /// Never show progress bars (they are already hidden when stderr is not a terminal).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// Worker threads for parallel sweeps (default: rayon's choice, RAYON_NUM_THREADS or one per core).
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub threads: Option<u32>,
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+impl Cli {
+    /// The options every command sees.
+    pub fn global(&self) -> Global {
+        Global { json: self.json, quiet: self.quiet }
+    }
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The period-1 limit cycle of the PD gait: figures of the gait, Floquet multipliers, and
+    /// the paper's Fig. 5 (phase plots, set-point, torque) as SVG + CSV.
+    Cycle(cycle::CycleArgs),
+    /// Walk for a while on a flat floor (optionally with one step-down) and list the heel strikes.
+    Walk(walk::WalkArgs),
+    /// The paper's Fig. 4: stable (kp, kd) region for several set-points φ_d, as SVG + CSV.
+    StabilityMap(stability_map::StabilityMapArgs),
+    /// PD-only step-down tolerance (bisection) and the outcome on the paper's heights 12–40 mm.
+    Tolerance(tolerance::ToleranceArgs),
+    /// The reproducible search for the open parameters (kp, kd, optionally c and M_h) that meet
+    /// the paper's fact: PD alone survives a 12 mm step-down but none of 16–40 mm.
+    Calibrate(calibrate::CalibrateArgs),
+    /// Simulator speed (real-time factor on one thread) and the wall time of the Fig. 4 map.
+    Bench(bench::BenchArgs),
+    /// Everything of the paper in one run: Figs. 4, 5, 8–12, PD tolerance, the 40 mm question,
+    /// `REPORT.md` with the claim-by-claim table and `summary.json`.
+    Reproduce(reproduce::ReproduceArgs),
+}

@@ -1,0 +1,9 @@
+//! The subcommands: each parses its flags, runs core analyses and presents the results.
+
+pub mod bench;
+pub mod calibrate;
+pub mod cycle;
+pub mod reproduce;
+pub mod stability_map;
+pub mod tolerance;
+pub mod walk;

@@ -1,0 +1,214 @@
+//! `biped stability-map`: the paper's Fig. 4, the stable (kp, kd) region for several φ_d.
+
+use crate::args::{ParamArgs, Resolved};
+use crate::error::CliError;
+use crate::figures::fig4;
+use crate::grid_args::{check_list, GainGrid, GainGridArgs};
+use crate::output::{emit, path_strings, Global};
+use crate::progress;
+use crate::table::TextTable;
+use biped_core::analysis::{par_map, stability_point, StabilityPoint};
+use biped_core::{SimOptions, WalkerParams};
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Default grid resolution (kp, kd).
+pub const DEFAULT_STEPS: (usize, usize) = (40, 40);
+
+/// Flags of `biped stability-map`.
+#[derive(Debug, Clone, Args)]
+#[command(after_help = "\
+Each grid point runs biped_core::analysis::stability_point: settle 30 steps from the calibrated
+gait, Newton-solve the period-1 cycle and test its Floquet multipliers. Points are evaluated in
+parallel (rayon, --threads) but the results and the CSV do not depend on the thread count.
+The walker and integrator parameters come from the parameter flags; --kp/--kd only place the
+marker. Default grid: 40 kp values x 40 kd values.
+
+Files: DIR/fig4.svg (one panel per φ_d) and DIR/fig4.csv (phi_d,kp,kd,stable,max_floquet,speed).")]
+pub struct StabilityMapArgs {
+    /// Parameters.
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// The grid (default 40 x 40).
+    #[command(flatten)]
+    pub grid: GainGridArgs,
+    /// Set-points φ_d, rad (comma-separated), one panel each.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        default_value = "0.3,0.5,1.0",
+        allow_negative_numbers = true
+    )]
+    pub phi_d_list: Vec<f64>,
+    /// Directory for fig4.svg and fig4.csv.
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Do not write the SVG (the CSV is still written).
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// Summary of one φ_d panel.
+#[derive(Debug, Clone, Serialize)]
+pub struct PanelSummary {
+    /// φ_d, rad.
+    pub phi_d: f64,
+    /// Grid points.
+    pub points: usize,
+    /// Points with a stable gait.
+    pub stable: usize,
+    /// Smallest and largest kp with a stable gait.
+    pub kp_range: Option<[f64; 2]>,
+    /// Smallest and largest kd with a stable gait.
+    pub kd_range: Option<[f64; 2]>,
+    /// The configured gains at this φ_d.
+    pub marked: StabilityPoint,
+}
+
+/// The JSON result of `biped stability-map`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapReport {
+    /// φ_d values, rad.
+    pub phi_d: Vec<f64>,
+    /// The grid.
+    pub grid: GainGrid,
+    /// Per-panel summary.
+    pub summary: Vec<PanelSummary>,
+    /// All points, in (φ_d, kp, kd) order.
+    pub points: Vec<StabilityPoint>,
+    /// Wall time of the map, s.
+    pub wall_s: f64,
+    /// Worker threads.
+    pub threads: usize,
+    /// Files written.
+    pub files: Vec<String>,
+    /// Parameters used.
+    pub params: Resolved,
+}
+
+/// Evaluates the map: every (φ_d, kp, kd) in that order, in parallel, with a progress bar.
+pub fn compute(
+    walker: &WalkerParams,
+    options: &SimOptions,
+    phi_ds: &[f64],
+    grid: &GainGrid,
+    hide_progress: bool,
+) -> Vec<StabilityPoint> {
+    let items: Vec<(f64, f64, f64)> = phi_ds
+        .iter()
+        .flat_map(|p| grid.kp.iter().flat_map(move |kp| grid.kd.iter().map(move |kd| (*p, *kp, *kd))))
+        .collect();
+    let bar = progress::bar(items.len(), "stability map", hide_progress);
+    let points = par_map(&items, |(p, kp, kd)| {
+        let r = stability_point(walker, options, *p, *kp, *kd);
+        bar.inc(1);
+        r
+    });
+    bar.finish_and_clear();
+    points
+}
+
+/// Runs `biped stability-map`.
+pub fn run(args: &StabilityMapArgs, global: &Global) -> Result<(), CliError> {
+    let resolved = args.params.resolve()?;
+    let grid = args.grid.grid(DEFAULT_STEPS)?;
+    check_list("--phi-d-list", &args.phi_d_list, |v| v.abs() <= 3.0, "each φ_d must satisfy |φ_d| <= 3 rad")?;
+    let c = &resolved.config;
+    let start = Instant::now();
+    let points = compute(&c.walker, &c.options, &args.phi_d_list, &grid, global.hide_progress());
+    let wall_s = start.elapsed().as_secs_f64();
+    let mark = (c.pd.kp, c.pd.kd);
+    let per = grid.kp.len() * grid.kd.len();
+    let summary: Vec<PanelSummary> = args
+        .phi_d_list
+        .iter()
+        .enumerate()
+        .map(|(i, phi_d)| {
+            let panel = &points[i * per..(i + 1) * per];
+            let stable: Vec<&StabilityPoint> = panel.iter().filter(|p| p.stable).collect();
+            let range = |f: fn(&StabilityPoint) -> f64| {
+                let v: Vec<f64> = stable.iter().map(|p| f(p)).collect();
+                (!v.is_empty()).then(|| {
+                    [
+                        v.iter().copied().fold(f64::INFINITY, f64::min),
+                        v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                    ]
+                })
+            };
+            PanelSummary {
+                phi_d: *phi_d,
+                points: panel.len(),
+                stable: stable.len(),
+                kp_range: range(|p| p.kp),
+                kd_range: range(|p| p.kd),
+                marked: stability_point(&c.walker, &c.options, *phi_d, mark.0, mark.1),
+            }
+        })
+        .collect();
+    let files = if args.no_figures {
+        crate::output::ensure_dir(&args.out)?;
+        let path = args.out.join("fig4.csv");
+        fig4::csv(&points).write(&path).map_err(|e| CliError::io("write", &path, &e))?;
+        vec![path]
+    } else {
+        fig4::write(&args.out, &points, &args.phi_d_list, &grid.kp, &grid.kd, mark)?
+    };
+    let report = MapReport {
+        phi_d: args.phi_d_list.clone(),
+        grid,
+        summary,
+        points,
+        wall_s,
+        threads: rayon::current_num_threads(),
+        files: path_strings(&files),
+        params: resolved,
+    };
+    emit(global, &report, || human(&report))
+}
+
+fn human(r: &MapReport) -> String {
+    let g = &r.grid;
+    let span = |v: &[f64]| format!("{}–{}", v[0], v[v.len() - 1]);
+    let mut out = format!(
+        "Stable (kp, kd) region (Fig. 4): {} kp values {} x {} kd values {}; {} points in {:.2} s on {} threads\n",
+        g.kp.len(),
+        span(&g.kp),
+        g.kd.len(),
+        span(&g.kd),
+        r.points.len(),
+        r.wall_s,
+        r.threads
+    );
+    let m = r.summary.first().map(|s| (s.marked.kp, s.marked.kd)).unwrap_or_default();
+    let mut t = TextTable::with_header([
+        "φ_d [rad]".to_string(),
+        "stable".to_string(),
+        "kp range".to_string(),
+        "kd range".to_string(),
+        format!("(kp, kd) = ({}, {})", m.0, m.1),
+    ])
+    .align_right(1);
+    let range = |r: Option<[f64; 2]>| r.map_or("—".to_string(), |[a, b]| format!("{a:.3}–{b:.3}"));
+    for s in &r.summary {
+        let marked = if s.marked.stable {
+            format!("stable, |λ|max {:.3}", s.marked.max_floquet)
+        } else {
+            "not stable".to_string()
+        };
+        t.row([
+            format!("{}", s.phi_d),
+            format!("{}/{}", s.stable, s.points),
+            range(s.kp_range),
+            range(s.kd_range),
+            marked,
+        ]);
+    }
+    out.push_str(&t.render(2));
+    for f in &r.files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    out
+}

@@ -1,0 +1,49 @@
+//! Names and one-line descriptions of the core's result enums for tables and JSON.
+
+use biped_core::walker::{FailureCause, FailureKind};
+
+/// The JSON/CSV name of a failure kind (`fell_forward`, `fell_backward`, `flight`).
+pub fn failure_kind(kind: FailureKind) -> &'static str {
+    match kind {
+        FailureKind::FellForward => "fell_forward",
+        FailureKind::FellBackward => "fell_backward",
+        FailureKind::Flight => "flight",
+    }
+}
+
+/// A human description of a failure kind.
+pub fn failure_kind_text(kind: FailureKind) -> &'static str {
+    match kind {
+        FailureKind::FellForward => "fell forward",
+        FailureKind::FellBackward => "fell backward",
+        FailureKind::Flight => "flight (\"running\")",
+    }
+}
+
+/// The JSON/CSV name of a failure cause.
+pub fn failure_cause(cause: FailureCause) -> &'static str {
+    match cause {
+        FailureCause::StanceAngleLimit => "stance_angle_limit",
+        FailureCause::StepTimeLimit => "step_time_limit",
+        FailureCause::StanceRateZero => "stance_rate_zero",
+        FailureCause::NegativeContactForce => "negative_contact_force",
+        FailureCause::ImpactPulls => "impact_pulls",
+        FailureCause::ImpactReverses => "impact_reverses",
+        FailureCause::TrailingFootStuck => "trailing_foot_stuck",
+        FailureCause::Scuffing => "scuffing",
+    }
+}
+
+/// A human description of a failure cause.
+pub fn failure_cause_text(cause: FailureCause) -> &'static str {
+    match cause {
+        FailureCause::StanceAngleLimit => "the stance angle passed the fall limit",
+        FailureCause::StepTimeLimit => "no heel strike within the step time limit",
+        FailureCause::StanceRateZero => "the stance leg stopped and turned back",
+        FailureCause::NegativeContactForce => "the vertical contact force turned negative",
+        FailureCause::ImpactPulls => "the impact impulse would pull the floor",
+        FailureCause::ImpactReverses => "after the impact the new stance leg rotates backwards",
+        FailureCause::TrailingFootStuck => "after the impact the trailing foot would move into the floor",
+        FailureCause::Scuffing => "the swing sole passed below the floor (scuffing)",
+    }
+}

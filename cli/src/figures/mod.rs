@@ -1,0 +1,13 @@
+//! The paper's PD-controller figures, built from core results with [`crate::plot`].
+
+pub mod fig4;
+pub mod fig5;
+pub mod learning;
+
+use crate::error::CliError;
+use crate::plot::PlotError;
+
+/// A plotting failure as a runtime error.
+pub(crate) fn plot_error(e: PlotError) -> CliError {
+    CliError::Runtime(e.to_string())
+}

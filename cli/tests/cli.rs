@@ -1,0 +1,314 @@
+//! End-to-end tests of the built `biped` binary: results at the defaults, exit codes and error
+//! messages, parameter files, thread-count independence and the files written.
+
+use serde_json::Value;
+use std::fs;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn biped(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_biped")).args(args).output().expect("the biped binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Runs a command that must succeed and print exactly one JSON document on stdout.
+fn json(args: &[&str]) -> Value {
+    let o = biped(args);
+    assert!(o.status.success(), "biped {args:?} failed: {}", stderr(&o));
+    serde_json::from_str(&stdout(&o))
+        .unwrap_or_else(|e| panic!("stdout of {args:?} is not JSON ({e}):\n{}", stdout(&o)))
+}
+
+/// A fresh, empty directory for one test.
+fn tmpdir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("biped-cli-test-{name}-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&d);
+    fs::create_dir_all(&d).expect("create temp dir");
+    d
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v[key].as_f64().unwrap_or_else(|| panic!("`{key}` is not a number in {v}"))
+}
+
+#[test]
+fn cycle_json_at_defaults_is_the_calibrated_stable_gait() {
+    let v = json(&["cycle", "--json", "--no-figures"]);
+    assert_eq!(v["stable"], Value::Bool(true));
+    let omega = f(&v, "omega_st");
+    assert!((omega - 1.2849).abs() <= 5e-4, "omega_st = {omega}");
+    assert!((f(&v, "stance_rate") - omega).abs() < 1e-12);
+    assert!((f(&v, "stance_angle") + 0.2018).abs() < 5e-4);
+    assert!((f(&v, "swing_rate") - 1.0346).abs() < 5e-4);
+    assert!((f(&v, "period") - 0.417).abs() < 1e-3);
+    assert!((f(&v, "step_length") - 0.161).abs() < 1e-3);
+    assert!((f(&v, "speed") - 0.386).abs() < 1e-3);
+    let floquet: Vec<f64> = v["floquet"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(floquet.len(), 3);
+    assert!((floquet[0] - 0.770).abs() < 2e-3 && (floquet[1] - 0.241).abs() < 2e-3, "{floquet:?}");
+    for key in ["hip_work_per_metre", "cost_of_transport", "friction_needed", "scuff_depth"] {
+        assert!(f(&v, key).is_finite(), "{key}");
+    }
+    assert!((f(&v, "friction_needed") - 0.17).abs() < 0.03);
+}
+
+#[test]
+fn cycle_human_output_is_a_table() {
+    let o = biped(&["cycle", "--no-figures"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("ω*_st") && out.contains("1.2848") && out.contains("stable"), "{out}");
+}
+
+#[test]
+fn cycle_writes_fig5_svg_and_csv() {
+    let dir = tmpdir("fig5");
+    let v = json(&["cycle", "--json", "--out", dir.to_str().unwrap()]);
+    let files = v["files"].as_array().unwrap();
+    assert_eq!(files.len(), 6, "{files:?}");
+    for name in ["fig5.svg", "fig5_leg1_phase.svg", "fig5_hip_phase.svg", "fig5_angles.svg", "fig5_torque.svg"] {
+        let svg = fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(svg.starts_with("<svg") && svg.contains("polyline"), "{name} is not a plot");
+    }
+    let csv = fs::read_to_string(dir.join("fig5.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..4], ["t", "step", "leg1_stance", "event"]);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 500, "one stride sampled every ms");
+    // Both heel strikes of the stride appear with their exact pre- and post-impact states.
+    assert_eq!(rows.iter().filter(|r| r[3] == "pre_impact").count(), 2);
+    assert_eq!(rows.iter().filter(|r| r[3] == "post_impact").count(), 2);
+    let t_end: f64 = rows.last().unwrap()[0].parse().unwrap();
+    assert!((t_end - 2.0 * f(&v, "period")).abs() < 1e-6, "the stride lasts two steps");
+    fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn tolerance_reproduces_the_papers_fact() {
+    let v = json(&["tolerance", "--json"]);
+    assert_eq!(v["survives_12mm"], Value::Bool(true));
+    assert_eq!(v["fails_16_to_40mm"], Value::Bool(true));
+    let tol = f(&v, "tolerance_m");
+    assert!((0.012..0.016).contains(&tol), "tolerance {tol}");
+    let heights = v["heights"].as_array().unwrap();
+    assert_eq!(heights.len(), 8);
+    assert!((f(&heights[0], "height_m") - 0.012).abs() < 1e-12);
+    assert_eq!(heights[0]["failure"], Value::Null);
+    for h in &heights[1..] {
+        assert_eq!(h["survived"], Value::Bool(false));
+        assert!(h["failure"].is_string(), "{h}");
+    }
+}
+
+#[test]
+fn bad_parameter_values_exit_2_naming_the_parameter() {
+    for (flag, value, name) in [
+        ("--leg-mass", "-1", "leg_mass"),
+        ("--kp", "nan", "kp"),
+        ("--foot-radius", "0.5", "foot_radius"),
+        ("--rtol", "0", "rtol"),
+        ("--phi-d", "inf", "phi_d"),
+    ] {
+        let o = biped(&["cycle", "--no-figures", flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(name) && err.contains(flag), "{flag} {value}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "one-line error: {err}");
+        assert!(stdout(&o).is_empty());
+        assert!(!err.contains("panicked"));
+    }
+    let o = biped(&["tolerance", "--json", "--hip-mass", "-3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stdout(&o).is_empty(), "no JSON on stdout after an error");
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    for args in [
+        &["cycle", "--no-such-flag"][..],
+        &["no-such-command"],
+        &["cycle", "--kp", "abc"],
+        &["cycle", "--preset", "z"],
+        &["--threads", "0", "cycle"],
+        &["stability-map", "--kp-steps", "0"],
+        &["stability-map", "--kp-min", "5", "--kp-max", "1"],
+        &["walk", "--seconds", "-1"],
+        &["calibrate", "--leg-com-list", "0.1,0.9"],
+    ] {
+        let o = biped(args);
+        assert_eq!(o.status.code(), Some(2), "biped {args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+    }
+    let o = biped(&["--help"]);
+    assert!(o.status.success() && stdout(&o).contains("stability-map"));
+    let o = biped(&["calibrate", "--help"]);
+    assert!(o.status.success() && stdout(&o).contains("floquet") && stdout(&o).contains("margin"));
+}
+
+#[test]
+fn params_files_in_toml_and_json_are_read_and_flags_win() {
+    let dir = tmpdir("params");
+    let toml = dir.join("b.toml");
+    fs::write(&toml, "# preset B\n[walker]\nleg_com = 0.10\nhip_mass = 3.0\n\n[pd]\nkp = 3\nkd = 0.2\n").unwrap();
+    let json_file = dir.join("b.json");
+    fs::write(&json_file, r#"{"walker": {"leg_com": 0.10, "hip_mass": 3.0}, "pd": {"kp": 3, "kd": 0.2}}"#).unwrap();
+    let preset = json(&["cycle", "--json", "--no-figures", "--preset", "b"]);
+    for file in [&toml, &json_file] {
+        let v = json(&["cycle", "--json", "--no-figures", "--params", file.to_str().unwrap()]);
+        let cfg = &v["params"]["config"];
+        assert_eq!((f(&cfg["walker"], "hip_mass"), f(&cfg["walker"], "leg_com")), (3.0, 0.10));
+        assert_eq!(f(&cfg["walker"], "leg_length"), 0.4, "unset keys keep their values");
+        assert!((f(&v, "omega_st") - f(&preset, "omega_st")).abs() < 1e-12, "same gait as --preset b");
+        // Precedence: preset < file < flags.
+        let v = json(&[
+            "cycle",
+            "--json",
+            "--no-figures",
+            "--preset",
+            "c",
+            "--params",
+            file.to_str().unwrap(),
+            "--kd",
+            "0.25",
+        ]);
+        let cfg = &v["params"]["config"];
+        assert_eq!((f(&cfg["pd"], "kd"), f(&cfg["walker"], "hip_mass"), f(&cfg["pd"], "kp")), (0.25, 3.0, 3.0));
+    }
+    fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bad_params_files_error_clearly() {
+    let dir = tmpdir("badparams");
+    let cases = [
+        ("typo.toml", "[walker]\nleg_mas = 1.0\n", "leg_mas"),
+        ("syntax.toml", "[walker\nleg_mass = 1\n", "TOML"),
+        ("value.toml", "[walker]\nleg_mass = -2.0\n", "leg_mass"),
+        ("type.json", r#"{"pd": {"kp": "three"}}"#, "JSON"),
+        ("section.json", r#"{"pdd": {}}"#, "pdd"),
+        ("params.yaml", "pd: {}\n", ".toml or .json"),
+    ];
+    for (name, text, needle) in cases {
+        let path = dir.join(name);
+        fs::write(&path, text).unwrap();
+        let o = biped(&["cycle", "--no-figures", "--params", path.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains(needle), "{name}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{name}: one-line error: {err}");
+    }
+    let o = biped(&["cycle", "--params", dir.join("missing.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("missing.toml"));
+    fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn stability_map_csv_does_not_depend_on_the_thread_count() {
+    let dir = tmpdir("map");
+    let mut csvs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.join(threads);
+        let args = [
+            "--threads",
+            threads,
+            "stability-map",
+            "--json",
+            "--kp-min",
+            "1",
+            "--kp-max",
+            "8",
+            "--kp-steps",
+            "3",
+            "--kd-min",
+            "0.1",
+            "--kd-max",
+            "1.5",
+            "--kd-steps",
+            "3",
+            "--phi-d-list",
+            "0.3,0.5",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let v = json(&args);
+        assert_eq!(v["threads"].as_u64(), Some(threads.parse().unwrap()));
+        assert_eq!(v["points"].as_array().unwrap().len(), 18);
+        assert!(out.join("fig4.svg").exists());
+        csvs.push(fs::read_to_string(out.join("fig4.csv")).unwrap());
+    }
+    assert_eq!(csvs[0], csvs[1]);
+    assert_eq!(csvs[0].lines().count(), 19);
+    assert!(csvs[0].starts_with("phi_d,kp,kd,stable,max_floquet,speed\n"));
+    assert!(csvs[0].contains(",true,"), "some points are stable:\n{}", csvs[0]);
+    fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn walk_reports_heel_strikes_and_the_step_down_failure() {
+    let dir = tmpdir("walk");
+    let csv = dir.join("walk.csv");
+    let v = json(&["walk", "--json", "--seconds", "3", "--step-down", "0.02", "--csv", csv.to_str().unwrap()]);
+    let strikes = v["strikes"].as_array().unwrap();
+    assert!(strikes.len() >= 3);
+    assert!(f(&strikes[0], "omega_dv").abs() < 1e-6, "starts on the limit cycle");
+    assert!((f(&strikes[2], "drop") - 0.02).abs() < 1e-12, "third landing is on the lower floor");
+    assert_eq!(v["failure"]["kind"], "flight", "PD alone fails at 20 mm");
+    let text = fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("t,q1,q2,") && text.lines().count() > 100);
+    // Flat floor: no failure.
+    let v = json(&["walk", "--json", "--seconds", "2"]);
+    assert_eq!(v["failure"], Value::Null);
+    assert_eq!(v["strikes"].as_array().unwrap().len(), 4);
+    fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn calibrate_finds_the_paper_preset_on_a_one_point_grid() {
+    let dir = tmpdir("calibrate");
+    let v = json(&[
+        "calibrate",
+        "--json",
+        "--kp-min",
+        "3",
+        "--kp-max",
+        "3",
+        "--kp-steps",
+        "1",
+        "--kd-min",
+        "0.3",
+        "--kd-max",
+        "0.3",
+        "--kd-steps",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(v["total"].as_u64(), Some(1));
+    assert_eq!(v["meeting_fact"].as_u64(), Some(1));
+    assert_eq!(f(&v["recommended"], "kp"), 3.0);
+    assert_eq!(v["recommended"]["rank"].as_u64(), Some(1));
+    assert!(v["rule_description"].as_str().unwrap().contains("Floquet"));
+    let csv = fs::read_to_string(dir.join("calibration.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2);
+    fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bench_reports_real_time_factor() {
+    let v = json(&["bench", "--json", "--seconds", "2", "--reps", "2", "--skip-map"]);
+    let s = &v["single_thread"];
+    assert!(f(s, "best_rtf") > 0.0 && f(s, "best_rtf") >= f(s, "median_rtf"));
+    assert!(f(s, "rhs_per_simulated_s") > 100.0);
+    assert!(s["heel_strikes"].as_u64().unwrap() >= 4);
+    assert_eq!(v["map"], Value::Null);
+    assert!(v["meets_target"].is_boolean());
+}

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# scripts/reproduce.sh — the main job: set up what is missing, reproduce every figure and claim of
+# the paper into out/ (REPORT.md, summary.json, SVG figures, CSV/JSON data), and build the FMU
+# (dist/BipedWalker.fmu) and the web package and demo (dist/web/).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+OUT="${1:-out}"
+scripts/setup.sh
+cargo run --release -p biped-cli -- reproduce --out "$OUT"
+cargo xtask fmu
+cargo xtask wasm
+printf '\n[reproduce] report: %s/REPORT.md  FMU: dist/BipedWalker.fmu  demo: dist/web/index.html\n' "$OUT"

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# scripts/test.sh — set up what is missing, then run every test of biped-rl:
+# formatting and lints, the Rust tests, the FMU (built, validated and driven by fmpy, libcosimpy
+# and a Rust host), the Python studies, and the wasm package (Node, headless Chromium, e2e).
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+export CARGO_TERM_COLOR=never
+
+step() { printf '\n==> %s\n' "$*"; }
+START=$(date +%s)
+
+step "set-up"
+scripts/setup.sh
+
+step "formatting and lints"
+cargo fmt --all --check
+cargo clippy --workspace --exclude biped-wasm --all-targets --release -- -D warnings
+cargo clippy -p biped-wasm --target wasm32-unknown-unknown --release -- -D warnings
+
+step "Rust tests (core, CLI, xtask)"
+cargo test --release -p biped-core -p biped-cli -p xtask
+
+step "FMU: package, Rust host, fmpy and libcosimpy"
+cargo xtask fmu
+cargo test --release -p biped-fmu
+python3 -m pytest -q tests/fmu
+
+step "Python studies and Gymnasium environment"
+python3 -m pip install --disable-pip-version-check --root-user-action=ignore -q --no-deps -e python
+python3 -m pytest -q tests/python
+
+step "wasm package and demo: Node, headless Chromium, end-to-end"
+cargo xtask wasm
+tests/web/run.sh
+
+printf '\n[test] all passed in %ds\n' "$(( $(date +%s) - START ))"
