@@ -250,6 +250,9 @@ impl Simulation {
         let mut sim = Self { config, nominal, walker, controller, book, scratch: Vec::new() };
         sim.controller.begin_trial();
         sim.book.trial_drop = sim.draw_trial_drop();
+        if sim.config.trial.steps_before_drop == 0 && sim.book.trial_drop > 0.0 {
+            sim.walker.schedule_step_down(sim.book.trial_drop)?;
+        }
         Ok(sim)
     }
 

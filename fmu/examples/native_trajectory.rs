@@ -1,0 +1,115 @@
+//! The native core's outputs at the communication points of a fixed-step co-simulation master,
+//! as JSON, to compare bit for bit with the FMU driven by fmpy.
+//!
+//! ```text
+//! cargo run --release -p biped-fmu --example native_trajectory -- \
+//!     [--stop 20] [--h 0.001] [--mode 0..3] [--policy Q_TABLE.json] \
+//!     [--step-down POSITION HEIGHT]... [--input-drop TIME HEIGHT] [--out FILE]
+//! ```
+//!
+//! The master is the one fmpy implements: communication points t_n = n·h, each step from t_n
+//! over t_{n+1} − t_n. `--step-down` adds a terrain edge (the FMU's `step_down_k_*` parameters);
+//! `--input-drop` schedules a step-down at the first communication point ≥ TIME (the FMU's
+//! `step_down_height` input changing at that time). The output is
+//! `{"time": [...], "q1": [...], ...}` with one value per communication point (t_0 included).
+//! The mapping from the core's `Observation` to the output names is written out here on purpose
+//! (not taken from the FMU's variable table), so the comparison also checks that table.
+
+use biped_core::simulation::ControllerMode;
+use biped_core::terrain::StepDown;
+use biped_core::{Observation, SimConfig, Simulation};
+use std::collections::BTreeMap;
+
+fn columns(o: &Observation) -> [(&'static str, f64); 21] {
+    [
+        ("q1", o.q1),
+        ("q2", o.q2),
+        ("q1d", o.q1d),
+        ("q2d", o.q2d),
+        ("hip_angle", o.hip_angle),
+        ("hip_torque", o.hip_torque),
+        ("hip_x", o.hip[0]),
+        ("hip_y", o.hip[1]),
+        ("stance_foot_x", o.stance_foot[0]),
+        ("stance_foot_y", o.stance_foot[1]),
+        ("swing_foot_x", o.swing_foot[0]),
+        ("swing_foot_y", o.swing_foot[1]),
+        ("step_count", f64::from(o.steps)),
+        ("trial_count", f64::from(o.trials)),
+        ("fallen", if o.fallen { 1.0 } else { 0.0 }),
+        ("omega_dv", o.omega_dv),
+        ("phi_act", o.phi_act),
+        ("last_reward", o.last_reward),
+        ("trial_average_reward", o.last_trial_average_reward),
+        ("energy", o.energy),
+        ("stance_leg", f64::from(o.stance_leg)),
+    ]
+}
+
+fn main() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let num = |i: usize| -> Result<f64, String> {
+        args.get(i).ok_or("missing value")?.parse::<f64>().map_err(|e| format!("{}: {e}", args[i - 1]))
+    };
+    let (mut stop, mut h, mut mode, mut policy, mut out) = (20.0, 0.001, 0i64, None, None);
+    let mut terrain = Vec::new();
+    let mut input_drop: Option<(f64, f64)> = None;
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--stop" => stop = num(i + 1)?,
+            "--h" => h = num(i + 1)?,
+            "--mode" => mode = num(i + 1)? as i64,
+            "--policy" => policy = args.get(i + 1).cloned(),
+            "--out" => out = args.get(i + 1).cloned(),
+            "--step-down" => {
+                terrain.push(StepDown { position: num(i + 1)?, height: num(i + 2)? });
+                i += 1;
+            }
+            "--input-drop" => {
+                input_drop = Some((num(i + 1)?, num(i + 2)?));
+                i += 1;
+            }
+            other => return Err(format!("unknown argument `{other}`")),
+        }
+        i += 2;
+    }
+    let mode = ControllerMode::from_code(mode).ok_or("mode must be 0..3")?;
+    let config = SimConfig { mode, terrain, ..SimConfig::default() };
+    let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
+    if let Some(p) = policy {
+        let text = std::fs::read_to_string(&p).map_err(|e| format!("{p}: {e}"))?;
+        sim.load_policy_json(&text).map_err(|e| e.to_string())?;
+    }
+    sim.set_external_offset(0.0).map_err(|e| e.to_string())?;
+
+    let mut cols: BTreeMap<&'static str, Vec<f64>> = BTreeMap::new();
+    let mut record = |t: f64, sim: &Simulation| {
+        cols.entry("time").or_default().push(t);
+        for (name, v) in columns(&sim.observe()) {
+            cols.entry(name).or_default().push(v);
+        }
+    };
+    let n_steps = (stop / h).round() as u64;
+    let mut t = 0.0;
+    record(t, &sim);
+    let mut dropped = false;
+    for n in 0..n_steps {
+        if let Some((at, height)) = input_drop {
+            if !dropped && t >= at * (1.0 - 1e-12) {
+                sim.schedule_step_down(height).map_err(|e| e.to_string())?;
+                dropped = true;
+            }
+        }
+        let next = (n + 1) as f64 * h;
+        sim.advance(next - t).map_err(|e| e.to_string())?;
+        t = next;
+        record(t, &sim);
+    }
+    let json = serde_json::to_string(&cols).map_err(|e| e.to_string())?;
+    match out {
+        Some(path) => std::fs::write(&path, json).map_err(|e| format!("{path}: {e}"))?,
+        None => println!("{json}"),
+    }
+    Ok(())
+}

@@ -1,0 +1,41 @@
+//! Writes the generated FMU files: `biped-fmu-files [--model-description PATH] [--documentation PATH] [--guid]`.
+
+use std::path::Path;
+use std::process::ExitCode;
+
+fn write(path: &str, text: &str) -> Result<(), String> {
+    if let Some(dir) = Path::new(path).parent() {
+        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    std::fs::write(path, text).map_err(|e| format!("cannot write {path}: {e}"))
+}
+
+fn run() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut i = 0;
+    while i < args.len() {
+        let value = || args.get(i + 1).ok_or_else(|| format!("{} needs a path", args[i]));
+        match args[i].as_str() {
+            "--model-description" => write(value()?, &biped_fmu::model_description_xml())?,
+            "--documentation" => write(value()?, &biped_fmu::documentation_html())?,
+            "--guid" => {
+                println!("{}", biped_fmu::guid());
+                i += 1;
+                continue;
+            }
+            other => return Err(format!("unknown argument `{other}`")),
+        }
+        i += 2;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("biped-fmu-files: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,181 @@
+//! `documentation/index.html` of the FMU, generated from the same tables as the model description.
+
+use crate::logging::CATEGORIES;
+use crate::machine::{state_names, CALL_TABLE};
+use crate::model_description::{
+    fmt_f64, guid, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
+};
+use crate::variables::{Causality, Start, VARIABLES};
+use std::fmt::Write as _;
+
+fn start_text(s: Option<Start>) -> String {
+    match s {
+        Some(Start::Real(x)) => fmt_f64(x),
+        Some(Start::Integer(x)) => x.to_string(),
+        Some(Start::Boolean(x)) => x.to_string(),
+        Some(Start::String(s)) if s.is_empty() => "\"\"".into(),
+        Some(Start::String(s)) => format!("\"{s}\""),
+        None => "calculated".into(),
+    }
+}
+
+fn variables_table(out: &mut String, causality: Causality) {
+    out.push_str(
+        "<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>\n",
+    );
+    for v in VARIABLES.iter().filter(|v| v.causality == causality) {
+        let range = if v.min.is_some() || v.max.is_some() { v.range_text() } else { String::new() };
+        let _ = writeln!(
+            out,
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            v.name,
+            v.vr,
+            v.var_type().xml(),
+            v.variability.xml(),
+            v.unit.unwrap_or(""),
+            xml_escape(&start_text(v.start())),
+            range,
+            xml_escape(v.description)
+        );
+    }
+    out.push_str("</table>\n");
+}
+
+/// The HTML documentation page.
+pub fn documentation_html() -> String {
+    let mut o = String::with_capacity(48 * 1024);
+    let _ = write!(
+        o,
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER} FMU</title>
+<style>
+body {{ font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }}
+table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.92em; }}
+th, td {{ border: 1px solid #ccc; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }}
+th {{ background: #f0f0f0; }} code {{ background: #f6f6f6; padding: 0 0.2em; }}
+</style></head><body>
+<h1>{MODEL_IDENTIFIER} — FMI 2.0 Co-Simulation FMU of biped-rl</h1>
+<p>GUID <code>{guid}</code>, version {version}. Platform: <code>binaries/linux64/{MODEL_IDENTIFIER}.so</code>.</p>
+
+<h2>What it is</h2>
+<p>A planar two-link walker (no knees, circular feet that roll without slip) on a flat floor with
+step-downs, driven at the hip by a PD controller <i>τ = kp (φ<sub>d</sub> + φ<sub>act</sub> − φ<sub>r</sub>) − kd φ̇<sub>r</sub></i>.
+A learning controller (tabular Sarsa(λ), the paper “Reinforcement Learning Control for Biped Robot Walking on
+Uneven Surfaces”) reads <i>ω<sub>dv</sub></i>, the deviation of the stance-leg rate just after each heel strike from its
+nominal value, and adds a short set-point pulse <i>φ<sub>act</sub></i> ∈ {{0, 0.1, …, 2.0}} rad so that the walker recovers
+from a step-down instead of falling. Swing phases are integrated by DOP853 (tolerances <code>rtol</code>, <code>atol</code>);
+heel strikes and falls are located on the dense output and impacts are plastic. The FMU is a thin adapter over
+<code>biped_core::Simulation</code>: what it computes is bit-identical to the native library for the same parameters
+and communication steps.</p>
+<p>Default experiment: start {start} s, stop {stop} s, step {step} s. The walker starts on its nominal limit
+cycle just after a heel strike at the start time. Communication steps may vary
+(<code>canHandleVariableCommunicationStepSize</code>); each <code>fmi2DoStep</code> must start at the FMU's time within
+1e-9·max(1, |t|) s and have a step &gt; 0 (and end before the stop time if one was set).</p>
+
+<h2>Controller modes (<code>controller_mode</code>)</h2>
+<table>
+<tr><th>code</th><th>mode</th><th>behaviour</th></tr>
+<tr><td>0</td><td>PD only</td><td>The PD controller alone (the paper's baseline). Rewards are still computed.</td></tr>
+<tr><td>1</td><td>learned policy</td><td>Greedy action of a Q-table, no exploration, no updates. The table is
+<code>policy_file</code>, or when that is empty the trained policy shipped in <code>resources/policy.json</code>
+(found through <code>fmuResourceLocation</code>).</td></tr>
+<tr><td>2</td><td>learning online</td><td>Sarsa(λ) explores (ε, T) and updates the table while walking. A trial ends on a
+fall, after 10 steps back on the limit cycle, or at <code>trial_max_steps</code>; the next trial then starts on the limit
+cycle (with <code>trial_step_down</code> after <code>steps_before_drop</code> steps). Starts from a zero table, or from
+<code>policy_file</code> if set.</td></tr>
+<tr><td>3</td><td>external set-point</td><td>The input <code>set_point_offset</code> is added to φ<sub>d</sub>: a controller in the host
+closes the loop.</td></tr>
+</table>
+
+<h2>Step-downs</h2>
+<ul>
+<li><b>Terrain parameters</b> <code>step_down_k_position</code>/<code>step_down_k_height</code> (k = 1…4): beyond the edge the
+floor is lower by the height; a slot with height 0 is unused.</li>
+<li><b>Input</b> <code>step_down_height</code>, edge-triggered. At the start of every <code>fmi2DoStep</code> (and at
+<code>fmi2ExitInitializationMode</code>, compared with 0) the FMU compares the input with the value it saw last time. If it
+changed and the new value is &gt; 0, the floor under the <i>next landing foot</i> is lowered by that value at the next
+heel strike. It is lowered once, relative to the floor the walker stands on. Setting the same value again does nothing.
+To get a second drop of the same height, set 0 for at least one communication step first. A change made before the
+pending drop was applied replaces it. Changes to 0 schedule nothing.</li>
+<li><b>Trials</b>: <code>trial_step_down</code> &gt; 0 lowers the floor after <code>steps_before_drop</code> heel strikes of every trial
+(the first one and each restarted one; use <code>steps_before_drop</code> ≥ 1).</li>
+</ul>
+
+<h2>How a fall is reported</h2>
+<p>A fall (forward, backward, or “flight”, i.e. the contact force turning negative; also a step longer than
+<code>step_time_limit</code>) is a result of the simulation, not an error. The output <code>fallen</code> becomes true,
+<code>last_reward</code> is −100, and the walker lies where it fell while time passes. <code>fmi2DoStep</code> still returns
+<code>fmi2OK</code>. With <code>restart_after_fall</code> a new trial starts on the limit cycle (<code>trial_count</code> increases,
+<code>fallen</code> becomes false again). With <code>stop_on_fall</code> (it cannot be combined with <code>restart_after_fall</code>)
+the <code>fmi2DoStep</code> in which the fall happens returns <code>fmi2Discard</code> and logs it under <code>logStatusDiscard</code>.
+<code>fmi2GetBooleanStatus(fmi2Terminated)</code> then returns true and <code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code>
+returns the fall time. The instance is in StepFailed, where values can be read and
+<code>fmi2Terminate</code>/<code>fmi2Reset</code>/<code>fmi2SetFMUstate</code> are allowed. Numerical breakdown of the integrator
+returns <code>fmi2Error</code> (state Error). An internal panic returns <code>fmi2Fatal</code> (state Fatal, only
+<code>fmi2FreeInstance</code>). A panic never unwinds into the host.</p>
+
+<h2>Parameters</h2>
+<p>All parameters have variability <code>fixed</code>. They can be set after <code>fmi2Instantiate</code> and in initialization mode.
+<code>fmi2ExitInitializationMode</code> builds the simulation from them: it finds the limit cycle and loads the policy. If the
+combination is invalid (e.g. <code>leg_com</code> &gt; <code>leg_length</code>), it returns <code>fmi2Error</code> with a message that names
+the parameter, and the instance stays in initialization mode so that the value can be fixed. Each value is also checked
+when it is set: it must be finite and inside the range below. If any value of a batch is invalid, <code>fmi2Error</code> is
+returned and no value of the batch is changed. Outputs read in initialization mode are computed from the current
+parameters.</p>
+"#,
+        guid = guid(),
+        version = env!("CARGO_PKG_VERSION"),
+        start = fmt_f64(DEFAULT_START_TIME),
+        stop = fmt_f64(DEFAULT_STOP_TIME),
+        step = fmt_f64(DEFAULT_STEP_SIZE),
+    );
+    variables_table(&mut o, Causality::Parameter);
+    o.push_str("<h2>Inputs</h2>\n");
+    variables_table(&mut o, Causality::Input);
+    o.push_str("<h2>Outputs</h2>\n<p>All outputs have <code>initial=\"calculated\"</code> and are <code>InitialUnknowns</code>.</p>\n");
+    variables_table(&mut o, Causality::Output);
+    o.push_str(
+        r#"<h2>FMU state and serialization</h2>
+<p><code>canGetAndSetFMUstate</code> and <code>canSerializeFMUstate</code> are true. A state holds everything: the plant,
+the controller, the Q-table, the eligibility traces, the random generators and the trial statistics (the core's single
+serde snapshot). It also holds the FMU's time and next communication point, the last successful time, the
+terminate flag, the state-machine state and every parameter and input value. Restoring a state and continuing gives
+bit-identical results. <code>fmi2GetFMUstate</code> reuses the state passed in <code>*FMUstate</code> when it is not NULL.
+States the host did not free are freed by <code>fmi2FreeInstance</code>.
+The serialized bytes are a small binary header: magic <code>BPDFMUST</code>, format version 1, total length, the GUID,
+state-machine state, flags, the times, the parameter and input values in table order, then the core's versioned JSON
+snapshot and an FNV-1a checksum. Garbage, truncated, corrupted or foreign bytes (another GUID) make
+<code>fmi2DeSerializeFMUstate</code> return <code>fmi2Error</code>, and nothing is changed.</p>
+
+<h2>Logging</h2>
+<table><tr><th>category</th><th>description</th></tr>
+"#,
+    );
+    for c in &CATEGORIES {
+        let _ = writeln!(o, "<tr><td><code>{}</code></td><td>{}</td></tr>", c.name, xml_escape(c.description));
+    }
+    o.push_str(
+        r#"</table>
+<p>Messages are UTF-8 and passed to the logger through <code>"%s"</code>. The status categories are always reported,
+unless they are switched off by name with <code>fmi2SetDebugLogging(fmi2False, n, names)</code>. The debug categories
+(<code>logEvents</code>, <code>logCalls</code>, <code>logAll</code>) need <code>loggingOn</code>. <code>fmi2SetDebugLogging(on, 0, NULL)</code>
+switches all debug categories. With names and <code>on</code> true, only the named debug categories are enabled. With
+<code>on</code> false, the named categories are disabled. An unknown name is an error.</p>
+
+<h2>Calling sequence (state machine)</h2>
+<p>Each function checks the state in one table. A call in any other state returns <code>fmi2Error</code>, logs why, and
+changes nothing. Invalid arguments (NULL pointers, unknown value references, wrong types, non-finite or out-of-range
+values, bad FMU states) also return <code>fmi2Error</code> with a log message, and the instance stays usable.
+Many instances can live in one process and in several threads (there is no global mutable state).</p>
+<table><tr><th>function</th><th>allowed in</th><th>note</th></tr>
+"#,
+    );
+    for r in &CALL_TABLE {
+        let states = state_names(r.allowed);
+        let states = if states.is_empty() { "never".to_string() } else { states.join(", ") };
+        let _ =
+            writeln!(o, "<tr><td><code>{}</code></td><td>{states}</td><td>{}</td></tr>", r.name, xml_escape(r.note));
+    }
+    o.push_str("</table>\n</body></html>\n");
+    o
+}

@@ -1,0 +1,855 @@
+//! One FMU instance in safe Rust: variables, initialisation, communication steps, FMU states.
+//! The C functions in [`crate::ffi`] check pointers and the state machine, then call these.
+
+use crate::logging::{Category, Logger};
+use crate::machine::State;
+use crate::model_description::guid;
+use crate::state::{decode, encode, Header};
+use crate::variables::{by_vr, fmu_name_of_core_param, Access, Causality, Values, VarType, Variable};
+use biped_core::simulation::ControllerMode;
+use biped_core::{Observation, SimEvent, Simulation, SimulationError};
+use fmi_sys::fmi2::{
+    fmi2CallbackFunctions, fmi2Status, fmi2Status_fmi2Discard, fmi2Status_fmi2Error, fmi2Status_fmi2Warning,
+};
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+
+/// Marks a live instance (checked on every call).
+pub const INSTANCE_MAGIC: u64 = 0x4249_5045_445f_464d; // "BIPED_FM"
+/// Relative tolerance on communication points: |t − time| ≤ `TIME_TOLERANCE` · max(1, |time|).
+pub const TIME_TOLERANCE: f64 = 1e-9;
+/// Name of the shipped policy in the FMU's resources.
+pub const POLICY_RESOURCE: &str = "policy.json";
+
+/// A failed (or discarded / warned) call: the status to return and the message to log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fail {
+    /// fmi2Warning, fmi2Discard, fmi2Error or fmi2Fatal.
+    pub status: fmi2Status,
+    /// What happened (logged under the status's category).
+    pub message: String,
+}
+
+/// Result of an instance operation.
+pub type Res<T = ()> = Result<T, Fail>;
+
+/// An fmi2Error with a message.
+pub fn error(message: impl Into<String>) -> Fail {
+    Fail { status: fmi2Status_fmi2Error, message: message.into() }
+}
+
+/// An FMU state handed to the host (`fmi2FMUstate` points to one of these).
+#[derive(Debug, Default)]
+pub struct FmuState {
+    /// The serialized state (see [`crate::state`]).
+    pub bytes: Vec<u8>,
+}
+
+/// One FMU instance.
+#[derive(Debug)]
+pub struct Instance {
+    /// [`INSTANCE_MAGIC`] while alive.
+    pub magic: u64,
+    /// The host's logger and this instance's log filter.
+    pub logger: Logger,
+    /// State-machine state.
+    pub state: State,
+    guid: String,
+    resource_dir: Option<PathBuf>,
+    values: Values,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    last_successful_time: f64,
+    terminate_requested: bool,
+    sim: Option<Simulation>,
+    /// Outputs of the current simulation state, computed when first read (None: not yet).
+    obs: Option<Observation>,
+    applied_step_down: f64,
+    /// `set_point_offset` last passed to the core, rad (NaN: pass it at the next step).
+    applied_offset: f64,
+    events: Vec<SimEvent>,
+    strings: Vec<CString>,
+    states: Vec<*mut FmuState>,
+}
+
+/// The directory of a `file:` URI (`file:///a/b`, `file://localhost/a/b`, `file:/a/b`), percent-decoded.
+pub fn path_from_file_uri(uri: &str) -> Option<PathBuf> {
+    let rest = uri.strip_prefix("file:")?;
+    let path = if let Some(r) = rest.strip_prefix("//") {
+        // Authority: empty or localhost.
+        let slash = r.find('/')?;
+        let host = &r[..slash];
+        if !(host.is_empty() || host.eq_ignore_ascii_case("localhost")) {
+            return None;
+        }
+        &r[slash..]
+    } else {
+        rest
+    };
+    let bytes = path.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let s = String::from_utf8(out).ok()?;
+    if s.is_empty() {
+        return None;
+    }
+    Some(PathBuf::from(s))
+}
+
+fn describe_sim_error(e: &SimulationError) -> String {
+    match e {
+        SimulationError::Param(p) => {
+            let fmu = fmu_name_of_core_param(p.name);
+            format!("invalid parameter `{fmu}` = {}: {}", p.value, p.rule)
+        }
+        other => other.to_string(),
+    }
+}
+
+impl Instance {
+    /// A new instance (after fmi2Instantiate's argument checks).
+    pub fn new(
+        name: &str,
+        callbacks: fmi2CallbackFunctions,
+        logging_on: bool,
+        resource_location: Option<&str>,
+    ) -> Self {
+        let logger = Logger::new(callbacks, name, logging_on);
+        let resource_dir = resource_location.and_then(path_from_file_uri);
+        if let (Some(loc), None) = (resource_location, &resource_dir) {
+            logger.log(
+                fmi2Status_fmi2Warning,
+                Category::StatusWarning,
+                &format!("fmuResourceLocation `{loc}` is not a local file: URI; the shipped policy is unavailable"),
+            );
+        }
+        Self {
+            magic: INSTANCE_MAGIC,
+            logger,
+            state: State::Instantiated,
+            guid: guid(),
+            resource_dir,
+            values: Values::default(),
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            last_successful_time: 0.0,
+            terminate_requested: false,
+            sim: None,
+            obs: None,
+            applied_step_down: 0.0,
+            applied_offset: f64::NAN,
+            events: Vec::new(),
+            strings: Vec::new(),
+            states: Vec::new(),
+        }
+    }
+
+    /// The parameters and inputs.
+    pub fn values(&self) -> &Values {
+        &self.values
+    }
+
+    /// The running simulation (after initialisation).
+    pub fn simulation(&self) -> Option<&Simulation> {
+        self.sim.as_ref()
+    }
+
+    /// FMU time (the next expected communication point), s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    // ----- experiment and initialisation -----
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Res {
+        if !start.is_finite() {
+            return Err(error(format!("startTime must be finite, got {start}")));
+        }
+        if let Some(s) = stop {
+            if !s.is_finite() || s < start {
+                return Err(error(format!("stopTime must be finite and >= startTime ({start}), got {s}")));
+            }
+        }
+        if let Some(t) = tolerance {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(error(format!("tolerance must be finite and > 0, got {t}")));
+            }
+            self.logger.debug(Category::Events, || {
+                format!("tolerance {t} ignored: the integrator uses the parameters rtol and atol")
+            });
+        }
+        self.start_time = start;
+        self.stop_time = stop;
+        self.time = start;
+        self.last_successful_time = start;
+        Ok(())
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Res {
+        self.state = State::InitializationMode;
+        Ok(())
+    }
+
+    fn policy_path(&self, file: &str) -> Res<PathBuf> {
+        let p = if let Some(uri_path) = file.strip_prefix("file:").and_then(|_| path_from_file_uri(file)) {
+            uri_path
+        } else {
+            PathBuf::from(file)
+        };
+        if p.is_absolute() {
+            return Ok(p);
+        }
+        match &self.resource_dir {
+            Some(dir) => Ok(dir.join(p)),
+            None => Err(error(format!(
+                "policy_file `{file}` is relative but the FMU has no resource directory (fmuResourceLocation)"
+            ))),
+        }
+    }
+
+    fn load_policy(&self, sim: &mut Simulation, path: &Path, what: &str) -> Res {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| error(format!("cannot read {what} `{}`: {e}", path.display())))?;
+        sim.load_policy_json(&text).map_err(|e| error(format!("{what} `{}`: {e}", path.display())))?;
+        self.logger.debug(Category::Events, || format!("loaded the policy {}", path.display()));
+        Ok(())
+    }
+
+    /// Builds the simulation from the current parameters if it is not built yet.
+    fn ensure_sim(&mut self) -> Res {
+        if self.sim.is_some() {
+            return Ok(());
+        }
+        let v = &self.values;
+        if v.stop_on_fall && v.config.restart_after_fall {
+            return Err(error(
+                "invalid parameter combination: `stop_on_fall` and `restart_after_fall` are both true \
+                 (a fall can either stop the simulation or restart a trial)",
+            ));
+        }
+        let config = v.sim_config();
+        let mut sim = Simulation::new(config).map_err(|e| error(describe_sim_error(&e)))?;
+        if !v.policy_file.is_empty() {
+            let path = self.policy_path(&v.policy_file.clone())?;
+            self.load_policy(&mut sim, &path, "policy_file")?;
+        } else if v.config.mode == ControllerMode::Learned {
+            let dir = self.resource_dir.as_ref().ok_or_else(|| {
+                error("controller_mode 1 needs the shipped policy but fmuResourceLocation is missing; set policy_file")
+            })?;
+            let path = dir.join(POLICY_RESOURCE);
+            self.load_policy(&mut sim, &path, "the shipped policy")?;
+        }
+        self.obs = None;
+        self.applied_offset = f64::NAN;
+        self.sim = Some(sim);
+        Ok(())
+    }
+
+    fn apply_inputs(&mut self) -> Res {
+        let Some(sim) = self.sim.as_mut() else { return Err(error("no simulation (internal error)")) };
+        let v = &self.values;
+        if v.set_point_offset != self.applied_offset {
+            sim.set_external_offset(v.set_point_offset).map_err(|e| error(format!("set_point_offset: {e}")))?;
+            self.applied_offset = v.set_point_offset;
+        }
+        let h = v.step_down_height;
+        if h != self.applied_step_down {
+            if h > 0.0 {
+                sim.schedule_step_down(h).map_err(|e| error(format!("step_down_height: {e}")))?;
+                let t = self.time;
+                self.logger.debug(Category::Events, || {
+                    format!("t = {t} s: step-down of {h} m scheduled under the next landing foot")
+                });
+            }
+            self.applied_step_down = h;
+        }
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode: builds the core simulation from the collected parameters.
+    pub fn exit_initialization_mode(&mut self) -> Res {
+        self.ensure_sim().map_err(|f| error(format!("fmi2ExitInitializationMode: {}", f.message)))?;
+        self.applied_step_down = 0.0;
+        self.apply_inputs()?;
+        self.obs = None;
+        self.time = self.start_time;
+        self.last_successful_time = self.start_time;
+        self.terminate_requested = false;
+        self.state = State::StepComplete;
+        Ok(())
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Res {
+        self.state = State::Terminated;
+        Ok(())
+    }
+
+    /// fmi2Reset: back to the state after fmi2Instantiate (start values, no simulation); the
+    /// logging settings and the FMU states the host holds are kept.
+    pub fn reset(&mut self) -> Res {
+        self.values = Values::default();
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.time = 0.0;
+        self.last_successful_time = 0.0;
+        self.terminate_requested = false;
+        self.sim = None;
+        self.obs = None;
+        self.applied_step_down = 0.0;
+        self.applied_offset = f64::NAN;
+        self.events.clear();
+        self.strings.clear();
+        self.state = State::Instantiated;
+        Ok(())
+    }
+
+    // ----- variables -----
+
+    /// The variable `vr` if it has type `ty` (the fast path of every get/set).
+    #[inline]
+    fn find(vr: u32, ty: VarType) -> Option<&'static Variable> {
+        by_vr(vr).filter(|v| v.var_type() == ty)
+    }
+
+    #[cold]
+    fn lookup(vr: u32, ty: VarType) -> Result<&'static Variable, String> {
+        match by_vr(vr) {
+            None => Err(format!("unknown value reference {vr}")),
+            Some(v) if v.var_type() != ty => Err(format!(
+                "value reference {vr} is the {} variable `{}`, not a {} variable",
+                v.var_type().xml(),
+                v.name,
+                ty.xml()
+            )),
+            Some(v) => Ok(v),
+        }
+    }
+
+    fn check_settable(&self, v: &Variable) -> Result<(), String> {
+        match v.causality {
+            Causality::Output => Err(format!("`{}` is an output and cannot be set", v.name)),
+            Causality::Parameter if !matches!(self.state, State::Instantiated | State::InitializationMode) => {
+                Err(format!(
+                    "`{}` is a fixed parameter: it can only be set before fmi2ExitInitializationMode (state is {})",
+                    v.name,
+                    self.state.name()
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    fn check_number(v: &Variable, x: f64) -> Result<(), String> {
+        if !x.is_finite() {
+            Err(format!("value {x} for `{}` is not finite", v.name))
+        } else if !v.in_range(x) {
+            Err(format!("value {x} for `{}` is outside its range {}", v.name, v.range_text()))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Validates a whole batch, then applies it (nothing changes on error).
+    fn set_batch<T: Copy>(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        vals: &[T],
+        check: impl Fn(&Variable, T) -> Result<(), String>,
+        apply: impl Fn(&Variable, &mut Values, T),
+    ) -> Res {
+        let mut vars = Vec::with_capacity(vrs.len());
+        for (i, (&vr, &x)) in vrs.iter().zip(vals).enumerate() {
+            let v = Self::lookup(vr, ty)
+                .and_then(|v| self.check_settable(v).map(|_| v))
+                .and_then(|v| check(v, x).map(|_| v))
+                .map_err(|m| error(format!("{func}: element {i}: {m}; no value was changed")))?;
+            vars.push(v);
+        }
+        let mut params_changed = false;
+        for (v, &x) in vars.iter().zip(vals) {
+            apply(v, &mut self.values, x);
+            params_changed |= v.causality == Causality::Parameter;
+        }
+        if params_changed {
+            // Rebuilt from the new parameters when needed (initialisation, outputs read in init mode).
+            self.sim = None;
+        }
+        Ok(())
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Res {
+        self.set_batch("fmi2SetReal", VarType::Real, vrs, vals, Self::check_number, |v, vals, x| {
+            if let Access::Real(_, set) = v.access {
+                set(vals, x);
+            }
+        })
+    }
+
+    /// fmi2SetInteger.
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Res {
+        self.set_batch(
+            "fmi2SetInteger",
+            VarType::Integer,
+            vrs,
+            vals,
+            |v, x| Self::check_number(v, f64::from(x)),
+            |v, vals, x| {
+                if let Access::Integer(_, set) = v.access {
+                    set(vals, x);
+                }
+            },
+        )
+    }
+
+    /// fmi2SetBoolean (any non-zero value is true).
+    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Res {
+        self.set_batch(
+            "fmi2SetBoolean",
+            VarType::Boolean,
+            vrs,
+            vals,
+            |_, _| Ok(()),
+            |v, vals, x| {
+                if let Access::Boolean(_, set) = v.access {
+                    set(vals, x != 0);
+                }
+            },
+        )
+    }
+
+    /// fmi2SetString; `vals[i]` is `Err` when the host passed NULL or invalid UTF-8.
+    pub fn set_string(&mut self, vrs: &[u32], vals: &[Result<String, &'static str>]) -> Res {
+        let idx: Vec<usize> = (0..vals.len()).collect();
+        self.set_batch(
+            "fmi2SetString",
+            VarType::String,
+            vrs,
+            &idx,
+            |v, i| vals[i].as_ref().map(|_| ()).map_err(|e| format!("value for `{}` {e}", v.name)),
+            |v, values, i| {
+                if let (Access::String(_, set), Ok(s)) = (v.access, &vals[i]) {
+                    set(values, s.clone());
+                }
+            },
+        )
+    }
+
+    /// Makes outputs readable: in initialisation mode they are computed from the current parameters.
+    fn outputs_ready(&mut self, func: &str) -> Res {
+        if self.sim.is_none() {
+            if self.state == State::InitializationMode {
+                return self
+                    .ensure_sim()
+                    .map_err(|f| error(format!("{func}: outputs cannot be computed: {}", f.message)));
+            }
+            return Err(error(format!("{func}: outputs are not computed yet (state {})", self.state.name())));
+        }
+        Ok(())
+    }
+
+    fn get_batch<T>(
+        &mut self,
+        func: &str,
+        ty: VarType,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&Variable, &Values, &Observation) -> T,
+    ) -> Res {
+        // Two passes (check everything, then read) without allocating.
+        let mut need_outputs = false;
+        for (i, &vr) in vrs.iter().enumerate() {
+            match Self::find(vr, ty) {
+                Some(v) => need_outputs |= v.causality == Causality::Output,
+                None => {
+                    let m = Self::lookup(vr, ty).err().unwrap_or_default();
+                    return Err(error(format!("{func}: element {i}: {m}")));
+                }
+            }
+        }
+        let obs = if need_outputs {
+            self.outputs_ready(func)?;
+            match (self.obs, &self.sim) {
+                (Some(o), _) => o,
+                (None, Some(sim)) => *self.obs.insert(sim.observe()),
+                (None, None) => return Err(error(format!("{func}: no simulation (internal error)"))),
+            }
+        } else {
+            Observation::default()
+        };
+        for (slot, &vr) in out.iter_mut().zip(vrs) {
+            if let Some(v) = Self::find(vr, ty) {
+                *slot = read(v, &self.values, &obs);
+            }
+        }
+        Ok(())
+    }
+
+    /// fmi2GetReal.
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Res {
+        self.get_batch("fmi2GetReal", VarType::Real, vrs, out, |v, vals, obs| match v.access {
+            Access::Real(get, _) => get(vals),
+            Access::RealOut(get) => get(obs),
+            _ => f64::NAN,
+        })
+    }
+
+    /// fmi2GetInteger.
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Res {
+        self.get_batch("fmi2GetInteger", VarType::Integer, vrs, out, |v, vals, obs| match v.access {
+            Access::Integer(get, _) => get(vals),
+            Access::IntegerOut(get) => get(obs),
+            _ => 0,
+        })
+    }
+
+    /// fmi2GetBoolean (writes 1 / 0).
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Res {
+        self.get_batch("fmi2GetBoolean", VarType::Boolean, vrs, out, |v, vals, obs| {
+            i32::from(match v.access {
+                Access::Boolean(get, _) => get(vals),
+                Access::BooleanOut(get) => get(obs),
+                _ => false,
+            })
+        })
+    }
+
+    /// fmi2GetString: the returned C strings stay valid until the next fmi2GetString call.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Res<Vec<*const std::ffi::c_char>> {
+        let mut texts: Vec<String> = vec![String::new(); vrs.len()];
+        self.get_batch("fmi2GetString", VarType::String, vrs, &mut texts, |v, vals, _| match v.access {
+            Access::String(get, _) => get(vals).to_string(),
+            _ => String::new(),
+        })?;
+        self.strings = texts.iter().map(|s| crate::logging::to_cstring(s)).collect();
+        Ok(self.strings.iter().map(|c| c.as_ptr()).collect())
+    }
+
+    // ----- stepping -----
+
+    fn log_events(&self, t0: f64, core_t0: f64) {
+        if !self.logger.enabled(Category::Events) {
+            return;
+        }
+        let at = |core_t: f64| t0 + (core_t - core_t0);
+        for e in &self.events {
+            let msg = match e {
+                SimEvent::HeelStrike { strike, omega_dv, phi_act } => format!(
+                    "t = {:.6} s: heel strike #{} (step length {:.4} m, drop {:.4} m), omega_dv = {:.4} rad/s, phi_act = {:.2} rad",
+                    at(strike.time),
+                    strike.step,
+                    strike.step_length,
+                    strike.drop,
+                    omega_dv,
+                    phi_act
+                ),
+                SimEvent::Fall(f) => {
+                    format!("t = {:.6} s: the walker fell ({:?}: {:?})", at(f.time), f.kind, f.cause)
+                }
+                SimEvent::TrialEnded(s) => format!(
+                    "trial {} ended after {} steps (drop {} m, average reward {:.3}, fell: {}, converged: {})",
+                    s.index + 1,
+                    s.steps,
+                    s.drop,
+                    s.average_reward,
+                    s.fell(),
+                    s.converged
+                ),
+            };
+            self.logger.log(fmi_sys::fmi2::fmi2Status_fmi2OK, Category::Events, &msg);
+        }
+    }
+
+    /// fmi2DoStep from `t` (must match the FMU time) over `h` > 0 seconds.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Res {
+        if !t.is_finite() {
+            return Err(error(format!("fmi2DoStep: currentCommunicationPoint must be finite, got {t}")));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(error(format!("fmi2DoStep: communicationStepSize must be finite and > 0, got {h}")));
+        }
+        let tol = TIME_TOLERANCE * self.time.abs().max(1.0);
+        if (t - self.time).abs() > tol {
+            return Err(error(format!(
+                "fmi2DoStep: currentCommunicationPoint {t} s does not match the FMU time {} s (tolerance {tol:e} s)",
+                self.time
+            )));
+        }
+        if let Some(stop) = self.stop_time {
+            if t + h > stop + TIME_TOLERANCE * stop.abs().max(1.0) {
+                return Err(error(format!("fmi2DoStep: t + h = {} s is beyond the stopTime {stop} s", t + h)));
+            }
+        }
+        self.apply_inputs()?;
+        let Some(sim) = self.sim.as_mut() else { return Err(error("fmi2DoStep: no simulation (internal error)")) };
+        let core_t0 = sim.time();
+        self.events.clear();
+        if let Err(e) = sim.advance_into(h, &mut self.events) {
+            self.state = State::Error;
+            return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
+        }
+        self.obs = None;
+        self.time = t + h;
+        self.log_events(t, core_t0);
+        if self.values.stop_on_fall {
+            if let Some(f) = self.events.iter().find_map(|e| if let SimEvent::Fall(f) = e { Some(*f) } else { None }) {
+                self.terminate_requested = true;
+                self.last_successful_time = t + (f.time - core_t0);
+                self.state = State::StepFailed;
+                return Err(Fail {
+                    status: fmi2Status_fmi2Discard,
+                    message: format!(
+                        "fmi2DoStep: the walker fell ({:?}, {:?}) at t = {} s; stop_on_fall is set, so the \
+                         simulation ends here (fmi2GetBooleanStatus(fmi2Terminated) = true, \
+                         fmi2GetRealStatus(fmi2LastSuccessfulTime) = fall time)",
+                        f.kind, f.cause, self.last_successful_time
+                    ),
+                });
+            }
+        }
+        self.last_successful_time = self.time;
+        Ok(())
+    }
+
+    /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+
+    /// fmi2GetBooleanStatus(fmi2Terminated): the FMU asks the host to stop (a fall with stop_on_fall).
+    pub fn terminate_requested(&self) -> bool {
+        self.terminate_requested
+    }
+
+    // ----- FMU states -----
+
+    fn header(&self) -> Header {
+        Header {
+            state: self.state,
+            terminate_requested: self.terminate_requested,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+            applied_step_down: self.applied_step_down,
+        }
+    }
+
+    fn encode_into(&self, out: &mut Vec<u8>) {
+        let core = self.sim.as_ref().map(|s| s.snapshot());
+        encode(&self.guid, &self.header(), &self.values, core.as_deref(), out);
+    }
+
+    fn owns(&self, s: *mut FmuState) -> bool {
+        !s.is_null() && self.states.contains(&s)
+    }
+
+    fn state_ref(&self, s: *mut FmuState, func: &str) -> Res<&FmuState> {
+        if !self.owns(s) {
+            return Err(error(format!(
+                "{func}: {s:p} is not an FMU state of this instance (freed, or never returned)"
+            )));
+        }
+        // SAFETY: `s` is in `self.states`, so it came from `Box::into_raw` in this instance and
+        // has not been freed (freeing removes it from the list); the host does not use it concurrently.
+        Ok(unsafe { &*s })
+    }
+
+    /// fmi2GetFMUstate: a new state, or `existing` (a state of this instance) overwritten.
+    pub(crate) fn get_fmu_state(&mut self, existing: *mut FmuState) -> Res<*mut FmuState> {
+        if existing.is_null() {
+            let mut st = Box::<FmuState>::default();
+            self.encode_into(&mut st.bytes);
+            let p = Box::into_raw(st);
+            self.states.push(p);
+            return Ok(p);
+        }
+        self.state_ref(existing, "fmi2GetFMUstate")?;
+        // SAFETY: checked by `state_ref` just above: a live state owned by this instance, not
+        // aliased by any reference into `self`.
+        let st = unsafe { &mut *existing };
+        let mut bytes = std::mem::take(&mut st.bytes);
+        self.encode_into(&mut bytes);
+        st.bytes = bytes;
+        Ok(existing)
+    }
+
+    fn apply_state(&mut self, bytes: &[u8], func: &str) -> Res {
+        let d = decode(&self.guid, bytes).map_err(|m| error(format!("{func}: {m}; nothing was changed")))?;
+        let h = d.header;
+        self.state = h.state;
+        self.terminate_requested = h.terminate_requested;
+        self.start_time = h.start_time;
+        self.stop_time = h.stop_time;
+        self.time = h.time;
+        self.last_successful_time = h.last_successful_time;
+        self.applied_step_down = h.applied_step_down;
+        self.applied_offset = f64::NAN;
+        self.values = d.values;
+        self.obs = None;
+        self.sim = d.sim;
+        self.events.clear();
+        Ok(())
+    }
+
+    /// fmi2SetFMUstate.
+    pub(crate) fn set_fmu_state(&mut self, s: *mut FmuState) -> Res {
+        let bytes = self.state_ref(s, "fmi2SetFMUstate")?.bytes.clone();
+        self.apply_state(&bytes, "fmi2SetFMUstate")
+    }
+
+    /// fmi2FreeFMUstate.
+    pub(crate) fn free_fmu_state(&mut self, s: *mut FmuState) -> Res {
+        self.state_ref(s, "fmi2FreeFMUstate")?;
+        self.states.retain(|p| *p != s);
+        // SAFETY: `s` was owned by this instance (checked) and is now removed from the list, so
+        // it is freed exactly once.
+        drop(unsafe { Box::from_raw(s) });
+        Ok(())
+    }
+
+    /// fmi2SerializedFMUstateSize.
+    pub(crate) fn serialized_size(&self, s: *mut FmuState) -> Res<usize> {
+        Ok(self.state_ref(s, "fmi2SerializedFMUstateSize")?.bytes.len())
+    }
+
+    /// fmi2SerializeFMUstate into `buf` (at least the serialized size).
+    pub(crate) fn serialize(&self, s: *mut FmuState, buf: &mut [u8]) -> Res {
+        let st = self.state_ref(s, "fmi2SerializeFMUstate")?;
+        if buf.len() < st.bytes.len() {
+            return Err(error(format!(
+                "fmi2SerializeFMUstate: size {} is smaller than fmi2SerializedFMUstateSize = {}",
+                buf.len(),
+                st.bytes.len()
+            )));
+        }
+        buf[..st.bytes.len()].copy_from_slice(&st.bytes);
+        Ok(())
+    }
+
+    /// fmi2DeSerializeFMUstate: validates the bytes completely, then stores them in a new state
+    /// or in `existing`.
+    pub(crate) fn deserialize(&mut self, bytes: &[u8], existing: *mut FmuState) -> Res<*mut FmuState> {
+        decode(&self.guid, bytes).map_err(|m| error(format!("fmi2DeSerializeFMUstate: {m}")))?;
+        if existing.is_null() {
+            let p = Box::into_raw(Box::new(FmuState { bytes: bytes.to_vec() }));
+            self.states.push(p);
+            return Ok(p);
+        }
+        self.state_ref(existing, "fmi2DeSerializeFMUstate")?;
+        // SAFETY: checked by `state_ref`: a live state owned by this instance.
+        let st = unsafe { &mut *existing };
+        st.bytes.clear();
+        st.bytes.extend_from_slice(bytes);
+        Ok(existing)
+    }
+
+    /// Frees every FMU state still held (at fmi2FreeInstance).
+    pub fn free_all_states(&mut self) {
+        for p in self.states.drain(..) {
+            // SAFETY: every pointer in the list came from `Box::into_raw` and is freed once here.
+            drop(unsafe { Box::from_raw(p) });
+        }
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        self.magic = 0;
+        self.free_all_states();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cb() -> fmi2CallbackFunctions {
+        fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        }
+    }
+
+    #[test]
+    fn file_uris() {
+        assert_eq!(path_from_file_uri("file:///tmp/a%20b/resources"), Some(PathBuf::from("/tmp/a b/resources")));
+        assert_eq!(path_from_file_uri("file://localhost/x/"), Some(PathBuf::from("/x/")));
+        assert_eq!(path_from_file_uri("file:/x"), Some(PathBuf::from("/x")));
+        assert_eq!(path_from_file_uri("http://x/y"), None);
+        assert_eq!(path_from_file_uri("file://otherhost/x"), None);
+        assert_eq!(path_from_file_uri("file:///bad%zz"), None);
+    }
+
+    fn initialised() -> Instance {
+        let mut i = Instance::new("t", cb(), false, None);
+        i.setup_experiment(None, 0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        i.exit_initialization_mode().unwrap();
+        i
+    }
+
+    #[test]
+    fn batches_are_validated_before_anything_changes() {
+        let mut i = Instance::new("t", cb(), false, None);
+        let kp = crate::variables::by_name("kp").unwrap().vr;
+        let kd = crate::variables::by_name("kd").unwrap().vr;
+        let e = i.set_real(&[kp, kd], &[5.0, f64::NAN]).unwrap_err();
+        assert!(e.message.contains("not finite"), "{}", e.message);
+        assert_eq!(i.values().config.pd.kp, 3.0);
+        assert!(i.set_real(&[kp, 9999], &[5.0, 1.0]).unwrap_err().message.contains("unknown value reference 9999"));
+        assert!(i.set_real(&[200], &[1.0]).unwrap_err().message.contains("is an output"));
+        assert!(i.set_integer(&[kp], &[1]).unwrap_err().message.contains("not a Integer"));
+        i.set_real(&[kp], &[5.0]).unwrap();
+        assert_eq!(i.values().config.pd.kp, 5.0);
+    }
+
+    #[test]
+    fn communication_points_are_checked_with_a_tolerance() {
+        let mut i = initialised();
+        let h = 0.001;
+        let mut t = 0.0;
+        for n in 0..50 {
+            let next = f64::from(n + 1) * h;
+            i.do_step(t, next - t).unwrap();
+            t = next;
+        }
+        assert!(i.do_step(t + 1e-3, h).is_err());
+        assert!(i.do_step(t, 0.0).is_err());
+        assert!(i.do_step(t, -1.0).is_err());
+        assert!(i.do_step(t * (1.0 + 1e-12), h).is_ok());
+    }
+
+    #[test]
+    fn invalid_combination_names_the_parameter_and_keeps_initialisation_mode() {
+        let mut i = Instance::new("t", cb(), false, None);
+        i.enter_initialization_mode().unwrap();
+        let leg_com = crate::variables::by_name("leg_com").unwrap().vr;
+        i.set_real(&[leg_com], &[0.45]).unwrap();
+        let e = i.exit_initialization_mode().unwrap_err();
+        assert!(e.message.contains("`leg_com`"), "{}", e.message);
+        assert_eq!(i.state, State::InitializationMode);
+        i.set_real(&[leg_com], &[0.11]).unwrap();
+        i.exit_initialization_mode().unwrap();
+    }
+}

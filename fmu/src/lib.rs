@@ -1,0 +1,24 @@
+//! biped-fmu: the FMI 2.0 Co-Simulation FMU `BipedWalker` over biped-core's [`Simulation`].
+//!
+//! The crate builds a `cdylib` (the FMU binary, exporting every FMI 2.0 function) and an `rlib`
+//! (the variable table, model description and documentation generators, used by the
+//! `biped-fmu-files` binary and the tests).
+//!
+//! * [`variables`]: the one table of variables (drives the XML, the docs and get/set).
+//! * [`machine`]: the state machine's table of allowed states per function.
+//! * [`instance`]: one instance in safe Rust; [`ffi`]: the C functions.
+//! * [`state`]: the serialized FMU state; [`model_description`], [`docs`]: generated files.
+//!
+//! [`Simulation`]: biped_core::Simulation
+
+pub mod docs;
+pub mod ffi;
+pub mod instance;
+pub mod logging;
+pub mod machine;
+pub mod model_description;
+pub mod state;
+pub mod variables;
+
+pub use docs::documentation_html;
+pub use model_description::{guid, model_description_xml, MODEL_IDENTIFIER};

@@ -1,0 +1,249 @@
+//! The FMI 2.0 Co-Simulation state machine: the FMU's states and ONE table saying in which
+//! states each function may be called (bit masks, as the Reference FMUs do).
+
+/// State of an FMU instance (FMI 2.0 Co-Simulation state machine).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum State {
+    /// After fmi2Instantiate or fmi2Reset: parameters may be set.
+    Instantiated = 0,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode = 1,
+    /// Ready for fmi2DoStep.
+    StepComplete = 2,
+    /// fmi2DoStep returned fmi2Discard (a fall with stop_on_fall): values can be read, no more steps.
+    StepFailed = 3,
+    /// A step was cancelled (never reached: this FMU has no asynchronous steps).
+    StepCanceled = 4,
+    /// After fmi2Terminate.
+    Terminated = 5,
+    /// A model computation failed (fmi2Error from fmi2DoStep): only reading, reset, free, state set.
+    Error = 6,
+    /// An internal panic: only fmi2FreeInstance.
+    Fatal = 7,
+}
+
+impl State {
+    /// The state's bit in an allowed-states mask.
+    pub const fn bit(self) -> u16 {
+        1 << self as u16
+    }
+
+    /// All states, in discriminant order.
+    pub const ALL: [State; 8] = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::StepCanceled,
+        State::Terminated,
+        State::Error,
+        State::Fatal,
+    ];
+
+    /// The state with discriminant `code`.
+    pub fn from_code(code: u8) -> Option<Self> {
+        Self::ALL.get(usize::from(code)).copied()
+    }
+
+    /// Name used in log messages and the documentation.
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Instantiated => "Instantiated",
+            State::InitializationMode => "InitializationMode",
+            State::StepComplete => "StepComplete",
+            State::StepFailed => "StepFailed",
+            State::StepCanceled => "StepCanceled",
+            State::Terminated => "Terminated",
+            State::Error => "Error",
+            State::Fatal => "Fatal",
+        }
+    }
+}
+
+const INST: u16 = State::Instantiated.bit();
+const INIT: u16 = State::InitializationMode.bit();
+const DONE: u16 = State::StepComplete.bit();
+const FAIL: u16 = State::StepFailed.bit();
+const CANC: u16 = State::StepCanceled.bit();
+const TERM: u16 = State::Terminated.bit();
+const ERR: u16 = State::Error.bit();
+const FATAL: u16 = State::Fatal.bit();
+
+/// Every state but Fatal.
+const ALIVE: u16 = INST | INIT | DONE | FAIL | CANC | TERM | ERR;
+/// States in which values can be read.
+const READABLE: u16 = INIT | DONE | FAIL | CANC | TERM | ERR;
+/// States in which values can be written (which variables: see `Instance::set_*`).
+const WRITABLE: u16 = INST | INIT | DONE;
+/// States in which the status functions answer.
+const STATUS: u16 = DONE | FAIL | CANC | TERM;
+
+/// An FMI 2.0 function.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum Call {
+    GetTypesPlatform,
+    GetVersion,
+    SetDebugLogging,
+    Instantiate,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFMUstate,
+    SetFMUstate,
+    FreeFMUstate,
+    SerializedFMUstateSize,
+    SerializeFMUstate,
+    DeSerializeFMUstate,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+    GetRealStatus,
+    GetIntegerStatus,
+    GetBooleanStatus,
+    GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
+}
+
+/// One row of the call table.
+#[derive(Debug, Clone, Copy)]
+pub struct CallRule {
+    /// The function.
+    pub call: Call,
+    /// Its C name.
+    pub name: &'static str,
+    /// States in which it may be called (bit mask of [`State::bit`]).
+    pub allowed: u16,
+    /// Why a call in another state is illegal (shown in the log).
+    pub note: &'static str,
+}
+
+macro_rules! rule {
+    ($call:ident, $mask:expr, $note:expr) => {
+        CallRule { call: Call::$call, name: concat!("fmi2", stringify!($call)), allowed: $mask, note: $note }
+    };
+}
+
+/// THE table of allowed states, indexed by `Call as usize`.
+pub static CALL_TABLE: [CallRule; 44] = [
+    rule!(GetTypesPlatform, ALIVE | FATAL, "needs no instance"),
+    rule!(GetVersion, ALIVE | FATAL, "needs no instance"),
+    rule!(SetDebugLogging, ALIVE, ""),
+    rule!(Instantiate, 0, "creates an instance"),
+    rule!(FreeInstance, ALIVE | FATAL, "always allowed (also after fmi2Fatal, so memory is not leaked)"),
+    rule!(SetupExperiment, INST, "only before fmi2EnterInitializationMode"),
+    rule!(EnterInitializationMode, INST, "only once after fmi2Instantiate or fmi2Reset"),
+    rule!(ExitInitializationMode, INIT, "only in initialization mode"),
+    rule!(Terminate, DONE | FAIL | CANC, "only after initialization"),
+    rule!(Reset, ALIVE, ""),
+    rule!(GetReal, READABLE, "values exist from fmi2EnterInitializationMode on"),
+    rule!(GetInteger, READABLE, "values exist from fmi2EnterInitializationMode on"),
+    rule!(GetBoolean, READABLE, "values exist from fmi2EnterInitializationMode on"),
+    rule!(GetString, READABLE, "values exist from fmi2EnterInitializationMode on"),
+    rule!(SetReal, WRITABLE, "parameters before fmi2ExitInitializationMode, inputs until the end"),
+    rule!(SetInteger, WRITABLE, "parameters before fmi2ExitInitializationMode"),
+    rule!(SetBoolean, WRITABLE, "parameters before fmi2ExitInitializationMode"),
+    rule!(SetString, WRITABLE, "parameters before fmi2ExitInitializationMode"),
+    rule!(GetFMUstate, ALIVE, ""),
+    rule!(SetFMUstate, ALIVE, ""),
+    rule!(FreeFMUstate, ALIVE, ""),
+    rule!(SerializedFMUstateSize, ALIVE, ""),
+    rule!(SerializeFMUstate, ALIVE, ""),
+    rule!(DeSerializeFMUstate, ALIVE, ""),
+    rule!(GetDirectionalDerivative, READABLE, "not provided (providesDirectionalDerivative=false)"),
+    rule!(SetRealInputDerivatives, INST | INIT | DONE, "not supported (canInterpolateInputs=false)"),
+    rule!(GetRealOutputDerivatives, DONE | FAIL | CANC | TERM | ERR, "not supported (maxOutputDerivativeOrder=0)"),
+    rule!(DoStep, DONE, "only in StepComplete (after fmi2ExitInitializationMode, before fmi2Terminate)"),
+    rule!(CancelStep, 0, "there is never a step in progress: fmi2DoStep is synchronous (canRunAsynchronuously=false)"),
+    rule!(GetStatus, STATUS, "only after fmi2DoStep"),
+    rule!(GetRealStatus, STATUS, "only after fmi2DoStep"),
+    rule!(GetIntegerStatus, STATUS, "only after fmi2DoStep"),
+    rule!(GetBooleanStatus, STATUS, "only after fmi2DoStep"),
+    rule!(GetStringStatus, STATUS, "only after fmi2DoStep"),
+    rule!(EnterEventMode, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(NewDiscreteStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(EnterContinuousTimeMode, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(CompletedIntegratorStep, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(SetTime, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(SetContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(GetDerivatives, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(GetEventIndicators, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(GetContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+    rule!(GetNominalsOfContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
+];
+
+/// The row of `call`.
+pub fn rule(call: Call) -> &'static CallRule {
+    &CALL_TABLE[call as usize]
+}
+
+/// Whether `call` is allowed in `state`.
+pub fn allowed(call: Call, state: State) -> bool {
+    rule(call).allowed & state.bit() != 0
+}
+
+/// Names of the states in `mask`.
+pub fn state_names(mask: u16) -> Vec<&'static str> {
+    State::ALL.iter().filter(|s| mask & s.bit() != 0).map(|s| s.name()).collect()
+}
+
+/// The log message for an illegal call.
+pub fn illegal_call_message(call: Call, state: State) -> String {
+    let r = rule(call);
+    let allowed = state_names(r.allowed);
+    let where_ = if allowed.is_empty() { "in no state".to_string() } else { format!("in {}", allowed.join(", ")) };
+    let note = if r.note.is_empty() { String::new() } else { format!("; {}", r.note) };
+    format!("{} is not allowed in state {}: it may only be called {where_}{note}", r.name, state.name())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_is_indexed_by_call() {
+        for (i, r) in CALL_TABLE.iter().enumerate() {
+            assert_eq!(r.call as usize, i, "{}", r.name);
+        }
+        assert_eq!(rule(Call::DoStep).name, "fmi2DoStep");
+        assert_eq!(rule(Call::DeSerializeFMUstate).name, "fmi2DeSerializeFMUstate");
+    }
+
+    #[test]
+    fn key_transitions_follow_the_standard() {
+        assert!(allowed(Call::DoStep, State::StepComplete));
+        assert!(!allowed(Call::DoStep, State::InitializationMode));
+        assert!(!allowed(Call::DoStep, State::StepFailed));
+        assert!(allowed(Call::SetReal, State::Instantiated));
+        assert!(!allowed(Call::GetReal, State::Instantiated));
+        assert!(allowed(Call::FreeInstance, State::Fatal));
+        assert!(!allowed(Call::Reset, State::Fatal));
+        assert!(allowed(Call::GetBooleanStatus, State::StepFailed));
+        let m = illegal_call_message(Call::DoStep, State::Instantiated);
+        assert!(m.contains("fmi2DoStep is not allowed in state Instantiated"), "{m}");
+    }
+}

@@ -1,0 +1,229 @@
+//! `modelDescription.xml`, generated from [`VARIABLES`](crate::variables::VARIABLES), and the
+//! GUID derived from it.
+
+use crate::logging::CATEGORIES;
+use crate::variables::{index_of, Causality, Start, Variable, UNITS, VARIABLES};
+use std::fmt::Write as _;
+
+/// The FMI model identifier (name of the shared library and of the C symbols' FMU).
+pub const MODEL_IDENTIFIER: &str = "BipedWalker";
+/// Default experiment: start time, s.
+pub const DEFAULT_START_TIME: f64 = 0.0;
+/// Default experiment: stop time, s.
+pub const DEFAULT_STOP_TIME: f64 = 20.0;
+/// Default experiment: communication step size, s.
+pub const DEFAULT_STEP_SIZE: f64 = 0.001;
+
+/// Shortest round-trip text of `x` (`1e-10`, `0.4`, `3.0`), valid as `xs:double`.
+pub fn fmt_f64(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// Escapes text for an XML attribute value.
+pub fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+fn bound(v: &Variable, x: f64) -> String {
+    match v.var_type() {
+        crate::variables::VarType::Integer => format!("{}", x as i64),
+        _ => fmt_f64(x),
+    }
+}
+
+fn scalar_variable(out: &mut String, v: &Variable) {
+    let initial = match v.causality {
+        Causality::Parameter => " initial=\"exact\"",
+        Causality::Input => "",
+        Causality::Output => " initial=\"calculated\"",
+    };
+    let _ = writeln!(
+        out,
+        "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>",
+        xml_escape(v.name),
+        v.vr,
+        xml_escape(v.description),
+        v.causality.xml(),
+        v.variability.xml(),
+    );
+    let mut attrs = String::new();
+    if let Some(u) = v.unit {
+        let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
+    }
+    if let Some(m) = v.min {
+        let _ = write!(attrs, " min=\"{}\"", bound(v, m));
+    }
+    if let Some(m) = v.max {
+        let _ = write!(attrs, " max=\"{}\"", bound(v, m));
+    }
+    match v.start() {
+        Some(Start::Real(x)) => {
+            let _ = write!(attrs, " start=\"{}\"", fmt_f64(x));
+        }
+        Some(Start::Integer(x)) => {
+            let _ = write!(attrs, " start=\"{x}\"");
+        }
+        Some(Start::Boolean(x)) => {
+            let _ = write!(attrs, " start=\"{x}\"");
+        }
+        Some(Start::String(s)) => {
+            let _ = write!(attrs, " start=\"{}\"", xml_escape(&s));
+        }
+        None => {}
+    }
+    let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
+    let _ = writeln!(out, "    </ScalarVariable>");
+}
+
+/// The model description with a given GUID text.
+fn render(guid: &str) -> String {
+    let mut out = String::with_capacity(24 * 1024);
+    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    // No double hyphen may appear inside an XML comment.
+    out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
+    out.push_str(
+        "     Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->\n",
+    );
+    let _ = writeln!(
+        out,
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\" \
+         description=\"Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller \
+         that recovers from step-downs (biped-rl)\" author=\"biped-rl\" version=\"{}\" \
+         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
+        env!("CARGO_PKG_VERSION"),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        out,
+        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
+         canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
+         maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
+         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
+         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
+    );
+    out.push_str("  <UnitDefinitions>\n");
+    for (name, [kg, m, s, rad]) in UNITS {
+        let mut base = String::new();
+        for (sym, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+            if *e != 0 {
+                let _ = write!(base, " {sym}=\"{e}\"");
+            }
+        }
+        let _ = writeln!(out, "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n    </Unit>", xml_escape(name));
+    }
+    out.push_str("  </UnitDefinitions>\n");
+    out.push_str("  <LogCategories>\n");
+    for c in CATEGORIES {
+        let _ = writeln!(out, "    <Category name=\"{}\" description=\"{}\"/>", c.name, xml_escape(c.description));
+    }
+    out.push_str("  </LogCategories>\n");
+    let _ = writeln!(
+        out,
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        fmt_f64(DEFAULT_START_TIME),
+        fmt_f64(DEFAULT_STOP_TIME),
+        fmt_f64(DEFAULT_STEP_SIZE)
+    );
+    out.push_str("  <ModelVariables>\n");
+    for (i, v) in VARIABLES.iter().enumerate() {
+        let _ = writeln!(out, "    <!-- index {} -->", i + 1);
+        scalar_variable(&mut out, v);
+    }
+    out.push_str("  </ModelVariables>\n");
+    out.push_str("  <ModelStructure>\n    <Outputs>\n");
+    let outputs: Vec<&Variable> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect();
+    for v in &outputs {
+        let _ = writeln!(out, "      <Unknown index=\"{}\"/>", index_of(v));
+    }
+    out.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+    for v in &outputs {
+        let _ = writeln!(out, "      <Unknown index=\"{}\"/>", index_of(v));
+    }
+    out.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+    out
+}
+
+/// 64-bit FNV-1a hash of `bytes` from offset basis `basis`.
+pub fn fnv1a64(basis: u64, bytes: &[u8]) -> u64 {
+    let mut h = basis;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The GUID: a 128-bit hash of the model description (with an empty GUID) shaped as a UUID,
+/// so any change to the interface (variables, units, capabilities) changes it.
+pub fn guid() -> String {
+    let body = render("");
+    let a = fnv1a64(0xcbf2_9ce4_8422_2325, body.as_bytes());
+    let b = fnv1a64(0x6c62_272e_07bb_0142, body.as_bytes());
+    let x = (u128::from(a) << 64) | u128::from(b);
+    // RFC 4122 layout with version 8 ("custom") and the RFC variant bits.
+    let x = (x & !(0xf_u128 << 76)) | (0x8_u128 << 76);
+    let x = (x & !(0x3_u128 << 62)) | (0x2_u128 << 62);
+    let h = format!("{x:032x}");
+    format!("{{{}-{}-{}-{}-{}}}", &h[0..8], &h[8..12], &h[12..16], &h[16..20], &h[20..32])
+}
+
+/// The complete `modelDescription.xml`.
+pub fn model_description_xml() -> String {
+    render(&guid())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guid_is_uuid_shaped_and_stable() {
+        let g = guid();
+        assert_eq!(g.len(), 38, "{g}");
+        assert!(g.starts_with('{') && g.ends_with('}'));
+        assert_eq!(g, guid());
+        assert_eq!(&g[15..16], "8");
+        assert!(model_description_xml().contains(&format!("guid=\"{g}\"")));
+    }
+
+    #[test]
+    fn xml_comments_have_no_double_hyphen() {
+        let xml = model_description_xml();
+        let mut rest = xml.as_str();
+        while let Some(i) = rest.find("<!--") {
+            let end = rest[i + 4..].find("-->").expect("closed comment") + i + 4;
+            assert!(!rest[i + 4..end].contains("--"), "{}", &rest[i..end]);
+            rest = &rest[end + 3..];
+        }
+    }
+
+    #[test]
+    fn floats_round_trip_in_the_xml() {
+        for x in [0.4, 1e-10, 3.0, 0.001, -0.5, 2_147_483_647.0] {
+            assert_eq!(fmt_f64(x).parse::<f64>().unwrap(), x);
+        }
+    }
+
+    /// The committed copy must equal the generated one.
+    #[test]
+    fn committed_model_description_is_up_to_date() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BipedWalker.xml");
+        let committed = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(
+            committed == model_description_xml(),
+            "modelDescription/BipedWalker.xml is missing or out of date with fmu/src/variables.rs; \
+             regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
+        );
+    }
+}

@@ -1,0 +1,361 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
+     Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{bdc35de0-f5d7-8c1f-9c83-2cf1af8400d6}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="N.m/rad">
+      <BaseUnit kg="1" m="2" s="-2" rad="-1"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning (always reported unless disabled by name)"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi2Discard, e.g. a fall with stop_on_fall (always reported unless disabled by name)"/>
+    <Category name="logStatusError" description="Calls that return fmi2Error: illegal call order, bad arguments, invalid parameters (always reported unless disabled by name)"/>
+    <Category name="logStatusFatal" description="Calls that return fmi2Fatal: an internal panic (always reported unless disabled by name)"/>
+    <Category name="logEvents" description="Heel strikes, falls, trial ends and scheduled step-downs (debug logging)"/>
+    <Category name="logCalls" description="Every FMI function call with its arguments (debug logging)"/>
+    <Category name="logAll" description="All debug categories"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="20.0" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- index 1 -->
+    <ScalarVariable name="leg_length" valueReference="0" description="Leg length from hip to sole L, m (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.4"/>
+    </ScalarVariable>
+    <!-- index 2 -->
+    <ScalarVariable name="foot_radius" valueReference="1" description="Radius of the circular foot R, m (0 &lt;= R &lt; L)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 3 -->
+    <ScalarVariable name="leg_mass" valueReference="2" description="Mass of one leg m, kg (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 4 -->
+    <ScalarVariable name="leg_inertia" valueReference="3" description="Inertia of one leg about its centre of mass I, kg.m2" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0.0" start="0.01"/>
+    </ScalarVariable>
+    <!-- index 5 -->
+    <ScalarVariable name="leg_com" valueReference="4" description="Distance from the hip to a leg&apos;s centre of mass c, m (0 &lt;= c &lt;= L)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" start="0.11"/>
+    </ScalarVariable>
+    <!-- index 6 -->
+    <ScalarVariable name="hip_mass" valueReference="5" description="Point mass at the hip M_h, kg" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.0" start="2.75"/>
+    </ScalarVariable>
+    <!-- index 7 -->
+    <ScalarVariable name="slope" valueReference="6" description="Floor slope gamma, rad, positive downhill in the walking direction" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-0.5" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 8 -->
+    <ScalarVariable name="gravity" valueReference="7" description="Gravitational acceleration g, m/s2 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" min="0.0" start="9.81"/>
+    </ScalarVariable>
+    <!-- index 9 -->
+    <ScalarVariable name="kp" valueReference="10" description="Proportional gain of the PD hip controller, N.m/rad" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/rad" min="0.0" start="3.0"/>
+    </ScalarVariable>
+    <!-- index 10 -->
+    <ScalarVariable name="kd" valueReference="11" description="Derivative gain of the PD hip controller, N.m.s/rad" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m.s/rad" min="0.0" start="0.3"/>
+    </ScalarVariable>
+    <!-- index 11 -->
+    <ScalarVariable name="phi_d" valueReference="12" description="Desired hip angle phi_d (swing leg ahead), rad" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="-3.0" max="3.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- index 12 -->
+    <ScalarVariable name="phi_min" valueReference="20" description="A heel strike needs the hip angle above this (guard against mid-swing scuffing), rad" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0.0" max="1.5" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 13 -->
+    <ScalarVariable name="fall_angle" valueReference="21" description="Stance angle beyond which the walker has fallen forward, rad" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad" min="0.0" max="1.5" start="1.2"/>
+    </ScalarVariable>
+    <!-- index 14 -->
+    <ScalarVariable name="step_time_limit" valueReference="22" description="A step lasting longer than this is a fall (stalled), s" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="3.0"/>
+    </ScalarVariable>
+    <!-- index 15 -->
+    <ScalarVariable name="rtol" valueReference="23" description="Relative error tolerance of the DOP853 integrator (fmi2SetupExperiment&apos;s tolerance is not used)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-14" max="0.01" start="1e-9"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="atol" valueReference="24" description="Absolute error tolerance of the integrator (rad and rad/s)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="0.01" start="1e-11"/>
+    </ScalarVariable>
+    <!-- index 17 -->
+    <ScalarVariable name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" max="1.0" start="0.05"/>
+    </ScalarVariable>
+    <!-- index 18 -->
+    <ScalarVariable name="alpha" valueReference="30" description="Sarsa(lambda) learning rate alpha, in (0, 1]" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- index 19 -->
+    <ScalarVariable name="gamma" valueReference="31" description="Sarsa(lambda) discount factor per step" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.0" start="0.9"/>
+    </ScalarVariable>
+    <!-- index 20 -->
+    <ScalarVariable name="lambda" valueReference="32" description="Eligibility trace decay lambda" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.0" start="0.5"/>
+    </ScalarVariable>
+    <!-- index 21 -->
+    <ScalarVariable name="epsilon" valueReference="33" description="Probability of a Boltzmann (exploring) choice instead of the greedy one (mode 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" max="1.0" start="0.3"/>
+    </ScalarVariable>
+    <!-- index 22 -->
+    <ScalarVariable name="temperature" valueReference="34" description="Boltzmann temperature T (in reward units, &gt; 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0.0" start="10.0"/>
+    </ScalarVariable>
+    <!-- index 23 -->
+    <ScalarVariable name="pulse_duration" valueReference="35" description="Duration of the set-point pulse phi_act after a heel strike, s (&lt;= 0: until the next heel strike)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" max="10.0" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 24 -->
+    <ScalarVariable name="trigger" valueReference="36" description="The learning controller acts only when omega_dv exceeds this, rad/s" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" start="0.1"/>
+    </ScalarVariable>
+    <!-- index 25 -->
+    <ScalarVariable name="steps_before_drop" valueReference="40" description="Heel strikes of a trial before trial_step_down is applied (&gt;= 1 for the first trial)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="1000" start="2"/>
+    </ScalarVariable>
+    <!-- index 26 -->
+    <ScalarVariable name="trial_max_steps" valueReference="41" description="In mode 2 a trial that neither falls nor converges ends after this many steps" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="100000" start="200"/>
+    </ScalarVariable>
+    <!-- index 27 -->
+    <ScalarVariable name="trial_step_down" valueReference="42" description="Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 28 -->
+    <ScalarVariable name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="3" start="0"/>
+    </ScalarVariable>
+    <!-- index 29 -->
+    <ScalarVariable name="seed" valueReference="51" description="Seed of every random draw (exploration, greedy tie-breaks)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2147483647" start="1"/>
+    </ScalarVariable>
+    <!-- index 30 -->
+    <ScalarVariable name="passive" valueReference="52" description="No hip torque at all (passive dynamic walking, e.g. down a slope)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 31 -->
+    <ScalarVariable name="scuff_is_failure" valueReference="53" description="Count the swing sole passing below the floor mid-swing (scuffing) as a fall" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 32 -->
+    <ScalarVariable name="restart_after_fall" valueReference="54" description="After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 33 -->
+    <ScalarVariable name="stop_on_fall" valueReference="55" description="A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 34 -->
+    <ScalarVariable name="policy_file" valueReference="56" description="Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
+    </ScalarVariable>
+    <!-- index 35 -->
+    <ScalarVariable name="step_down_1_position" valueReference="60" description="Terrain slot 1: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="1.0"/>
+    </ScalarVariable>
+    <!-- index 36 -->
+    <ScalarVariable name="step_down_1_height" valueReference="61" description="Terrain slot 1: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 37 -->
+    <ScalarVariable name="step_down_2_position" valueReference="62" description="Terrain slot 2: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="2.0"/>
+    </ScalarVariable>
+    <!-- index 38 -->
+    <ScalarVariable name="step_down_2_height" valueReference="63" description="Terrain slot 2: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 39 -->
+    <ScalarVariable name="step_down_3_position" valueReference="64" description="Terrain slot 3: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="3.0"/>
+    </ScalarVariable>
+    <!-- index 40 -->
+    <ScalarVariable name="step_down_3_height" valueReference="65" description="Terrain slot 3: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 41 -->
+    <ScalarVariable name="step_down_4_position" valueReference="66" description="Terrain slot 4: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="4.0"/>
+    </ScalarVariable>
+    <!-- index 42 -->
+    <ScalarVariable name="step_down_4_height" valueReference="67" description="Terrain slot 4: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0.0" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 43 -->
+    <ScalarVariable name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous">
+      <Real unit="rad" min="-3.0" max="3.0" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 44 -->
+    <ScalarVariable name="step_down_height" valueReference="101" description="Step-down under the next landing foot, m: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike" causality="input" variability="discrete">
+      <Real unit="m" min="0.0" max="0.5" start="0.0"/>
+    </ScalarVariable>
+    <!-- index 45 -->
+    <ScalarVariable name="q1" valueReference="200" description="Stance leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 46 -->
+    <ScalarVariable name="q2" valueReference="201" description="Swing leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 47 -->
+    <ScalarVariable name="q1d" valueReference="202" description="Stance leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 48 -->
+    <ScalarVariable name="q2d" valueReference="203" description="Swing leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 49 -->
+    <ScalarVariable name="hip_angle" valueReference="204" description="Hip angle phi_r = q1 - q2 (swing leg ahead &gt; 0), rad" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 50 -->
+    <ScalarVariable name="hip_torque" valueReference="205" description="Hip torque of the PD controller, N.m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <!-- index 51 -->
+    <ScalarVariable name="hip_x" valueReference="206" description="Hip position along the walk, m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 52 -->
+    <ScalarVariable name="hip_y" valueReference="207" description="Hip height, m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="stance_foot_x" valueReference="208" description="Stance sole point x, m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="stance_foot_y" valueReference="209" description="Stance sole point y, m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="swing_foot_x" valueReference="210" description="Swing sole point x, m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="swing_foot_y" valueReference="211" description="Swing sole point y, m" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="step_count" valueReference="212" description="Heel strikes in the current trial" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 58 -->
+    <ScalarVariable name="trial_count" valueReference="213" description="Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <!-- index 59 -->
+    <ScalarVariable name="fallen" valueReference="214" description="The walker lies fallen (a fall is an output, not an FMI error, unless stop_on_fall)" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
+    <!-- index 60 -->
+    <ScalarVariable name="omega_dv" valueReference="215" description="omega_dv at the last heel strike: q1d after impact minus its nominal value, rad/s" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- index 61 -->
+    <ScalarVariable name="phi_act" valueReference="216" description="Set-point pulse of the learning controller in effect now, rad" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- index 62 -->
+    <ScalarVariable name="last_reward" valueReference="217" description="Reward of the last step (5 - phi_act(k-1) - omega_dv(k); -100 on a fall)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 63 -->
+    <ScalarVariable name="trial_average_reward" valueReference="218" description="Average reward per step of the last finished trial (0 before)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <!-- index 64 -->
+    <ScalarVariable name="energy" valueReference="219" description="Mechanical energy (kinetic + potential), J" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <!-- index 65 -->
+    <ScalarVariable name="stance_leg" valueReference="220" description="Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
