@@ -65,6 +65,9 @@ pub struct VariantResult {
     pub all_paper_heights: u32,
     /// Experiments whose greedy policy walks the whole test scenario.
     pub scenario_passes: u32,
+    /// Falls of the greedy policies on the paper's heights: (failure kind, step after the
+    /// landing on the lower floor at which it happened, count).
+    pub falls: Vec<(String, u32, u32)>,
 }
 
 /// One claim of the paper against our number.
@@ -295,12 +298,25 @@ fn forty_mm_variants(base: &SimConfig, options: &ReproduceOptions) -> Result<Vec
         let mut ceilings_no_fall = Vec::new();
         let mut all_paper = 0;
         let mut passes = 0;
+        let mut falls: Vec<(String, u32, u32)> = Vec::new();
         for run in &curve.runs {
             let chk = check_policy(&config, Some(&run.q), &heights)?;
             ceilings.push(chk.ceiling);
             ceilings_no_fall.push(chk.ceiling_no_fall);
-            if check_policy(&config, Some(&run.q), &PAPER_HEIGHTS)?.survived.iter().all(|s| *s) {
+            let paper = check_policy(&config, Some(&run.q), &PAPER_HEIGHTS)?;
+            if paper.survived.iter().all(|s| *s) {
                 all_paper += 1;
+            }
+            for (kind, steps) in paper.failures.iter().zip(&paper.steps) {
+                if let Some(kind) = kind {
+                    // Steps are counted from the trial start; the landing is step steps_before + 1.
+                    let after = steps.saturating_sub(config.trial.steps_before_drop + 1);
+                    let key = format!("{kind:?}");
+                    match falls.iter_mut().find(|f| f.0 == key && f.1 == after) {
+                        Some(f) => f.2 += 1,
+                        None => falls.push((key, after, 1)),
+                    }
+                }
             }
             if run_scenario(&config, Some(&run.q), &sc)?.passed() {
                 passes += 1;
@@ -324,6 +340,10 @@ fn forty_mm_variants(base: &SimConfig, options: &ReproduceOptions) -> Result<Vec
             best_ceiling,
             all_paper_heights: all_paper,
             scenario_passes: passes,
+            falls: {
+                falls.sort();
+                falls
+            },
         });
     }
     Ok(out)

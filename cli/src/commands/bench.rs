@@ -14,7 +14,7 @@ use std::time::Instant;
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "\
 Single-thread speed: the nominal PD gait (at the configured integrator tolerance, default rtol
-1e-10) is simulated for --seconds via Simulation::advance in --interval steps, --reps times on
+1e-9) is simulated for --seconds via Simulation::advance in --interval steps, --reps times on
 the calling thread; the real-time factor is simulated seconds per wall-clock second (best and
 median of the repetitions), compared with --target. Map: the wall time of the Fig. 4 stability
 map at the default resolution (40 x 40 x 3 φ_d), on all worker threads (--threads). Build with

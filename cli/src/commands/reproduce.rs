@@ -303,6 +303,12 @@ pub fn report_markdown(r: &Reproduction, compute: f64, total: f64) -> String {
             v.scenario_passes
         );
     }
+    let _ = writeln!(s, "\nWhere the greedy policies fall on the paper's heights (failure kind, step after the landing on the lower floor: 0 = the landing step itself, 1 = the next step, …; count over all experiments and heights):\n");
+    for v in &r.variants {
+        let falls: Vec<String> = v.falls.iter().map(|(k, st, n)| format!("{k} at step +{st}: {n}")).collect();
+        let _ =
+            writeln!(s, "* {}: {}", v.name, if falls.is_empty() { "no falls".to_string() } else { falls.join(", ") });
+    }
     let _ = writeln!(s, "\n{}", FORTY_MM_DISCUSSION);
     let _ = writeln!(s, "## Assumptions where the paper is silent\n\n{}", ASSUMPTIONS);
     s

@@ -1,0 +1,368 @@
+"""``biped-studies`` / ``python -m biped_studies``: run the FMU studies on dask.
+
+    biped-studies stability-map [--phi-d 0.3,0.5,1.0] [--kp 0.5:20:14] [--kd 0.05:2:14]
+    biped-studies tolerance     [--kp 2:4:5] [--kd 0.2,0.3,0.4] [--heights-mm 12,16,...,40]
+    biped-studies learning      [--seeds 1:20] [--trials 20] [--step-down 0.036]
+    biped-studies bench         [--kind tolerance|stability-map] [--runs 48] [--workers-list 1,2]
+    biped-studies consolidate   --out DIR       (rebuild results.parquet + figures from runs/)
+    biped-studies fmu-info                      (the FMU's variables)
+
+Common options: --fmu, --out, --study-file, --workers, --scheduler, --ship-fmu, --ship-package,
+--batch, --set NAME=VALUE, --retry-errors, --rerun-stale, --run-log, --no-progress, --formats,
+--no-plots, --dry-run (see python/README.md). Exit code 0 when every run
+finished (errors of single runs included: they are results), 1 when runs were lost (worker
+failures), 2 for usage errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import pandas as pd
+
+from . import plots
+from .fmu import default_fmu_path, find_fmu, load_model
+from .protocols import PAPER_HEIGHTS
+from .study import STUDIES, Store, Study, build_study, default_grid, linspace, load_study_file
+
+
+class UsageError(Exception):
+    pass
+
+
+def parse_floats(text: str) -> list[float]:
+    """``a,b,c`` or ``lo:hi:n`` (n values from lo to hi inclusive)."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n < 1:
+                raise ValueError
+            return linspace(lo, hi, n)
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected `a,b,c` or `lo:hi:n`, got {text!r}") from None
+
+
+def parse_ints(text: str) -> list[int]:
+    """``a,b,c`` or ``lo:hi`` (inclusive)."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            lo, hi = (int(x) for x in text.split(":"))
+            return list(range(lo, hi + 1))
+        return [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected `a,b,c` or `lo:hi`, got {text!r}") from None
+
+
+def parse_value(text: str) -> Any:
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def parse_set(items: Sequence[str] | None) -> dict[str, Any]:
+    out = {}
+    for it in items or []:
+        if "=" not in it:
+            raise UsageError(f"--set expects NAME=VALUE, got {it!r}")
+        k, v = it.split("=", 1)
+        out[k.strip()] = parse_value(v)
+    return out
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("execution")
+    g.add_argument("--fmu", type=Path, default=None, help=f"the FMU (default: $BIPED_FMU or {default_fmu_path()})")
+    g.add_argument("--out", type=Path, default=None, help="result directory (default: out/studies/<study>)")
+    g.add_argument("--study-file", type=Path, default=None, help="TOML/JSON study file with the grid (overrides grid flags)")
+    g.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes (default 2)")
+    g.add_argument("--scheduler", default=None, metavar="ADDRESS", help="use an existing dask scheduler, e.g. tcp://host:8786")
+    g.add_argument("--ship-fmu", choices=("auto", "path", "upload"), default="auto",
+                   help="how workers get the FMU: its path (shared FS) or Client.upload_file (auto: upload iff --scheduler)")
+    g.add_argument("--ship-package", action="store_true",
+                   help="upload biped_studies itself to the workers (they need only the requirements)")
+    g.add_argument("--batch", type=int, default=None, help="runs per dask task (default: auto, 1-16)")
+    g.add_argument("--set", action="append", metavar="NAME=VALUE", help="fixed FMU parameter (or protocol key) of every run")
+    g.add_argument("--retry-errors", action="store_true", help="rerun runs stored with status error")
+    g.add_argument("--rerun-stale", action="store_true", help="rerun runs stored with results of another FMU build")
+    g.add_argument("--run-log", type=Path, default=None, help="append one line per executed FMU run to this file")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g.add_argument("--formats", default="png,svg", help="figure formats (default png,svg)")
+    g.add_argument("--no-plots", action="store_true", help="do not draw figures")
+    g.add_argument("--dry-run", action="store_true", help="list how many runs there are and how many are done, then stop")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="biped-studies", description="Run the FMU studies on dask.distributed.",
+                                 formatter_class=argparse.RawDescriptionHelpFormatter, epilog=__doc__.split("\n\n", 1)[1])
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("stability-map", help="Fig. 4: stable (kp, kd) per phi_d through the FMU")
+    s.add_argument("--phi-d", type=parse_floats, default=None, help="set-points, rad (default 0.3,0.5,1.0)")
+    s.add_argument("--kp", type=parse_floats, default=None, help="kp values (default 0.5:20:14)")
+    s.add_argument("--kd", type=parse_floats, default=None, help="kd values (default 0.05:2:14)")
+    s.add_argument("--sim-time", type=float, default=None, help="simulated seconds per run (default 20)")
+    s.add_argument("--kick", type=float, default=None, help="set-point pulse at t=0, rad (default 0: none)")
+    _common(s)
+
+    t = sub.add_parser("tolerance", help="PD step-down outcome over gains x the paper's heights")
+    t.add_argument("--kp", type=parse_floats, default=None, help="kp values (default 2,2.5,3,3.5,4)")
+    t.add_argument("--kd", type=parse_floats, default=None, help="kd values (default 0.2,0.3,0.4)")
+    t.add_argument("--phi-d", type=parse_floats, default=None, help="set-points, rad (default: the FMU's, 0.5)")
+    t.add_argument("--heights-mm", type=parse_floats, default=None, help="step-down heights, mm (default 12,16,...,40)")
+    t.add_argument("--max-steps", type=int, default=None, help="step cap (default 200)")
+    t.add_argument("--drop-via", choices=("input", "parameter"), default=None,
+                   help="step_down_height input at step_count 2 (default) or the FMU's trial_step_down")
+    _common(t)
+
+    le = sub.add_parser("learning", help="Sarsa(lambda) learning experiments in the FMU (P curve per seed)")
+    le.add_argument("--seeds", type=parse_ints, default=None, help="seeds (default 1:20)")
+    le.add_argument("--trials", type=int, default=None, help="trials per experiment (default 20)")
+    le.add_argument("--step-down", type=float, default=None, help="trial_step_down, m (default 0.036)")
+    _common(le)
+
+    b = sub.add_parser("bench", help="throughput (runs/s) in-process and with 1, 2, ... LocalCluster workers")
+    b.add_argument("--kind", choices=("tolerance", "stability-map"), default="tolerance",
+                   help="short PD step-down trials (10-40 ms) or 20 s stability runs (default tolerance)")
+    b.add_argument("--runs", type=int, default=48, help="runs per measurement (default 48)")
+    b.add_argument("--workers-list", type=parse_ints, default=[1, 2], help="worker counts (default 1,2)")
+    b.add_argument("--batch", type=int, default=None, help="runs per dask task (default: auto)")
+    b.add_argument("--fmu", type=Path, default=None)
+    b.add_argument("--json", action="store_true", help="print the figures as JSON")
+
+    c = sub.add_parser("consolidate", help="rebuild results.parquet and the figures from a result directory")
+    c.add_argument("--out", type=Path, required=True)
+    c.add_argument("--formats", default="png,svg")
+    c.add_argument("--no-plots", action="store_true")
+
+    f = sub.add_parser("fmu-info", help="list the FMU's variables")
+    f.add_argument("--fmu", type=Path, default=None)
+    return ap
+
+
+def study_from_args(args: argparse.Namespace) -> Study:
+    name = args.command
+    fixed = parse_set(args.set)
+    if args.study_file:
+        st = load_study_file(args.study_file, name)
+        if fixed:
+            runs = [{**r.params, **r.protocol, **fixed} for r in st.runs]
+            st = build_study(name, runs=runs)
+        return st
+    grid, base = default_grid(name)
+    if name == "stability-map":
+        if args.phi_d:
+            grid["phi_d"] = args.phi_d
+        if args.kp:
+            grid["kp"] = args.kp
+        if args.kd:
+            grid["kd"] = args.kd
+        if args.sim_time is not None:
+            base["sim_time"] = args.sim_time
+        if args.kick:
+            base["kick"] = args.kick
+    elif name == "tolerance":
+        if args.kp:
+            grid["kp"] = args.kp
+        if args.kd:
+            grid["kd"] = args.kd
+        if args.phi_d:
+            grid["phi_d"] = args.phi_d
+        if args.heights_mm:
+            grid["height"] = [round(h / 1e3, 9) for h in args.heights_mm]
+        if args.max_steps is not None:
+            base["max_steps"] = args.max_steps
+        if args.drop_via:
+            base["drop_via"] = args.drop_via
+    elif name == "learning":
+        if args.seeds:
+            grid["seed"] = args.seeds
+        if args.trials is not None:
+            base["n_trials"] = args.trials
+        if args.step_down is not None:
+            base["trial_step_down"] = args.step_down
+    base.update(fixed)
+    for k in list(grid):
+        if k in fixed:
+            del grid[k]
+    return build_study(name, grid, base)
+
+
+def run_label(spec: Any) -> str:
+    """``kp=nan, kd=0.3, height=0.012`` from a row's canonical spec JSON."""
+    try:
+        d = json.loads(spec)
+        return ", ".join(f"{k}={v}" for k, v in {**d["params"], **d["protocol"]}.items())
+    except (TypeError, ValueError, KeyError):
+        return "?"
+
+
+def summarize(name: str, df: pd.DataFrame) -> str:
+    ok = df[df["status"] == "ok"] if "status" in df else df
+    lines = []
+    if name == "stability-map" and len(ok):
+        for phi, g in ok.groupby("phi_d"):
+            st = g[g["stable"].astype(bool)]
+            rng = ""
+            if len(st):
+                rng = (f" kp {st['kp'].min():g}–{st['kp'].max():g}, kd {st['kd'].min():g}–{st['kd'].max():g}")
+            counts = g["classification"].value_counts().to_dict()
+            lines.append(f"  phi_d {phi:g}: {len(st)}/{len(g)} stable{rng}  {counts}")
+    elif name == "tolerance" and len(ok):
+        summ = plots.tolerance_summary(ok)
+        for _, r in summ.iterrows():
+            key = ", ".join(f"{k} {r[k]:g}" for k in ("phi_d", "kp", "kd") if k in r and not pd.isna(r[k]))
+            lines.append(f"  {key}: tolerance {1e3 * r['tolerance_m']:.0f} mm; survived {r['survived_heights_mm']} mm")
+    elif name == "learning" and len(ok):
+        import numpy as np
+
+        mat = np.array([list(c) for c in ok["trial_average_reward"]], dtype=float)
+        mean = np.nanmean(mat, axis=0)
+        lines.append("  P per trial (mean over %d seeds): %s" % (len(mat), " ".join(f"{x:.1f}" for x in mean)))
+        lines.append(f"  fell per trial: {[int(sum(o[i] == 'fell' for o in ok['trial_outcome'])) for i in range(mat.shape[1])]}")
+        notes = {n for n in ok.get("note", []) if n}
+        for n in notes:
+            lines.append(f"  note: {n}")
+    err = df[df["status"] != "ok"] if "status" in df else df.iloc[0:0]
+    for _, r in err.head(20).iterrows():
+        lines.append(f"  ERROR run {r['run_id']} ({run_label(r.get('spec'))}): {str(r['error']).splitlines()[0][:240]}")
+    if len(err) > 20:
+        lines.append(f"  ... {len(err) - 20} more errors")
+    return "\n".join(lines)
+
+
+def draw(name: str, df: pd.DataFrame, out: Path, formats: str) -> list[Path]:
+    fmts = [f.strip() for f in formats.split(",") if f.strip()]
+    paths = plots.PLOTS[name](df, out, fmts)
+    if name == "learning" and len(df):
+        long = plots.learning_long(df)
+        long.to_parquet(out / "learning_trials.parquet", index=False)
+    return paths
+
+
+def cmd_study(args: argparse.Namespace) -> int:
+    from .execute import run_study
+
+    fmu = find_fmu(args.fmu)
+    out = args.out or Path("out") / "studies" / args.command
+    st = study_from_args(args)
+    store = Store(out)
+    done = store.finished(retry_errors=args.retry_errors)
+    n_done = sum(1 for r in st.runs if r.run_id in done)
+    print(f"{args.command}: {len(st)} runs ({n_done} already in {out}); FMU {fmu}", flush=True)
+    if args.dry_run:
+        return 0
+    rep = run_study(st, out, fmu, n_workers=args.workers, scheduler=args.scheduler, ship=args.ship_fmu,
+                    progress=not args.no_progress, retry_errors=args.retry_errors, run_log=args.run_log,
+                    batch=args.batch, upload_package=args.ship_package, rerun_stale=args.rerun_stale)
+    print(rep.summary())
+    df = rep.frame
+    cur = df[df["run_id"].isin(st.ids())] if df is not None and len(df) else df
+    if cur is not None and len(cur):
+        print(summarize(args.command, cur))
+        if not args.no_plots:
+            for p in draw(args.command, cur, out, args.formats):
+                print(f"wrote {p}")
+    print(f"wrote {store.parquet} ({0 if df is None else len(df)} rows)")
+    for rid, e in rep.lost[:20]:
+        print(f"LOST run {rid}: {e}", file=sys.stderr)
+    if len(rep.lost) > 20:
+        print(f"... {len(rep.lost) - 20} more lost runs", file=sys.stderr)
+    return 1 if rep.lost else 0
+
+
+def cmd_consolidate(args: argparse.Namespace) -> int:
+    store = Store(args.out)
+    df = store.consolidate()
+    print(f"wrote {store.parquet} ({len(df)} rows)")
+    if len(df) and not args.no_plots:
+        for name in df["study"].dropna().unique():
+            sub = df[df["study"] == name]
+            print(summarize(name, sub))
+            for p in draw(name, sub, Path(args.out), args.formats):
+                print(f"wrote {p}")
+    return 0
+
+
+def bench_study(n: int, kind: str = "tolerance") -> Study:
+    """``n`` distinct runs around the paper's gains: step-down trials cycling the paper's heights,
+    or stable 20 s walks (kp 3-4, kd 0.3-0.4)."""
+    runs = []
+    for i in range(n):
+        if kind == "tolerance":
+            runs.append({"kp": 2.5 + 0.5 * ((i // len(PAPER_HEIGHTS)) % 3) + 0.01 * (i // (3 * len(PAPER_HEIGHTS))),
+                         "kd": 0.3, "height": PAPER_HEIGHTS[i % len(PAPER_HEIGHTS)]})
+        else:
+            runs.append({"phi_d": 0.5, "kp": 3.0 + 0.1 * (i % 10), "kd": 0.3 + 0.01 * (i // 10)})
+    return build_study(kind, runs=runs)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .execute import bench
+
+    fmu = find_fmu(args.fmu)
+    st = bench_study(args.runs, args.kind)
+    res = bench(st, fmu, args.workers_list, args.batch)
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    what = ("PD step-down trials, kp 2.5-3.5, kd 0.3, heights 12-40 mm" if args.kind == "tolerance"
+            else "20 s PD walks, phi_d 0.5, kp 3-4, kd 0.3-0.4")
+    import os
+
+    print(f"bench: {len(st)} {args.kind} runs ({what}); {os.cpu_count()} CPUs")
+    base = res[0]["runs_per_s"]
+    for r in res:
+        print(f"  {r['mode']:<18} workers {r['workers']} ({r['batch']:>2} runs/task): {r['runs_per_s']:7.2f} runs/s "
+              f"({r['seconds']:.2f} s; cluster start {r['startup_s']:.1f} s; x{r['runs_per_s'] / base:.2f} vs in-process)")
+    return 0
+
+
+def cmd_fmu_info(args: argparse.Namespace) -> int:
+    m = load_model(find_fmu(args.fmu))
+    print(f"{m.path}\n  guid {m.guid}, modelIdentifier {m.model_identifier}, sha256 {m.sha256[:16]}, "
+          f"canGetAndSetFMUstate {m.can_get_set_state}")
+    for v in m.variables.values():
+        rng = "" if v.min is None and v.max is None else f" [{v.min}, {v.max}]"
+        print(f"  {v.vr:4d} {v.causality:<9} {v.type:<7} {v.name:<24} start={v.start}{rng} {v.unit or ''}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = build_parser()
+    args = ap.parse_args(argv)
+    try:
+        if args.command in STUDIES:
+            return cmd_study(args)
+        if args.command == "bench":
+            return cmd_bench(args)
+        if args.command == "consolidate":
+            return cmd_consolidate(args)
+        if args.command == "fmu-info":
+            return cmd_fmu_info(args)
+    except (UsageError, ValueError, FileNotFoundError) as e:
+        print(f"biped-studies: error: {e}", file=sys.stderr)
+        return 2
+    ap.error(f"unknown command {args.command}")
+    return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,537 @@
+"""Thin, typed access to the BipedWalker FMU (FMI 2.0 Co-Simulation) through fmpy's FMU2Slave.
+
+* :class:`FmuModel` — the model description and the extracted FMU, cached per process and file
+  (extracting and parsing once per worker, not once per run).
+* :class:`Walker` — one FMU instance that is reused across runs (``fmi2Reset`` between them):
+  parameters are set **by name** with the type from the model description, outputs are read in
+  batches, and every FMI error is turned into :class:`FmuError` carrying the FMU's own log
+  messages (fmpy's ``FMICallException`` only says "fmi2SetReal failed with status 3").
+
+Nothing here knows about studies; see :mod:`biped_studies.protocols`.
+"""
+
+from __future__ import annotations
+
+import atexit
+import ctypes
+import hashlib
+import math
+import os
+import shutil
+import threading
+import weakref
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import fmpy
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+    fmi2FMUstate,
+)
+from fmpy.logging import addLoggerProxy
+
+#: Environment variable that overrides the default FMU location.
+FMU_ENV = "BIPED_FMU"
+FMU_NAME = "BipedWalker.fmu"
+
+#: The FMU's message when the gains give no stable walking cycle to start from (not a bad value).
+NO_GAIT_MARKERS = ("no stable walking limit cycle", "limit cycle is unstable")
+
+STATUS_NAMES = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Fatal", 5: "Pending"}
+
+
+def repo_root() -> Path:
+    """The biped-rl checkout this package lives in (python/biped_studies/ → ../..)."""
+    return Path(__file__).resolve().parents[2]
+
+
+def default_fmu_path() -> Path:
+    """``$BIPED_FMU`` or ``<repo>/dist/BipedWalker.fmu`` (built by ``cargo xtask fmu``)."""
+    env = os.environ.get(FMU_ENV)
+    return Path(env) if env else repo_root() / "dist" / FMU_NAME
+
+
+def find_fmu(path: str | os.PathLike | None = None) -> Path:
+    """The FMU to use; raises FileNotFoundError with the build command when it is missing."""
+    p = Path(path) if path else default_fmu_path()
+    if not p.is_file():
+        raise FileNotFoundError(
+            f"FMU not found: {p} (build it with `cargo xtask fmu`, or pass --fmu / set ${FMU_ENV})"
+        )
+    return p.resolve()
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed (status Error/Fatal, or Discard where it is not expected).
+
+    ``function`` is the FMI function, ``status`` its status, ``messages`` what the FMU logged
+    (status Warning or worse) during the failing call.
+    """
+
+    def __init__(self, function: str, status: int, messages: Sequence[str], detail: str = ""):
+        self.function = function
+        self.status = status
+        self.messages = list(messages)
+        text = f"{function} returned {STATUS_NAMES.get(status, status)}"
+        if detail:
+            text += f" ({detail})"
+        if self.messages:
+            text += ": " + " | ".join(self.messages)
+        super().__init__(text)
+
+    @property
+    def no_gait(self) -> bool:
+        """The FMU refused to initialise because the PD gains have no stable gait."""
+        return any(m in msg for msg in self.messages for m in NO_GAIT_MARKERS)
+
+
+@dataclass(frozen=True)
+class VarInfo:
+    name: str
+    vr: int
+    type: str  # Real | Integer | Boolean | String
+    causality: str
+    variability: str
+    start: Any
+    min: float | None
+    max: float | None
+    unit: str | None
+    description: str
+
+
+class FmuModel:
+    """Model description + extracted directory of one FMU file (one per process and file)."""
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path).resolve()
+        self.sha256 = file_sha256(self.path)
+        self.md = read_model_description(str(self.path))
+        if self.md.coSimulation is None:
+            raise ValueError(f"{self.path} has no Co-Simulation interface")
+        self.guid = self.md.guid
+        self.model_identifier = self.md.coSimulation.modelIdentifier
+        self.can_get_set_state = bool(getattr(self.md.coSimulation, "canGetAndSetFMUstate", False))
+        self.variables: dict[str, VarInfo] = {}
+        for v in self.md.modelVariables:
+            self.variables[v.name] = VarInfo(
+                name=v.name,
+                vr=v.valueReference,
+                type=v.type,
+                causality=v.causality,
+                variability=v.variability,
+                start=v.start,
+                min=_float_or_none(getattr(v, "min", None)),
+                max=_float_or_none(getattr(v, "max", None)),
+                unit=getattr(v, "unit", None) or getattr(getattr(v, "declaredType", None), "unit", None),
+                description=v.description or "",
+            )
+        self.unzipdir = extract(str(self.path))
+        atexit.register(shutil.rmtree, self.unzipdir, True)
+
+    def var(self, name: str) -> VarInfo:
+        try:
+            return self.variables[name]
+        except KeyError:
+            close = [n for n in self.variables if n.startswith(name[:3])][:6]
+            hint = f" (similar: {', '.join(close)})" if close else ""
+            raise KeyError(f"the FMU has no variable `{name}`{hint}") from None
+
+    def has(self, name: str) -> bool:
+        return name in self.variables
+
+    def parameters(self) -> dict[str, VarInfo]:
+        return {n: v for n, v in self.variables.items() if v.causality == "parameter"}
+
+    def defaults(self) -> dict[str, Any]:
+        """Start values of the parameters, typed."""
+        return {n: coerce(v, v.start) for n, v in self.parameters().items() if v.start is not None}
+
+
+def _float_or_none(x: Any) -> float | None:
+    if x is None:
+        return None
+    try:
+        return float(x)
+    except (TypeError, ValueError):
+        return None
+
+
+def coerce(info: VarInfo, value: Any) -> Any:
+    """Converts ``value`` to the Python type of the variable; raises ValueError/TypeError."""
+    if info.type == "Real":
+        if isinstance(value, bool):
+            raise TypeError(f"`{info.name}` is Real, got the boolean {value!r}")
+        return float(value)
+    if info.type == "Integer":
+        if isinstance(value, bool):
+            raise TypeError(f"`{info.name}` is Integer, got the boolean {value!r}")
+        if isinstance(value, str):
+            value = float(value)
+        f = float(value)
+        if not math.isfinite(f) or f != int(f):
+            raise ValueError(f"`{info.name}` is Integer, got {value!r}")
+        return int(f)
+    if info.type == "Boolean":
+        if isinstance(value, str):
+            low = value.strip().lower()
+            if low in ("true", "1", "yes", "on"):
+                return True
+            if low in ("false", "0", "no", "off"):
+                return False
+            raise ValueError(f"`{info.name}` is Boolean, got {value!r}")
+        if isinstance(value, (int, float)) and value in (0, 1):
+            return bool(value)
+        raise TypeError(f"`{info.name}` is Boolean, got {value!r}")
+    if info.type == "String":
+        return "" if value is None else str(value)
+    raise TypeError(f"`{info.name}` has the unsupported type {info.type}")
+
+
+_models: dict[tuple[str, int, int], FmuModel] = {}
+_models_lock = threading.Lock()
+
+
+def load_model(path: str | os.PathLike) -> FmuModel:
+    """The cached :class:`FmuModel` of a file (re-read when the file changes)."""
+    p = Path(path).resolve()
+    st = p.stat()
+    key = (str(p), st.st_mtime_ns, st.st_size)
+    with _models_lock:
+        m = _models.get(key)
+        if m is None:
+            m = FmuModel(p)
+            _models[key] = m
+        return m
+
+
+# fmpy's native logger proxy (``addLoggerProxy``, needed to format the C varargs) keeps ONE
+# Python callback per process: the last one registered receives the messages of every instance.
+# So every Walker registers the same module-level callback, which dispatches on the instance
+# name (unique per process) to the Walker that owns it.
+_walkers_by_name: "weakref.WeakValueDictionary[str, Walker]" = weakref.WeakValueDictionary()
+
+
+def _dispatch_log(env, instance_name, status, category, message):  # noqa: ANN001 - ctypes signature
+    try:
+        name = instance_name.decode("utf-8", "replace") if isinstance(instance_name, bytes) else str(instance_name)
+        w = _walkers_by_name.get(name)
+        if w is not None:
+            w._logger(env, instance_name, status, category, message)
+    except Exception:  # pragma: no cover - never let an exception cross the C boundary
+        pass
+
+
+_LOG_FN = fmi2CallbackLoggerTYPE(_dispatch_log)  # lives as long as the process
+
+
+class Walker:
+    """One instance of the FMU, driven step by step.
+
+    ``start(params)`` (re)initialises it: ``fmi2Reset`` when it already ran, then
+    ``fmi2SetupExperiment``, ``fmi2EnterInitializationMode``, the parameters by name,
+    ``fmi2ExitInitializationMode``. ``step(h)`` advances by ``h`` seconds. A failed call leaves the
+    instance unusable until the next ``start`` (which then re-instantiates it).
+    """
+
+    _counter = 0
+
+    def __init__(self, model: FmuModel | str | os.PathLike, instance_name: str | None = None):
+        self.model = model if isinstance(model, FmuModel) else load_model(model)
+        Walker._counter += 1
+        # Unique per process: log messages are routed by instance name (see _dispatch_log).
+        self.instance_name = f"{instance_name or 'biped'}_{os.getpid()}_{Walker._counter}"
+        _walkers_by_name[self.instance_name] = self
+        self._messages: list[tuple[int, str]] = []
+        self._mark = 0
+        self._slave: FMU2Slave | None = None
+        self._needs_reset = False
+        self._broken = False
+        self._states: dict[str, tuple[Any, float]] = {}  # slot -> (fmi2FMUstate, time)
+        self._event_log: list[str] | None = None  # messages of the logEvents category, when enabled
+        self.time = 0.0
+        self.runs = 0  # how many times start() initialised the FMU (instrumentation)
+
+    # ----- lifecycle -----
+
+    def _logger(self, env, instance_name, status, category, message):  # noqa: ANN001 - ctypes signature
+        try:
+            text = message.decode("utf-8", "replace") if isinstance(message, bytes) else str(message)
+        except Exception:  # pragma: no cover - never let an exception cross the C boundary
+            text = "<undecodable message>"
+        if self._event_log is not None and category in (b"logEvents", "logEvents"):
+            self._event_log.append(text)
+            if len(self._event_log) > 1000:
+                del self._event_log[:500]
+        if status >= 1:
+            self._messages.append((int(status), text))
+            if len(self._messages) > 200:
+                del self._messages[:100]
+                self._mark = max(0, self._mark - 100)
+
+    def _instantiate(self) -> None:
+        cb = fmi2CallbackFunctions()
+        cb.logger = _LOG_FN
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        addLoggerProxy(ctypes.byref(cb))
+        self._callbacks = cb
+        slave = FMU2Slave(
+            guid=self.model.guid,
+            unzipDirectory=self.model.unzipdir,
+            modelIdentifier=self.model.model_identifier,
+            instanceName=self.instance_name,
+        )
+        self._call("fmi2Instantiate", lambda: slave.instantiate(visible=False, callbacks=cb, loggingOn=False))
+        self._slave = slave
+        if self._event_log is not None:
+            self._call("fmi2SetDebugLogging", lambda: slave.setDebugLogging(True, ["logEvents"]))
+        self._needs_reset = False
+        self._broken = False
+        self._states = {}
+
+    def close(self) -> None:
+        """Frees the instance (and its saved state)."""
+        s = self._slave
+        self._slave = None
+        if s is None:
+            return
+        for st, _ in self._states.values():
+            try:
+                s.freeFMUstate(st)
+            except Exception:
+                pass
+        self._states = {}
+        try:
+            s.freeInstance()
+        except Exception:
+            pass
+
+    def __enter__(self) -> "Walker":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self) -> None:  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    # ----- calls -----
+
+    def _new_messages(self) -> list[str]:
+        msgs = [f"[{STATUS_NAMES.get(s, s)}] {t}" for s, t in self._messages[self._mark :]]
+        self._mark = len(self._messages)
+        return msgs
+
+    def _call(self, function: str, thunk, detail: str = ""):
+        self._mark = len(self._messages)
+        try:
+            return thunk()
+        except FMICallException as e:
+            self._broken = True
+            raise FmuError(function, int(getattr(e, "status", 3)), self._new_messages(), detail) from None
+
+    @property
+    def slave(self) -> FMU2Slave:
+        if self._slave is None:
+            raise RuntimeError("the FMU instance is not started")
+        return self._slave
+
+    def start(self, params: Mapping[str, Any] | None = None, start_time: float = 0.0) -> None:
+        """(Re)initialises the FMU with ``params`` (by name); raises FmuError / KeyError / ValueError."""
+        if self._slave is None or self._broken:
+            self.close()
+            self._instantiate()
+        elif self._needs_reset:
+            self._call("fmi2Reset", self.slave.reset)
+        self._needs_reset = True
+        typed = self.typed_params(params or {})
+        s = self.slave
+        self._call("fmi2SetupExperiment", lambda: s.setupExperiment(tolerance=None, startTime=start_time))
+        self._call("fmi2EnterInitializationMode", s.enterInitializationMode)
+        self.set(typed)
+        self._call("fmi2ExitInitializationMode", s.exitInitializationMode)
+        self.time = start_time
+        self.runs += 1
+
+    def typed_params(self, params: Mapping[str, Any]) -> dict[str, Any]:
+        """Checks names and causality and converts values (before any FMI call)."""
+        out: dict[str, Any] = {}
+        for name, value in params.items():
+            info = self.model.var(name)
+            if info.causality not in ("parameter", "input"):
+                raise ValueError(f"`{name}` is an {info.causality}, not a parameter or input")
+            try:
+                out[name] = coerce(info, value)
+            except (TypeError, ValueError) as e:
+                raise ValueError(f"bad value for `{name}`: {e}") from None
+        return out
+
+    def set(self, values: Mapping[str, Any]) -> None:
+        """Sets variables by name, one FMI call per type (values already typed or coercible).
+
+        Each value is set in its own call so that an error names the variable and value.
+        """
+        s = self.slave
+        for name, value in values.items():
+            info = self.model.var(name)
+            v = coerce(info, value)
+            detail = f"{name} = {v!r}"
+            if info.type == "Real":
+                self._call("fmi2SetReal", lambda: s.setReal([info.vr], [v]), detail)
+            elif info.type == "Integer":
+                self._call("fmi2SetInteger", lambda: s.setInteger([info.vr], [v]), detail)
+            elif info.type == "Boolean":
+                self._call("fmi2SetBoolean", lambda: s.setBoolean([info.vr], [v]), detail)
+            else:
+                self._call("fmi2SetString", lambda: s.setString([info.vr], [v]), detail)
+
+    def enable_event_log(self) -> None:
+        """Asks the FMU for its event messages (heel strikes, falls, trials: category logEvents)."""
+        if self._event_log is None:
+            self._event_log = []
+            if self._slave is not None:
+                s = self._slave
+                self._call("fmi2SetDebugLogging", lambda: s.setDebugLogging(True, ["logEvents"]))
+
+    def pop_events(self) -> list[str]:
+        """The event messages logged since the last call."""
+        if not self._event_log:
+            return []
+        out = list(self._event_log)
+        self._event_log.clear()
+        return out
+
+    def set_real(self, vr: int, value: float) -> None:
+        """Fast path for an input in the stepping loop (no name lookup)."""
+        s = self.slave
+        self._call("fmi2SetReal", lambda: s.setReal([vr], [value]))
+
+    def step(self, h: float) -> None:
+        """One communication step of ``h`` s from the current time."""
+        s = self.slave
+        t = self.time
+        self._call("fmi2DoStep", lambda: s.doStep(currentCommunicationPoint=t, communicationStepSize=h), f"t = {t}, h = {h}")
+        self.time = t + h
+
+    def reader(self, names: Iterable[str]) -> "Reader":
+        return Reader(self, list(names))
+
+    def get(self, names: Iterable[str]) -> dict[str, Any]:
+        return self.reader(names).read()
+
+    # ----- FMU states (named slots, buffers reused) -----
+
+    def save(self, slot: str = "default") -> None:
+        """Saves the current FMU state in ``slot`` (an existing slot's buffer is overwritten in place)."""
+        s = self.slave
+        entry = self._states.get(slot)
+        if entry is None:
+            st = self._call("fmi2GetFMUstate", s.getFMUstate)
+        else:
+            st = entry[0]
+            self._call("fmi2GetFMUstate", lambda: s.fmi2GetFMUstate(s.component, ctypes.byref(st)))
+        self._states[slot] = (st, self.time)
+
+    def restore(self, slot: str = "default") -> None:
+        """Goes back to the state saved in ``slot``."""
+        entry = self._states.get(slot)
+        if entry is None:
+            raise RuntimeError(f"no saved FMU state in slot {slot!r}")
+        s = self.slave
+        st, t = entry
+        self._call("fmi2SetFMUstate", lambda: s.setFMUstate(st))
+        self.time = t
+
+    def has_state(self, slot: str = "default") -> bool:
+        return slot in self._states
+
+    def serialize(self) -> bytes:
+        s = self.slave
+        st = self._call("fmi2GetFMUstate", s.getFMUstate)
+        try:
+            return self._call("fmi2SerializeFMUstate", lambda: s.serializeFMUstate(st))
+        finally:
+            s.freeFMUstate(st)
+
+
+class Reader:
+    """Reads a fixed set of variables with one FMI call per type."""
+
+    def __init__(self, walker: Walker, names: list[str]):
+        self.walker = walker
+        self.names = names
+        self._groups: dict[str, tuple[list[str], list[int]]] = {}
+        for n in names:
+            info = walker.model.var(n)
+            g = self._groups.setdefault(info.type, ([], []))
+            g[0].append(n)
+            g[1].append(info.vr)
+
+    def read(self) -> dict[str, Any]:
+        s = self.walker.slave
+        out: dict[str, Any] = {}
+        for typ, (names, vrs) in self._groups.items():
+            if typ == "Real":
+                vals = s.getReal(vrs)
+            elif typ == "Integer":
+                vals = s.getInteger(vrs)
+            elif typ == "Boolean":
+                vals = [bool(x) for x in s.getBoolean(vrs)]
+            else:
+                vals = [x.decode() if isinstance(x, bytes) else x for x in s.getString(vrs)]
+            out.update(zip(names, vals))
+        return out
+
+
+# ----- per-process instance cache (used by the dask workers) -----
+
+_local = threading.local()
+
+
+def cached_walker(path: str | os.PathLike) -> Walker:
+    """One reusable :class:`Walker` per thread and FMU file (workers run one run at a time)."""
+    model = load_model(path)
+    cache: dict[str, Walker] = getattr(_local, "walkers", None) or {}
+    _local.walkers = cache
+    key = f"{model.path}:{model.sha256}"
+    w = cache.get(key)
+    if w is None:
+        w = Walker(model)
+        cache[key] = w
+    return w
+
+
+__all__ = [
+    "FMU_ENV",
+    "FmuError",
+    "FmuModel",
+    "Reader",
+    "VarInfo",
+    "Walker",
+    "cached_walker",
+    "coerce",
+    "default_fmu_path",
+    "file_sha256",
+    "find_fmu",
+    "fmi2FMUstate",
+    "load_model",
+    "repo_root",
+]
