@@ -14,7 +14,7 @@ use crate::terrain::StepDown;
 use crate::walker::FailureKind;
 
 /// The committed digest of [`reference_run`] (trajectory part, then learning part; hex).
-pub const GOLDEN_DIGEST: &str = "0000000000000000-0000000000000000";
+pub const GOLDEN_DIGEST: &str = "ee8986ce20f19644-8832847660768bfd";
 
 /// Seed of the reference learning experiment.
 pub const GOLDEN_SEED: u64 = 2024;

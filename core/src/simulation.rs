@@ -482,6 +482,11 @@ impl Simulation {
         )?;
         self.walker.set_external_offset(offset)?;
         self.book.trial_count += 1;
+        let explore = self.config.trial.explore_trials;
+        if explore > 0 && self.book.trial_count > explore {
+            // Validated parameters: ε = 0 is always accepted.
+            let _ = self.controller.agent.set_epsilon(0.0);
+        }
         self.controller.begin_trial();
         self.book.trial_drop = self.draw_trial_drop();
         if self.config.trial.steps_before_drop == 0 && self.book.trial_drop > 0.0 {

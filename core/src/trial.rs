@@ -17,11 +17,14 @@ pub struct TrialSetup {
     pub steps_before_drop: u32,
     /// A trial that neither falls nor converges ends after this many steps (counted as not fallen).
     pub max_steps: u32,
+    /// In a running simulation that learns online, exploration ε is set to 0 once this many
+    /// trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring.
+    pub explore_trials: u32,
 }
 
 impl Default for TrialSetup {
     fn default() -> Self {
-        Self { steps_before_drop: 2, max_steps: 200 }
+        Self { steps_before_drop: 2, max_steps: 200, explore_trials: 0 }
     }
 }
 

@@ -525,6 +525,17 @@ const TABLE: &[Variable] = &[
         "Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)",
         trial_step_down
     ),
+    Variable {
+        name: "explore_trials",
+        vr: 43,
+        causality: P,
+        variability: FIXED,
+        unit: None,
+        min: ZERO,
+        max: Some(100_000.0),
+        description: "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)",
+        access: Access::Integer(|v| v.config.trial.explore_trials as i32, |v, x| v.config.trial.explore_trials = x as u32),
+    },
     // --- controller mode, seed, flags, policy ---
     Variable {
         name: "controller_mode",
