@@ -30,8 +30,7 @@ step "Python studies and Gymnasium environment"
 python3 -m pip install --disable-pip-version-check --root-user-action=ignore -q --no-deps -e python
 python3 -m pytest -q tests/python
 
-step "wasm package and demo: Node, headless Chromium, end-to-end"
-cargo xtask wasm
+step "wasm package and demo: Node, headless Chromium, build, end-to-end, size and speed"
 tests/web/run.sh
 
 printf '\n[test] all passed in %ds\n' "$(( $(date +%s) - START ))"

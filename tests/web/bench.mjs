@@ -1,0 +1,164 @@
+// Size, speed and determinism of the built package (dist/web/pkg), under Node:
+//  - .wasm size raw, gzip -9 and brotli (target: gzip <= 150 KB);
+//  - simulated seconds per wall second of the nominal PD walk through the JS API (advance(1/60)
+//    + drawState per frame, as the demo does) and inside wasm (benchNominalWalk), relative to the
+//    native build in the same run (`cargo run --release -p biped-core --example sim_speed`;
+//    target: >= 0.5x);
+//  - the determinism reference digest computed by the shipped .wasm equals the committed value
+//    in core/src/golden.rs (the native test checks the same value).
+// Prints a table, writes tests/artifacts/bench.json, exits non-zero when a check fails.
+//
+//   node tests/web/bench.mjs [--pkg DIR] [--native-json FILE] [--seconds S] [--no-targets]
+//     --native-json  read the native figure from a file instead of running cargo
+//     --no-targets   report the size and speed targets without failing on a miss
+import fs from 'node:fs';
+import path from 'node:path';
+import zlib from 'node:zlib';
+import { execFileSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+import { performance } from 'node:perf_hooks';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+const args = process.argv.slice(2);
+const opt = (name, dflt) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : dflt; };
+const pkg = path.resolve(opt('--pkg', path.join(root, 'dist/web/pkg')));
+const SECONDS = Number(opt('--seconds', '600'));
+const FRAME = 1 / 60;
+const REPEAT = 5;
+const TARGET_GZ = 150 * 1024;
+const TARGET_RATIO = 0.5;
+const enforce = !args.includes('--no-targets');
+
+const wasmPath = path.join(pkg, 'biped_wasm_bg.wasm');
+if (!fs.existsSync(wasmPath)) {
+  console.error('dist/web/pkg is missing: run `cargo xtask wasm` first');
+  process.exit(2);
+}
+const { initSync, Simulation, DrawIndex, goldenDigest, goldenExpected, benchNominalWalk, version } =
+  await import(path.join(pkg, 'biped_wasm.js'));
+const bytes = fs.readFileSync(wasmPath);
+initSync({ module: bytes });
+
+// ---- size ----
+const gz = zlib.gzipSync(bytes, { level: 9 }).length;
+const br = zlib.brotliCompressSync(bytes, { params: { [zlib.constants.BROTLI_PARAM_QUALITY]: 11 } }).length;
+const js = fs.statSync(path.join(pkg, 'biped_wasm.js')).size;
+const jsGz = zlib.gzipSync(fs.readFileSync(path.join(pkg, 'biped_wasm.js')), { level: 9 }).length;
+
+// ---- determinism ----
+const committed = fs.readFileSync(path.join(root, 'core/src/golden.rs'), 'utf8')
+  .match(/pub const GOLDEN_DIGEST: &str = "([0-9a-f]{16}-[0-9a-f]{16})";/)?.[1];
+const t0 = performance.now();
+const digest = goldenDigest();
+const goldenMs = performance.now() - t0;
+
+// ---- speed ----
+// CPU time of this thread (Linux /proc/thread-self/schedstat, as the native example reads it):
+// robust against other processes on a loaded machine. Wall time is the fallback.
+function threadCpu() {
+  try { return Number(fs.readFileSync('/proc/thread-self/schedstat', 'utf8').split(' ')[0]) * 1e-9; } catch { return NaN; }
+}
+function timed(f) {
+  const w0 = performance.now(), c0 = threadCpu();
+  const strikes = f();
+  return { wall: (performance.now() - w0) / 1000, cpu: threadCpu() - c0, strikes };
+}
+function jsLoop(draw) {
+  const sim = new Simulation();
+  const out = new Float64Array(Simulation.drawStateLength());
+  for (let i = 0; i < 60; i++) sim.advance(FRAME); // warm-up (1 s)
+  const frames = Math.round(SECONDS / FRAME);
+  const r = timed(() => {
+    let strikes = 0;
+    for (let i = 0; i < frames; i++) {
+      strikes += sim.advance(FRAME).length;
+      if (draw) sim.drawState(out);
+    }
+    return strikes;
+  });
+  sim.drawState(out);
+  if (out[DrawIndex.Fallen] !== 0) throw new Error('the nominal walk fell');
+  sim.free();
+  return r;
+}
+function wasmLoop() {
+  const sim = new Simulation();
+  benchNominalWalk(sim, 1, FRAME);
+  const r = timed(() => benchNominalWalk(sim, SECONDS, FRAME));
+  sim.free();
+  return r;
+}
+const useCpu = Number.isFinite(threadCpu());
+const cost = (r) => (useCpu ? r.cpu : r.wall);
+const best = (f) => { let b = null; for (let i = 0; i < REPEAT; i++) { const r = f(); if (!b || cost(r) < cost(b)) b = r; } return b; };
+
+function native() {
+  const file = opt('--native-json');
+  if (file) return JSON.parse(fs.readFileSync(file, 'utf8'));
+  const cargo = process.env.CARGO ?? 'cargo';
+  const out = execFileSync(cargo, ['run', '--quiet', '--release', '-p', 'biped-core', '--example', 'sim_speed', '--',
+    '--seconds', String(SECONDS), '--repeat', String(REPEAT)], { cwd: root, encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] });
+  return JSON.parse(out.trim().split('\n').pop());
+}
+
+// Warm up: V8 runs wasm in its baseline tier first and optimises hot functions in the background;
+// measure only the optimised code (about a second of work, on both paths).
+{
+  const sim = new Simulation();
+  const out = new Float64Array(Simulation.drawStateLength());
+  const w0 = performance.now();
+  while (performance.now() - w0 < 1500) {
+    benchNominalWalk(sim, 20, FRAME);
+    for (let i = 0; i < 600; i++) { sim.advance(FRAME); sim.drawState(out); }
+  }
+  sim.free();
+}
+// Interleave native and wasm so that both see the same machine load.
+const nat1 = native();
+const viaJs = best(() => jsLoop(false));
+const viaJsDraw = best(() => jsLoop(true));
+const inWasm = best(wasmLoop);
+const nat2 = native();
+const natRate = (n) => (useCpu && n.sim_per_cpu ? n.sim_per_cpu : n.sim_per_wall);
+const nat = natRate(nat1) >= natRate(nat2) ? nat1 : nat2;
+const clock = useCpu && nat.sim_per_cpu ? 'thread CPU time' : 'wall time';
+const rate = (r) => SECONDS / (useCpu && nat.sim_per_cpu ? r.cpu : r.wall);
+const ratioJs = rate(viaJs) / natRate(nat);
+const ratioJsDraw = rate(viaJsDraw) / natRate(nat);
+const ratioWasm = rate(inWasm) / natRate(nat);
+
+// ---- report ----
+const kb = (n) => `${(n / 1024).toFixed(1)} KB`;
+const checks = [
+  { name: 'golden digest (wasm) == committed', ok: digest === committed && digest === goldenExpected(), hard: true,
+    value: `${digest} vs ${committed}` },
+  { name: `.wasm gzip -9 <= ${kb(TARGET_GZ)}`, ok: gz <= TARGET_GZ, hard: enforce, value: kb(gz) },
+  { name: `speed via JS API >= ${TARGET_RATIO}x native`, ok: ratioJs >= TARGET_RATIO, hard: enforce, value: `${ratioJs.toFixed(2)}x` },
+  { name: 'same heel strikes as native', ok: inWasm.strikes === nat.heel_strikes, hard: true,
+    value: `${inWasm.strikes} / ${nat.heel_strikes}` },
+];
+console.log(`biped-wasm ${version()} (${path.relative(root, wasmPath)})`);
+console.log(`  size     .wasm ${bytes.length} B raw, ${kb(gz)} gzip -9, ${kb(br)} brotli; glue .js ${kb(js)} (${kb(jsGz)} gzip)`);
+console.log(`  speed    nominal PD walk, ${SECONDS} s simulated in ${FRAME.toFixed(4)} s frames, best of ${REPEAT}, ${clock}:`);
+const row = (label, r, note) => console.log(`           ${label.padEnd(16)} ${r.toFixed(0).padStart(6)} sim s per s${note}`);
+row('native', natRate(nat), '');
+row('wasm, JS API', rate(viaJs), `  (${ratioJs.toFixed(2)}x native; advance(1/60) per frame)`);
+row('wasm, JS + draw', rate(viaJsDraw), `  (${ratioJsDraw.toFixed(2)}x native; advance + drawState per frame)`);
+row('wasm, inner loop', rate(inWasm), `  (${ratioWasm.toFixed(2)}x native; the same Rust loop inside wasm)`);
+console.log(`  golden   ${digest} in ${goldenMs.toFixed(0)} ms (committed ${committed})`);
+let failed = false;
+for (const c of checks) {
+  const tag = c.ok ? 'PASS' : (c.hard ? 'FAIL' : 'MISS');
+  if (!c.ok && c.hard) failed = true;
+  console.log(`  ${tag}  ${c.name}: ${c.value}`);
+}
+fs.mkdirSync(path.join(root, 'tests/artifacts'), { recursive: true });
+fs.writeFileSync(path.join(root, 'tests/artifacts/bench.json'), JSON.stringify({
+  wasm_bytes: bytes.length, wasm_gzip: gz, wasm_brotli: br, js_bytes: js, js_gzip: jsGz,
+  seconds: SECONDS, frame: FRAME, clock, native: nat, wasm_js: { sim_per_s: rate(viaJs), ratio: ratioJs },
+  wasm_js_draw: { sim_per_s: rate(viaJsDraw), ratio: ratioJsDraw },
+  wasm_inner: { sim_per_s: rate(inWasm), ratio: ratioWasm }, golden: { digest, committed, ms: goldenMs },
+  checks,
+}, null, 2) + '\n');
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,202 @@
+// End-to-end test of the demo page in Debian's headless Chromium (playwright-core, no browser
+// download): serves dist/web on 127.0.0.1, then checks that the page loads without console
+// errors or network access, animates, that a 36 mm step-down fells the PD walker and the learned
+// policy recovers, that a short learning run raises P, that it fits a phone and works from the
+// keyboard. Screenshots go to tests/artifacts/.
+//
+//   node tests/web/e2e.mjs            (after `cargo xtask wasm`)
+import { test, after, before } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { serve } from './serve.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../..');
+const dist = path.join(root, 'dist/web');
+const artifacts = path.join(root, 'tests/artifacts');
+const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
+const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+
+let browser, http, page;
+const problems = []; // console errors, page errors, failed or non-local requests
+
+function watch(p, label) {
+  p.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(`${label} console.${m.type()}: ${m.text()}`); });
+  p.on('pageerror', (e) => problems.push(`${label} page error: ${e.message}`));
+  p.on('requestfailed', (r) => problems.push(`${label} request failed: ${r.url()} ${r.failure()?.errorText}`));
+}
+
+async function newPage(viewport, label) {
+  const context = await browser.newContext({ viewport, deviceScaleFactor: 1 });
+  // No network: everything must come from the local server.
+  await context.route('**/*', (route) => {
+    const url = route.request().url();
+    if (url.startsWith(http.url) || url.startsWith('data:') || url.startsWith('blob:')) return route.continue();
+    problems.push(`${label} non-local request: ${url}`);
+    return route.abort();
+  });
+  const p = await context.newPage();
+  watch(p, label);
+  await p.goto(http.url);
+  await p.waitForFunction(() => window.bipedDemo && window.bipedDemo.ready, null, { timeout: 20000 });
+  return p;
+}
+
+/** Sets a range input like a user would (input + change events). */
+async function setRange(p, selector, value) {
+  await p.locator(selector).evaluate((el, v) => {
+    el.value = String(v);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+    el.dispatchEvent(new Event('change', { bubbles: true }));
+  }, value);
+}
+
+async function status(p) {
+  return p.locator('#status').evaluate((el) => ({ text: el.textContent, outcome: el.dataset.outcome }));
+}
+
+async function waitOutcome(p, outcome, timeout = 30000) {
+  await p.waitForFunction((o) => document.getElementById('status').dataset.outcome === o, outcome, { timeout });
+  return status(p);
+}
+
+before(async () => {
+  assert.ok(fs.existsSync(path.join(dist, 'index.html')), 'dist/web is missing: run `cargo xtask wasm` first');
+  fs.mkdirSync(artifacts, { recursive: true });
+  http = await serve(dist);
+  browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+  page = await newPage({ width: 1280, height: 860 }, 'desktop');
+});
+
+after(async () => {
+  await browser?.close();
+  http?.server.close();
+});
+
+test('the page loads the package and the policy from the local server only', async () => {
+  assert.ok(http.log.some((l) => l.endsWith('/pkg/biped_wasm_bg.wasm')), 'the wasm module was fetched');
+  const shipped = await page.evaluate(() => window.bipedDemo.hasShippedPolicy);
+  assert.equal(shipped, fs.existsSync(path.join(dist, 'policy.json')));
+  assert.match((await status(page)).text, /Walking on the nominal gait/);
+});
+
+test('the canvas animates: pixels change between frames', async () => {
+  const canvas = page.locator('#walker');
+  const a = await canvas.screenshot();
+  await page.waitForTimeout(400);
+  const b = await canvas.screenshot();
+  assert.notDeepEqual(a, b, 'two frames 0.4 s apart differ');
+  const t = await page.evaluate(() => window.bipedDemo.time);
+  assert.ok(t > 0.2, `simulated time advances (t = ${t} s)`);
+  // Not a blank canvas: many distinct colours are drawn.
+  const colours = await canvas.evaluate((c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    const set = new Set();
+    for (let i = 0; i < d.length; i += 4 * 97) set.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    return set.size;
+  });
+  assert.ok(colours > 10, `the walker and floor are drawn (${colours} colours sampled)`);
+});
+
+test('PD alone falls after a 36 mm step-down', async () => {
+  await page.selectOption('#speed', '4');
+  await page.check('#mode-pd');
+  await setRange(page, '#drop', 36);
+  await page.click('#reset');
+  await page.waitForTimeout(300);
+  await page.click('#stepdown-now');
+  const s = await waitOutcome(page, 'fell');
+  assert.match(s.text, /^Fell (forward|backward)( \(flight\))? \d+\.\d\d s after a 36 mm step-down$/);
+  const detail = await page.locator('#detail').textContent();
+  assert.match(detail, /PD alone/);
+  await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-pd-fall.png') });
+});
+
+test('the learned policy recovers from the same 36 mm step-down', async () => {
+  const shipped = await page.evaluate(() => window.bipedDemo.hasShippedPolicy);
+  assert.ok(shipped, 'the demo ships a trained policy (build without --no-policy)');
+  await page.check('#mode-learned');
+  await page.selectOption('#policy-source', 'shipped');
+  await page.click('#reset');
+  await page.waitForTimeout(300);
+  await page.click('#stepdown-now');
+  const s = await waitOutcome(page, 'recovered');
+  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+  await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-learned-recovery.png') });
+});
+
+test('a step-down planned ahead of the walker lands there', async () => {
+  await page.check('#mode-pd');
+  await page.click('#reset');
+  await setRange(page, '#drop', 10);
+  await setRange(page, '#ahead', 0.6);
+  await page.click('#stepdown');
+  assert.match((await status(page)).text, /planned at x = /);
+  // 10 mm is within the PD tolerance: it walks on.
+  const s = await waitOutcome(page, 'recovered');
+  assert.match(s.text, /Recovered with PD alone: 10 mm/);
+  await setRange(page, '#drop', 36);
+});
+
+test('a short learning run in the page raises P', async () => {
+  await page.locator('#trials').fill('20');
+  await page.click('#learn');
+  assert.equal(await page.evaluate(() => window.bipedDemo.mode), 'learning');
+  // The page stays responsive while it learns: frames keep coming.
+  const t0 = await page.evaluate(() => window.bipedDemo.time);
+  await page.waitForTimeout(300);
+  assert.ok((await page.evaluate(() => window.bipedDemo.time)) > t0, 'the walk goes on during learning');
+  await page.waitForFunction(() => !window.bipedDemo.learning && window.bipedDemo.pCurve().length === 20, null,
+    { timeout: 120000 });
+  const p = await page.evaluate(() => window.bipedDemo.pCurve());
+  const mean = (a) => a.reduce((s, v) => s + v, 0) / a.length;
+  const first = mean(p.slice(0, 5)), last = mean(p.slice(-5));
+  console.log(`# P first 5 trials ${first.toFixed(2)}, last 5 ${last.toFixed(2)}`);
+  assert.ok(last > first + 5, `P rises: first 5 mean ${first.toFixed(2)}, last 5 mean ${last.toFixed(2)}`);
+  const caption = await page.locator('#p-summary').textContent();
+  assert.match(caption, /trial 20\/20/);
+  await page.screenshot({ path: path.join(artifacts, 'e2e-learning.png'), fullPage: true });
+});
+
+test('keyboard: space toggles play/pause, controls are labelled and reachable', async () => {
+  await page.locator('body').click({ position: { x: 5, y: 5 } });
+  const before = await page.locator('#play').textContent();
+  await page.keyboard.press('Space');
+  assert.notEqual(await page.locator('#play').textContent(), before);
+  const tPaused = await page.evaluate(() => window.bipedDemo.time);
+  await page.waitForTimeout(250);
+  assert.equal(await page.evaluate(() => window.bipedDemo.time), tPaused, 'paused: time stands still');
+  await page.keyboard.press('Space');
+  assert.equal(await page.locator('#play').textContent(), before);
+  const unlabelled = await page.evaluate(() => [...document.querySelectorAll('input, select, button')]
+    .filter((el) => !(el.labels && el.labels.length) && !el.getAttribute('aria-label') && !el.textContent.trim())
+    .map((el) => el.id));
+  assert.deepEqual(unlabelled, []);
+  // Tab from the top reaches the first control, the play button.
+  await page.evaluate(() => document.activeElement && document.activeElement.blur());
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.id), 'play');
+});
+
+test('phone-sized viewport: no horizontal scrolling, canvas fills the width', async () => {
+  const phone = await newPage({ width: 390, height: 844 }, 'phone');
+  await phone.waitForTimeout(500);
+  const m = await phone.evaluate(() => ({
+    scroll: document.documentElement.scrollWidth, inner: window.innerWidth,
+    canvas: document.getElementById('walker').getBoundingClientRect().width,
+  }));
+  assert.ok(m.scroll <= m.inner, `no horizontal overflow (${m.scroll} > ${m.inner})`);
+  assert.ok(m.canvas > 300, `canvas is ${m.canvas}px wide`);
+  await phone.screenshot({ path: path.join(artifacts, 'e2e-phone.png'), fullPage: true });
+  await phone.context().close();
+});
+
+test('no console errors, page errors or network requests anywhere in the run', async () => {
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await page.screenshot({ path: path.join(artifacts, 'e2e-desktop.png'), fullPage: true });
+  assert.deepEqual(problems, []);
+});

@@ -1,0 +1,139 @@
+// Tests of the built npm-style package (dist/web/pkg) through its generated JS glue, under Node:
+// the manifest, the TypeScript declarations, and that every bad input throws a JS Error (never a
+// WebAssembly trap) after which the instance still works.
+//
+//   node --test tests/web/package.test.mjs     (after `cargo xtask wasm`)
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const pkg = path.resolve(here, '../../dist/web/pkg');
+const manifest = JSON.parse(fs.readFileSync(path.join(pkg, 'package.json'), 'utf8'));
+const dts = fs.readFileSync(path.join(pkg, 'biped_wasm.d.ts'), 'utf8');
+const mod = await import(path.join(pkg, manifest.main));
+mod.initSync({ module: fs.readFileSync(path.join(pkg, 'biped_wasm_bg.wasm')) });
+const { Simulation, DrawIndex } = mod;
+
+test('package.json describes an ES module with types, and its files exist', () => {
+  assert.equal(manifest.name, 'biped-wasm');
+  assert.match(manifest.version, /^\d+\.\d+\.\d+/);
+  assert.equal(manifest.type, 'module');
+  for (const f of [manifest.main, manifest.types, manifest.exports['.'].import, './biped_wasm_bg.wasm']) {
+    assert.ok(fs.existsSync(path.join(pkg, f)), `${f} exists`);
+  }
+  for (const f of manifest.files) assert.ok(fs.existsSync(path.join(pkg, f)), `files: ${f} exists`);
+});
+
+test('TypeScript declarations cover the API and the configuration', () => {
+  for (const s of ['export class Simulation', 'constructor(config?: SimConfigInput', 'advance(dt: number): SimEvent[]',
+    'drawState(out: Float64Array): number', 'trainTrials(n: number): TrialSummary[]', 'pCurve(): Float64Array',
+    'policy(): string', 'loadPolicy(json: string): void', 'snapshot(): Uint8Array',
+    'static restore(bytes: Uint8Array', 'export enum DrawIndex', 'export interface SimConfigInput',
+    'export type SimEvent', 'setMode(mode: ControllerMode): void', 'scheduleStepDown(height: number): void']) {
+    assert.ok(dts.includes(s), `d.ts declares \`${s}\``);
+  }
+  // Every field of the default configuration is declared (guards against drift).
+  const keys = (o, out = new Set()) => {
+    for (const [k, v] of Object.entries(o)) {
+      out.add(k);
+      if (v && typeof v === 'object' && !Array.isArray(v)) keys(v, out);
+    }
+    return out;
+  };
+  for (const k of keys(Simulation.defaultConfig())) assert.match(dts, new RegExp(`\\b${k}\\??:`), `d.ts declares ${k}`);
+});
+
+function throwsError(f, field) {
+  let caught = null;
+  try { f(); } catch (e) { caught = e; }
+  assert.ok(caught, 'it throws');
+  assert.ok(!(caught instanceof WebAssembly.RuntimeError), `a JS error, not a wasm trap: ${caught}`);
+  assert.ok(caught instanceof Error, `an Error: ${caught}`);
+  if (field) assert.equal(caught.field, field, caught.message);
+  return caught;
+}
+
+test('bad configurations throw Errors naming the field', () => {
+  assert.match(throwsError(() => new Simulation({ bogus: 1 }), 'bogus').message, /unknown field `bogus`/);
+  assert.match(throwsError(() => new Simulation({ pd: { kp: -1 } }), 'kp').message, /kp/);
+  assert.match(throwsError(() => new Simulation({ pd: { kp: '3' } }), 'pd.kp').message, /^config\.pd\.kp: /);
+  throwsError(() => new Simulation({ pd: { kd: NaN } }), 'pd.kd');
+  throwsError(() => new Simulation({ walker: { leg_length: Infinity } }), 'walker.leg_length');
+  throwsError(() => new Simulation({ terrain: [{ position: 1 }] }), 'terrain[0]');
+  throwsError(() => new Simulation({ mode: 'fly' }), 'mode');
+  throwsError(() => new Simulation({ seed: 2 ** 60 }), 'seed');
+  throwsError(() => new Simulation({ seed: 10n }), 'config');
+  throwsError(() => new Simulation(42), 'config');
+  // Missing and undefined fields take the defaults.
+  const sim = new Simulation({ pd: { kp: 3.2, kd: undefined } });
+  assert.equal(sim.config().pd.kp, 3.2);
+  assert.equal(sim.config().pd.kd, 0.3);
+});
+
+test('bad calls throw Errors and leave the simulation usable', () => {
+  const sim = new Simulation();
+  throwsError(() => sim.advance(NaN), 'dt');
+  throwsError(() => sim.advance('soon'), 'dt');
+  throwsError(() => sim.advance(-0.1), 'dt');
+  throwsError(() => sim.advance(1e6), 'dt');
+  throwsError(() => sim.drawState(new Float64Array(3)), 'out');
+  throwsError(() => sim.trainTrials(-1), 'n');
+  throwsError(() => sim.trainTrials(0.5), 'n');
+  throwsError(() => sim.scheduleStepDown(0.9), 'step_down_height');
+  throwsError(() => sim.setMode('fly'), 'mode');
+  throwsError(() => sim.setEpsilon(-1), 'epsilon');
+  throwsError(() => sim.loadPolicy('{"format":"biped-rl/q-table"}'));
+  throwsError(() => Simulation.restore(new Uint8Array([1, 2, 3])));
+  throwsError(() => sim.reconfigure({ pd: { kp: 0 } }));
+  // Wrong JS types are caught too (by the glue or by Rust), never as a trap.
+  throwsError(() => sim.setMode(5), 'mode');
+  throwsError(() => sim.loadPolicy(null), 'json');
+  throwsError(() => sim.reconfigure('fast'), 'config');
+  throwsError(() => sim.reconfigure({ get pd() { throw new Error('getter'); } }), 'config');
+  throwsError(() => sim.drawState(new Array(64).fill(0)), 'out');
+  throwsError(() => sim.drawState(null), 'out');
+  throwsError(() => sim.floorProfile({ length: 4 }), 'out');
+  throwsError(() => Simulation.restore('abc'), 'bytes');
+  throwsError(() => Simulation.restore(7), 'bytes');
+  const out = new Float64Array(Simulation.drawStateLength());
+  const events = sim.advance(1.0);
+  assert.ok(events.some((e) => e.type === 'heelStrike'));
+  assert.equal(sim.drawState(out), DrawIndex.Length);
+  assert.ok(Math.abs(out[DrawIndex.Time] - 1.0) < 1e-12);
+  assert.equal(sim.config().pd.kp, 3, 'the failed reconfigure left the configuration alone');
+});
+
+test('events, trials and configs are plain JSON-serialisable data', () => {
+  const sim = new Simulation({ terrain: [{ position: 0.5, height: 0.036 }] });
+  const events = [];
+  for (let i = 0; i < 240; i++) events.push(...sim.advance(1 / 60));
+  const fall = events.find((e) => e.type === 'fall');
+  assert.ok(fall, 'falls after the 36 mm step-down');
+  assert.ok(['fellForward', 'fellBackward', 'flight'].includes(fall.kind));
+  assert.deepEqual(JSON.parse(JSON.stringify(events)), events);
+  const trainer = new Simulation({ trial_drops: [0.036] });
+  const trials = trainer.trainTrials(3);
+  assert.equal(trials.length, 3);
+  assert.deepEqual(JSON.parse(JSON.stringify(trials)), trials);
+  assert.deepEqual(Array.from(trainer.pCurve()), trials.map((t) => t.averageReward));
+  assert.equal(typeof trainer.policy(), 'string');
+  assert.deepEqual(JSON.parse(JSON.stringify(sim.config())), sim.config());
+});
+
+test('snapshot bytes restore a simulation that continues identically', () => {
+  const a = new Simulation({ mode: 'learning', trial_drops: [0.02], restart_after_fall: true });
+  a.trainTrials(2);
+  a.advance(2.3);
+  const bytes = a.snapshot();
+  assert.ok(bytes instanceof Uint8Array && bytes.length > 100);
+  const b = Simulation.restore(bytes);
+  const [oa, ob] = [new Float64Array(Simulation.drawStateLength()), new Float64Array(Simulation.drawStateLength())];
+  assert.deepEqual(a.advance(3), b.advance(3));
+  a.drawState(oa);
+  b.drawState(ob);
+  assert.deepEqual(oa, ob);
+  assert.equal(a.policy(), b.policy());
+});

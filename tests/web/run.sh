@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The web test suite of biped-rl, one step per line:
+#   1. native: the determinism reference (core/tests/golden.rs) and biped-wasm's unit tests
+#   2. wasm-bindgen-test suite (wasm/tests/web.rs) under Node
+#   3. the same suite in headless Chromium (chromedriver + wasm/webdriver.json)
+#   4. cargo xtask wasm -> dist/web (package + demo)           [skipped with --no-build]
+#   5. the built package through its JS glue (package.test.mjs)
+#   6. the demo end to end in headless Chromium (e2e.mjs; screenshots in tests/artifacts/)
+#   7. determinism of the shipped .wasm + size and speed (bench.mjs)
+#
+# usage: tests/web/run.sh [--no-build] [--strict] [--fast]
+#   --no-build  test the existing dist/web
+#   --strict    fail when the size or speed target is missed (otherwise reported as MISS)
+#   --fast      also build the speed-tuned package (dist/web-fast) and benchmark it
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+cd "$root"
+build=1 strict=0 fast=0
+for a in "$@"; do
+  case "$a" in
+    --no-build) build=0 ;;
+    --strict) strict=1 ;;
+    --fast) fast=1 ;;
+    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    *) echo "unknown option $a (try --help)" >&2; exit 2 ;;
+  esac
+done
+
+need() { command -v "$1" >/dev/null 2>&1 || { echo "missing $1: run scripts/setup.sh" >&2; exit 2; }; }
+need cargo; need node; need wasm-bindgen-test-runner
+[ -x /usr/bin/chromedriver ] || { echo "missing /usr/bin/chromedriver: run scripts/setup.sh" >&2; exit 2; }
+[ -d tests/web/node_modules/playwright-core ] || { echo "missing tests/web/node_modules: run scripts/setup.sh (npm ci)" >&2; exit 2; }
+
+export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner
+results=()
+step() {
+  local name="$1"; shift
+  local t0=$SECONDS
+  echo "==> $name"
+  if "$@"; then
+    results+=("ok    $name ($((SECONDS - t0)) s)")
+  else
+    results+=("FAIL  $name ($((SECONDS - t0)) s)")
+    printf '%s\n' "${results[@]}"
+    exit 1
+  fi
+}
+
+step "native: golden digest (core/tests/golden.rs)" cargo test -q -p biped-core --test golden -- --nocapture
+step "native: biped-wasm unit tests" cargo test -q -p biped-wasm --lib
+step "wasm-bindgen-test under Node" cargo test -p biped-wasm --target wasm32-unknown-unknown
+step "wasm-bindgen-test in headless Chromium" env WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver \
+  WASM_BINDGEN_TEST_WEBDRIVER_JSON="$root/wasm/webdriver.json" \
+  cargo test -p biped-wasm --target wasm32-unknown-unknown
+if [ "$build" = 1 ]; then
+  step "cargo xtask wasm" cargo xtask wasm
+fi
+step "package through its JS glue (Node)" node --test tests/web/package.test.mjs
+step "demo end to end (headless Chromium)" node --test tests/web/e2e.mjs
+bench_args=()
+[ "$strict" = 1 ] || bench_args+=(--no-targets)
+step "determinism + size + speed (bench.mjs)" node tests/web/bench.mjs "${bench_args[@]}"
+if [ "$fast" = 1 ]; then
+  step "cargo xtask wasm --fast" cargo xtask wasm --fast --no-policy --out dist/web-fast
+  step "bench of the speed-tuned build" node tests/web/bench.mjs --pkg dist/web-fast/pkg "${bench_args[@]}"
+fi
+echo
+printf '%s\n' "${results[@]}"

@@ -1,0 +1,594 @@
+//! biped-wasm: the WebAssembly package of biped-rl, a thin wasm-bindgen wrapper over
+//! [`biped_core::Simulation`] (JS naming lives here, the model lives in the core).
+//!
+//! Units are SI throughout: m, s, rad, rad/s, N·m. Every failure is a thrown JS `Error`
+//! (with `error.field` naming the offending parameter when there is one); no code path of this
+//! crate panics.
+
+mod convert;
+
+use biped_core::golden;
+use biped_core::simulation::{ControllerMode, SimEvent};
+use convert::{config_from_js, error, events_to_js, merge_into, param_error, sim_error, step_error, to_js};
+use wasm_bindgen::prelude::*;
+
+/// Longest interval one `advance` call accepts, s (split longer runs so a page stays responsive).
+pub const MAX_ADVANCE: f64 = 60.0;
+/// Most trials one `trainTrials` call accepts (call it repeatedly, in chunks, from a page).
+pub const MAX_TRAIN_CHUNK: u32 = 100_000;
+
+#[wasm_bindgen(typescript_custom_section)]
+const TS_TYPES: &'static str = r#"
+/** Controller mode: PD alone, PD + greedy learned policy, PD + Sarsa(λ) learning, PD + external offset. */
+export type ControllerMode = "pd" | "learned" | "learning" | "external";
+
+/** Mechanics (SI units). Field names are those of the core's serde format (CLI/TOML/FMU share it). */
+export interface WalkerParams {
+  /** Leg length hip to sole, m (0.4). */ leg_length: number;
+  /** Foot radius, m (0.1). */ foot_radius: number;
+  /** Mass of one leg, kg (1.0). */ leg_mass: number;
+  /** Leg inertia about its centre of mass, kg·m² (0.01). */ leg_inertia: number;
+  /** Hip to leg centre of mass, m (0.11). */ leg_com: number;
+  /** Hip point mass, kg (2.75). */ hip_mass: number;
+  /** Floor slope, rad (0). */ slope: number;
+  /** Gravity, m/s² (9.81). */ gravity: number;
+}
+/** PD hip controller τ = kp (φ_d + φ_act − φ_r) − kd φ_r'. */
+export interface PdParams {
+  /** Proportional gain, N·m/rad (3). */ kp: number;
+  /** Derivative gain, N·m·s/rad (0.3). */ kd: number;
+  /** Desired hip angle φ_d, rad (0.5). */ phi_d: number;
+  /** No hip torque at all. */ passive: boolean;
+}
+/** Contact, failure and integrator settings. */
+export interface SimOptions {
+  /** Heel strike needs φ_r above this, rad (0.1). */ phi_min: number;
+  /** Stance angle of a forward fall, rad (1.2). */ fall_angle: number;
+  /** A step longer than this fails, s (3). */ step_time_limit: number;
+  scuff_is_failure: boolean;
+  rtol: number;
+  atol: number;
+  /** Largest integrator step, s (0.05). */ max_step: number;
+}
+export interface SarsaParams {
+  alpha: number; gamma: number; lambda: number; epsilon: number; temperature: number;
+  traces: "replacing" | "accumulating"; tie_break: "random" | "lowest_index";
+}
+/** Learning controller (paper §III). */
+export interface LearningParams {
+  sarsa: Partial<SarsaParams>;
+  /** ω_dv interval boundaries and width, rad/s (−2, 2, 0.1). */ state_min: number; state_max: number; state_step: number;
+  /** Actions φ_act = i · action_step, rad (21, 0.1). */ n_actions: number; action_step: number;
+  /** Act only when ω_dv exceeds this, rad/s (0.1). */ trigger: number;
+  /** Pulse duration from the heel strike, s (0.1). */ pulse_duration: number;
+  reward_constant: number; failure_reward: number; converge_threshold: number; converge_steps: number;
+}
+export interface TrialSetup { steps_before_drop: number; max_steps: number; explore_trials: number; }
+/** A step-down of the floor: beyond `position` (m) the floor is `height` (m) lower. */
+export interface StepDown { position: number; height: number; }
+/** A (partial) configuration: missing fields take the defaults; unknown fields throw. */
+export interface SimConfigInput {
+  walker?: Partial<WalkerParams>;
+  pd?: Partial<PdParams>;
+  options?: Partial<SimOptions>;
+  learning?: Partial<Omit<LearningParams, "sarsa">> & { sarsa?: Partial<SarsaParams> };
+  trial?: Partial<TrialSetup>;
+  terrain?: StepDown[];
+  mode?: ControllerMode;
+  /** Seed of every random draw, an integer in [0, 2^53 − 1]. */ seed?: number;
+  restart_after_fall?: boolean;
+  /** Step-down of each restarted/trained trial, m (several: one drawn per trial). */ trial_drops?: number[];
+}
+/** A complete configuration, as returned by `config()` and `defaultConfig()`. */
+export interface SimConfig {
+  walker: WalkerParams; pd: PdParams; options: SimOptions; learning: LearningParams; trial: TrialSetup;
+  terrain: StepDown[]; mode: ControllerMode; seed: number; restart_after_fall: boolean; trial_drops: number[];
+}
+export type FailureKind = "fellForward" | "fellBackward" | "flight";
+/** One finished trial; `averageReward` is its P (paper eq. 6). */
+export interface TrialSummary {
+  index: number; /** m */ drop: number; steps: number; averageReward: number;
+  failure: FailureKind | null; converged: boolean;
+}
+/** A heel strike: ω_dv (rad/s) and the pulse φ_act (rad) the controller chose; positions in m, times in s. */
+export interface HeelStrikeEvent {
+  type: "heelStrike"; time: number; step: number; omegaDv: number; phiAct: number; drop: number;
+  stanceRate: number; stepLength: number; stepDuration: number; contactX: number; contactY: number;
+  hipX: number; hipY: number; scuffDepth: number; frictionNeeded: number;
+}
+/** A fall, with its kind and the detected cause. */
+export interface FallEvent {
+  type: "fall"; time: number; kind: FailureKind;
+  cause: "stanceAngleLimit" | "stepTimeLimit" | "stanceRateZero" | "negativeContactForce" | "impactPulls"
+    | "impactReverses" | "trailingFootStuck" | "scuffing";
+  stanceAngle: number; stanceRate: number;
+}
+export type TrialEndEvent = { type: "trialEnd" } & TrialSummary;
+export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;
+/** The nominal limit cycle of the PD gait. */
+export interface NominalGait {
+  /** ω*_st, rad/s */ omegaSt: number; /** s */ period: number; /** m */ stepLength: number;
+  /** m/s */ speed: number; floquetModuli: number[]; stable: boolean;
+}
+"#;
+
+/// Indices into the array filled by `Simulation.drawState` (the `DrawIndex.Length` entries of
+/// one frame). Positions are in the floor frame, m (x along the walk, y up); angles rad.
+#[wasm_bindgen]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DrawIndex {
+    /// Time, s.
+    Time = 0,
+    /// Stance leg angle from the floor normal, rad.
+    Q1,
+    /// Swing leg angle, rad.
+    Q2,
+    /// Stance leg rate, rad/s.
+    Q1d,
+    /// Swing leg rate, rad/s.
+    Q2d,
+    /// Hip angle φ_r = q1 − q2, rad.
+    HipAngle,
+    /// Hip torque, N·m.
+    HipTorque,
+    /// Hip x, m.
+    HipX,
+    /// Hip y, m.
+    HipY,
+    /// Stance foot arc centre x, m.
+    StanceArcX,
+    /// Stance foot arc centre y, m.
+    StanceArcY,
+    /// Swing foot arc centre x, m.
+    SwingArcX,
+    /// Swing foot arc centre y, m.
+    SwingArcY,
+    /// Stance sole (contact point) x, m.
+    StanceSoleX,
+    /// Stance sole (contact point) y, m.
+    StanceSoleY,
+    /// Swing sole (lowest point of the swing foot) x, m.
+    SwingSoleX,
+    /// Swing sole y, m.
+    SwingSoleY,
+    /// Physical leg (0 or 1) in stance (swaps at each heel strike).
+    StanceLeg,
+    /// Foot radius R, m.
+    FootRadius,
+    /// Leg length L (hip to sole), m.
+    LegLength,
+    /// Height of the stance floor, m.
+    FloorY,
+    /// Height of the floor the swing foot will land on (with a scheduled step-down), m.
+    LandingFloorY,
+    /// Scheduled step-down for the next landing, m (0: none).
+    PendingDrop,
+    /// Set-point pulse φ_act in effect now, rad.
+    PhiAct,
+    /// Hip set-point φ_d + offsets now, rad.
+    SetPoint,
+    /// ω_dv at the last heel strike, rad/s.
+    OmegaDv,
+    /// Heel strikes in this trial.
+    Steps,
+    /// Trials started so far.
+    Trials,
+    /// 1 when the walker lies fallen, else 0.
+    Fallen,
+    /// Failure kind: 0 none, 1 fell forward, 2 fell backward, 3 flight.
+    FallKind,
+    /// Controller mode code: 0 PD, 1 learned, 2 learning, 3 external.
+    Mode,
+    /// Number of entries (the length the output array needs).
+    Length,
+}
+
+/// A running simulation: walker, PD hip controller, learning controller, trials.
+#[wasm_bindgen]
+pub struct Simulation {
+    inner: biped_core::Simulation,
+    events: Vec<SimEvent>,
+    /// ω_dv of the last heel strike (rad/s) and trials started: they change only at events.
+    last_omega_dv: f64,
+    trials_started: u32,
+}
+
+impl Simulation {
+    fn wrap(inner: biped_core::Simulation) -> Self {
+        let mut s = Self { inner, events: Vec::new(), last_omega_dv: 0.0, trials_started: 1 };
+        s.refresh();
+        s
+    }
+
+    /// The draw state of this frame into `out`, indexed by `DrawIndex`.
+    fn fill_draw_state(&self, out: &mut [f64; DrawIndex::Length as usize]) {
+        let w = self.inner.walker();
+        let s = w.state();
+        let j = s.joint;
+        let model = w.model();
+        let r = model.params.foot_radius;
+        let hip = w.hip();
+        // The stance arc centre rolls on the stance floor; the swing one hangs from the hip.
+        let stance_arc = [s.x0 + r * j.q1, s.floor_y + r];
+        let swing_arc = model.arc_centre(hip, j.q2);
+        let landing = s.terrain.height_at(swing_arc[0]) - s.pending_drop;
+        let phi_act = match s.pulse {
+            Some(p) if s.time < p.until => p.amplitude,
+            _ => 0.0,
+        };
+        let values: [(DrawIndex, f64); DrawIndex::Length as usize] = [
+            (DrawIndex::Time, s.time),
+            (DrawIndex::Q1, j.q1),
+            (DrawIndex::Q2, j.q2),
+            (DrawIndex::Q1d, j.q1d),
+            (DrawIndex::Q2d, j.q2d),
+            (DrawIndex::HipAngle, j.hip_angle()),
+            (DrawIndex::HipTorque, w.hip_torque()),
+            (DrawIndex::HipX, hip[0]),
+            (DrawIndex::HipY, hip[1]),
+            (DrawIndex::StanceArcX, stance_arc[0]),
+            (DrawIndex::StanceArcY, stance_arc[1]),
+            (DrawIndex::SwingArcX, swing_arc[0]),
+            (DrawIndex::SwingArcY, swing_arc[1]),
+            (DrawIndex::StanceSoleX, stance_arc[0]),
+            (DrawIndex::StanceSoleY, stance_arc[1] - r),
+            (DrawIndex::SwingSoleX, swing_arc[0]),
+            (DrawIndex::SwingSoleY, swing_arc[1] - r),
+            (DrawIndex::StanceLeg, f64::from(s.stance_leg)),
+            (DrawIndex::FootRadius, r),
+            (DrawIndex::LegLength, model.params.leg_length),
+            (DrawIndex::FloorY, s.floor_y),
+            (DrawIndex::LandingFloorY, landing),
+            (DrawIndex::PendingDrop, s.pending_drop),
+            (DrawIndex::PhiAct, phi_act),
+            (DrawIndex::SetPoint, w.pd().phi_d + w.offset_at(s.time)),
+            (DrawIndex::OmegaDv, self.last_omega_dv),
+            (DrawIndex::Steps, f64::from(s.steps)),
+            (DrawIndex::Trials, f64::from(self.trials_started)),
+            (DrawIndex::Fallen, if s.fallen.is_some() { 1.0 } else { 0.0 }),
+            (DrawIndex::FallKind, convert::kind_code(w.fallen().map(|f| f.kind))),
+            (DrawIndex::Mode, f64::from(self.inner.config().mode.code())),
+        ];
+        for (index, value) in values {
+            if let Some(slot) = out.get_mut(index as usize) {
+                *slot = value;
+            }
+        }
+    }
+
+    fn refresh(&mut self) {
+        let o = self.inner.observe();
+        self.last_omega_dv = o.omega_dv;
+        self.trials_started = o.trials;
+    }
+}
+
+fn mode_from_str(mode: &str) -> Result<ControllerMode, js_sys::Error> {
+    match mode {
+        "pd" => Ok(ControllerMode::Pd),
+        "learned" => Ok(ControllerMode::Learned),
+        "learning" => Ok(ControllerMode::Learning),
+        "external" => Ok(ControllerMode::External),
+        other => Err(error(
+            &format!(
+                "invalid parameter `mode` = \"{other}\": must be \"pd\", \"learned\", \"learning\" or \"external\""
+            ),
+            Some("mode"),
+        )),
+    }
+}
+
+fn mode_name(mode: ControllerMode) -> &'static str {
+    match mode {
+        ControllerMode::Pd => "pd",
+        ControllerMode::Learned => "learned",
+        ControllerMode::Learning => "learning",
+        ControllerMode::External => "external",
+    }
+}
+
+#[wasm_bindgen]
+impl Simulation {
+    /// Builds a simulation from a (partial) configuration object; missing fields take the
+    /// defaults. Throws an `Error` naming the field for an unknown field, a value of the wrong
+    /// type or an invalid value. The walker starts on its nominal limit cycle at t = 0 s.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        #[wasm_bindgen(unchecked_optional_param_type = "SimConfigInput")] config: Option<JsValue>,
+    ) -> Result<Simulation, js_sys::Error> {
+        let config = config_from_js(config.unwrap_or(JsValue::UNDEFINED))?;
+        let inner = biped_core::Simulation::new(config).map_err(|e| sim_error("new Simulation", &e))?;
+        Ok(Self::wrap(inner))
+    }
+
+    /// The default configuration (every field), as plain data.
+    #[wasm_bindgen(js_name = defaultConfig, unchecked_return_type = "SimConfig")]
+    pub fn default_config() -> Result<JsValue, js_sys::Error> {
+        to_js(&biped_core::SimConfig::default())
+    }
+
+    /// The current configuration (every field), as plain data.
+    #[wasm_bindgen(unchecked_return_type = "SimConfig")]
+    pub fn config(&self) -> Result<JsValue, js_sys::Error> {
+        to_js(self.inner.config())
+    }
+
+    /// Rebuilds the simulation from the current configuration with `patch` deep-merged into it
+    /// (e.g. `{ pd: { kp: 4 } }`); the walk restarts at t = 0 s, finished trials are cleared and
+    /// the Q-table is kept when `keepPolicy` (default true) and its shape still fits. On error
+    /// the simulation is left unchanged.
+    pub fn reconfigure(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "SimConfigInput")] patch: JsValue,
+        #[wasm_bindgen(js_name = keepPolicy)] keep_policy: Option<bool>,
+    ) -> Result<(), js_sys::Error> {
+        let base = to_js(self.inner.config())?;
+        merge_into(&base, &convert::plain_copy(&patch)?)?;
+        let config = config_from_js(base)?;
+        let mut next = biped_core::Simulation::new(config).map_err(|e| sim_error("reconfigure", &e))?;
+        if keep_policy.unwrap_or(true) {
+            let q = self.inner.controller().agent.q().clone();
+            let fits =
+                q.n_states() == next.config().learning.n_states() && q.n_actions() == next.config().learning.n_actions;
+            if fits {
+                next.load_policy(q).map_err(|e| sim_error("reconfigure", &e))?;
+            }
+        }
+        self.inner = next;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Restarts the walk at t = 0 s with the same configuration; finished trials are cleared and
+    /// the Q-table is kept when `keepPolicy` (default true).
+    pub fn reset(
+        &mut self,
+        #[wasm_bindgen(js_name = keepPolicy)] keep_policy: Option<bool>,
+    ) -> Result<(), js_sys::Error> {
+        self.inner.reset(keep_policy.unwrap_or(true)).map_err(|e| sim_error("reset", &e))?;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Advances by `dt` seconds (0 ≤ dt ≤ 60) and returns the events inside the interval, in
+    /// order: heel strikes (with ω_dv and φ_act), falls (with their kind) and trial ends.
+    #[wasm_bindgen(unchecked_return_type = "SimEvent[]")]
+    pub fn advance(&mut self, dt: f64) -> Result<js_sys::Array, js_sys::Error> {
+        if !(dt.is_finite() && (0.0..=MAX_ADVANCE).contains(&dt)) {
+            return Err(error(
+                &format!("invalid argument `dt` = {dt}: must be a duration in [0, {MAX_ADVANCE}] s"),
+                Some("dt"),
+            ));
+        }
+        self.events.clear();
+        let result = self.inner.advance_into(dt, &mut self.events);
+        if !self.events.is_empty() {
+            self.refresh();
+        }
+        result.map_err(|e| step_error(&e))?;
+        Ok(events_to_js(&self.events))
+    }
+
+    /// Mechanical energy of the walker now (kinetic + potential), J.
+    #[wasm_bindgen(getter)]
+    pub fn energy(&self) -> f64 {
+        self.inner.walker().energy()
+    }
+
+    /// Time, s.
+    #[wasm_bindgen(getter)]
+    pub fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    /// Number of entries of the draw state (`DrawIndex.Length`).
+    #[wasm_bindgen(js_name = drawStateLength)]
+    pub fn draw_state_length() -> usize {
+        DrawIndex::Length as usize
+    }
+
+    /// Writes the state for drawing into `out` (a `Float64Array` of at least
+    /// `DrawIndex.Length` entries, indexed by `DrawIndex`; reuse one array for every frame: no
+    /// JS object is allocated); returns the number of entries written.
+    #[wasm_bindgen(js_name = drawState)]
+    pub fn draw_state(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: &JsValue,
+    ) -> Result<usize, js_sys::Error> {
+        let mut buf = [0.0; DrawIndex::Length as usize];
+        self.fill_draw_state(&mut buf);
+        convert::copy_to_f64_array(&buf, buf.len(), out)
+    }
+
+    /// Number of step-down edges of the floor (grows when a scheduled step-down lands).
+    #[wasm_bindgen(js_name = floorEdgeCount)]
+    pub fn floor_edge_count(&self) -> usize {
+        self.inner.walker().state().terrain.edges().len()
+    }
+
+    /// Writes the floor profile into `out` as pairs (edge position x, floor height beyond the
+    /// edge), m, sorted by x; the floor is at height 0 before the first edge. Returns the number
+    /// of edges written (at most `out.length / 2`).
+    #[wasm_bindgen(js_name = floorProfile)]
+    pub fn floor_profile(
+        &self,
+        #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: &JsValue,
+    ) -> Result<usize, js_sys::Error> {
+        let edges = self.inner.walker().state().terrain.edges();
+        let capacity = js_sys::Reflect::get(out, &"length".into()).ok().and_then(|v| v.as_f64()).unwrap_or(0.0);
+        let n = edges.len().min((capacity / 2.0) as usize);
+        let mut pairs = Vec::with_capacity(2 * n);
+        let mut height = 0.0;
+        for edge in edges.iter().take(n) {
+            height -= edge.height;
+            pairs.push(edge.position);
+            pairs.push(height);
+        }
+        convert::copy_to_f64_array(&pairs, pairs.len(), out).map(|written| written / 2)
+    }
+
+    /// Lowers the floor under the next landing foot by `height` m (0 ≤ height ≤ 0.5).
+    #[wasm_bindgen(js_name = scheduleStepDown)]
+    pub fn schedule_step_down(&mut self, height: f64) -> Result<(), js_sys::Error> {
+        self.inner.schedule_step_down(height).map_err(|e| param_error(&e))
+    }
+
+    /// The controller mode.
+    #[wasm_bindgen(getter, unchecked_return_type = "ControllerMode")]
+    pub fn mode(&self) -> String {
+        mode_name(self.inner.config().mode).to_string()
+    }
+
+    /// Changes the controller mode (the Q-table is kept); throws for an unknown mode.
+    #[wasm_bindgen(js_name = setMode)]
+    pub fn set_mode(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "ControllerMode")] mode: &JsValue,
+    ) -> Result<(), js_sys::Error> {
+        self.inner.set_mode(mode_from_str(&convert::string_arg("mode", mode)?)?);
+        Ok(())
+    }
+
+    /// Sets the external set-point offset, rad (|offset| ≤ 3; acts in "external" mode only).
+    #[wasm_bindgen(js_name = setExternalOffset)]
+    pub fn set_external_offset(&mut self, offset: f64) -> Result<(), js_sys::Error> {
+        self.inner.set_external_offset(offset).map_err(|e| param_error(&e))
+    }
+
+    /// Sets the exploration probability ε of learning (0 ≤ ε ≤ 1).
+    #[wasm_bindgen(js_name = setEpsilon)]
+    pub fn set_epsilon(&mut self, epsilon: f64) -> Result<(), js_sys::Error> {
+        self.inner.set_epsilon(epsilon).map_err(|e| param_error(&e))
+    }
+
+    /// Runs `n` complete learning trials off-line (each from the limit cycle with a step-down
+    /// drawn from `trial_drops`), updating the Q-table; the displayed walk is not disturbed.
+    /// Synchronous: call it in small chunks (e.g. one trial per `setTimeout`) to keep a page
+    /// responsive. Returns the new trial summaries.
+    #[wasm_bindgen(js_name = trainTrials, unchecked_return_type = "TrialSummary[]")]
+    pub fn train_trials(&mut self, n: f64) -> Result<JsValue, js_sys::Error> {
+        let n = convert::count("n", n, MAX_TRAIN_CHUNK)?;
+        let trials = self.inner.train_trials(n).map_err(|e| sim_error("trainTrials", &e))?;
+        convert::trials_to_js(&trials)
+    }
+
+    /// Number of finished trials.
+    #[wasm_bindgen(js_name = trialCount)]
+    pub fn trial_count(&self) -> usize {
+        self.inner.trials().len()
+    }
+
+    /// The P curve so far: average reward per step of each finished trial (paper eq. 6).
+    #[wasm_bindgen(js_name = pCurve)]
+    pub fn p_curve(&self) -> Vec<f64> {
+        self.inner.trials().iter().map(|t| t.average_reward).collect()
+    }
+
+    /// Summaries of the finished trials.
+    #[wasm_bindgen(unchecked_return_type = "TrialSummary[]")]
+    pub fn trials(&self) -> Result<JsValue, js_sys::Error> {
+        convert::trials_to_js(self.inner.trials())
+    }
+
+    /// The greedy policy: φ_act (rad) for each ω_dv interval (see `stateCentres`).
+    #[wasm_bindgen(js_name = greedyPolicy)]
+    pub fn greedy_policy(&self) -> Vec<f64> {
+        self.inner.controller().greedy_policy()
+    }
+
+    /// Centre of each ω_dv interval of the learning controller, rad/s.
+    #[wasm_bindgen(js_name = stateCentres)]
+    pub fn state_centres(&self) -> Vec<f64> {
+        let p = &self.inner.config().learning;
+        (0..p.n_states()).map(|s| p.state_centre(s)).collect()
+    }
+
+    /// The learned policy: the Q-table as JSON (format `biped-rl/q-table`).
+    pub fn policy(&self) -> String {
+        self.inner.policy_json()
+    }
+
+    /// Loads a policy written by `policy()` (or the CLI/FMU); its shape must fit the learning
+    /// parameters. Throws on malformed JSON or a wrong shape.
+    #[wasm_bindgen(js_name = loadPolicy)]
+    pub fn load_policy(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "string")] json: &JsValue,
+    ) -> Result<(), js_sys::Error> {
+        let json = convert::string_arg("json", json)?;
+        self.inner.load_policy_json(&json).map_err(|e| sim_error("loadPolicy", &e))
+    }
+
+    /// The whole state (plant, controllers, Q-table, traces, random generators, trials) as bytes.
+    pub fn snapshot(&self) -> Vec<u8> {
+        self.inner.snapshot()
+    }
+
+    /// A simulation restored from `snapshot()` bytes; it continues bit-identically. Throws on
+    /// garbage, truncated or inconsistent bytes.
+    pub fn restore(
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: &JsValue,
+    ) -> Result<Simulation, js_sys::Error> {
+        if !bytes.is_instance_of::<js_sys::Uint8Array>() {
+            return Err(error("invalid argument `bytes`: must be a Uint8Array (from snapshot())", Some("bytes")));
+        }
+        let bytes = js_sys::Uint8Array::new(bytes).to_vec();
+        let inner = biped_core::Simulation::restore(&bytes).map_err(|e| sim_error("restore", &e))?;
+        Ok(Self::wrap(inner))
+    }
+
+    /// The nominal limit cycle of the PD gait (ω*_st, period, step length, speed, Floquet moduli).
+    #[wasm_bindgen(unchecked_return_type = "NominalGait")]
+    pub fn nominal(&self) -> Result<JsValue, js_sys::Error> {
+        #[derive(serde::Serialize)]
+        #[serde(rename_all = "camelCase")]
+        struct Nominal<'a> {
+            omega_st: f64,
+            period: f64,
+            step_length: f64,
+            speed: f64,
+            floquet_moduli: &'a [f64],
+            stable: bool,
+        }
+        let c = self.inner.nominal();
+        to_js(&Nominal {
+            omega_st: c.omega_st,
+            period: c.period,
+            step_length: c.step_length,
+            speed: c.speed,
+            floquet_moduli: &c.floquet_moduli,
+            stable: c.stable,
+        })
+    }
+}
+
+/// Digest of the cross-target determinism reference run (`biped_core::golden`), hex; equal to
+/// `goldenExpected()` when this build computes bit-for-bit what the native build computes.
+#[wasm_bindgen(js_name = goldenDigest)]
+pub fn golden_digest() -> Result<String, js_sys::Error> {
+    golden::reference_run().map(|r| r.digest()).map_err(|e| sim_error("goldenDigest", &e))
+}
+
+/// The committed reference digest (recorded natively).
+#[wasm_bindgen(js_name = goldenExpected)]
+pub fn golden_expected() -> String {
+    golden::GOLDEN_DIGEST.to_string()
+}
+
+/// Speed benchmark workload: walks the nominal PD gait of `sim` for `seconds` s in `advance`
+/// steps of `frame` s inside wasm (the same loop as `core/examples/sim_speed.rs`); returns the
+/// heel strikes taken.
+#[wasm_bindgen(js_name = benchNominalWalk)]
+pub fn bench_nominal_walk(sim: &mut Simulation, seconds: f64, frame: f64) -> Result<u32, js_sys::Error> {
+    let ok = seconds.is_finite() && (0.0..=3600.0).contains(&seconds) && frame.is_finite() && frame > 1e-4;
+    if !ok {
+        return Err(error("benchNominalWalk: seconds must be in [0, 3600] and frame > 1e-4 s", Some("seconds")));
+    }
+    golden::nominal_walk(&mut sim.inner, seconds, frame).map_err(|e| sim_error("benchNominalWalk", &e))
+}
+
+/// Version of this package (the workspace version).
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}

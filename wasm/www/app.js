@@ -1,0 +1,418 @@
+// The biped-rl demo: a walker simulated in WebAssembly, drawn in real time, learning in the
+// background. No network beyond this page's own files; no libraries.
+import init, { Simulation, DrawIndex as I } from './pkg/biped_wasm.js';
+import { Camera, drawWalker } from './render.js';
+import { drawPCurve, drawPolicy } from './plots.js';
+
+const $ = (id) => document.getElementById(id);
+const ui = {
+  canvas: $('walker'), status: $('status'), detail: $('detail'), play: $('play'), speed: $('speed'),
+  reset: $('reset'), autorestart: $('autorestart'), policySource: $('policy-source'), modeNote: $('mode-note'),
+  kp: $('kp'), kd: $('kd'), phid: $('phid'), drop: $('drop'), ahead: $('ahead'),
+  stepdown: $('stepdown'), stepdownNow: $('stepdown-now'), trials: $('trials'), learn: $('learn'),
+  learnStop: $('learn-stop'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
+  policySummary: $('policy-summary'), readout: $('readout'),
+};
+
+const KIND = { fellForward: 'Fell forward', fellBackward: 'Fell backward', flight: 'Fell forward (flight)' };
+const CAUSE = {
+  negativeContactForce: 'the vertical contact force turned negative: the stance foot would leave the floor',
+  stanceAngleLimit: 'the stance leg passed the fall angle',
+  stepTimeLimit: 'no heel strike within the step time limit',
+  stanceRateZero: 'the stance leg stopped and rolled back',
+  impactPulls: 'the landing impulse would pull the floor',
+  impactReverses: 'after the landing the new stance leg would turn backwards',
+  trailingFootStuck: 'the trailing foot could not leave the floor',
+  scuffing: 'the swing foot scuffed the floor',
+};
+const RECOVERED_STEPS = 4; // heel strikes after the landing with the last |ω_dv| < 0.1 rad/s
+const RESTART_AFTER = 2.0; // s of wall time lying fallen before standing up again
+
+const app = {
+  display: null, trainer: null, shipped: null, page: null, mode: 'pd', playing: true,
+  state: null, floor: { profile: new Float64Array(128), n: 0 }, marks: [], planned: null,
+  camera: new Camera(), drop: null, outcome: '', fallenFor: 0, nominal: null,
+  learning: false, learnTotal: 20, explore: 15, runs: 0, lastOmega: NaN, ready: false, lastReadout: 0,
+  error: null,
+};
+
+function setStatus(text, outcome = '', detail = '') {
+  ui.status.textContent = text;
+  ui.status.dataset.outcome = outcome;
+  ui.detail.textContent = detail;
+  app.outcome = outcome;
+}
+
+function pdConfig() {
+  return { kp: Number(ui.kp.value), kd: Number(ui.kd.value), phi_d: Number(ui.phid.value) };
+}
+
+function mm(h) { return Math.round(h * 1000); }
+
+// ---- Events of the displayed walk: footprints, the step-down story, falls and recoveries ----
+
+function onHeelStrike(e) {
+  app.marks.push({ x: e.contactX, y: e.contactY });
+  if (app.marks.length > 80) app.marks.shift();
+  app.lastOmega = e.omegaDv;
+  if (e.drop > 0.0005) {
+    app.drop = { time: e.time, height: e.drop, omega: e.omegaDv, pulses: [], after: 0 };
+    setStatus(`Landed ${mm(e.drop)} mm lower: ω_dv = ${e.omegaDv.toFixed(2)} rad/s`, '',
+      e.phiAct > 0 ? `The controller answers with a φ_act = ${e.phiAct.toFixed(1)} rad set-point pulse.` :
+        (app.mode === 'pd' ? 'PD alone: no pulse.' : 'No pulse chosen.'));
+  } else if (app.drop) {
+    app.drop.after += 1;
+  }
+  if (app.drop && e.phiAct > 0) app.drop.pulses.push(e.phiAct);
+  if (app.drop && app.drop.after >= RECOVERED_STEPS && Math.abs(e.omegaDv) < 0.1) {
+    const d = app.drop;
+    const text = d.pulses.length
+      ? `Recovered: φ_act = ${d.pulses[0].toFixed(1)} rad pulse after the drop`
+      : `Recovered with PD alone: ${mm(d.height)} mm is within its tolerance`;
+    const more = d.pulses.length > 1 ? ` (then ${d.pulses.slice(1).map((p) => p.toFixed(1)).join(', ')} rad)` : '';
+    setStatus(text + more, 'recovered',
+      `${mm(d.height)} mm step-down, ω_dv = ${d.omega.toFixed(2)} rad/s after the landing; back on the gait ` +
+      `(|ω_dv| < 0.1 rad/s) ${d.after} steps later.`);
+    app.drop = null;
+  }
+  // A page-planned step-down: schedule it for the first footfall beyond its position.
+  if (app.planned && app.planned.x <= e.contactX + (app.nominal?.stepLength ?? 0.16)) schedulePlanned();
+}
+
+function onFall(e) {
+  const kind = KIND[e.kind] ?? 'Fell';
+  const cause = CAUSE[e.cause] ?? e.cause;
+  if (app.drop) {
+    const d = app.drop;
+    const pulse = d.pulses.length ? `the φ_act = ${d.pulses.join(', ')} rad pulse was not enough` :
+      (app.mode === 'pd' ? 'PD alone' : 'no pulse was chosen');
+    setStatus(`${kind} ${(e.time - d.time).toFixed(2)} s after a ${mm(d.height)} mm step-down`, 'fell',
+      `ω_dv = ${d.omega.toFixed(2)} rad/s after the landing, ${pulse}; ${cause}.`);
+  } else {
+    setStatus(`${kind} at t = ${e.time.toFixed(2)} s`, 'fell', `${cause}.`);
+  }
+  app.drop = null;
+  app.fallenFor = 0;
+}
+
+function handleEvents(events) {
+  for (const e of events) {
+    if (e.type === 'heelStrike') onHeelStrike(e);
+    else if (e.type === 'fall') onFall(e);
+  }
+}
+
+function schedulePlanned() {
+  const p = app.planned;
+  app.planned = null;
+  try {
+    app.display.scheduleStepDown(p.height);
+  } catch (err) {
+    showError(err);
+  }
+}
+
+// ---- Simulation lifecycle ----
+
+function showError(err) {
+  const field = err && err.field ? ` (field: ${err.field})` : '';
+  setStatus(`Error: ${err && err.message ? err.message : err}${field}`, 'error');
+  console.warn(err);
+}
+
+function restartWalk() {
+  app.display.reset(true);
+  app.marks = [];
+  app.camera.reset();
+  app.drop = null;
+  app.planned = null;
+  app.fallenFor = 0;
+  app.lastOmega = NaN;
+  app.floor.n = 0;
+}
+
+function applyPolicy() {
+  const src = ui.policySource.value;
+  let json = null, note = '';
+  if (app.mode === 'learning') {
+    json = app.page;
+    note = app.learning
+      ? `Trials run in the background; the walker shows the current greedy policy.`
+      : (app.page ? 'Learning finished: the walker uses the policy learned in this page.' : 'Press “Learn from scratch”.');
+  } else if (app.mode === 'learned') {
+    json = src === 'shipped' ? app.shipped : app.page;
+    if (!json && src === 'shipped') note = 'No shipped policy (built with --no-policy): train one in Learning mode.';
+    else if (!json) note = 'No policy learned in this page yet: switch to Learning.';
+    else note = src === 'shipped' ? 'Greedy policy trained at build time (Fig. 9 protocol, best of 20).' : 'Greedy policy learned in this page.';
+  } else {
+    note = 'PD alone: τ = kp (φ_d − φ_r) − kd φ_r′, no pulses.';
+  }
+  ui.modeNote.textContent = note;
+  try {
+    if (json) app.display.loadPolicy(json);
+    app.display.setMode(app.mode === 'pd' || !json ? 'pd' : 'learned');
+  } catch (err) {
+    showError(err);
+  }
+  drawPlots();
+}
+
+function setMode(mode) {
+  app.mode = mode;
+  if (mode === 'learning') {
+    ui.policySource.value = 'page';
+    if (!app.learning && !app.page) startLearning();
+  }
+  applyPolicy();
+}
+
+function reconfigure() {
+  const pd = pdConfig();
+  try {
+    app.display.reconfigure({ pd }, true);
+    app.trainer.reconfigure({ pd }, true);
+  } catch (err) {
+    showError(err);
+    return;
+  }
+  app.nominal = app.display.nominal();
+  restartWalk();
+  setStatus(`New gains: ω*_st = ${app.nominal.omegaSt.toFixed(3)} rad/s, step ${app.nominal.stepLength.toFixed(3)} m, ` +
+    `${app.nominal.speed.toFixed(3)} m/s`);
+  applyPolicy();
+}
+
+// ---- Background learning: one trial at a time, within a time budget per slice ----
+
+function startLearning() {
+  const n = Math.max(5, Math.min(500, Math.round(Number(ui.trials.value) || 20)));
+  app.learnTotal = n;
+  app.explore = Math.round(0.75 * n);
+  app.runs += 1;
+  try {
+    app.trainer.reconfigure({ pd: pdConfig(), trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed: app.runs }, false);
+  } catch (err) {
+    showError(err);
+    return;
+  }
+  app.learning = true;
+  ui.learn.disabled = true;
+  ui.learnStop.disabled = false;
+  setTimeout(learnSlice, 0);
+  applyPolicy();
+}
+
+function stopLearning() {
+  app.learning = false;
+  ui.learn.disabled = false;
+  ui.learnStop.disabled = true;
+  applyPolicy();
+}
+
+function learnSlice() {
+  if (!app.learning) return;
+  const t0 = performance.now();
+  try {
+    while (performance.now() - t0 < 10) {
+      const done = app.trainer.trialCount();
+      if (done >= app.learnTotal) break;
+      app.trainer.setEpsilon(done < app.explore ? 0.3 : 0);
+      app.trainer.trainTrials(1);
+    }
+  } catch (err) {
+    showError(err);
+    stopLearning();
+    return;
+  }
+  app.page = app.trainer.policy();
+  if (app.mode === 'learning' || (app.mode === 'learned' && ui.policySource.value === 'page')) {
+    try { app.display.loadPolicy(app.page); app.display.setMode('learned'); } catch (err) { showError(err); }
+  }
+  drawPlots();
+  if (app.trainer.trialCount() >= app.learnTotal) stopLearning();
+  else setTimeout(learnSlice, 0);
+}
+
+function drawPlots() {
+  if (!app.trainer) return;
+  const p = app.trainer.pCurve();
+  const trials = p.length ? app.trainer.trials() : [];
+  drawPCurve(ui.pplot, p, trials.map((t) => t.failure !== null), app.explore);
+  if (p.length) {
+    const k = Math.min(5, p.length);
+    const mean = (a) => a.reduce((s, v) => s + v, 0) / a.length;
+    const fell = trials.filter((t) => t.failure !== null).length;
+    ui.pSummary.textContent = `P per trial: first ${k} mean ${mean(Array.from(p.slice(0, k))).toFixed(1)}, ` +
+      `last ${k} mean ${mean(Array.from(p.slice(-k))).toFixed(1)} (trial ${p.length}/${app.learnTotal}, ` +
+      `${fell} fell; red = fell, green = recovered; shaded = exploring).`;
+    ui.pSummary.dataset.first = String(mean(Array.from(p.slice(0, k))));
+    ui.pSummary.dataset.last = String(mean(Array.from(p.slice(-k))));
+    ui.pSummary.dataset.trials = String(p.length);
+  }
+  const centres = app.display.stateCentres();
+  const policy = app.display.greedyPolicy();
+  const trigger = app.display.config().learning.trigger;
+  drawPolicy(ui.policyplot, centres, policy, trigger, app.lastOmega);
+  const active = app.display.mode === 'learned';
+  const first = centres.findIndex((c, i) => c > trigger && policy[i] > 0);
+  ui.policySummary.textContent = active
+    ? `Greedy policy in use: pulse φ_act over ω_dv (acts above ${trigger} rad/s)` +
+      (first >= 0 ? `; first pulse at ω_dv ≈ ${centres[first].toFixed(2)} rad/s.` : '; no pulses yet.') +
+      ' Dashed: the walker’s last ω_dv.'
+    : 'Greedy policy: none in use (PD mode).';
+}
+
+// ---- Readout ----
+
+function readout() {
+  const s = app.state, n = app.nominal;
+  const rows = [
+    ['time', `${s[I.Time].toFixed(2)} s`],
+    ['hip angle φ_r', `${s[I.HipAngle].toFixed(3)} rad`],
+    ['hip torque', `${s[I.HipTorque].toFixed(2)} N·m`],
+    ['ω_dv (last step)', `${s[I.OmegaDv].toFixed(3)} rad/s`],
+    ['pulse φ_act', `${s[I.PhiAct].toFixed(1)} rad`],
+    ['energy', `${app.display.energy.toFixed(3)} J`],
+    ['nominal ω*_st', `${n.omegaSt.toFixed(4)} rad/s`],
+    ['period, step', `${n.period.toFixed(3)} s, ${n.stepLength.toFixed(3)} m`],
+    ['speed', `${n.speed.toFixed(3)} m/s`],
+    ['Floquet |λ|', n.floquetModuli.map((m) => m.toFixed(3)).join(', ')],
+  ];
+  const frag = document.createDocumentFragment();
+  for (const [k, v] of rows) {
+    const dt = document.createElement('dt');
+    dt.textContent = k;
+    const dd = document.createElement('dd');
+    dd.textContent = v;
+    frag.append(dt, dd);
+  }
+  ui.readout.replaceChildren(frag);
+}
+
+// ---- Frame loop ----
+
+let last = performance.now();
+function frame(now) {
+  const dtWall = Math.min(0.1, Math.max(0, (now - last) / 1000));
+  last = now;
+  try {
+    if (app.playing) handleEvents(app.display.advance(Math.min(0.4, dtWall * Number(ui.speed.value))));
+    app.display.drawState(app.state);
+    if (app.display.floorEdgeCount() !== app.floor.n) app.floor.n = app.display.floorProfile(app.floor.profile);
+  } catch (err) {
+    showError(err);
+    setPlaying(false);
+  }
+  const s = app.state;
+  if (s[I.Fallen] > 0 && app.playing) {
+    app.fallenFor += dtWall;
+    if (ui.autorestart.checked && app.fallenFor > RESTART_AFTER) restartWalk();
+  }
+  app.camera.follow(s[I.HipX], dtWall);
+  const planned = app.planned ? { x: app.planned.x, height: app.planned.height } : null;
+  drawWalker(ui.canvas, app.camera, s, app.floor, app.marks, planned);
+  if (now - app.lastReadout > 250) {
+    app.lastReadout = now;
+    readout();
+  }
+  requestAnimationFrame(frame);
+}
+
+function setPlaying(on) {
+  app.playing = on;
+  ui.play.textContent = on ? 'Pause' : 'Play';
+  ui.play.setAttribute('aria-pressed', String(on));
+}
+
+// ---- Wiring ----
+
+function bind() {
+  ui.play.addEventListener('click', () => setPlaying(!app.playing));
+  ui.reset.addEventListener('click', () => { restartWalk(); setStatus('Reset: walking on the nominal gait.'); });
+  document.addEventListener('keydown', (e) => {
+    if (e.code !== 'Space' && e.key !== ' ') return;
+    const t = e.target;
+    const tag = t && t.tagName;
+    const type = t && t.type;
+    const native = tag === 'BUTTON' || tag === 'SELECT' || tag === 'TEXTAREA' ||
+      (tag === 'INPUT' && type !== 'range');
+    if (native) return; // Space already means "press"/"toggle" there.
+    e.preventDefault();
+    setPlaying(!app.playing);
+  });
+  for (const r of document.querySelectorAll('input[name="mode"]')) {
+    r.addEventListener('change', () => r.checked && setMode(r.value));
+  }
+  ui.policySource.addEventListener('change', applyPolicy);
+  const sliders = [[ui.kp, 'kp-out', 1], [ui.kd, 'kd-out', 2], [ui.phid, 'phid-out', 2], [ui.drop, 'drop-out', 0], [ui.ahead, 'ahead-out', 2]];
+  for (const [el, out, digits] of sliders) {
+    el.addEventListener('input', () => { $(out).textContent = Number(el.value).toFixed(digits); });
+  }
+  for (const el of [ui.kp, ui.kd, ui.phid]) el.addEventListener('change', reconfigure);
+  ui.stepdown.addEventListener('click', () => {
+    const h = Number(ui.drop.value) / 1000;
+    if (!(h > 0)) { setStatus('Set a step-down height above 0 mm first.'); return; }
+    app.planned = { x: app.state[I.HipX] + Number(ui.ahead.value), height: h };
+    setStatus(`Step-down of ${mm(h)} mm planned at x = ${app.planned.x.toFixed(2)} m.`);
+    if (app.planned.x <= app.state[I.StanceSoleX] + (app.nominal?.stepLength ?? 0.16)) schedulePlanned();
+  });
+  ui.stepdownNow.addEventListener('click', () => {
+    const h = Number(ui.drop.value) / 1000;
+    if (!(h > 0)) { setStatus('Set a step-down height above 0 mm first.'); return; }
+    app.planned = null;
+    try {
+      app.display.scheduleStepDown(h);
+      setStatus(`The floor under the next footfall drops by ${mm(h)} mm.`);
+    } catch (err) { showError(err); }
+  });
+  ui.learn.addEventListener('click', () => {
+    if (app.mode !== 'learning') {
+      $('mode-learning').checked = true;
+      app.mode = 'learning';
+      ui.policySource.value = 'page';
+    }
+    startLearning();
+  });
+  ui.learnStop.addEventListener('click', stopLearning);
+  new ResizeObserver(() => drawPlots()).observe(ui.pplot);
+}
+
+async function main() {
+  try {
+    await init();
+  } catch (err) {
+    setStatus(`This browser could not start the WebAssembly module: ${err}`, 'error');
+    return;
+  }
+  try {
+    const res = await fetch('./policy.json');
+    if (res.ok) app.shipped = await res.text();
+  } catch {
+    app.shipped = null;
+  }
+  if (!app.shipped) ui.policySource.value = 'page';
+  app.display = new Simulation({ pd: pdConfig() });
+  app.trainer = new Simulation({ pd: pdConfig(), trial_drops: [0.036] });
+  app.nominal = app.display.nominal();
+  app.state = new Float64Array(Simulation.drawStateLength());
+  bind();
+  const checked = document.querySelector('input[name="mode"]:checked');
+  setMode(checked ? checked.value : 'pd');
+  setStatus(`Walking on the nominal gait: ω*_st = ${app.nominal.omegaSt.toFixed(3)} rad/s, ` +
+    `${app.nominal.speed.toFixed(3)} m/s. Try a ${ui.drop.value} mm step-down.`);
+  app.ready = true;
+  requestAnimationFrame((t) => { last = t; frame(t); });
+}
+
+// A read-only hook for the end-to-end test and the curious (see the console).
+window.bipedDemo = {
+  get ready() { return app.ready; },
+  get outcome() { return app.outcome; },
+  get mode() { return app.mode; },
+  get learning() { return app.learning; },
+  get time() { return app.state ? app.state[I.Time] : 0; },
+  get hasShippedPolicy() { return app.shipped !== null; },
+  pCurve: () => (app.trainer ? Array.from(app.trainer.pCurve()) : []),
+};
+
+main();

@@ -1,0 +1,303 @@
+//! The `wasm` task: builds `dist/web/` — the npm-style package `dist/web/pkg/` (biped-wasm through
+//! wasm-bindgen and binaryen's wasm-opt) and the demo page (`wasm/www/`) with a trained policy.
+//!
+//! Tools: the wasm-bindgen CLI at exactly the version of the `wasm-bindgen` crate pinned in the
+//! root Cargo.toml, and `wasm-opt` from the npm `binaryen` package in `tests/web/node_modules`
+//! (both installed by `scripts/setup.sh`; Debian's binaryen package is not used).
+
+use biped_core::experiments::{check_policy, default_policy};
+use biped_core::golden::GOLDEN_DIGEST;
+use biped_core::SimConfig;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+/// Seed of the Fig. 9 protocol whose best experiment's policy the demo ships (learned mode).
+pub const POLICY_SEED: u64 = 1;
+/// Cargo profile and wasm-opt level of the default (size-tuned) build. `-O1` gives the smallest
+/// *gzipped* module here: `-Oz` shrinks the raw file further but it then compresses worse.
+const SIZE_BUILD: (&str, &str) = ("wasm-release", "-O1");
+/// Cargo profile and wasm-opt level of the `--fast` (speed-tuned, larger) build.
+const FAST_BUILD: (&str, &str) = ("wasm-fast", "-O2");
+/// Step-down heights the shipped policy is checked against for the build report, m.
+const CHECK_HEIGHTS_MM: [u32; 8] = [12, 16, 20, 24, 28, 32, 36, 40];
+
+const USAGE: &str = "usage: cargo xtask wasm [--out DIR] [--fast | --dev] [--no-opt] [--no-policy]
+  --out DIR    output directory (default: dist/web)
+  --fast       tune for speed instead of size (opt-level 3: about 1.7x faster, about 185 KB gzipped)
+  --dev        debug build, no wasm-opt (quick to build, large and slow)
+  --no-opt     skip wasm-opt
+  --no-policy  do not train the demo's policy (the page then learns in-page only)";
+
+struct Options {
+    out: PathBuf,
+    dev: bool,
+    fast: bool,
+    opt: bool,
+    policy: bool,
+}
+
+fn parse(args: &[String], root: &Path) -> Result<Option<Options>, String> {
+    let mut o = Options { out: root.join("dist/web"), dev: false, fast: false, opt: true, policy: true };
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => {
+                let dir = it.next().ok_or("--out needs a directory")?;
+                o.out = root.join(dir);
+            }
+            "--dev" => {
+                o.dev = true;
+                o.opt = false;
+            }
+            "--fast" => o.fast = true,
+            "--no-opt" => o.opt = false,
+            "--no-policy" => o.policy = false,
+            "-h" | "--help" => {
+                println!("{USAGE}");
+                return Ok(None);
+            }
+            other => return Err(format!("unknown option `{other}`\n{USAGE}")),
+        }
+    }
+    if o.dev && o.fast {
+        return Err("--dev and --fast exclude each other".into());
+    }
+    Ok(Some(o))
+}
+
+/// Runs the task with its command-line arguments.
+pub fn run(args: &[String]) -> Result<(), String> {
+    let started = Instant::now();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let (root, target_dir) = workspace_dirs(&cargo)?;
+    let Some(opts) = parse(args, &root)? else { return Ok(()) };
+
+    let version = pinned_wasm_bindgen(&root)?;
+    check_wasm_bindgen(&version)?;
+    let wasm_opt = root.join("tests/web/node_modules/.bin/wasm-opt");
+    if opts.opt && !wasm_opt.exists() {
+        return Err(format!(
+            "{} not found: install the npm tools with `npm ci --prefix tests/web` (or run scripts/setup.sh); \
+             Debian's binaryen is not used",
+            wasm_opt.display()
+        ));
+    }
+
+    // 1. The wasm module.
+    let (profile, opt_level) = if opts.dev {
+        ("dev", "")
+    } else if opts.fast {
+        FAST_BUILD
+    } else {
+        SIZE_BUILD
+    };
+    println!("[1/5] cargo build -p biped-wasm --target wasm32-unknown-unknown --profile {profile}");
+    run_cmd(
+        Command::new(&cargo)
+            .current_dir(&root)
+            .args(["build", "-p", "biped-wasm", "--target", "wasm32-unknown-unknown"])
+            .args(["--profile", profile]),
+        "cargo build",
+    )?;
+    let dir = if opts.dev { "debug" } else { profile };
+    let wasm = target_dir.join("wasm32-unknown-unknown").join(dir).join("biped_wasm.wasm");
+    if !wasm.exists() {
+        return Err(format!("the build did not produce {}", wasm.display()));
+    }
+
+    // 2. JS bindings and TypeScript declarations.
+    let pkg = opts.out.join("pkg");
+    if pkg.exists() {
+        fs::remove_dir_all(&pkg).map_err(|e| format!("cannot clear {}: {e}", pkg.display()))?;
+    }
+    println!("[2/5] wasm-bindgen {version} --target web -> {}", rel(&root, &pkg));
+    let mut bindgen = Command::new("wasm-bindgen");
+    bindgen.args(["--target", "web", "--out-name", "biped_wasm", "--out-dir"]).arg(&pkg).arg(&wasm);
+    if !opts.dev {
+        bindgen.args(["--remove-name-section", "--remove-producers-section"]);
+    }
+    run_cmd(&mut bindgen, "wasm-bindgen")?;
+    let bg = pkg.join("biped_wasm_bg.wasm");
+    let raw_size = file_size(&bg)?;
+
+    // 3. Size optimisation.
+    if opts.opt {
+        println!("[3/5] wasm-opt {opt_level} ({raw_size} bytes before)");
+        let tmp = pkg.join("biped_wasm_bg.opt.wasm");
+        let mut cmd = Command::new(&wasm_opt);
+        cmd.arg(opt_level).args(["--strip-debug", "--strip-producers"]).arg(&bg).arg("-o").arg(&tmp);
+        run_cmd(&mut cmd, "wasm-opt")?;
+        fs::rename(&tmp, &bg).map_err(|e| format!("cannot replace {}: {e}", bg.display()))?;
+    } else {
+        println!("[3/5] wasm-opt skipped");
+    }
+    write_package_json(&root, &pkg)?;
+    copy_file(&root.join("wasm/README.md"), &pkg.join("README.md"))?;
+
+    // 4. The demo page.
+    println!("[4/5] demo page wasm/www -> {}", rel(&root, &opts.out));
+    copy_dir(&root.join("wasm/www"), &opts.out)?;
+
+    // 5. The trained policy of the demo's learned mode.
+    let policy_path = opts.out.join("policy.json");
+    let mut report = serde_json::json!({
+        "package": "biped-wasm",
+        "version": env!("CARGO_PKG_VERSION"),
+        "profile": profile,
+        "wasm_opt": if opts.opt { opt_level } else { "none" },
+        "wasm_bytes": file_size(&bg)?,
+        "golden_digest": GOLDEN_DIGEST,
+    });
+    if opts.policy {
+        println!("[5/5] default policy (Fig. 9 protocol, seed {POLICY_SEED}: 20 x 150 trials, best experiment)");
+        let t = Instant::now();
+        let q = default_policy(POLICY_SEED).map_err(|e| format!("default_policy: {e}"))?;
+        let heights: Vec<f64> = CHECK_HEIGHTS_MM.iter().map(|mm| f64::from(*mm) * 1e-3).collect();
+        let check =
+            check_policy(&SimConfig::default(), Some(&q), &heights).map_err(|e| format!("check_policy: {e}"))?;
+        let survived: Vec<u32> =
+            CHECK_HEIGHTS_MM.iter().zip(&check.survived).filter(|(_, s)| **s).map(|(mm, _)| *mm).collect();
+        let json = q.to_json().map_err(|e| format!("policy JSON: {e}"))?;
+        fs::write(&policy_path, json).map_err(|e| format!("cannot write {}: {e}", policy_path.display()))?;
+        println!("      {:.1} s; greedy policy overcomes {survived:?} mm", t.elapsed().as_secs_f64());
+        report["policy"] =
+            serde_json::json!({ "seed": POLICY_SEED, "survives_mm": survived, "checked_mm": CHECK_HEIGHTS_MM });
+    } else {
+        println!("[5/5] policy skipped (the demo learns in-page)");
+        if policy_path.exists() {
+            fs::remove_file(&policy_path).map_err(|e| format!("cannot remove {}: {e}", policy_path.display()))?;
+        }
+    }
+    let build_json = opts.out.join("build.json");
+    let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    fs::write(&build_json, text + "\n").map_err(|e| format!("cannot write {}: {e}", build_json.display()))?;
+
+    let size = file_size(&bg)?;
+    println!(
+        "done in {:.1} s: {} ({size} bytes{}), demo in {}\n  serve: python3 -m http.server -d {} 8000 --bind 127.0.0.1",
+        started.elapsed().as_secs_f64(),
+        rel(&root, &bg),
+        gzip_size(&bg).map(|g| format!(", {g} gzipped")).unwrap_or_default(),
+        rel(&root, &opts.out),
+        rel(&root, &opts.out),
+    );
+    Ok(())
+}
+
+/// Workspace root and target directory from `cargo metadata` (honours CARGO_TARGET_DIR and
+/// `build.target-dir`).
+fn workspace_dirs(cargo: &str) -> Result<(PathBuf, PathBuf), String> {
+    let out = Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .map_err(|e| format!("cannot run `{cargo} metadata`: {e}"))?;
+    if !out.status.success() {
+        return Err(format!("`cargo metadata` failed: {}", String::from_utf8_lossy(&out.stderr)));
+    }
+    let v: serde_json::Value =
+        serde_json::from_slice(&out.stdout).map_err(|e| format!("cannot read `cargo metadata`: {e}"))?;
+    let get =
+        |k: &str| v.get(k).and_then(|p| p.as_str()).map(PathBuf::from).ok_or(format!("`cargo metadata` has no {k}"));
+    Ok((get("workspace_root")?, get("target_directory")?))
+}
+
+/// The exact version pinned as `wasm-bindgen = "=X.Y.Z"` in the root Cargo.toml.
+fn pinned_wasm_bindgen(root: &Path) -> Result<String, String> {
+    let text = fs::read_to_string(root.join("Cargo.toml")).map_err(|e| format!("cannot read Cargo.toml: {e}"))?;
+    text.lines()
+        .filter_map(|l| l.trim().strip_prefix("wasm-bindgen = \"="))
+        .find_map(|rest| rest.split('"').next().map(str::to_string))
+        .ok_or_else(|| "the root Cargo.toml must pin `wasm-bindgen = \"=X.Y.Z\"` in [workspace.dependencies]".into())
+}
+
+fn check_wasm_bindgen(version: &str) -> Result<(), String> {
+    let install = format!(
+        "install it with `cargo install wasm-bindgen-cli --version ={version} --no-default-features` \
+         (or run scripts/setup.sh)"
+    );
+    let out = Command::new("wasm-bindgen")
+        .arg("--version")
+        .output()
+        .map_err(|_| format!("the wasm-bindgen CLI is not on PATH: {install}"))?;
+    let found = String::from_utf8_lossy(&out.stdout).trim().to_string();
+    if found != format!("wasm-bindgen {version}") {
+        return Err(format!(
+            "`wasm-bindgen --version` says `{found}`, but the wasm-bindgen crate is pinned to {version} and the two \
+             must match: {install}"
+        ));
+    }
+    Ok(())
+}
+
+fn write_package_json(root: &Path, pkg: &Path) -> Result<(), String> {
+    let manifest = serde_json::json!({
+        "name": "biped-wasm",
+        "version": env!("CARGO_PKG_VERSION"),
+        "description": "WebAssembly build of biped-rl: a planar curved-foot biped walker with PD hip control \
+                        and Sarsa(lambda) learning against step-downs",
+        "license": env!("CARGO_PKG_LICENSE"),
+        "repository": env!("CARGO_PKG_REPOSITORY"),
+        "type": "module",
+        "main": "./biped_wasm.js",
+        "module": "./biped_wasm.js",
+        "types": "./biped_wasm.d.ts",
+        "exports": {
+            ".": { "types": "./biped_wasm.d.ts", "import": "./biped_wasm.js", "default": "./biped_wasm.js" },
+            "./biped_wasm_bg.wasm": "./biped_wasm_bg.wasm",
+            "./package.json": "./package.json"
+        },
+        "files": ["biped_wasm.js", "biped_wasm.d.ts", "biped_wasm_bg.wasm", "biped_wasm_bg.wasm.d.ts", "snippets/", "README.md"],
+        "sideEffects": false,
+        "keywords": ["biped", "walking", "reinforcement-learning", "sarsa", "wasm", "simulation"],
+    });
+    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
+    let path = pkg.join("package.json");
+    fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", rel(root, &path)))
+}
+
+fn run_cmd(cmd: &mut Command, what: &str) -> Result<(), String> {
+    let status = cmd.status().map_err(|e| format!("cannot run {what}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{what} failed ({status})"))
+    }
+}
+
+fn file_size(p: &Path) -> Result<u64, String> {
+    fs::metadata(p).map(|m| m.len()).map_err(|e| format!("cannot stat {}: {e}", p.display()))
+}
+
+/// Gzip -9 size through the system `gzip`, if there is one (informational).
+fn gzip_size(p: &Path) -> Option<u64> {
+    let out = Command::new("gzip").arg("-9c").arg(p).output().ok()?;
+    out.status.success().then_some(out.stdout.len() as u64)
+}
+
+fn copy_file(from: &Path, to: &Path) -> Result<(), String> {
+    fs::copy(from, to).map(|_| ()).map_err(|e| format!("cannot copy {} to {}: {e}", from.display(), to.display()))
+}
+
+/// Copies the files of `from` (recursively) into `to`.
+fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
+    fs::create_dir_all(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    let entries = fs::read_dir(from).map_err(|e| format!("cannot read {}: {e}", from.display()))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| e.to_string())?;
+        let path = entry.path();
+        let dest = to.join(entry.file_name());
+        if path.is_dir() {
+            copy_dir(&path, &dest)?;
+        } else {
+            copy_file(&path, &dest)?;
+        }
+    }
+    Ok(())
+}
+
+fn rel(root: &Path, p: &Path) -> String {
+    p.strip_prefix(root).unwrap_or(p).display().to_string()
+}
