@@ -71,7 +71,11 @@ impl PdWalker {
             pd: self.pd,
             options: self.options,
             nominal: self.cycle.section,
-            setup: TrialSetup { steps_before_drop: rule.steps_before_drop, max_steps: rule.max_steps, explore_trials: 0 },
+            setup: TrialSetup {
+                steps_before_drop: rule.steps_before_drop,
+                max_steps: rule.max_steps,
+                explore_trials: 0,
+            },
         }
     }
 
