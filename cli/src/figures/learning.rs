@@ -149,7 +149,22 @@ pub fn write_policy(dir: &Path, name: &str, q: &QTable, params: &LearningParams)
     let json = dir.join(format!("{name}.json"));
     let text = q.to_json().map_err(|e| CliError::Runtime(e.to_string()))?;
     crate::output::write_file(&json, &text)?;
-    Ok(vec![svg, json])
+    // The greedy policy itself: φ_act per ω_dv interval (null: the state was never learned).
+    let rows: Vec<serde_json::Value> = (0..params.n_states())
+        .map(|s| {
+            let lo = params.state_min + f64::from(s) * params.state_step;
+            let act = acts[s as usize];
+            serde_json::json!({
+                "omega_dv_from": lo,
+                "omega_dv_to": params.state_min + f64::from(s + 1) * params.state_step,
+                "phi_act": if act.is_finite() { serde_json::json!(act) } else { serde_json::Value::Null },
+            })
+        })
+        .collect();
+    let greedy = dir.join(format!("{name}_greedy.json"));
+    let doc = serde_json::json!({ "trigger_omega_dv": params.trigger, "states": rows });
+    crate::output::write_file(&greedy, &serde_json::to_string_pretty(&doc).unwrap_or_default())?;
+    Ok(vec![svg, json, greedy])
 }
 
 /// The 40 mm question: ceilings of each variant's learned policies.
