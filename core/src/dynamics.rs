@@ -160,14 +160,18 @@ impl Model {
 
     /// Contact force on the stance foot (tangential, normal), N, given the accelerations.
     pub fn contact_force(&self, s: &Joint, q1dd: f64, q2dd: f64) -> Vec2 {
+        self.contact_force_with(s, q1dd, q2dd, (libm::sincos(s.q1), libm::sincos(s.q2)))
+    }
+
+    /// [`Model::contact_force`] with (sin, cos) of q1 and q2 already at hand.
+    pub fn contact_force_with(&self, s: &Joint, q1dd: f64, q2dd: f64, trig: ((f64, f64), (f64, f64))) -> Vec2 {
         let p = &self.params;
         let (r, m, c) = (p.foot_radius, p.leg_mass, p.leg_com);
-        let (s1, c1) = (sin(s.q1), cos(s.q1));
+        let (s1, c1) = trig.0;
         let hip_acc =
             [(r + self.d * c1) * q1dd - self.d * s1 * s.q1d * s.q1d, -self.d * (c1 * s.q1d * s.q1d + s1 * q1dd)];
         let mut f = [self.m_total * hip_acc[0], self.m_total * hip_acc[1]];
-        for (q, qd, qdd) in [(s.q1, s.q1d, q1dd), (s.q2, s.q2d, q2dd)] {
-            let (sq, cq) = (sin(q), cos(q));
+        for ((sq, cq), qd, qdd) in [(trig.0, s.q1d, q1dd), (trig.1, s.q2d, q2dd)] {
             // G = H − c u(q): subtract the leg's own rotation from the hip acceleration.
             f[0] -= m * c * (cq * qdd - sq * qd * qd);
             f[1] += m * c * (cq * qd * qd + sq * qdd);

@@ -475,7 +475,7 @@ pub fn run_scenario(
         }
     }
     let o = sim.observe();
-    out.hip_work = sim.walker().state().work.1;
+    out.hip_work = sim.hip_work().1;
     out.distance = o.hip[0] - x_start;
     Ok(out)
 }

@@ -435,7 +435,13 @@ impl<const N: usize> Dop853<N> {
     /// Dense output at time `t` inside the last accepted step (`prepare_dense` first).
     #[inline]
     pub fn interpolate(&self, t: f64, out: &mut [f64; N]) {
-        debug_assert!(self.dense_ready);
+        self.interpolate_leading(t, out);
+    }
+
+    /// Dense output of the leading `out.len()` components at `t` (`prepare_dense` first).
+    #[inline]
+    pub fn interpolate_leading(&self, t: f64, out: &mut [f64]) {
+        debug_assert!(self.dense_ready && out.len() <= N);
         let s = (t - self.last_t) / self.last_h;
         let s1 = 1.0 - s;
         let c = &self.dense;

@@ -281,6 +281,11 @@ impl Simulation {
         self.walker.time()
     }
 
+    /// Hip work since the walk started (net, absolute), J.
+    pub fn hip_work(&mut self) -> (f64, f64) {
+        self.walker.hip_work()
+    }
+
     fn trial_context(&self) -> TrialContext {
         context(&self.config, &self.nominal)
     }

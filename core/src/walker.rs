@@ -169,7 +169,8 @@ pub struct WalkerState {
     pub step_start: f64,
     /// Where the stance foot touched down at the start of this step (x), m.
     pub landing_x: f64,
-    /// Hip work since the start (net, absolute), J.
+    /// Hip work since the start (net, absolute), J, at the last event or integrator node (may lag
+    /// behind `time`; `Walker::hip_work` gives it at `time`).
     pub work: (f64, f64),
     /// Hip work at the start of this step (net, absolute), J.
     pub work_at_step_start: (f64, f64),
@@ -462,6 +463,7 @@ impl Walker {
     /// Restarts the integrator at the reported state (after an impact or an input change): the
     /// frontier beyond the reported time is discarded.
     fn restart_stepper(&mut self) {
+        self.sync_work();
         self.state.frontier = None;
         self.state.pending_event = None;
         let y = self.ode_state();
@@ -484,10 +486,15 @@ impl Walker {
     fn guards_at(&self, y: &OdeState, f: &OdeState) -> Guards {
         let j = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
         let d = self.model.d;
-        let sole = self.state.floor_y + self.model.swing_sole_height(j.q1, j.q2);
-        let heel = sole - self.landing_floor(y);
-        let heel_rate = d * (-libm::sin(j.q1) * j.q1d + libm::sin(j.q2) * j.q2d);
-        let force = self.model.contact_force(&j, f[2], f[3]);
+        // One sincos per angle serves the sole, the landing point, the rates and the force.
+        let trig = (libm::sincos(j.q1), libm::sincos(j.q2));
+        let ((s1, c1), (s2, _)) = trig;
+        let sole = self.state.floor_y + d * (c1 - trig.1 .1);
+        let swing_x = self.state.x0 + self.model.params.foot_radius * j.q1 + d * (s1 - s2);
+        let landing = self.state.terrain.height_at(swing_x) - self.state.pending_drop;
+        let heel = sole - landing;
+        let heel_rate = d * (-s1 * j.q1d + s2 * j.q2d);
+        let force = self.model.contact_force_with(&j, f[2], f[3], trig);
         let friction = if force[1] > 0.0 { (force[0] / force[1]).abs() } else { f64::INFINITY };
         Guards {
             heel,
@@ -651,15 +658,44 @@ impl Walker {
         }
         let y = match self.state.frontier {
             Some(f) if f.t0 + f.h == t => *self.stepper.y_new(),
-            Some(f) => {
+            Some(_) => {
                 let ode = Ode { model: &self.model, pd: &self.pd, offset: self.state.frontier_offset };
-                let _ = f;
                 self.stepper.prepare_dense(&ode);
-                self.interpolated(t)
+                // Only the joint: the hip work is read off the dense output when asked for
+                // (`hip_work`, restarts), which keeps a host's communication step cheap.
+                let mut q = [0.0; 4];
+                self.stepper.interpolate_leading(t, &mut q);
+                self.state.time = t;
+                self.state.joint = Joint { q1: q[0], q2: q[1], q1d: q[2], q2d: q[3] };
+                return;
             }
             None => return,
         };
         self.move_reported(t, &y);
+    }
+
+    /// Hip work since the start (net, absolute) at the reported time, J.
+    pub fn hip_work(&mut self) -> (f64, f64) {
+        self.sync_work();
+        self.state.work
+    }
+
+    /// Brings `state.work` to the reported time (it lags behind when only the joint was read).
+    fn sync_work(&mut self) {
+        if let Some(f) = self.state.frontier {
+            let end = f.t0 + f.h;
+            if self.state.time == end {
+                let y = self.stepper.y_new();
+                self.state.work = (y[4], y[5]);
+            } else if self.state.time > f.t0 {
+                let ode = Ode { model: &self.model, pd: &self.pd, offset: self.state.frontier_offset };
+                self.stepper.prepare_dense(&ode);
+                self.state.work = (
+                    self.stepper.interpolate_component(self.state.time, 4),
+                    self.stepper.interpolate_component(self.state.time, 5),
+                );
+            }
+        }
     }
 
     fn move_reported(&mut self, t: f64, y: &OdeState) {
