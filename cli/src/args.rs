@@ -3,7 +3,7 @@
 
 use crate::error::CliError;
 use crate::params_file;
-use crate::presets::Preset;
+use biped_core::presets::Preset;
 use biped_core::{ParamError, SimConfig};
 use clap::Args;
 use serde::Serialize;
@@ -19,7 +19,7 @@ const SOURCES: &str = "Parameter sources";
 #[derive(Debug, Clone, Default, PartialEq, Args)]
 pub struct ParamArgs {
     /// Named parameter set applied before the file and the flags.
-    #[arg(long, value_enum, value_name = "NAME", help_heading = SOURCES)]
+    #[arg(long, value_name = "NAME", value_parser = preset_parser(), help_heading = SOURCES)]
     pub preset: Option<Preset>,
     /// TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...).
     #[arg(long, value_name = "FILE", help_heading = SOURCES)]
@@ -104,7 +104,7 @@ impl ParamArgs {
     /// Resolves defaults < preset < file < flags and validates the result.
     pub fn resolve(&self) -> Result<Resolved, CliError> {
         let preset = self.preset.unwrap_or_default();
-        let mut config = preset.config();
+        let mut config = preset.on(&SimConfig::default());
         if let Some(path) = &self.params {
             let doc = params_file::read(path)?;
             config = params_file::overlay(&config, &doc)
@@ -202,4 +202,11 @@ pub fn param_error(e: &ParamError) -> CliError {
         })
         .unwrap_or_default();
     CliError::Usage(format!("{e}{hint}"))
+}
+
+/// `--preset NAME`: one of biped_core's presets by name (clap lists them in `--help`).
+fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(Preset::ALL.map(Preset::name))
+        .map(|name| Preset::ALL.into_iter().find(|p| p.name() == name).unwrap_or_default())
 }

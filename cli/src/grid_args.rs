@@ -96,3 +96,27 @@ mod tests {
         assert!(axis("kp", f64::NAN, 1.0, 3).is_err());
     }
 }
+
+/// The Fig. 4 map's flags: the kp × kd grid and the set-points φ_d (one panel each).
+#[derive(Debug, Clone, PartialEq, Args)]
+pub struct MapGridArgs {
+    /// The gain grid.
+    #[command(flatten)]
+    pub grid: GainGridArgs,
+    /// Set-points φ_d, rad (comma-separated), one panel each.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        default_value = "0.3,0.5,1.0",
+        allow_negative_numbers = true
+    )]
+    pub phi_d_list: Vec<f64>,
+}
+
+impl MapGridArgs {
+    /// Checks the set-points.
+    pub fn check_phi_d(&self) -> Result<(), CliError> {
+        check_list("--phi-d-list", &self.phi_d_list, |v| v.abs() <= 3.0, "each φ_d must satisfy |φ_d| <= 3 rad")
+    }
+}

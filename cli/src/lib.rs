@@ -22,7 +22,6 @@ pub mod grid_args;
 pub mod output;
 pub mod params_file;
 pub mod plot;
-pub mod presets;
 pub mod progress;
 pub mod table;
 

@@ -25,6 +25,18 @@ pub struct SurvivalRule {
     pub max_steps: u32,
 }
 
+impl SurvivalRule {
+    /// The rule of a configuration: its convergence and trial settings.
+    pub fn of(config: &crate::simulation::SimConfig) -> Self {
+        Self {
+            threshold: config.learning.converge_threshold,
+            steps: config.learning.converge_steps,
+            steps_before_drop: config.trial.steps_before_drop,
+            max_steps: config.trial.max_steps,
+        }
+    }
+}
+
 impl Default for SurvivalRule {
     fn default() -> Self {
         Self { threshold: 0.1, steps: 10, steps_before_drop: 2, max_steps: 200 }

@@ -224,12 +224,7 @@ pub struct PolicyCheck {
 pub fn check_policy(config: &SimConfig, q: Option<&QTable>, heights: &[f64]) -> Result<PolicyCheck, SimulationError> {
     let nominal = nominal_cycle(config)?;
     let w = PdWalker { walker: config.walker, pd: config.pd, options: config.options, cycle: nominal.clone() };
-    let rule = SurvivalRule {
-        threshold: config.learning.converge_threshold,
-        steps: config.learning.converge_steps,
-        steps_before_drop: config.trial.steps_before_drop,
-        max_steps: config.trial.max_steps,
-    };
+    let rule = SurvivalRule::of(config);
     let outcomes = par_map(heights, |h| {
         let mut c = match q {
             Some(q) => {

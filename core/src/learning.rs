@@ -224,7 +224,8 @@ impl LearningController {
     /// with the reward of the step that followed its action.
     pub fn finish_trial(&mut self) {
         if self.agent.pending().is_some() {
-            let r = self.reward_after_pending();
+            let last = self.trial_steps.last().map_or(0.0, |s| s.reward);
+            let r = self.pending_reward(last);
             self.close_pending(r);
         }
     }
@@ -245,16 +246,6 @@ impl LearningController {
         }
     }
 
-    /// Reward of the step right after the last action (the pending transition's reward).
-    fn reward_after_pending(&self) -> f64 {
-        let n = self.trial_steps.len();
-        let last_action = self.trial_steps.iter().rposition(|s| s.action.is_some());
-        match last_action {
-            Some(i) if i + 1 < n => self.trial_steps[i + 1].reward,
-            _ => self.trial_steps.last().map_or(0.0, |s| s.reward),
-        }
-    }
-
     /// The greedy policy: φ_act (rad) per state interval.
     pub fn greedy_policy(&self) -> Vec<f64> {
         (0..self.params.n_states())
@@ -266,31 +257,25 @@ impl LearningController {
     }
 
     fn decide(&mut self, omega_dv: f64, reward: f64) -> Result<(Option<u32>, Option<u32>), SarsaError> {
-        if self.mode == AgentMode::Off || omega_dv <= self.params.trigger {
+        if omega_dv <= self.params.trigger {
             return Ok((None, None));
         }
         let s = self.params.state_of(omega_dv);
         let a = match self.mode {
+            AgentMode::Off => return Ok((None, None)),
             AgentMode::Greedy => self.agent.greedy_action(s)?,
-            AgentMode::Learning => {
-                if self.agent.pending().is_some() {
-                    // The pending transition's reward is that of the step right after its action.
-                    let r = if self.trial_steps.last().is_some_and(|p| p.action.is_some()) {
-                        reward
-                    } else {
-                        self.reward_after_pending_with(reward)
-                    };
-                    self.agent.step(r, s)?
-                } else {
-                    self.agent.start(s)?
-                }
+            AgentMode::Learning if self.agent.pending().is_some() => {
+                let r = self.pending_reward(reward);
+                self.agent.step(r, s)?
             }
-            AgentMode::Off => unreachable!("handled above"),
+            AgentMode::Learning => self.agent.start(s)?,
         };
         Ok((Some(s), Some(a)))
     }
 
-    fn reward_after_pending_with(&self, current: f64) -> f64 {
+    /// The pending transition's reward: that of the step right after its action, or `current`
+    /// when that step is the one just finished.
+    fn pending_reward(&self, current: f64) -> f64 {
         let last_action = self.trial_steps.iter().rposition(|s| s.action.is_some());
         match last_action {
             Some(i) if i + 1 < self.trial_steps.len() => self.trial_steps[i + 1].reward,

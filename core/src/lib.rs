@@ -14,6 +14,7 @@ pub mod impact;
 pub mod integrator;
 pub mod learning;
 pub mod params;
+pub mod presets;
 pub mod reproduction;
 pub mod sarsa;
 pub mod simulation;

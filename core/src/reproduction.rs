@@ -8,6 +8,7 @@ use crate::experiments::{
     PolicyCheck, Scenario, ScenarioResult,
 };
 use crate::gait::{sample_cycle, CycleSample, LimitCycle};
+use crate::presets::Preset;
 use crate::sarsa::{QTable, TieBreak};
 use crate::simulation::{nominal_cycle, SimConfig, SimulationError};
 use serde::{Deserialize, Serialize};
@@ -146,7 +147,7 @@ pub struct Reproduction {
 }
 
 /// The explore-off trial for a run of `trials` trials, scaled from the paper's `paper_off/paper_n`.
-fn explore_off(trials: u32, paper_off: u32, paper_n: u32) -> u32 {
+pub fn explore_off(trials: u32, paper_off: u32, paper_n: u32) -> u32 {
     ((f64::from(trials) * f64::from(paper_off) / f64::from(paper_n)).round() as u32).min(trials)
 }
 
@@ -275,8 +276,8 @@ fn forty_mm_variants(base: &SimConfig, options: &ReproduceOptions) -> Result<Vec
     let mut c = base.clone();
     c.learning.sarsa.tie_break = TieBreak::LowestIndex;
     list.push(("ties-lowest", "greedy ties broken towards φ_act = 0 (unvisited states leave PD alone)", c));
-    list.push(("preset-b", "preset B: c 0.10 m, M_h 3.0 kg, kp 3, kd 0.2, D 0.05 s", preset_b(base)));
-    list.push(("preset-c", "preset C: c 0.05 m, M_h 0, kp 2, kd 0.25, D 0.1 s", preset_c(base)));
+    list.push(("preset-b", "preset B: c 0.10 m, M_h 3.0 kg, kp 3, kd 0.2, D 0.05 s", Preset::B.on(base)));
+    list.push(("preset-c", "preset C: c 0.05 m, M_h 0, kp 2, kd 0.25, D 0.1 s", Preset::C.on(base)));
     let heights = millimetre_heights(60);
     let sc = Scenario::default();
     let mut out = Vec::new();
@@ -355,29 +356,8 @@ fn median_and_max(xs: &[f64]) -> (f64, f64) {
     (sorted.get(sorted.len() / 2).copied().unwrap_or(0.0), sorted.last().copied().unwrap_or(0.0))
 }
 
-/// Preset B of the model notes.
-pub fn preset_b(base: &SimConfig) -> SimConfig {
-    let mut c = base.clone();
-    c.walker.leg_com = 0.10;
-    c.walker.hip_mass = 3.0;
-    c.pd.kp = 3.0;
-    c.pd.kd = 0.2;
-    c.learning.pulse_duration = 0.05;
-    c
-}
-
-/// Preset C of the model notes.
-pub fn preset_c(base: &SimConfig) -> SimConfig {
-    let mut c = base.clone();
-    c.walker.leg_com = 0.05;
-    c.walker.hip_mass = 0.0;
-    c.pd.kp = 2.0;
-    c.pd.kd = 0.25;
-    c.learning.pulse_duration = 0.1;
-    c
-}
-
-fn mm(x: f64) -> String {
+/// A length in m as millimetres with one decimal.
+pub fn mm(x: f64) -> String {
     format!("{:.1} mm", x * 1e3)
 }
 

@@ -281,6 +281,16 @@ impl Simulation {
         self.walker.time()
     }
 
+    /// ω_dv at the last heel strike, rad/s (cheap; `observe` gives everything at once).
+    pub fn last_omega_dv(&self) -> f64 {
+        self.book.last_omega_dv
+    }
+
+    /// Trials started so far (1 for the first).
+    pub fn trials_started(&self) -> u32 {
+        self.book.trial_count
+    }
+
     /// Hip work since the walk started (net, absolute), J.
     pub fn hip_work(&mut self) -> (f64, f64) {
         self.walker.hip_work()
@@ -354,10 +364,7 @@ impl Simulation {
         let s = self.walker.state();
         let (stance_foot, swing_foot) = self.walker.feet();
         let j = s.joint;
-        let phi_act = match s.pulse {
-            Some(p) if s.time < p.until => p.amplitude,
-            _ => 0.0,
-        };
+        let phi_act = self.walker.phi_act_now();
         Observation {
             time: s.time,
             q1: j.q1,
@@ -371,9 +378,9 @@ impl Simulation {
             swing_foot,
             stance_leg: s.stance_leg,
             steps: s.steps,
-            trials: self.book.trial_count,
+            trials: self.trials_started(),
             fallen: s.fallen.is_some(),
-            omega_dv: self.book.last_omega_dv,
+            omega_dv: self.last_omega_dv(),
             phi_act,
             last_reward: self.controller.trial_steps.last().map_or(0.0, |r| r.reward),
             last_trial_average_reward: self.book.trials.last().map_or(0.0, |t| t.average_reward),

@@ -124,7 +124,7 @@ impl TrialContext {
                 break;
             }
             if walker.fallen().is_some() {
-                // A failure reported by an earlier call (cannot happen after a fresh start).
+                // `run_on` was given a walker that had already fallen: it takes no more steps.
                 failure = walker.fallen().map(|f| f.kind);
                 controller.fail_trial(walker.time());
                 break;

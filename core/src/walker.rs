@@ -6,7 +6,7 @@ use crate::impact::impact_momentum_balance;
 use crate::integrator::{find_root, Dop853, StepOutcome, System, Tolerances};
 use crate::params::{ParamError, PdParams, SimOptions, WalkerParams};
 use crate::terrain::{StepDown, Terrain};
-use libm::{cos, sin};
+use libm::sin;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -477,10 +477,22 @@ impl Walker {
 
     /// Landing floor height under the swing foot at state `y`, m (absolute), with the pending drop.
     fn landing_floor(&self, y: &OdeState) -> f64 {
-        let j = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
-        let hip = self.model.hip(&j, self.state.x0, self.state.floor_y);
-        let x = hip[0] - self.model.d * sin(y[1]);
+        self.floor_under(self.state.x0 + self.model.params.foot_radius * y[0] + self.model.d * (sin(y[0]) - sin(y[1])))
+    }
+
+    /// Height of the floor the swing foot would land on at `x`, with the pending drop, m.
+    fn floor_under(&self, x: f64) -> f64 {
         self.state.terrain.height_at(x) - self.state.pending_drop
+    }
+
+    /// Landing floor under the swing foot now (absolute), m.
+    pub fn landing_floor_now(&self) -> f64 {
+        self.landing_floor(&self.ode_state())
+    }
+
+    /// Set-point pulse φ_act of the learning controller in effect now, rad (0 when none).
+    pub fn phi_act_now(&self) -> f64 {
+        self.offset_at(self.state.time) - self.state.external_offset
     }
 
     fn guards_at(&self, y: &OdeState, f: &OdeState) -> Guards {
@@ -490,8 +502,7 @@ impl Walker {
         let trig = (libm::sincos(j.q1), libm::sincos(j.q2));
         let ((s1, c1), (s2, _)) = trig;
         let sole = self.state.floor_y + d * (c1 - trig.1 .1);
-        let swing_x = self.state.x0 + self.model.params.foot_radius * j.q1 + d * (s1 - s2);
-        let landing = self.state.terrain.height_at(swing_x) - self.state.pending_drop;
+        let landing = self.floor_under(self.state.x0 + self.model.params.foot_radius * j.q1 + d * (s1 - s2));
         let heel = sole - landing;
         let heel_rate = d * (-s1 * j.q1d + s2 * j.q2d);
         let force = self.model.contact_force_with(&j, f[2], f[3], trig);
@@ -642,7 +653,7 @@ impl Walker {
                 self.state.pending_event = Some(PendingEvent { time, kind });
             } else {
                 // Diagnostics at integrator nodes.
-                if g_new.heel < 0.0 && g_new_hip_angle(&y_new) <= self.options.phi_min {
+                if g_new.heel < 0.0 && (y_new[0] - y_new[1]) <= self.options.phi_min {
                     self.state.scuff_depth = self.state.scuff_depth.max(-(g_new.scuff - SCUFF_DEPTH));
                 }
                 self.state.friction_needed = self.state.friction_needed.max(g_new.friction);
@@ -709,7 +720,10 @@ impl Walker {
         let g_old = self.guards;
         let mut candidates: [Option<EventKind>; 5] = [None; 5];
         let down = |a: f64, b: f64| a > 0.0 && b <= 0.0;
-        let hip_angle_new = g_new_hip_angle(self.stepper.y_new());
+        let hip_angle_new = {
+            let y = self.stepper.y_new();
+            y[0] - y[1]
+        };
         if down(g_old.heel, g_new.heel)
             || (g_old.heel <= 0.0
                 && g_new.heel <= 0.0
@@ -903,10 +917,6 @@ impl Walker {
     }
 }
 
-fn g_new_hip_angle(y: &OdeState) -> f64 {
-    y[0] - y[1]
-}
-
 /// What an event is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum EventKind {
@@ -937,9 +947,4 @@ impl Guards {
             EventKind::Fail(FailureKind::FellForward, _) => self.fall_forward,
         }
     }
-}
-
-/// Heights of the swing sole relative to the stance floor, for plots: d (cos q1 − cos q2), m.
-pub fn sole_height(model: &Model, j: &Joint) -> f64 {
-    model.d * (cos(j.q1) - cos(j.q2))
 }

@@ -249,7 +249,7 @@ fn simulation_is_deterministic_to_the_bit() {
 }
 
 #[test]
-fn communication_step_does_not_change_the_heel_strikes_beyond_tolerance() {
+fn communication_step_does_not_change_the_heel_strikes() {
     let strikes = |dt: f64| {
         let mut w = Walker::new(
             WalkerParams::default(),
@@ -265,11 +265,11 @@ fn communication_step_does_not_change_the_heel_strikes_beyond_tolerance() {
         }
         ev.iter().map(|e| if let Event::HeelStrike(h) = e { h.time } else { f64::NAN }).collect::<Vec<_>>()
     };
+    // The integrator steps on its own and reads communication points off the dense output, so
+    // the events are the same to the bit whatever the slicing.
     let (a, b) = (strikes(0.001), strikes(0.1));
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
-        assert!((x - y).abs() < 1e-9, "{x} {y}");
-    }
+    assert!(!a.is_empty());
+    assert_eq!(a.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
 }
 
 #[test]

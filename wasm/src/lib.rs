@@ -188,16 +188,11 @@ pub enum DrawIndex {
 pub struct Simulation {
     inner: biped_core::Simulation,
     events: Vec<SimEvent>,
-    /// ω_dv of the last heel strike (rad/s) and trials started: they change only at events.
-    last_omega_dv: f64,
-    trials_started: u32,
 }
 
 impl Simulation {
     fn wrap(inner: biped_core::Simulation) -> Self {
-        let mut s = Self { inner, events: Vec::new(), last_omega_dv: 0.0, trials_started: 1 };
-        s.refresh();
-        s
+        Self { inner, events: Vec::new() }
     }
 
     /// The draw state of this frame into `out`, indexed by `DrawIndex`.
@@ -211,11 +206,8 @@ impl Simulation {
         // The stance arc centre rolls on the stance floor; the swing one hangs from the hip.
         let stance_arc = [s.x0 + r * j.q1, s.floor_y + r];
         let swing_arc = model.arc_centre(hip, j.q2);
-        let landing = s.terrain.height_at(swing_arc[0]) - s.pending_drop;
-        let phi_act = match s.pulse {
-            Some(p) if s.time < p.until => p.amplitude,
-            _ => 0.0,
-        };
+        let landing = w.landing_floor_now();
+        let phi_act = w.phi_act_now();
         let values: [(DrawIndex, f64); DrawIndex::Length as usize] = [
             (DrawIndex::Time, s.time),
             (DrawIndex::Q1, j.q1),
@@ -242,9 +234,9 @@ impl Simulation {
             (DrawIndex::PendingDrop, s.pending_drop),
             (DrawIndex::PhiAct, phi_act),
             (DrawIndex::SetPoint, w.pd().phi_d + w.offset_at(s.time)),
-            (DrawIndex::OmegaDv, self.last_omega_dv),
+            (DrawIndex::OmegaDv, self.inner.last_omega_dv()),
             (DrawIndex::Steps, f64::from(s.steps)),
-            (DrawIndex::Trials, f64::from(self.trials_started)),
+            (DrawIndex::Trials, f64::from(self.inner.trials_started())),
             (DrawIndex::Fallen, if s.fallen.is_some() { 1.0 } else { 0.0 }),
             (DrawIndex::FallKind, convert::kind_code(w.fallen().map(|f| f.kind))),
             (DrawIndex::Mode, f64::from(self.inner.config().mode.code())),
@@ -254,12 +246,6 @@ impl Simulation {
                 *slot = value;
             }
         }
-    }
-
-    fn refresh(&mut self) {
-        let o = self.inner.observe();
-        self.last_omega_dv = o.omega_dv;
-        self.trials_started = o.trials;
     }
 }
 
@@ -335,7 +321,6 @@ impl Simulation {
             }
         }
         self.inner = next;
-        self.refresh();
         Ok(())
     }
 
@@ -346,7 +331,6 @@ impl Simulation {
         #[wasm_bindgen(js_name = keepPolicy)] keep_policy: Option<bool>,
     ) -> Result<(), js_sys::Error> {
         self.inner.reset(keep_policy.unwrap_or(true)).map_err(|e| sim_error("reset", &e))?;
-        self.refresh();
         Ok(())
     }
 
@@ -361,11 +345,7 @@ impl Simulation {
             ));
         }
         self.events.clear();
-        let result = self.inner.advance_into(dt, &mut self.events);
-        if !self.events.is_empty() {
-            self.refresh();
-        }
-        result.map_err(|e| step_error(&e))?;
+        self.inner.advance_into(dt, &mut self.events).map_err(|e| step_error(&e))?;
         Ok(events_to_js(&self.events))
     }
 

@@ -2,7 +2,7 @@
 
 use crate::args::ParamArgs;
 use crate::error::CliError;
-use crate::grid_args::{check_list, GainGridArgs};
+use crate::grid_args::MapGridArgs;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
 use biped_core::{ControllerMode, SimEvent, Simulation};
@@ -38,18 +38,9 @@ pub struct BenchArgs {
     /// Skip the stability-map timing.
     #[arg(long)]
     pub skip_map: bool,
-    /// The map's grid (default 40 x 40, as `stability-map`).
+    /// The map's kp × kd grid (default 40 x 40) and set-points.
     #[command(flatten)]
-    pub grid: GainGridArgs,
-    /// The map's set-points φ_d, rad.
-    #[arg(
-        long,
-        value_name = "LIST",
-        value_delimiter = ',',
-        default_value = "0.3,0.5,1.0",
-        allow_negative_numbers = true
-    )]
-    pub phi_d_list: Vec<f64>,
+    pub map: MapGridArgs,
 }
 
 /// Single-thread simulation speed.
@@ -114,8 +105,8 @@ pub fn run(args: &BenchArgs, global: &Global) -> Result<(), CliError> {
             "invalid --seconds/--interval/--target: need 0 < interval <= seconds <= 1e6 and target > 0".into(),
         ));
     }
-    let grid = args.grid.grid(super::stability_map::DEFAULT_STEPS)?;
-    check_list("--phi-d-list", &args.phi_d_list, |v| v.abs() <= 3.0, "each φ_d must satisfy |φ_d| <= 3 rad")?;
+    let grid = args.map.grid.grid(super::stability_map::DEFAULT_STEPS)?;
+    args.map.check_phi_d()?;
     let mut config = resolved.config.clone();
     config.mode = ControllerMode::Pd;
     let t0 = Instant::now();
@@ -169,7 +160,7 @@ pub fn run(args: &BenchArgs, global: &Global) -> Result<(), CliError> {
         let c = &resolved.config;
         let start = Instant::now();
         let points =
-            super::stability_map::compute(&c.walker, &c.options, &args.phi_d_list, &grid, global.hide_progress());
+            super::stability_map::compute(&c.walker, &c.options, &args.map.phi_d_list, &grid, global.hide_progress());
         let wall_s = start.elapsed().as_secs_f64();
         MapTiming {
             points: points.len(),

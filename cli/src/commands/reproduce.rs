@@ -3,10 +3,10 @@
 //! figures (SVG), data (CSV/JSON), `REPORT.md` and `summary.json`.
 
 use crate::error::CliError;
-use crate::figures::{fig4, fig5, learning, plot_error};
+use crate::figures::{fig4, fig5, learning};
 use crate::output::{ensure_dir, write_file, Global};
 use biped_core::analysis::{grid, PAPER_HEIGHTS};
-use biped_core::reproduction::{reproduce, Claim, ReproduceOptions, Reproduction};
+use biped_core::reproduction::{explore_off, mm, reproduce, Claim, ReproduceOptions, Reproduction};
 use clap::Args;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -131,16 +131,7 @@ fn write_all(dir: &Path, rep: &Reproduction) -> Result<Vec<PathBuf>, CliError> {
     files.extend(learning::write_variants(dir, &rep.variants)?);
     let full = serde_json::to_string(rep).map_err(|e| CliError::Runtime(e.to_string()))?;
     files.push(write_file(&dir.join("reproduction.json"), &full)?);
-    let _ = plot_error;
     Ok(files)
-}
-
-fn explore_off(trials: u32, paper_off: u32, paper_n: u32) -> u32 {
-    ((f64::from(trials) * f64::from(paper_off) / f64::from(paper_n)).round() as u32).min(trials)
-}
-
-fn mm(x: f64) -> String {
-    format!("{:.1} mm", x * 1e3)
 }
 
 fn claims_table(claims: &[Claim]) -> String {

@@ -3,11 +3,11 @@
 use crate::args::{ParamArgs, Resolved};
 use crate::error::CliError;
 use crate::figures::fig4;
-use crate::grid_args::{check_list, GainGrid, GainGridArgs};
+use crate::grid_args::{GainGrid, MapGridArgs};
 use crate::output::{emit, path_strings, Global};
 use crate::progress;
 use crate::table::TextTable;
-use biped_core::analysis::{par_map, stability_point, StabilityPoint};
+use biped_core::analysis::{stability_map, stability_point, StabilityPoint};
 use biped_core::{SimOptions, WalkerParams};
 use clap::Args;
 use serde::Serialize;
@@ -31,18 +31,9 @@ pub struct StabilityMapArgs {
     /// Parameters.
     #[command(flatten)]
     pub params: ParamArgs,
-    /// The grid (default 40 x 40).
+    /// The map's kp × kd grid (default 40 x 40) and set-points.
     #[command(flatten)]
-    pub grid: GainGridArgs,
-    /// Set-points φ_d, rad (comma-separated), one panel each.
-    #[arg(
-        long,
-        value_name = "LIST",
-        value_delimiter = ',',
-        default_value = "0.3,0.5,1.0",
-        allow_negative_numbers = true
-    )]
-    pub phi_d_list: Vec<f64>,
+    pub map: MapGridArgs,
     /// Directory for fig4.svg and fig4.csv.
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
@@ -97,16 +88,8 @@ pub fn compute(
     grid: &GainGrid,
     hide_progress: bool,
 ) -> Vec<StabilityPoint> {
-    let items: Vec<(f64, f64, f64)> = phi_ds
-        .iter()
-        .flat_map(|p| grid.kp.iter().flat_map(move |kp| grid.kd.iter().map(move |kd| (*p, *kp, *kd))))
-        .collect();
-    let bar = progress::bar(items.len(), "stability map", hide_progress);
-    let points = par_map(&items, |(p, kp, kd)| {
-        let r = stability_point(walker, options, *p, *kp, *kd);
-        bar.inc(1);
-        r
-    });
+    let bar = progress::bar(phi_ds.len() * grid.kp.len() * grid.kd.len(), "stability map", hide_progress);
+    let points = stability_map(walker, options, phi_ds, &grid.kp, &grid.kd, &|| bar.inc(1));
     bar.finish_and_clear();
     points
 }
@@ -114,15 +97,16 @@ pub fn compute(
 /// Runs `biped stability-map`.
 pub fn run(args: &StabilityMapArgs, global: &Global) -> Result<(), CliError> {
     let resolved = args.params.resolve()?;
-    let grid = args.grid.grid(DEFAULT_STEPS)?;
-    check_list("--phi-d-list", &args.phi_d_list, |v| v.abs() <= 3.0, "each φ_d must satisfy |φ_d| <= 3 rad")?;
+    let grid = args.map.grid.grid(DEFAULT_STEPS)?;
+    args.map.check_phi_d()?;
     let c = &resolved.config;
     let start = Instant::now();
-    let points = compute(&c.walker, &c.options, &args.phi_d_list, &grid, global.hide_progress());
+    let points = compute(&c.walker, &c.options, &args.map.phi_d_list, &grid, global.hide_progress());
     let wall_s = start.elapsed().as_secs_f64();
     let mark = (c.pd.kp, c.pd.kd);
     let per = grid.kp.len() * grid.kd.len();
     let summary: Vec<PanelSummary> = args
+        .map
         .phi_d_list
         .iter()
         .enumerate()
@@ -154,10 +138,10 @@ pub fn run(args: &StabilityMapArgs, global: &Global) -> Result<(), CliError> {
         fig4::csv(&points).write(&path).map_err(|e| CliError::io("write", &path, &e))?;
         vec![path]
     } else {
-        fig4::write(&args.out, &points, &args.phi_d_list, &grid.kp, &grid.kd, mark)?
+        fig4::write(&args.out, &points, &args.map.phi_d_list, &grid.kp, &grid.kd, mark)?
     };
     let report = MapReport {
-        phi_d: args.phi_d_list.clone(),
+        phi_d: args.map.phi_d_list.clone(),
         grid,
         summary,
         points,

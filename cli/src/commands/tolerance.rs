@@ -66,16 +66,6 @@ pub struct ToleranceReport {
     pub params: Resolved,
 }
 
-/// The survival rule of a configuration (its trial and convergence settings).
-pub fn survival_rule(c: &SimConfig) -> SurvivalRule {
-    SurvivalRule {
-        threshold: c.learning.converge_threshold,
-        steps: c.learning.converge_steps,
-        steps_before_drop: c.trial.steps_before_drop,
-        max_steps: c.trial.max_steps,
-    }
-}
-
 /// The PD walker of a configuration, or a runtime error when it has no stable gait.
 pub fn pd_walker(c: &SimConfig) -> Result<PdWalker, CliError> {
     PdWalker::new(c.walker, c.pd, c.options)
@@ -93,7 +83,7 @@ pub fn run(args: &ToleranceArgs, global: &Global) -> Result<(), CliError> {
     }
     let c = &resolved.config;
     let walker = pd_walker(c)?;
-    let rule = survival_rule(c);
+    let rule = SurvivalRule::of(c);
     let (tolerance_m, outcomes) = rayon::join(
         || walker.tolerance(&rule, args.upper, args.resolution),
         || par_map(&PAPER_HEIGHTS, |h| walker.step_down(*h, &rule, None)),
