@@ -203,10 +203,10 @@ impl Semantics {
         let walk_on = self != Self::Faithful;
         l.converged_value = if walk_on { ConvergedValue::WalkOn } else { ConvergedValue::Terminal };
         l.truncation = if walk_on { Truncation::Bootstrap } else { Truncation::Terminal };
-        l.untriggered =
-            if matches!(self, Self::WalkOnChained | Self::Full) { Untriggered::Chain } else { Untriggered::Skip };
-        l.reward_deviation = if self == Self::Full { RewardDeviation::Absolute } else { RewardDeviation::Signed };
-        l.sarsa.tie_break = if self == Self::Full { TieBreak::UnvisitedZero } else { TieBreak::Random };
+        let full = matches!(self, Self::Full | Self::FullDuration);
+        l.untriggered = if full || self == Self::WalkOnChained { Untriggered::Chain } else { Untriggered::Skip };
+        l.reward_deviation = if full { RewardDeviation::Absolute } else { RewardDeviation::Signed };
+        l.sarsa.tie_break = if full { TieBreak::UnvisitedZero } else { TieBreak::Random };
         l.chained_episode = if walk_on { ChainedEpisode::Drop } else { ChainedEpisode::Trial };
         if matches!(self, Self::WalkOnDuration | Self::FullDuration) {
             (l.duration_bins, l.duration_min, l.duration_step) = (3, 0.40, 0.07);
@@ -341,11 +341,11 @@ pub fn experiment(v: &StudyVariant, experiments: u32, trials: u32, seed: u64) ->
 }
 
 /// The variant whose policy the FMU and the web demo ship besides the faithful one
-/// (`policy_recommended.json`): preset C, the full learning semantics with the step-duration
+/// (`policy_recommended.json`): preset C, convergence valued as walking on with the step-duration
 /// feature, five chained drops of 1–40 mm per trial 2–6 s apart. It is the one `reproduce`'s
 /// study recommended when it was fixed here; the report says whether it still does.
 pub fn shipped_variant() -> StudyVariant {
-    variant(&SimConfig::default(), Preset::C, Semantics::FullDuration, Protocol::ChainedLongFrom1)
+    variant(&SimConfig::default(), Preset::C, Semantics::WalkOnDuration, Protocol::ChainedLongFrom1)
 }
 
 /// The two promises a greedy policy `q` keeps on `config`'s walker: (every step-down 1–40 mm
@@ -389,5 +389,42 @@ fn ordered(x: f64) -> u64 {
         u64::MAX
     } else {
         (x * 1e9) as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn learning(semantics: Semantics) -> crate::learning::LearningParams {
+        let mut c = SimConfig::default();
+        semantics.apply(&mut c);
+        c.learning
+    }
+
+    /// The duration semantics are their base semantics plus the step-duration feature and
+    /// nothing else (a "full-duration" that silently lost the chaining once went unnoticed).
+    #[test]
+    fn a_duration_semantics_is_its_base_plus_the_duration_feature() {
+        for (with, base) in [(Semantics::WalkOnDuration, Semantics::WalkOn), (Semantics::FullDuration, Semantics::Full)]
+        {
+            let (mut w, b) = (learning(with), learning(base));
+            assert_eq!(w.duration_bins, 3, "{}", with.name());
+            assert_eq!(b.duration_bins, 1, "{}", base.name());
+            (w.duration_bins, w.duration_min, w.duration_step) = (b.duration_bins, b.duration_min, b.duration_step);
+            assert_eq!(w, b, "{} differs from {} beyond the duration feature", with.name(), base.name());
+        }
+    }
+
+    #[test]
+    fn full_semantics_chain_untriggered_steps_and_reward_the_absolute_deviation() {
+        for s in [Semantics::Full, Semantics::FullDuration] {
+            let l = learning(s);
+            assert_eq!(l.untriggered, Untriggered::Chain, "{}", s.name());
+            assert_eq!(l.reward_deviation, RewardDeviation::Absolute, "{}", s.name());
+            assert_eq!(l.sarsa.tie_break, TieBreak::UnvisitedZero, "{}", s.name());
+        }
+        let f = learning(Semantics::Faithful);
+        assert_eq!((f.untriggered, f.converged_value), (Untriggered::Skip, ConvergedValue::Terminal));
     }
 }

@@ -1,0 +1,121 @@
+//! How sensitive is the test-scenario promise to the learning settings of the shipped variant?
+//!
+//! Trains the Fig. 9 protocol (20 experiments × 150 trials) of `study::shipped_variant()` for each
+//! seed, with `key=value` overrides, and counts the greedy policies that walk the test scenario,
+//! that overcome every step-down of 1–40 mm with a return to the cycle, and both. `--hand-rules`
+//! instead tries the monotone feedback rules φ_act = clip(k (ω_dv − offset), 0, 2) on the same
+//! walker, to show whether a policy over ω_dv alone can walk the scenario at all.
+//!
+//!     cargo run --release -p biped-core --example scenario_sensitivity -- gap_max=3 seeds=1,7,13
+//!
+//! Keys: semantics (a study semantics name), seeds, alpha, gamma, lambda, epsilon, temperature,
+//! drops_per_trial, gap_min, gap_max (s), duration_bins, duration_min, duration_step (s),
+//! max_mm (training heights 1..=max_mm), min_height (m).
+use biped_core::experiments::{check_policy, millimetre_heights, run_scenario, Scenario};
+use biped_core::presets::Preset;
+use biped_core::sarsa::QTable;
+use biped_core::simulation::SimConfig;
+use biped_core::study::{self, Protocol, Semantics, StudyVariant};
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("scenario_sensitivity: {e}");
+        std::process::exit(2);
+    }
+}
+
+fn run() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut v = study::shipped_variant();
+    let mut seeds = vec![1u64, 7, 13];
+    for a in args.iter().filter(|a| a.as_str() != "--hand-rules") {
+        let (key, text) = a.split_once('=').ok_or_else(|| format!("`{a}`: expected key=value"))?;
+        if key == "semantics" {
+            let s =
+                Semantics::ALL.into_iter().find(|s| s.name() == text).ok_or(format!("unknown semantics `{text}`"))?;
+            let keep = v.config.clone();
+            v = study::variant(&SimConfig::default(), Preset::C, s, Protocol::ChainedLongFrom1);
+            v.config.trial = keep.trial;
+            continue;
+        }
+        if key == "seeds" {
+            seeds = text
+                .split(',')
+                .map(|s| s.parse().map_err(|_| format!("seeds: `{s}` is not an integer")))
+                .collect::<Result<_, _>>()?;
+            continue;
+        }
+        let x: f64 = text.parse().map_err(|_| format!("{key}: `{text}` is not a number"))?;
+        set(&mut v, key, x)?;
+    }
+    v.config.validate().map_err(|e| e.to_string())?;
+    if args.iter().any(|a| a == "--hand-rules") {
+        return hand_rules(&v);
+    }
+    let (mut scenario, mut heights, mut both, mut n) = (0, 0, 0, 0);
+    for &seed in &seeds {
+        let curve = study::experiment(&v, 20, 150, seed).run().map_err(|e| e.to_string())?;
+        let mut line = String::new();
+        for r in &curve.runs {
+            let (h, s) = study::keeps_promises(&v.config, &r.q).map_err(|e| e.to_string())?;
+            (heights, scenario, both, n) =
+                (heights + u32::from(h), scenario + u32::from(s), both + u32::from(h && s), n + 1);
+            line.push(match (h, s) {
+                (true, true) => 'B',
+                (false, true) => 's',
+                (true, false) => 'h',
+                _ => '.',
+            });
+        }
+        println!("  seed {seed:3}: {line}  (B both, s scenario only, h heights only)");
+    }
+    println!("{}: scenario {scenario}/{n}, 1–40 mm {heights}/{n}, both {both}/{n}", args.join(" "));
+    Ok(())
+}
+
+fn set(v: &mut StudyVariant, key: &str, x: f64) -> Result<(), String> {
+    let (l, t) = (&mut v.config.learning, &mut v.config.trial);
+    match key {
+        "alpha" => l.sarsa.alpha = x,
+        "gamma" => l.sarsa.gamma = x,
+        "lambda" => l.sarsa.lambda = x,
+        "epsilon" => l.sarsa.epsilon = x,
+        "temperature" => l.sarsa.temperature = x,
+        "drops_per_trial" => t.drops_per_trial = x as u32,
+        "gap_min" => t.drop_gap_min = x,
+        "gap_max" => t.drop_gap_max = x,
+        "duration_bins" => l.duration_bins = x as u32,
+        "duration_min" => l.duration_min = x,
+        "duration_step" => l.duration_step = x,
+        "max_mm" => v.heights = (1..=x as u32).map(|mm| f64::from(mm) * 1e-3).collect(),
+        "min_height" => v.heights.retain(|h| *h >= x - 1e-12),
+        _ => return Err(format!("unknown key `{key}`")),
+    }
+    Ok(())
+}
+
+fn hand_rules(v: &StudyVariant) -> Result<(), String> {
+    let lp = v.config.learning;
+    let (ns, na) = (lp.n_states(), lp.n_actions);
+    for k in [0.8, 1.0, 1.2, 1.5, 2.0, 2.5] {
+        for offset in [0.0, 0.1, 0.2] {
+            let values = (0..ns * na)
+                .map(|i| {
+                    let target = (k * (lp.state_centre(i / na) - offset)).clamp(0.0, 2.0);
+                    -(lp.action_value(i % na) - target).powi(2)
+                })
+                .collect();
+            let q = QTable::from_values(ns, na, values).map_err(|e| e.to_string())?;
+            let sc = run_scenario(&v.config, Some(&q), &Scenario::default()).map_err(|e| e.to_string())?;
+            let hc = check_policy(&v.config, Some(&q), &millimetre_heights(40)).map_err(|e| e.to_string())?;
+            println!(
+                "k {k:.1}, offset {offset:.1} rad/s: scenario {} ({} of 15 drops met), 1–40 mm back on the cycle {}/40, no fall {}/40",
+                if sc.passed() { "walked" } else { "fell" },
+                sc.drops_met,
+                hc.survived.iter().filter(|s| **s).count(),
+                hc.walked_on.iter().filter(|s| **s).count()
+            );
+        }
+    }
+    Ok(())
+}
