@@ -54,6 +54,8 @@ pub struct StepDownOutcome {
     pub failure: Option<FailureKind>,
     /// Steps walked.
     pub steps: u32,
+    /// Largest set-point pulse φ_act the controller gave during the trial, rad (0: PD alone).
+    pub largest_pulse: f64,
 }
 
 /// A prepared PD walker: parameters and its nominal cycle.
@@ -115,9 +117,10 @@ impl PdWalker {
         };
         match ctx.run(ctrl, height, 0) {
             Ok(TrialSummary { failure, converged, steps, .. }) => {
-                StepDownOutcome { height, survived: converged && failure.is_none(), failure, steps }
+                let largest_pulse = ctrl.trial().records().iter().map(|r| r.phi_act).fold(0.0, f64::max);
+                StepDownOutcome { height, survived: converged && failure.is_none(), failure, steps, largest_pulse }
             }
-            Err(_) => StepDownOutcome { height, survived: false, failure: None, steps: 0 },
+            Err(_) => StepDownOutcome { height, survived: false, failure: None, steps: 0, largest_pulse: 0.0 },
         }
     }
 

@@ -212,6 +212,8 @@ pub struct PolicyCheck {
     pub failures: Vec<Option<FailureKind>>,
     /// Steps taken in each trial (including the failing one).
     pub steps: Vec<u32>,
+    /// Largest set-point pulse φ_act given in each trial, rad (0: the controller never acted).
+    pub largest_pulse: Vec<f64>,
     /// Largest height h such that every tried height ≤ h was overcome, m (0 if none).
     pub ceiling: f64,
     /// The same for "walked on without falling", m.
@@ -240,9 +242,11 @@ pub fn check_policy(config: &SimConfig, q: Option<&QTable>, heights: &[f64]) -> 
     let mut walked_on = Vec::new();
     let mut failures = Vec::new();
     let mut steps = Vec::new();
+    let mut largest_pulse = Vec::new();
     for o in outcomes {
         let o = o?;
         steps.push(o.steps);
+        largest_pulse.push(o.largest_pulse);
         survived.push(o.survived);
         walked_on.push(o.failure.is_none());
         failures.push(o.failure);
@@ -259,7 +263,16 @@ pub fn check_policy(config: &SimConfig, q: Option<&QTable>, heights: &[f64]) -> 
         c
     };
     let (ceiling, ceiling_no_fall) = (ceiling_of(&survived), ceiling_of(&walked_on));
-    Ok(PolicyCheck { heights: heights.to_vec(), survived, walked_on, failures, steps, ceiling, ceiling_no_fall })
+    Ok(PolicyCheck {
+        heights: heights.to_vec(),
+        survived,
+        walked_on,
+        failures,
+        steps,
+        largest_pulse,
+        ceiling,
+        ceiling_no_fall,
+    })
 }
 
 /// Heights 0, 1, …, `max_mm` mm, for ceilings at 1 mm resolution.

@@ -356,17 +356,59 @@ pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), Si
     Ok((heights, scenario))
 }
 
+/// The largest set-point pulse, rad, that greedy policy `q` gives after any step-down of
+/// 1–40 mm (1 mm steps) that PD alone already overcomes on `config`'s walker (0: it leaves every
+/// such disturbance to PD).
+pub fn pulse_after_absorbed(config: &SimConfig, q: &QTable) -> Result<f64, SimulationError> {
+    let heights = millimetre_heights(40);
+    let pd = check_policy(config, None, &heights)?;
+    let learned = check_policy(config, Some(q), &heights)?;
+    Ok(pd
+        .survived
+        .iter()
+        .zip(&learned.largest_pulse)
+        .filter(|(absorbed, _)| **absorbed)
+        .map(|(_, p)| *p)
+        .fold(0.0, f64::max))
+}
+
+/// A policy chosen for shipping, with why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShippedPolicy {
+    /// The greedy policy's Q-table.
+    pub q: QTable,
+    /// Its experiment index among the 20 of the Fig. 9 protocol.
+    pub experiment: u32,
+    /// How many of the 20 keep both promises.
+    pub keeping: u32,
+    /// Its largest pulse after step-downs PD alone overcomes ([`pulse_after_absorbed`]), rad.
+    pub pulse_after_absorbed: f64,
+}
+
 /// The policy shipped for a variant: of the 20 experiments of its Fig. 9 protocol (base seed
-/// `seed`), the first whose greedy policy keeps both promises ([`keeps_promises`]), with its
-/// experiment index; None when no experiment does.
-pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<(QTable, u32)>, SimulationError> {
+/// `seed`), among those whose greedy policy keeps both promises ([`keeps_promises`]), the one
+/// that pulses least after the step-downs PD alone overcomes (ties to the earlier experiment);
+/// None when no experiment keeps both promises.
+pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolicy>, SimulationError> {
     let curve = experiment(v, 20, 150, seed).run()?;
+    let mut best: Option<ShippedPolicy> = None;
+    let mut keeping = 0;
     for run in &curve.runs {
-        if keeps_promises(&v.config, &run.q)? == (true, true) {
-            return Ok(Some((run.q.clone(), run.index)));
+        if keeps_promises(&v.config, &run.q)? != (true, true) {
+            continue;
+        }
+        keeping += 1;
+        let pulse = pulse_after_absorbed(&v.config, &run.q)?;
+        if best.as_ref().is_none_or(|b| pulse < b.pulse_after_absorbed) {
+            best = Some(ShippedPolicy {
+                q: run.q.clone(),
+                experiment: run.index,
+                keeping: 0,
+                pulse_after_absorbed: pulse,
+            });
         }
     }
-    Ok(None)
+    Ok(best.map(|b| ShippedPolicy { keeping, ..b }))
 }
 
 /// The recommended variant: among those keeping every promise, else among all, the one with
@@ -426,5 +468,20 @@ mod tests {
         }
         let f = learning(Semantics::Faithful);
         assert_eq!((f.untriggered, f.converged_value), (Untriggered::Skip, ConvergedValue::Terminal));
+    }
+
+    /// A policy that never pulses leaves every absorbed step-down to PD; one that always pulses
+    /// 0.3 rad above the trigger shows that pulse.
+    #[test]
+    fn pulse_after_absorbed_reports_the_largest_pulse_on_heights_pd_overcomes() {
+        let v = shipped_variant();
+        let (ns, na) = (v.config.learning.n_states(), v.config.learning.n_actions);
+        let table = |action: u32| {
+            let values = (0..ns * na).map(|i| if i % na == action { 1.0 } else { 0.0 }).collect();
+            QTable::from_values(ns, na, values).unwrap()
+        };
+        assert_eq!(pulse_after_absorbed(&v.config, &table(0)).unwrap(), 0.0);
+        let p = pulse_after_absorbed(&v.config, &table(3)).unwrap();
+        assert!((p - 0.3).abs() < 1e-12, "{p}");
     }
 }

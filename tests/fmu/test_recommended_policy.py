@@ -52,3 +52,13 @@ def test_the_recommended_policy_walks_the_scenario_and_pd_alone_does_not(fmu_pat
     assert pd["fallen"].any()
     t_fall = pd["time"][np.argmax(pd["fallen"])]
     assert t_fall < 8.0, t_fall
+
+
+def test_the_recommended_policy_never_pulses_on_a_flat_floor(fmu_path):
+    start = {**recommended_start_values(fmu_path), "controller_mode": 1, "policy_file": "policy_recommended.json"}
+    r = simulate_fmu(fmu_path, stop_time=20.0, output_interval=0.02, start_values=start,
+                     output=["fallen", "heel_strike_count", "phi_act", "omega_dv"])
+    assert not r["fallen"].any()
+    assert r["heel_strike_count"][-1] > 40  # about 0.44 s per step
+    assert np.abs(r["omega_dv"]).max() < 0.1  # on the cycle: the agent is never triggered
+    assert r["phi_act"].max() == 0.0  # sampled every 0.02 s, shorter than a 0.1 s pulse

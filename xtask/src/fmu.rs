@@ -24,7 +24,7 @@ fn shipped_policy_json(seed: u64) -> Result<String, String> {
 fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String> {
     let t0 = std::time::Instant::now();
     let v = biped_core::study::shipped_variant();
-    let (q, index) = biped_core::study::shipped_policy(&v, seed)
+    let shipped = biped_core::study::shipped_policy(&v, seed)
         .map_err(|e| format!("training the recommended policy: {e}"))?
         .ok_or_else(|| {
             format!(
@@ -32,14 +32,16 @@ fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String> {
                 v.name
             )
         })?;
-    let q = q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
+    let q = shipped.q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
     let config = serde_json::to_string_pretty(&v.config).map_err(|e| e.to_string())?;
     std::fs::write(res_dir.join("policy_recommended.json"), q).map_err(|e| format!("cannot write: {e}"))?;
     std::fs::write(res_dir.join("recommended.json"), config + "\n").map_err(|e| format!("cannot write: {e}"))?;
     println!(
-        "policy_recommended: `{}`, experiment {} of seed {seed} (walks the scenario, overcomes 1–40 mm; {:.1} s)",
+        "policy_recommended: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad ({:.1} s)",
         v.name,
-        index + 1,
+        shipped.experiment + 1,
+        shipped.keeping,
+        shipped.pulse_after_absorbed,
         t0.elapsed().as_secs_f64()
     );
     Ok(())
