@@ -36,6 +36,7 @@
 //! Text is written as SVG `<text>` (sans-serif), so Greek letters and subscripts render in
 //! any browser; no font files are needed.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -365,13 +366,7 @@ impl LinePlot {
             return Err(PlotError::Data(e.clone()));
         }
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, ("sans-serif", 17))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(58)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(draw_err)?;
+        let mut chart = titled_chart(area, &self.title, (x0, x1), (y0, y1))?;
         let (fx, fy) = (tick_formatter(x0, x1), tick_formatter(y0, y1));
         chart
             .configure_mesh()
@@ -655,13 +650,7 @@ impl HeatMap {
         let ye = edges(&self.ys);
         let (x0, x1) = (xe[0], xe[xe.len() - 1]);
         let (y0, y1) = (ye[0], ye[ye.len() - 1]);
-        let mut chart = ChartBuilder::on(&main)
-            .caption(&self.title, ("sans-serif", 17))
-            .margin(12)
-            .x_label_area_size(42)
-            .y_label_area_size(58)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(draw_err)?;
+        let mut chart = titled_chart(&main, &self.title, (x0, x1), (y0, y1))?;
         let (fx, fy) = (tick_formatter(x0, x1), tick_formatter(y0, y1));
         chart
             .configure_mesh()
@@ -833,6 +822,22 @@ impl Figure {
     pub fn save_svg(&self, path: impl AsRef<Path>) -> PlotResult<()> {
         write_svg(path.as_ref(), &self.to_svg_string()?)
     }
+}
+
+/// A chart with the figures' title font, margins and label areas on `x` × `y`.
+fn titled_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> PlotResult<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>> {
+    ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(58)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)
 }
 
 fn draw_err<E: std::fmt::Display>(e: E) -> PlotError {

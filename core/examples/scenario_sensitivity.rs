@@ -8,7 +8,7 @@
 //!
 //!     cargo run --release -p biped-core --example scenario_sensitivity -- gap_max=3 seeds=1,7,13
 //!
-//! Keys: semantics (a study semantics name), seeds, alpha, gamma, lambda, epsilon, temperature,
+//! Keys: trials (150: the paper's; exploration stops at the same fraction), semantics (a study semantics name), seeds, alpha, gamma, lambda, epsilon, temperature,
 //! drops_per_trial, gap_min, gap_max (s), duration_bins, duration_min, duration_step (s),
 //! max_mm (training heights 1..=max_mm), min_height (m).
 use biped_core::experiments::{check_policy, millimetre_heights, run_scenario, Scenario};
@@ -28,6 +28,7 @@ fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut v = study::shipped_variant();
     let mut seeds = vec![1u64, 7, 13];
+    let mut trials = 150;
     for a in args.iter().filter(|a| a.as_str() != "--hand-rules") {
         let (key, text) = a.split_once('=').ok_or_else(|| format!("`{a}`: expected key=value"))?;
         if key == "semantics" {
@@ -46,6 +47,10 @@ fn run() -> Result<(), String> {
             continue;
         }
         let x: f64 = text.parse().map_err(|_| format!("{key}: `{text}` is not a number"))?;
+        if key == "trials" {
+            trials = x as u32;
+            continue;
+        }
         set(&mut v, key, x)?;
     }
     v.config.validate().map_err(|e| e.to_string())?;
@@ -54,7 +59,7 @@ fn run() -> Result<(), String> {
     }
     let (mut scenario, mut heights, mut both, mut n) = (0, 0, 0, 0);
     for &seed in &seeds {
-        let curve = study::experiment(&v, 20, 150, seed).run().map_err(|e| e.to_string())?;
+        let curve = study::experiment(&v, 20, trials, seed).run().map_err(|e| e.to_string())?;
         let mut line = String::new();
         for r in &curve.runs {
             let (h, s) = study::keeps_promises(&v.config, &r.q).map_err(|e| e.to_string())?;
