@@ -1,6 +1,6 @@
 //! The top-level command line: global options and the subcommands.
 
-use crate::commands::{bench, calibrate, continue_, cycle, reproduce, stability_map, tolerance, walk};
+use crate::commands::{bench, calibrate, continue_, cycle, reproduce, stability_map, tolerance, trial, walk};
 use crate::output::Global;
 use clap::{Parser, Subcommand};
 
@@ -48,6 +48,9 @@ pub enum Command {
     Cycle(cycle::CycleArgs),
     /// Walk for a while on a flat floor (optionally with one step-down) and list the heel strikes.
     Walk(walk::WalkArgs),
+    /// One step-down trial (PD alone or a Q-table's greedy policy, no learning), step by step:
+    /// ω_dv, φ_act and reward of every step, and how it ended.
+    Trial(trial::TrialArgs),
     /// The paper's Fig. 4: stable (kp, kd) region for several set-points φ_d, as SVG + CSV.
     StabilityMap(stability_map::StabilityMapArgs),
     /// PD-only step-down tolerance (bisection) and the outcome on the paper's heights 12–40 mm.

@@ -41,6 +41,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
     match &cli.command {
         Command::Cycle(a) => commands::cycle::run(a, &global),
         Command::Walk(a) => commands::walk::run(a, &global),
+        Command::Trial(a) => commands::trial::run(a, &global),
         Command::StabilityMap(a) => commands::stability_map::run(a, &global),
         Command::Tolerance(a) => commands::tolerance::run(a, &global),
         Command::Calibrate(a) => commands::calibrate::run(a, &global),

@@ -10,7 +10,7 @@ use crate::gait::LimitCycle;
 use crate::learning::{AgentMode, LearningController};
 use crate::sarsa::QTable;
 use crate::simulation::{nominal_cycle, ControllerMode, SimConfig, SimEvent, Simulation, SimulationError};
-use crate::trial::{TrialContext, TrialRunner, TrialSummary};
+use crate::trial::{StepRecord, TrialContext, TrialRunner, TrialSummary};
 use crate::walker::FailureKind;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -260,6 +260,34 @@ pub fn check_policy(config: &SimConfig, q: Option<&QTable>, heights: &[f64]) -> 
     };
     let (ceiling, ceiling_no_fall) = (ceiling_of(&survived), ceiling_of(&walked_on));
     Ok(PolicyCheck { heights: heights.to_vec(), survived, walked_on, failures, steps, ceiling, ceiling_no_fall })
+}
+
+/// One trial of the paper's protocol with no learning: on the nominal cycle, level steps
+/// (`config.trial.steps_before_drop`), a step-down of `drop` m, ending on a fall, on
+/// convergence or at the step cap; driven by a Q-table's greedy policy (`q`) or by the PD
+/// controller alone. Returns its summary and every step's record (ω_dv, action, φ_act, reward):
+/// the reference a host-side controller's episode is compared with.
+pub fn policy_trial(
+    config: &SimConfig,
+    q: Option<&QTable>,
+    drop: f64,
+) -> Result<(TrialSummary, Vec<StepRecord>), SimulationError> {
+    crate::params::check("step_down", drop, (0.0..=0.5).contains(&drop), "must be in [0, 0.5] m")?;
+    let nominal = nominal_cycle(config)?;
+    let mode = if q.is_some() { AgentMode::Greedy } else { AgentMode::Off };
+    let mut controller = LearningController::new(config.learning, nominal.omega_st, mode, config.seed)?;
+    if let Some(q) = q {
+        controller.set_q_table(q.clone(), config.seed).map_err(|e| SimulationError::Policy(e.to_string()))?;
+    }
+    let ctx = TrialContext {
+        walker: config.walker,
+        pd: config.pd,
+        options: config.options,
+        nominal: nominal.section,
+        setup: config.trial,
+    };
+    let summary = ctx.run(&mut controller, drop, 0)?;
+    Ok((summary, controller.trial().records().to_vec()))
 }
 
 /// Heights 0, 1, …, `max_mm` mm, for ceilings at 1 mm resolution.

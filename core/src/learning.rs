@@ -447,6 +447,15 @@ impl LearningController {
         self.trial.converged()
     }
 
+    /// Records the set-point pulse φ_act (rad) that a host-side controller chose at the latest
+    /// heel strike (this controller does not act then: [`AgentMode::Off`]): it is that step's
+    /// action in the trial's records and is charged in the next step's reward, as this
+    /// controller's own pulses are.
+    pub fn record_host_action(&mut self, phi_act: f64) {
+        self.trial.record_action(None, None, phi_act);
+        self.last_phi_act = phi_act;
+    }
+
     /// Ends the trial with a failure: the failure reward closes the pending transition.
     pub fn fail_trial(&mut self, time: f64) {
         let r = self.params.failure_reward;

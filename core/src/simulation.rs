@@ -9,7 +9,7 @@ use crate::sarsa::QTable;
 use crate::terrain::{StepDown, Terrain};
 use crate::trial::{TrialContext, TrialSetup, TrialSummary};
 use crate::trial::{TrialEnd, TrialPlan, TrialRunner, TrialStart};
-use crate::walker::{Event, FailureKind, HeelStrike, SimError, Walker, WalkerState};
+use crate::walker::{Event, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -205,7 +205,8 @@ pub struct Observation {
     pub omega_dv: f64,
     /// Set-point offset from the learning controller in effect now, rad.
     pub phi_act: f64,
-    /// Reward of the last step.
+    /// Reward of the latest step (heel strike or fall), also when that step ended a trial
+    /// and a new one has started.
     pub last_reward: f64,
     /// Average reward of the last finished trial.
     pub last_trial_average_reward: f64,
@@ -239,6 +240,9 @@ struct TrialBook {
     last_omega_dv: f64,
     last_heel_strike_time: f64,
     heel_strikes: u64,
+    /// Reward of the latest step (heel strike or fall), kept when a new trial starts.
+    #[serde(default)]
+    last_reward: f64,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -288,6 +292,7 @@ impl Simulation {
             last_omega_dv: 0.0,
             last_heel_strike_time: 0.0,
             heel_strikes: 0,
+            last_reward: 0.0,
         };
         let mut sim = Self { config, nominal, walker, controller, book, scratch: Vec::new() };
         sim.begin_trial()?;
@@ -424,7 +429,7 @@ impl Simulation {
             fallen: s.fallen.is_some(),
             omega_dv: self.last_omega_dv(),
             phi_act,
-            last_reward: self.controller.trial_steps().last().map_or(0.0, |r| r.reward),
+            last_reward: self.book.last_reward,
             last_trial_average_reward: self.book.trials.last().map_or(0.0, |t| t.average_reward),
             last_trial_end: self.book.trials.last().map_or(0, |t| t.end().code()),
             last_trial_steps: self.book.trials.last().map_or(0, |t| t.steps),
@@ -444,6 +449,51 @@ impl Simulation {
 
     /// Advances by `dt` seconds, appending events to `out` (no allocation when nothing happens).
     pub fn advance_into(&mut self, dt: f64, out: &mut Vec<SimEvent>) -> Result<(), SimError> {
+        self.advance_inner(dt, false, out).map(|_| ())
+    }
+
+    /// Advances by at most `dt` seconds, stopping right after the first heel strike or fall
+    /// (and the trial end and restart it causes), so that a host sees every step's outcome at
+    /// its exact time. Returns whether it stopped early; events are appended to `out`.
+    pub fn advance_to_next_step(&mut self, dt: f64, out: &mut Vec<SimEvent>) -> Result<bool, SimError> {
+        self.advance_inner(dt, true, out)
+    }
+
+    /// Whether the walker stands just after a heel strike (or at the start of the walk, or of
+    /// a trial): the moment a host-side controller chooses the step's pulse
+    /// ([`Simulation::set_step_action`]).
+    pub fn at_heel_strike(&self) -> bool {
+        self.walker.fallen().is_none() && self.walker.time() == self.walker.state().step_start
+    }
+
+    /// Sets the host's set-point pulse φ_act (rad) for the step that begins at the heel strike
+    /// where the walker stands ([`Simulation::at_heel_strike`]), in [`ControllerMode::External`]:
+    /// it is applied from that heel strike for `pulse_duration` s (<= 0: the whole step), as the
+    /// learning controller's pulses are, recorded as the step's action and charged in the next
+    /// step's reward 5 − φ_act − ω_dv. The trial state machine thus scores a host's actions
+    /// exactly as its own. 0 means no pulse.
+    pub fn set_step_action(&mut self, phi_act: f64) -> Result<(), ParamError> {
+        check("step_action", phi_act, phi_act.abs() <= 3.0, "must be finite with |phi_act| <= 3 rad")?;
+        if self.config.mode != ControllerMode::External {
+            return Err(ParamError { name: "step_action", value: phi_act, rule: "needs controller mode external (3)" });
+        }
+        if !self.at_heel_strike() {
+            return Err(ParamError {
+                name: "step_action",
+                value: phi_act,
+                rule: "can only be set while the walker stands at a heel strike (stop at each step)",
+            });
+        }
+        let start = self.walker.state().step_start;
+        let d = self.config.learning.pulse_duration;
+        let pulse = (phi_act != 0.0)
+            .then(|| Pulse { amplitude: phi_act, until: if d > 0.0 { start + d } else { f64::INFINITY } });
+        self.walker.set_pulse(pulse)?;
+        self.controller.record_host_action(phi_act);
+        Ok(())
+    }
+
+    fn advance_inner(&mut self, dt: f64, stop_at_step: bool, out: &mut Vec<SimEvent>) -> Result<bool, SimError> {
         if !(dt.is_finite() && dt >= 0.0) {
             return Err(SimError::BadInterval(dt));
         }
@@ -466,6 +516,7 @@ impl Simulation {
                         self.book.last_omega_dv = omega_dv;
                         self.book.last_heel_strike_time = hs.time;
                         self.book.heel_strikes += 1;
+                        self.book.last_reward = rec.map_or(0.0, |r| r.reward);
                         out.push(SimEvent::HeelStrike {
                             strike: hs,
                             omega_dv,
@@ -481,6 +532,7 @@ impl Simulation {
                     Event::Failure(f) => {
                         out.push(SimEvent::Fall(f));
                         self.controller.fail_trial(f.time);
+                        self.book.last_reward = self.config.learning.failure_reward;
                         self.record_trial(Some(f.kind), false, out);
                         if self.config.restart_after_fall {
                             restart_at = Some(f.time);
@@ -488,11 +540,15 @@ impl Simulation {
                     }
                 }
             }
+            let stepped = !self.scratch.is_empty();
             if let Some(t) = restart_at {
                 self.restart_trial(t)?;
             }
+            if stop_at_step && stepped {
+                return Ok(true);
+            }
         }
-        Ok(())
+        Ok(false)
     }
 
     fn record_trial(&mut self, failure: Option<FailureKind>, converged: bool, out: &mut Vec<SimEvent>) {

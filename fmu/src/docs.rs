@@ -114,6 +114,19 @@ returns the fall time. The instance is in StepFailed, where values can be read a
 returns <code>fmi2Error</code> (state Error). An internal panic returns <code>fmi2Fatal</code> (state Fatal, only
 <code>fmi2FreeInstance</code>). A panic never unwinds into the host.</p>
 
+<h2>One call per walking step: <code>stop_at_heel_strike</code></h2>
+<p>With the parameter <code>stop_at_heel_strike</code>, <code>fmi2DoStep</code> returns right after the next heel strike
+or fall inside the requested interval, with <code>fmi2Discard</code> (not logged as a status: the host asked for it), and
+<code>fmi2GetRealStatus(fmi2LastSuccessfulTime)</code> returns the exact time of the event. The outputs then hold that step:
+<code>omega_dv</code>, <code>last_reward</code>, <code>last_heel_strike_time</code> and, when the step ended a trial
+(<code>end_trials</code>), <code>trial_end</code> and a larger <code>trial_count</code>. Unlike the Discard of
+<code>stop_on_fall</code>, the instance stays in StepComplete and the next <code>fmi2DoStep</code> starts at the event time
+(FMI 3.0's early return, expressed with FMI 2.0 statuses). An interval without a heel strike or fall returns
+<code>fmi2OK</code> as usual. In <code>controller_mode</code> 3 the input <code>step_action</code> is the set-point pulse of the
+step that starts at that heel strike: it is read at the start of each <code>fmi2DoStep</code> that begins at a heel strike,
+applied for <code>pulse_duration</code>, and charged in the next reward 5 − φ_act − ω_dv by the core's trial state machine,
+exactly as the learning controller's own pulses are.</p>
+
 <h2>Parameters</h2>
 <p>All parameters have variability <code>fixed</code>. They can be set after <code>fmi2Instantiate</code> and in initialization mode.
 <code>fmi2ExitInitializationMode</code> builds the simulation from them: it finds the limit cycle and loads the policy. If the

@@ -61,7 +61,11 @@ fn run(
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
         Ok(Ok(())) => OK,
         Ok(Err(f)) => {
-            inst.logger.status(f.status, &f.message);
+            // An empty message marks an early return the host asked for (stop_at_heel_strike):
+            // a status, not a problem to report (the step itself is logged under logEvents).
+            if !f.message.is_empty() {
+                inst.logger.status(f.status, &f.message);
+            }
             f.status
         }
         Err(p) => {
@@ -692,7 +696,9 @@ const _: fmi2GetRealOutputDerivativesTYPE = Some(fmi2GetRealOutputDerivatives);
 
 /// Advances from `currentCommunicationPoint` (must equal the FMU time within
 /// 1e-9·max(1, |t|) s) by `communicationStepSize` > 0 s. A fall is an output; with
-/// `stop_on_fall` it returns fmi2Discard and the FMU asks to terminate.
+/// `stop_on_fall` it returns fmi2Discard and the FMU asks to terminate. With
+/// `stop_at_heel_strike` it returns fmi2Discard right after the next heel strike or fall, with
+/// fmi2LastSuccessfulTime at its exact time, and stays in StepComplete for the next step.
 ///
 /// # Safety
 /// `c` must be NULL or a live component.

@@ -26,7 +26,8 @@ pub const POLICY_RESOURCE: &str = "policy.json";
 pub struct Fail {
     /// fmi2Warning, fmi2Discard, fmi2Error or fmi2Fatal.
     pub status: fmi2Status,
-    /// What happened (logged under the status's category).
+    /// What happened (logged under the status's category); empty for an early return the
+    /// host asked for (`stop_at_heel_strike`), which is not logged as a status.
     pub message: String,
 }
 
@@ -598,15 +599,32 @@ impl Instance {
             }
         }
         self.apply_inputs()?;
+        let stop_at_step = self.values.stop_at_heel_strike;
         let Some(sim) = self.sim.as_mut() else { return Err(error("fmi2DoStep: no simulation (internal error)")) };
+        if stop_at_step && sim.config().mode == ControllerMode::External && sim.at_heel_strike() {
+            // The host chose this step's pulse at the heel strike where the last step stopped.
+            let a = self.values.step_action;
+            sim.set_step_action(a).map_err(|e| error(format!("fmi2DoStep: step_action = {a}: {}", e.rule)))?;
+            self.obs = None;
+        }
         let core_t0 = sim.time();
         self.events.clear();
-        if let Err(e) = sim.advance_into(h, &mut self.events) {
-            self.state = State::Error;
-            return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
-        }
+        let advanced = if stop_at_step {
+            sim.advance_to_next_step(h, &mut self.events)
+        } else {
+            sim.advance_into(h, &mut self.events).map(|()| false)
+        };
+        let stopped = match advanced {
+            Ok(stopped) => stopped,
+            Err(e) => {
+                self.state = State::Error;
+                return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
+            }
+        };
+        // The FMU time of the stop is the core's elapsed time added to t, as for the events.
+        let reached = if stopped { t + (sim.time() - core_t0) } else { t + h };
         self.obs = None;
-        self.time = t + h;
+        self.time = reached;
         self.log_events(t, core_t0);
         if self.values.stop_on_fall {
             if let Some(f) = self.events.iter().find_map(|e| if let SimEvent::Fall(f) = e { Some(*f) } else { None }) {
@@ -625,6 +643,9 @@ impl Instance {
             }
         }
         self.last_successful_time = self.time;
+        if stopped {
+            return Err(Fail { status: fmi2Status_fmi2Discard, message: String::new() });
+        }
         Ok(())
     }
 

@@ -24,12 +24,17 @@ pub struct Values {
     pub trial_step_down: f64,
     /// A fall ends the simulation: `fmi2DoStep` returns `fmi2Discard` and the FMU asks to terminate.
     pub stop_on_fall: bool,
+    /// `fmi2DoStep` returns early, right after the next heel strike or fall (one call per step).
+    pub stop_at_heel_strike: bool,
     /// Q-table JSON file (empty: the shipped `resources/policy.json` in mode 1, a zero table in mode 2).
     pub policy_file: String,
     /// Input: set-point offset added to φ_d in mode 3, rad.
     pub set_point_offset: f64,
     /// Input: step-down under the next landing foot, m (edge-triggered, see the documentation).
     pub step_down_height: f64,
+    /// Input: set-point pulse φ_act of the step that starts at the heel strike where
+    /// `fmi2DoStep` stopped (mode 3 with `stop_at_heel_strike`), rad.
+    pub step_action: f64,
 }
 
 impl Default for Values {
@@ -39,9 +44,11 @@ impl Default for Values {
             step_downs: std::array::from_fn(|k| StepDown { position: 1.0 + k as f64, height: 0.0 }),
             trial_step_down: 0.0,
             stop_on_fall: false,
+            stop_at_heel_strike: false,
             policy_file: String::new(),
             set_point_offset: 0.0,
             step_down_height: 0.0,
+            step_action: 0.0,
         }
     }
 }
@@ -676,6 +683,17 @@ const TABLE: &[Variable] = &[
         description: "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle",
         access: Access::Boolean(|v| v.config.end_trials, |v, x| v.config.end_trials = x),
     },
+    Variable {
+        name: "stop_at_heel_strike",
+        vr: 58,
+        causality: P,
+        variability: FIXED,
+        unit: None,
+        min: None,
+        max: None,
+        description: "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step",
+        access: Access::Boolean(|v| v.stop_at_heel_strike, |v, x| v.stop_at_heel_strike = x),
+    },
     // --- terrain slots ---
     SLOT1[0],
     SLOT1[1],
@@ -707,6 +725,17 @@ const TABLE: &[Variable] = &[
         max: Some(0.5),
         description: "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike",
         access: Access::Real(|v| v.step_down_height, |v, x| v.step_down_height = x),
+    },
+    Variable {
+        name: "step_action",
+        vr: 102,
+        causality: Causality::Input,
+        variability: Variability::Discrete,
+        unit: RAD,
+        min: Some(-3.0),
+        max: Some(3.0),
+        description: "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike",
+        access: Access::Real(|v| v.step_action, |v, x| v.step_action = x),
     },
     // --- outputs ---
     real_out!("q1", 200, RAD, "Stance leg angle from the floor normal, rad", |o| o.q1),
@@ -758,7 +787,7 @@ const TABLE: &[Variable] = &[
         o.omega_dv
     }),
     real_out!("phi_act", 216, RAD, "Set-point pulse of the learning controller in effect now, rad", |o| o.phi_act),
-    real_out!("last_reward", 217, NONE, "Reward of the last step (5 - phi_act(k-1) - omega_dv(k); -100 on a fall)", |o| {
+    real_out!("last_reward", 217, NONE, "Reward of the last step (5 - phi_act(k-1) - omega_dv(k); -100 on a fall), also when that step ended a trial", |o| {
         o.last_reward
     }),
     real_out!("trial_average_reward", 218, NONE, "Average reward per step of the last finished trial (0 before)", |o| {

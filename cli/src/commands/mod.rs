@@ -8,4 +8,5 @@ pub mod learning_study;
 pub mod reproduce;
 pub mod stability_map;
 pub mod tolerance;
+pub mod trial;
 pub mod walk;

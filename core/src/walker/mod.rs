@@ -200,6 +200,23 @@ impl Walker {
         Ok(())
     }
 
+    /// Replaces the set-point pulse in effect (`None`: no pulse), for a host-side controller
+    /// that chooses φ_act at the heel strike just taken; takes effect now.
+    pub fn set_pulse(&mut self, pulse: Option<Pulse>) -> Result<(), ParamError> {
+        if let Some(p) = pulse {
+            let amp = p.amplitude;
+            crate::params::check("pulse.amplitude", amp, amp.abs() <= 3.0, "must be finite with |phi_act| <= 3 rad")?;
+            // `until` may be +inf (the pulse lasts the whole step), never NaN.
+            let until = if p.until.is_nan() { f64::NAN } else { 0.0 };
+            crate::params::check("pulse.until", until, true, "must be a time in s or +inf")?;
+        }
+        if pulse != self.state.pulse {
+            self.state.pulse = pulse;
+            self.restart_stepper();
+        }
+        Ok(())
+    }
+
     /// Lowers the floor under the next landing foot by `height`, m (applied at the next heel strike).
     pub fn schedule_step_down(&mut self, height: f64) -> Result<(), ParamError> {
         crate::params::check("step_down_height", height, (0.0..=0.5).contains(&height), "must be in [0, 0.5] m")?;
