@@ -7,10 +7,12 @@ Importable API (the CLI ``biped-studies`` is a thin layer over it)::
     report = run_study(study, "out/tol", find_fmu(), n_workers=2)   # dask LocalCluster
     report.frame                                                     # pandas, one row per run
 
-The Gymnasium environments ``BipedStepDown-v0`` / ``BipedStepDownContinuous-v0`` are registered
-by ``import biped_studies.gym_env``.
+The Gymnasium environments ``BipedStepDown-v0`` / ``BipedStepDownContinuous-v0`` (one step per
+walking step, vectorised with ``vectorization_mode="vector_entry_point"``) are registered by
+``import biped_studies``; ``gymnasium.make("biped_studies:BipedStepDown-v0")`` imports it.
 """
 
+from . import gym_env  # noqa: F401  (registers the Gymnasium environments)
 from .execute import StudyReport, bench, dask_client, run_in_process, run_study, ship_fmu
 from .fmu import FmuError, FmuModel, Walker, default_fmu_path, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS, PROTOCOL_KEYS, PROTOCOLS

@@ -1,59 +1,154 @@
-"""Gymnasium environments over the BipedWalker FMU: one env step = one walking step.
+"""Gymnasium environments over the BipedWalker FMU: one env step = one walking step = one
+``fmi2DoStep``.
 
-``import biped_studies.gym_env`` registers
+``import biped_studies`` registers (``gymnasium.make("biped_studies:BipedStepDown-v0")`` works
+without importing first)
 
 * ``BipedStepDown-v0`` — ``Discrete(21)``: action ``a`` is the set-point pulse φ_act = 0.1·a rad;
-* ``BipedStepDownContinuous-v0`` — ``Box(0, 2, (1,))``: φ_act = a rad.
+* ``BipedStepDownContinuous-v0`` — float32 ``Box(-1, 1, (1,))``: φ_act = (a + 1) rad, i.e.
+  [−1, 1] mapped linearly onto 0–2 rad;
 
-(or use ``gymnasium.make("biped_studies.gym_env:BipedStepDown-v0")`` without importing first).
+both with ``max_episode_steps`` = 200 and a ``vector_entry_point``
+(:class:`BipedStepDownVectorEnv`: ``gymnasium.make_vec(id, n, vectorization_mode="vector_entry_point")``
+steps n FMU instances in one process; ``"sync"`` and ``"async"`` work too).
 
-Mirror of the paper (§III) and of the FMU's own learning mode:
+An episode is the paper's trial (§III), run by the core's trial state machine inside the FMU:
 
-* An episode (the paper's *trial*) starts on the nominal PD limit cycle just after a heel strike
-  (the FMU's default start; ω_dv = 0). The walker meets a step-down of ``step_down`` m (36 mm
-  by default; ``"random"``: drawn from the paper's heights with the env's ``np_random``) at the
-  3rd landing (``drop_landing``).
-* ``step(action)``: the FMU runs in external set-point mode (``controller_mode`` 3); the action
-  is applied as a rectangular ``set_point_offset`` pulse from the heel strike for
-  ``pulse_duration`` (0.1 s), then 0, until the next heel strike (or a fall). The heel strike is
-  located to ``strike_tol`` (1e-7 s) with FMU states (the FMU's ``last_heel_strike_time`` output
-  gives its exact time, a short bisection positions the FMU just after it), so the pulse starts at the
-  impact, as the FMU's internal controller does.
-* Reward (paper eq. 5): ``5 − φ_act(k−1) − ω_dv(k)`` for a step that ends in a heel strike,
-  ``−100`` and ``terminated`` on a fall. ``terminated`` also after ``converge_steps`` (10)
-  consecutive heel strikes with |ω_dv| < 0.1 once past the step-down (the count may include the
-  level steps before it, as in the core); ``truncated`` at ``max_steps`` (200) heel strikes.
-* Observation: ``[ω_dv]`` (Box, shape (1,)), or with ``observation="full"`` the state just after
-  the heel strike ``[ω_dv, q1, q2, q1d, q2d, hip_y]``; values are clipped to the (wide) bounds.
+* It starts on the nominal PD limit cycle just after a heel strike. The walker meets a step-down of
+  ``step_down`` m (36 mm by default; ``"random"``: one of the paper's heights drawn with the
+  env's ``np_random``; ``reset(options={"step_down": h})`` for one episode) at landing
+  ``drop_landing`` (3).
+* ``step(action)`` sets the FMU input ``step_action`` and calls ``fmi2DoStep`` once: with the FMU
+  parameter ``stop_at_heel_strike`` it returns (``fmi2Discard``, ``fmi2LastSuccessfulTime`` = the
+  exact event time) right after the next heel strike or fall. The core applies φ_act as a
+  rectangular pulse of ``pulse_duration`` (0.1 s) from the heel strike, exactly as its own
+  learning controller does, and scores the step.
+* Reward, outcome and ω_dv are the FMU's outputs ``last_reward``, ``trial_end``, ``omega_dv``
+  (the core's, not recomputed here): 5 − φ_act(k−1) − ω_dv(k) per heel strike, −100 and
+  ``terminated`` on a fall; ``terminated`` also when the walker is back on the cycle
+  (``converge_steps`` heel strikes with |ω_dv| < ``converge_threshold`` after the step-down);
+  ``truncated`` at ``max_steps`` steps (the core's step cap, = ``max_episode_steps``).
+* Observation: ``[ω_dv]`` (rad/s, the last heel strike's), or with ``observation="full"``
+  ``[ω_dv, q1, q2, q1d, q2d, hip_y]`` (the state just after the last heel strike). At the end of
+  an episode the core has already started the next trial on the cycle: the terminal observation
+  keeps the last heel strike's ω_dv (and, in "full", the state of the step before a fall, or the
+  cycle's start state after convergence or truncation).
+* ``info``: ``outcome`` ("walking", "fell", "converged", "truncated"), ``fell``, ``converged``,
+  ``step_down_m``, ``heel_strike_time`` (s, exact), ``time`` (s, FMU time), ``omega_dv``,
+  ``phi_act``, ``step``, ``on_lower_floor``.
 
 The env acts on every step; the paper's agent only acts when ω_dv > 0.1 (and sends action 0
 otherwise): that rule belongs to the agent (see ``examples/train_sarsa_gym.py``).
 
-``reset(seed=...)`` is reproducible: the FMU is deterministic and the only randomness (the
-random height) comes from ``np_random``. The FMU is instantiated once per env; ``reset`` restores
-the FMU state saved after the first initialisation (``reset_mode="snapshot"``, default), or
-re-initialises with ``fmi2Reset`` (``reset_mode="reinit"``); both give identical episodes.
+Resets: ``reset(seed=...)`` restores the FMU state saved after initialisation, so a seeded episode
+is the same bit for bit whatever ran before. ``reset()`` without a seed after an episode that the
+core ended itself continues with the trial the core has just started (no FMU state copy; the only
+difference to a restored start is the absolute time, which shifts the last bits of the floats), so
+a vector env's sub-env k equals a single env given the same seed and the same actions.
 """
 
 from __future__ import annotations
 
+import ctypes
 import math
+import operator
 import os
+import time as _time
 from typing import Any, Mapping, Sequence
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
 
-from .fmu import Walker, find_fmu, load_model
+from .fmu import FmuError, FmuModel, Walker, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS
 
 ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
+MAX_EPISODE_STEPS = 200
 
-OMEGA_BOUND = 20.0
-FULL_LOW = np.array([-OMEGA_BOUND, -math.pi, -math.pi, -50.0, -50.0, -1.0])
-FULL_HIGH = np.array([OMEGA_BOUND, math.pi, math.pi, 50.0, 50.0, 1.0])
+#: Outputs read after every step (one fmi2GetReal and one fmi2GetInteger).
+REAL_OUTPUTS = ("omega_dv", "last_reward", "last_heel_strike_time", "q1", "q2", "q1d", "q2d", "hip_y", "hip_x")
+INTEGER_OUTPUTS = ("trial_count", "trial_end")
+#: ``trial_end`` codes of the core's trial state machine.
+OUTCOMES = {1: "fell", 2: "converged", 3: "truncated"}
+
+_FMI_OK, _FMI_WARNING, _FMI_DISCARD = 0, 1, 2
+_LAST_SUCCESSFUL_TIME = 2  # fmi2StatusKind fmi2LastSuccessfulTime
+
+
+class _FmuSteps:
+    """One FMU instance driven one walking step per ``fmi2DoStep`` through the FMU's C functions
+    with preallocated buffers: per step one fmi2SetReal, fmi2DoStep, fmi2GetRealStatus,
+    fmi2GetReal and fmi2GetInteger (fmpy's wrappers are bypassed on this path only; set-up,
+    state copies and error messages go through :class:`Walker`)."""
+
+    def __init__(self, model: FmuModel, params: Mapping[str, Any], instance_name: str):
+        self.walker = Walker(model, instance_name=instance_name)
+        self.walker.start(params)
+        s = self.walker.slave
+        self._dll, self._comp = s.dll, s.component
+        vr = lambda n: model.var(n).vr  # noqa: E731
+        self._action_vr = (ctypes.c_uint * 2)(vr("step_action"), vr("step_down_height"))
+        self._action = (ctypes.c_double * 2)(0.0, 0.0)
+        self._real_vr = (ctypes.c_uint * len(REAL_OUTPUTS))(*[vr(n) for n in REAL_OUTPUTS])
+        self.real = (ctypes.c_double * len(REAL_OUTPUTS))()
+        self._int_vr = (ctypes.c_uint * len(INTEGER_OUTPUTS))(*[vr(n) for n in INTEGER_OUTPUTS])
+        self.integer = (ctypes.c_int * len(INTEGER_OUTPUTS))()
+        self._stop_time = ctypes.c_double(0.0)
+        # Longest possible step: the core fails a step that lasts step_time_limit.
+        self.horizon = 1.5 * float(self.walker.get(["step_time_limit"])["step_time_limit"]) + 1.0
+        self.walker.save("start")
+        self.time = 0.0
+        self.fmu_seconds = 0.0  # wall time spent inside the FMU's step calls
+        self.read()
+
+    def _fail(self, function: str, status: int) -> None:
+        w = self.walker
+        w._broken = True
+        raise FmuError(function, status, w._new_messages(), f"t = {self.time}")
+
+    def read(self) -> None:
+        dll, c = self._dll, self._comp
+        st = dll.fmi2GetReal(c, self._real_vr, len(REAL_OUTPUTS), self.real)
+        if st > _FMI_WARNING:
+            self._fail("fmi2GetReal", st)
+        st = dll.fmi2GetInteger(c, self._int_vr, len(INTEGER_OUTPUTS), self.integer)
+        if st > _FMI_WARNING:
+            self._fail("fmi2GetInteger", st)
+
+    def restore(self) -> None:
+        """Back to the state right after initialisation (t = 0)."""
+        self.walker.restore("start")
+        self.time = self.walker.time
+        self.read()
+
+    def step(self, phi_act: float, step_down: float) -> None:
+        """One walking step with the pulse ``phi_act`` rad; ``step_down`` m (> 0, changed from the
+        value the FMU saw last) lowers the floor under the next landing foot."""
+        dll, c = self._dll, self._comp
+        t0 = _time.perf_counter()
+        self._action[0] = phi_act
+        self._action[1] = step_down
+        st = dll.fmi2SetReal(c, self._action_vr, 2, self._action)
+        if st > _FMI_WARNING:
+            self._fail("fmi2SetReal", st)
+        st = dll.fmi2DoStep(c, self.time, self.horizon, 1)
+        if st != _FMI_DISCARD:
+            if st > _FMI_DISCARD:
+                self._fail("fmi2DoStep", st)
+            raise RuntimeError(f"no heel strike and no fall within {self.horizon} s from t = {self.time} s")
+        st = dll.fmi2GetRealStatus(c, _LAST_SUCCESSFUL_TIME, ctypes.byref(self._stop_time))
+        if st > _FMI_WARNING:
+            self._fail("fmi2GetRealStatus", st)
+        self.time = self._stop_time.value
+        self.read()
+        self.fmu_seconds += _time.perf_counter() - t0
+
+    def close(self) -> None:
+        self.walker.close()
 
 
 class BipedStepDownEnv(gym.Env):
@@ -74,255 +169,265 @@ class BipedStepDownEnv(gym.Env):
         n_actions: int = 21,
         action_step: float = 0.1,
         max_phi: float = 2.0,
-        max_steps: int = 200,
+        max_steps: int = MAX_EPISODE_STEPS,
         converge_steps: int = 10,
         converge_threshold: float = 0.1,
-        reward_constant: float = 5.0,
-        failure_reward: float = -100.0,
-        dt: float = 0.1,
-        strike_tol: float = 1e-7,
-        reset_mode: str = "snapshot",
         fmu_params: Mapping[str, Any] | None = None,
         render_mode: str | None = None,
     ):
         super().__init__()
         if observation not in ("omega", "full"):
             raise ValueError(f"observation must be 'omega' or 'full', got {observation!r}")
-        if reset_mode not in ("snapshot", "reinit"):
-            raise ValueError(f"reset_mode must be 'snapshot' or 'reinit', got {reset_mode!r}")
-        if not (isinstance(step_down, (int, float)) or step_down in (None, "random")):
-            raise ValueError(f"step_down must be a height in m, 'random' or None, got {step_down!r}")
-        if drop_landing < 1:
-            raise ValueError("drop_landing must be >= 1")
+        self._check_height("step_down", step_down)
+        if not (isinstance(drop_landing, int) and 1 <= drop_landing <= 1000):
+            raise ValueError(f"drop_landing must be an integer in 1..1000, got {drop_landing!r}")
+        if not (isinstance(max_steps, int) and 1 <= max_steps <= 100_000):
+            raise ValueError(f"max_steps must be an integer in 1..100000, got {max_steps!r}")
+        if not (math.isfinite(max_phi) and 0.0 < max_phi <= 3.0):
+            raise ValueError(f"max_phi must be in (0, 3] rad, got {max_phi!r}")
+        for h in heights:
+            self._check_height("heights", h)
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported (no render modes)")
         self.render_mode = render_mode
-        self.continuous = continuous
+        self.continuous = bool(continuous)
         self.observation_mode = observation
         self.step_down = step_down
         self.heights = tuple(float(h) for h in heights)
-        self.drop_landing = int(drop_landing)
-        self.pulse_duration = float(pulse_duration)
+        self.drop_landing = drop_landing
         self.action_step = float(action_step)
         self.max_phi = float(max_phi)
-        self.max_steps = int(max_steps)
-        self.converge_steps = int(converge_steps)
-        self.converge_threshold = float(converge_threshold)
-        self.reward_constant = float(reward_constant)
-        self.failure_reward = float(failure_reward)
-        self.dt = float(dt)
-        self.strike_tol = float(strike_tol)
-        self.reset_mode = reset_mode
-        if continuous:
-            self.action_space = spaces.Box(0.0, self.max_phi, shape=(1,), dtype=np.float32)
+        self.max_steps = max_steps
+        if self.continuous:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         else:
-            self.action_space = spaces.Discrete(int(n_actions))
-        if observation == "omega":
-            self.observation_space = spaces.Box(-OMEGA_BOUND, OMEGA_BOUND, shape=(1,), dtype=np.float64)
-        else:
-            self.observation_space = spaces.Box(FULL_LOW, FULL_HIGH, dtype=np.float64)
+            if not (isinstance(n_actions, int) and n_actions >= 1 and (n_actions - 1) * action_step <= 3.0):
+                raise ValueError(f"n_actions must be >= 1 with (n_actions - 1)·action_step <= 3 rad, got {n_actions}")
+            self.action_space = spaces.Discrete(n_actions)
+        n_obs = 1 if observation == "omega" else 6
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float64)
 
         self.model = load_model(find_fmu(fmu_path))
-        self.fmu_params = {**dict(fmu_params or {}), "controller_mode": 3, "restart_after_fall": False,
-                           "stop_on_fall": False}
-        self._walker = Walker(self.model, instance_name="gym")
-        self._vr_offset = self.model.var("set_point_offset").vr
-        self._vr_drop = self.model.var("step_down_height").vr
-        self._names = ["step_count", "fallen", "omega_dv", "q1", "q2", "q1d", "q2d", "hip_x", "hip_y",
-                       "last_heel_strike_time"]
-        self._reader = None
-        self._has_snapshot = False
-        self.step_time_limit = 3.0
+        user = dict(fmu_params or {})
+        owned = {"controller_mode", "stop_at_heel_strike", "end_trials", "restart_after_fall", "stop_on_fall",
+                 "trial_step_down", "steps_before_drop", "trial_max_steps"}
+        if owned & user.keys():
+            raise ValueError(f"fmu_params must not set {sorted(owned & user.keys())}: the environment sets them")
+        self.fmu_params = {
+            **user,
+            "controller_mode": 3,
+            "stop_at_heel_strike": True,
+            "end_trials": True,
+            "restart_after_fall": True,
+            "stop_on_fall": False,
+            "trial_step_down": 0.0,  # the env schedules each episode's drop (input step_down_height)
+            "steps_before_drop": drop_landing - 1,  # the trial's convergence counts after the drop
+            "trial_max_steps": max_steps,
+            "pulse_duration": float(pulse_duration),
+            "converge_steps": int(converge_steps),
+            "converge_threshold": float(converge_threshold),
+        }
+        self._fmu = _FmuSteps(self.model, self.fmu_params, "gym")
         self._k = 0
-        self._consec = 0
         self._height = 0.0
         self._done = True
-        self._last: dict[str, Any] = {}
-        self.locate_calls = 0
+        self._core_restarted = False  # the core has started a new trial at the end of the last episode
+        self._trials = int(self._fmu.integer[0])
+        self._obs = self._observe()
 
-    # ----- FMU handling -----
+    @staticmethod
+    def _check_height(name: str, h: Any) -> None:
+        if name == "step_down" and (h is None or h == "random"):
+            return
+        if isinstance(h, bool) or not isinstance(h, (int, float)) or not (0.0 <= float(h) <= 0.5):
+            also = ", 'random' or None" if name == "step_down" else ""
+            raise ValueError(f"{name} must be a height in [0, 0.5] m{also}, got {h!r}")
 
-    def _init_fmu(self) -> None:
-        w = self._walker
-        if self.reset_mode == "snapshot" and self._has_snapshot:
-            w.restore("reset")
-        else:
-            w.start(self.fmu_params)
-            self._reader = w.reader(self._names)
-            self.step_time_limit = float(w.get(["step_time_limit"])["step_time_limit"])
-            if self.reset_mode == "snapshot":
-                w.save("reset")
-                self._has_snapshot = True
-        self._last = self._reader.read()
+    # ----- time spent in the FMU (for the benchmark) -----
 
-    def _advance(self, until: float) -> str:
-        """Advances to time ``until`` or to just after the next heel strike / fall.
+    @property
+    def fmu_seconds(self) -> float:
+        """Wall time spent inside the FMU's per-step C calls since construction, s."""
+        return self._fmu.fmu_seconds
 
-        Returns ``"time"``, ``"strike"`` (positioned within ``strike_tol`` after the impact) or
-        ``"fall"``. The coarse step is ``dt``; the FMU state before each coarse step is kept so
-        that the first heel strike inside it can be located exactly (see ``_locate``).
-        """
-        w, rd = self._walker, self._reader
-        k0 = self._last["step_count"]
-        while w.time < until - 1e-12:
-            h = min(self.dt, until - w.time)
-            w.save("coarse")
-            t0 = w.time
-            w.step(h)
-            o = rd.read()
-            if o["step_count"] > k0:
-                # The FMU's output holds the exact time of the strike inside this step.
-                self._last = self._locate(t0, h, k0, o["last_heel_strike_time"])
-                return "strike"
-            if o["fallen"]:
-                self._last = o
-                return "fall"
-            self._last = o
-        return "time"
+    # ----- helpers -----
 
-    def _locate(self, t0: float, h: float, k0: int, hint: float | None) -> dict[str, Any]:
-        """The first heel strike is in (t0, t0 + h]: position the FMU within ``strike_tol`` after it.
-
-        Forward bisection from the state saved at t0 (slot "coarse"): the lower end of the
-        bracket is always a saved state before the impact, so each halving integrates only half
-        the bracket. The FMU's ``last_heel_strike_time`` output gives the impact time exactly, which narrows the
-        bracket first (``hint``); without it (or if it disagrees) the full interval is bisected.
-        """
-        w, rd = self._walker, self._reader
-        self.locate_calls += 1
-        for attempt in ("hint", "full"):
-            w.restore("coarse")
-            lo, hi = 0.0, h
-            if attempt == "hint":
-                if hint is None or not (0.0 < hint - t0 <= h + 1e-6):
-                    continue
-                a = max(0.0, hint - t0 - 2e-6)
-                hi = min(h, hint - t0 + 2e-6)
-                if a > 0.0:
-                    w.step(a)
-                    if rd.read()["step_count"] > k0:
-                        continue  # the hint was late: bisect everything
-                    lo = a
-            w.save("lo")
-            o_hi = None
-            at_lo = True
-            while hi - lo > self.strike_tol:
-                mid = 0.5 * (lo + hi)
-                if not at_lo:
-                    w.restore("lo")
-                w.step(mid - lo)
-                o = rd.read()
-                if o["step_count"] > k0:
-                    hi, o_hi, at_lo = mid, o, False
-                else:
-                    lo, at_lo = mid, True
-                    w.save("lo")
-            if o_hi is None or at_lo:
-                if not at_lo:
-                    w.restore("lo")
-                w.step(hi - lo)
-                o_hi = rd.read()
-            if o_hi["step_count"] == k0 + 1:
-                return o_hi
-            if o_hi["step_count"] > k0 + 1:
-                raise RuntimeError(f"two heel strikes within {self.strike_tol} s at t = {w.time}")
-            # No strike by the end of the hinted bracket: fall through to the full bisection.
-        raise RuntimeError(f"could not locate the heel strike in ({t0}, {t0 + h}]")
-
-    def _obs(self) -> np.ndarray:
-        o = self._last
+    def _observe(self) -> np.ndarray:
+        r = self._fmu.real
         if self.observation_mode == "omega":
-            v = np.array([o["omega_dv"]], dtype=np.float64)
-        else:
-            v = np.array([o["omega_dv"], o["q1"], o["q2"], o["q1d"], o["q2d"], o["hip_y"]], dtype=np.float64)
-        low, high = self.observation_space.low, self.observation_space.high
-        return np.clip(v, low, high)
+            return np.array([r[0]], dtype=np.float64)
+        return np.array([r[0], r[3], r[4], r[5], r[6], r[7]], dtype=np.float64)
 
-    def _info(self, phi: float = 0.0, fell: bool = False, converged: bool = False) -> dict[str, Any]:
-        o = self._last
+    def _info(self, phi: float, outcome: str) -> dict[str, Any]:
+        r = self._fmu.real
         return {
-            "omega_dv": float(o["omega_dv"]),
-            "phi_act": float(phi),
-            "step": int(self._k),
-            "time": float(self._walker.time),
-            "hip_x": float(o["hip_x"]),
-            "step_down_m": float(self._height),
-            "on_lower_floor": self._height > 0 and self._k >= self.drop_landing,
-            "fell": bool(fell),
-            "converged": bool(converged),
+            "outcome": outcome,
+            "fell": outcome == "fell",
+            "converged": outcome == "converged",
+            "step_down_m": self._height,
+            "heel_strike_time": float(r[2]),
+            "time": self._fmu.time,
+            "omega_dv": float(r[0]),
+            "phi_act": phi,
+            "step": self._k,
+            "on_lower_floor": self._height > 0.0 and self._k >= self.drop_landing,
         }
+
+    def action_to_phi(self, action: Any) -> float:
+        """The set-point pulse φ_act of an action, rad (ValueError outside the action space)."""
+        if self.continuous:
+            a = np.asarray(action, dtype=np.float32).reshape(-1)
+            if a.shape != (1,) or not np.isfinite(a[0]) or not -1.0 <= a[0] <= 1.0:
+                raise ValueError(f"action must be one finite value in [-1, 1], got {action!r}")
+            return (float(a[0]) + 1.0) * 0.5 * self.max_phi
+        try:
+            if isinstance(action, (bool, np.bool_)):
+                raise TypeError
+            a = operator.index(action)
+        except TypeError:
+            raise ValueError(f"action must be an integer in 0..{self.action_space.n - 1}, got {action!r}") from None
+        if not 0 <= a < self.action_space.n:
+            raise ValueError(f"action {a} is not in 0..{self.action_space.n - 1}")
+        return a * self.action_step
 
     # ----- Gymnasium API -----
 
-    def action_to_phi(self, action: Any) -> float:
-        if self.continuous:
-            a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-            if not math.isfinite(a):
-                raise ValueError(f"action must be finite, got {action!r}")
-            return min(max(a, 0.0), self.max_phi)
-        a = int(action)
-        if not self.action_space.contains(a):
-            raise ValueError(f"action {action!r} is not in {self.action_space}")
-        return a * self.action_step
-
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        options = options or {}
+        options = dict(options or {})
+        unknown = set(options) - {"step_down"}
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)} (known: step_down)")
         sd = options.get("step_down", self.step_down)
+        self._check_height("step_down", sd)
         if sd == "random":
-            self._height = float(self.heights[int(self.np_random.integers(len(self.heights)))])
+            height = float(self.heights[int(self.np_random.integers(len(self.heights)))])
         else:
-            self._height = float(sd or 0.0)
-        if not (0.0 <= self._height <= 0.5):
-            raise ValueError(f"step_down must be in [0, 0.5] m, got {self._height}")
-        self._init_fmu()
+            height = float(sd or 0.0)
+        # The drop at landing 1 must be scheduled before the first doStep, which only a restored
+        # FMU (that saw no drop yet) guarantees; otherwise the core's new trial is used as it is.
+        if seed is not None or not self._core_restarted or (self.drop_landing == 1 and height > 0.0):
+            self._fmu.restore()
+        self._height = height
+        self._trials = int(self._fmu.integer[0])
         self._k = 0
-        self._consec = 0
         self._done = False
-        if self._height > 0 and self.drop_landing == 1:
-            self._walker.set_real(self._vr_drop, self._height)
-        return self._obs(), self._info()
+        self._core_restarted = False
+        self._obs = self._observe()
+        return self._obs.copy(), self._info(0.0, "walking")
 
     def step(self, action):
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset()")
         phi = self.action_to_phi(action)
-        w = self._walker
-        t_strike = w.time
-        what = "time"
-        if phi > 0.0:
-            w.set_real(self._vr_offset, phi)
-            what = self._advance(t_strike + self.pulse_duration) if self.pulse_duration > 0 else self._advance(math.inf)
-            w.set_real(self._vr_offset, 0.0)
-        if what == "time":
-            what = self._advance(t_strike + 1.5 * self.step_time_limit + 1.0)
-        if what == "time":
-            raise RuntimeError(f"no heel strike and no fall within {1.5 * self.step_time_limit + 1.0} s")
-        if what == "fall":
-            self._done = True
-            return self._obs(), self.failure_reward, True, False, self._info(phi, fell=True)
+        # The FMU sees 0 at every step but the one that starts at landing drop_landing − 1, so the
+        # height (edge-triggered input) is a new value exactly then: the next landing is lower.
+        drop = self._height if self._height > 0.0 and self._k == self.drop_landing - 1 else 0.0
+        fmu = self._fmu
+        fmu.step(phi, drop)
         self._k += 1
-        omega = float(self._last["omega_dv"])
-        reward = self.reward_constant - phi - omega
-        self._consec = self._consec + 1 if abs(omega) < self.converge_threshold else 0
-        if self._height > 0 and self._k == self.drop_landing - 1:
-            w.set_real(self._vr_drop, self._height)  # lowers the floor under the next landing foot
-        converged = self._k > self.drop_landing - 1 and self._consec >= self.converge_steps
-        truncated = not converged and self._k >= self.max_steps
-        self._done = converged or truncated
-        return self._obs(), float(reward), bool(converged), bool(truncated), self._info(phi, converged=converged)
+        trials = int(fmu.integer[0])
+        if trials != self._trials:  # the core ended the trial at this step (and started the next)
+            outcome = OUTCOMES.get(int(fmu.integer[1]))
+            if outcome is None:
+                raise RuntimeError(f"the FMU started a new trial without a trial_end code ({fmu.integer[1]})")
+            self._trials = trials
+            self._core_restarted = True
+            self._done = True
+            if outcome != "fell":
+                self._obs = self._observe()  # ω_dv of this heel strike (the state: the new trial's)
+        else:
+            outcome = "walking"
+            self._obs = self._observe()
+        reward = float(fmu.real[1])
+        return (self._obs.copy(), reward, outcome in ("fell", "converged"), outcome == "truncated",
+                self._info(phi, outcome))
 
     def close(self) -> None:
-        self._walker.close()
-        self._has_snapshot = False
+        fmu = getattr(self, "_fmu", None)
+        if fmu is not None:
+            fmu.close()
+            self._fmu = None
         super().close()
+
+
+class BipedStepDownVectorEnv(VectorEnv):
+    """``num_envs`` :class:`BipedStepDownEnv` (one FMU instance each) stepped in one process, with
+    Gymnasium's next-step autoreset (as ``SyncVectorEnv``): the step after an episode ended
+    resets that sub-env and returns its first observation with reward 0. ``reset(seed=s)`` seeds
+    sub-env k with s + k. ``fmu_seconds`` is the wall time spent inside the FMUs."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs: Any):
+        if not (isinstance(num_envs, int) and num_envs >= 1):
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if max_episode_steps is not None:
+            kwargs.setdefault("max_steps", int(max_episode_steps))
+        self.envs = [BipedStepDownEnv(**kwargs) for _ in range(num_envs)]
+        self.num_envs = num_envs
+        self.single_action_space = self.envs[0].action_space
+        self.single_observation_space = self.envs[0].observation_space
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._obs = np.zeros((num_envs,) + self.single_observation_space.shape, dtype=np.float64)
+
+    @property
+    def fmu_seconds(self) -> float:
+        return sum(e.fmu_seconds for e in self.envs)
+
+    @staticmethod
+    def _batch_infos(infos: list[dict[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        mask = np.ones(len(infos), dtype=bool)
+        for key in infos[0]:
+            out[key] = np.array([i[key] for i in infos])
+            out["_" + key] = mask
+        return out
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
+        if seed is None or isinstance(seed, (int, np.integer)):
+            seeds = [None if seed is None else int(seed) + k for k in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} environments")
+        infos = []
+        for k, (env, s) in enumerate(zip(self.envs, seeds)):
+            self._obs[k], info = env.reset(seed=s, options=options)
+            infos.append(info)
+        self._autoreset[:] = False
+        return self._obs.copy(), self._batch_infos(infos)
+
+    def step(self, actions):
+        n = self.num_envs
+        rewards = np.zeros(n, dtype=np.float64)
+        terminated = np.zeros(n, dtype=bool)
+        truncated = np.zeros(n, dtype=bool)
+        infos = []
+        for k, env in enumerate(self.envs):
+            if self._autoreset[k]:
+                self._obs[k], info = env.reset()
+            else:
+                self._obs[k], rewards[k], terminated[k], truncated[k], info = env.step(actions[k])
+            infos.append(info)
+        self._autoreset = terminated | truncated
+        return self._obs.copy(), rewards, terminated, truncated, self._batch_infos(infos)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for env in self.envs:
+            env.close()
 
 
 def register_envs() -> None:
     """Registers both environments (idempotent)."""
     entry = "biped_studies.gym_env:BipedStepDownEnv"
-    if ENV_ID not in gym.registry:
-        gym.register(id=ENV_ID, entry_point=entry, kwargs={"continuous": False})
-    if ENV_ID_CONTINUOUS not in gym.registry:
-        gym.register(id=ENV_ID_CONTINUOUS, entry_point=entry, kwargs={"continuous": True})
+    vector_entry = "biped_studies.gym_env:BipedStepDownVectorEnv"
+    for env_id, continuous in ((ENV_ID, False), (ENV_ID_CONTINUOUS, True)):
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry, vector_entry_point=vector_entry,
+                         max_episode_steps=MAX_EPISODE_STEPS, kwargs={"continuous": continuous})
 
 
 register_envs()
