@@ -862,6 +862,45 @@ mod tests {
     }
 
     #[test]
+    fn stop_at_heel_strike_returns_at_each_step_and_keeps_stepping() {
+        let mut i = Instance::new("t", cb(), false, None);
+        i.setup_experiment(None, 0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        let vr = |n| crate::variables::by_name(n).unwrap().vr;
+        i.set_boolean(&[vr("stop_at_heel_strike"), vr("end_trials")], &[1, 1]).unwrap();
+        i.set_integer(&[vr("controller_mode")], &[3]).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let outputs = [vr("last_heel_strike_time"), vr("last_reward"), vr("omega_dv")];
+        let mut out = [0.0; 3];
+        let mut t = 0.0;
+        for k in 1..=4 {
+            // The second step carries a pulse: the core charges it in that step's reward.
+            let phi = if k == 2 { 0.5 } else { 0.0 };
+            i.set_real(&[vr("step_action")], &[phi]).unwrap();
+            let e = i.do_step(t, 10.0).unwrap_err();
+            assert_eq!(e.status, fmi2Status_fmi2Discard);
+            assert!(e.message.is_empty(), "an asked-for early return is not logged: {}", e.message);
+            assert_eq!(i.state, State::StepComplete);
+            i.get_real(&outputs, &mut out).unwrap();
+            assert_eq!(i.last_successful_time(), out[0], "stops exactly at heel strike {k}");
+            assert_eq!(i.time(), out[0]);
+            assert!(out[0] > t + 0.2 && out[0] < t + 1.0, "one walking step, not more: {t} -> {}", out[0]);
+            assert_eq!(out[1], 5.0 - phi - out[2], "reward of step {k}");
+            let mut steps = [0];
+            i.get_integer(&[vr("step_count")], &mut steps).unwrap();
+            assert_eq!(steps[0], k);
+            t = out[0];
+        }
+        // A short interval without a heel strike completes normally.
+        i.do_step(t, 0.01).unwrap();
+        // step_action is taken only at a heel strike; elsewhere the step goes on unchanged.
+        i.set_real(&[vr("step_action")], &[1.0]).unwrap();
+        assert_eq!(i.do_step(t + 0.01, 10.0).unwrap_err().status, fmi2Status_fmi2Discard);
+        i.get_real(&outputs, &mut out).unwrap();
+        assert_eq!(out[1], 5.0 - out[2], "no pulse was charged: the step had begun");
+    }
+
+    #[test]
     fn invalid_combination_names_the_parameter_and_keeps_initialisation_mode() {
         let mut i = Instance::new("t", cb(), false, None);
         i.enter_initialization_mode().unwrap();
