@@ -1,16 +1,20 @@
 #!/usr/bin/env python3
-"""Tabular Sarsa(λ) in Python against the Gymnasium environment ``BipedStepDown-v0`` (the FMU).
+"""Tabular Sarsa(λ) in Python on the vector environment of ``BipedStepDown-v0`` (n FMU instances
+in one process), the paper's 36 mm task.
 
 The paper's agent (§III): state = the interval of ω_dv among the boundaries {−2.0, −1.9, …, 2.0}
 (40 intervals, values outside go to the end intervals), actions φ_act = 0.1·a, a ∈ 0..20;
-α = 0.5, γ = 0.9, λ = 0.5, replacing traces, Max-Boltzmann exploration (ε = 0.3, T = 10,
-ε = 0 after episode 15), greedy ties broken at random. The agent acts only when ω_dv > 0.1
-rad/s (else action 0, no update); the pending transition's reward is the one of the step right
-after its action, the failure's −100 closes it, as in biped-core's learning controller.
+α = 0.5, γ = 0.9, λ = 0.5, replacing traces, Max-Boltzmann exploration (ε = 0.3, T = 10),
+greedy ties broken at random. The agent acts only when ω_dv > 0.1 rad/s (else action 0, no
+update); the pending transition's reward is the one of the step right after its action, the
+failure's −100 closes it, as in biped-core's learning controller.
 
-Prints P (average reward per step, paper eq. 6) per episode on the 36 mm step-down:
+Every sub-env runs its own episodes with its own eligibility traces; they share one Q-table
+(parallel experience). Exploration stops after ``--explore-episodes`` finished episodes; then one
+greedy episode is run. Prints P (average reward per step, paper eq. 6) per finished episode and
+the wall time until the first P > 0:
 
-    python3 examples/train_sarsa_gym.py [--episodes 30] [--seed 1] [--step-down 0.036]
+    python3 examples/train_sarsa_gym.py [--envs 8] [--episodes 40] [--seed 1] [--json]
 """
 
 from __future__ import annotations
@@ -23,20 +27,22 @@ import time
 import gymnasium as gym
 import numpy as np
 
-import biped_studies.gym_env  # noqa: F401  (registers BipedStepDown-v0)
+import biped_studies  # noqa: F401  (registers BipedStepDown-v0)
 
 
-class SarsaLambda:
-    def __init__(self, n_states=40, n_actions=21, alpha=0.5, gamma=0.9, lam=0.5, epsilon=0.3, temperature=10.0,
-                 state_min=-2.0, state_max=2.0, seed=1):
+class SharedSarsaLambda:
+    """Sarsa(λ) with one Q-table and one trace matrix per sub-env."""
+
+    def __init__(self, n_envs, n_states=40, n_actions=21, alpha=0.5, gamma=0.9, lam=0.5, epsilon=0.3,
+                 temperature=10.0, state_min=-2.0, state_max=2.0, seed=1):
         self.q = np.zeros((n_states, n_actions))
-        self.e = np.zeros_like(self.q)
+        self.e = np.zeros((n_envs, n_states, n_actions))
         self.alpha, self.gamma, self.lam = alpha, gamma, lam
         self.epsilon, self.temperature = epsilon, temperature
         self.state_min, self.n_states = state_min, n_states
         self.step_width = (state_max - state_min) / n_states
         self.rng = np.random.default_rng(seed)
-        self.pending: tuple[int, int] | None = None
+        self.pending: list[tuple[int, int] | None] = [None] * n_envs
 
     def state_of(self, omega_dv: float) -> int:
         i = int(np.floor((omega_dv - self.state_min) / self.step_width))
@@ -50,92 +56,121 @@ class SarsaLambda:
         best = np.flatnonzero(row == row.max())  # greedy, random tie-break
         return int(self.rng.choice(best))
 
-    def begin_episode(self) -> None:
-        self.e[:] = 0.0
-        self.pending = None
+    def begin_episode(self, k: int) -> None:
+        self.e[k] = 0.0
+        self.pending[k] = None
 
-    def _update(self, delta: float) -> None:
-        s, a = self.pending
-        self.e *= self.gamma * self.lam
-        self.e[s, a] = 1.0  # replacing trace
-        self.q += self.alpha * delta * self.e
+    def _update(self, k: int, delta: float) -> None:
+        s, a = self.pending[k]
+        e = self.e[k]
+        e *= self.gamma * self.lam
+        e[s, a] = 1.0  # replacing trace
+        self.q += self.alpha * delta * e
 
-    def act(self, s: int, reward_of_pending: float | None) -> int:
-        """Chooses a' in s; with a pending (s, a) first does the Sarsa(λ) update with its reward."""
+    def act(self, k: int, s: int, reward_of_pending: float | None) -> int:
+        """Chooses a' in s for sub-env k; closes its pending (s, a) with the Sarsa(λ) update."""
         a2 = self.select(s)
-        if self.pending is not None:
-            s1, a1 = self.pending
-            self._update(reward_of_pending + self.gamma * self.q[s, a2] - self.q[s1, a1])
-        self.pending = (s, a2)
+        if self.pending[k] is not None:
+            s1, a1 = self.pending[k]
+            self._update(k, reward_of_pending + self.gamma * self.q[s, a2] - self.q[s1, a1])
+        self.pending[k] = (s, a2)
         return a2
 
-    def end(self, reward: float) -> None:
-        """Terminal transition (no bootstrap)."""
-        if self.pending is not None:
-            s1, a1 = self.pending
-            self._update(reward - self.q[s1, a1])
-            self.pending = None
+    def end(self, k: int, reward: float) -> None:
+        """Terminal transition of sub-env k (no bootstrap)."""
+        if self.pending[k] is not None:
+            s1, a1 = self.pending[k]
+            self._update(k, reward - self.q[s1, a1])
+            self.pending[k] = None
 
 
-def run_episode(env, agent: SarsaLambda, seed: int | None, trigger: float = 0.1) -> dict:
-    obs, info = env.reset(seed=seed)
-    agent.begin_episode()
-    rewards: list[float] = []
-    pending_reward = None  # reward of the step right after the pending action
-    actions = []
+def train(envs, agent: SharedSarsaLambda, episodes: int, explore_episodes: int, seed: int, trigger: float = 0.1):
+    """Runs until `episodes` episodes finished; returns their results in the order they finished."""
+    n = envs.num_envs
+    obs, _ = envs.reset(seed=seed)
+    rewards = [[] for _ in range(n)]
+    pending_reward: list[float | None] = [None] * n
+    resetting = np.zeros(n, dtype=bool)  # next-step autoreset: this step only resets the sub-env
+    results = []
+    t0 = time.perf_counter()
+    while len(results) < episodes:
+        agent.epsilon = 0.3 if len(results) < explore_episodes else 0.0
+        actions = np.zeros(n, dtype=np.int64)
+        for k in range(n):
+            omega = float(obs[k, 0])
+            if not resetting[k] and omega > trigger:
+                actions[k] = agent.act(k, agent.state_of(omega), pending_reward[k])
+                pending_reward[k] = None
+        obs, r, term, trunc, info = envs.step(actions)
+        for k in range(n):
+            if resetting[k]:
+                agent.begin_episode(k)
+                continue
+            rewards[k].append(float(r[k]))
+            if agent.pending[k] is not None and pending_reward[k] is None:
+                pending_reward[k] = float(r[k])
+            if term[k] or trunc[k]:
+                agent.end(k, float(r[k]) if info["fell"][k] else pending_reward[k])
+                results.append({"P": float(np.mean(rewards[k])), "steps": len(rewards[k]),
+                                "outcome": str(info["outcome"][k]), "env": k,
+                                "seconds": time.perf_counter() - t0})
+                rewards[k] = []
+                pending_reward[k] = None
+        resetting = term | trunc
+    return results
+
+
+def greedy_episode(env, agent: SharedSarsaLambda, seed: int, trigger: float = 0.1) -> dict:
+    agent.epsilon = 0.0
+    obs, _ = env.reset(seed=seed)
+    rewards = []
     while True:
         omega = float(obs[0])
-        if omega > trigger:
-            a = agent.act(agent.state_of(omega), pending_reward)
-            pending_reward = None
-        else:
-            a = 0
-        actions.append(a)
-        obs, r, terminated, truncated, info = env.step(a)
+        a = int(np.argmax(agent.q[agent.state_of(omega)])) if omega > trigger else 0
+        obs, r, term, trunc, info = env.step(a)
         rewards.append(r)
-        if agent.pending is not None and pending_reward is None:
-            pending_reward = r
-        if terminated or truncated:
-            agent.end(r if info["fell"] else pending_reward)
-            break
-    return {"P": float(np.mean(rewards)), "steps": len(rewards), "fell": info["fell"],
-            "converged": info["converged"], "actions": [a for a in actions if a]}
+        if term or trunc:
+            return {"P": float(np.mean(rewards)), "steps": len(rewards), "outcome": info["outcome"]}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--episodes", type=int, default=30)
-    ap.add_argument("--explore-episodes", type=int, default=15, help="ε = 0 after this many episodes")
+    ap.add_argument("--envs", type=int, default=8, help="sub-envs of the vector env")
+    ap.add_argument("--episodes", type=int, default=40, help="finished episodes to train")
+    ap.add_argument("--explore-episodes", type=int, default=30, help="ε = 0 after this many finished episodes")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--step-down", type=float, default=0.036, help="m, or use --random-heights")
-    ap.add_argument("--random-heights", action="store_true", help="draw each episode's height from 12..40 mm")
+    ap.add_argument("--step-down", type=float, default=0.036, help="m")
     ap.add_argument("--fmu", default=None)
-    ap.add_argument("--json", action="store_true", help="print the per-episode results as JSON at the end")
+    ap.add_argument("--json", action="store_true", help="print the results as JSON at the end")
     args = ap.parse_args(argv)
 
-    env = gym.make("BipedStepDown-v0", fmu_path=args.fmu,
-                   step_down="random" if args.random_heights else args.step_down)
-    agent = SarsaLambda(seed=args.seed)
-    results = []
-    t0 = time.perf_counter()
-    print(f"Sarsa(lambda) on BipedStepDown-v0, step-down {'random' if args.random_heights else args.step_down} m, "
-          f"seed {args.seed}")
-    for ep in range(1, args.episodes + 1):
-        agent.epsilon = 0.3 if ep <= args.explore_episodes else 0.0
-        res = run_episode(env, agent, seed=args.seed * 1000 + ep)
-        results.append(res)
-        outcome = "fell" if res["fell"] else ("converged" if res["converged"] else "step cap")
-        print(f"episode {ep:3d}  eps {agent.epsilon:.1f}  P = {res['P']:+8.3f}  steps {res['steps']:3d}  "
-              f"{outcome:<9}  actions {res['actions'][:6]}", flush=True)
+    t_start = time.perf_counter()
+    envs = gym.make_vec("BipedStepDown-v0", args.envs, vectorization_mode="vector_entry_point", fmu_path=args.fmu,
+                        step_down=args.step_down)
+    t_made = time.perf_counter()
+    agent = SharedSarsaLambda(args.envs, seed=args.seed)
+    print(f"Sarsa(lambda) on {args.envs} x BipedStepDown-v0 (one process), step-down {args.step_down} m, "
+          f"seed {args.seed}; {t_made - t_start:.2f} s to create the envs")
+    results = train(envs, agent, args.episodes, args.explore_episodes, args.seed)
+    envs.close()
+    for i, res in enumerate(results, 1):
+        print(f"episode {i:3d} (env {res['env']})  P = {res['P']:+8.3f}  steps {res['steps']:3d}  "
+              f"{res['outcome']:<9}  at {res['seconds']:.3f} s", flush=True)
+    env = gym.make("BipedStepDown-v0", fmu_path=args.fmu, step_down=args.step_down)
+    greedy = greedy_episode(env, agent, seed=args.seed)
     env.close()
     ps = [r["P"] for r in results]
-    first_pos = next((i + 1 for i, p in enumerate(ps) if p > 0), None)
-    greedy = ps[args.explore_episodes:]
-    print(f"first positive P at episode {first_pos}; greedy episodes ({len(greedy)}): mean P "
-          f"{np.mean(greedy) if greedy else float('nan'):+.3f}, all positive: {all(p > 0 for p in greedy)}; "
-          f"{time.perf_counter() - t0:.1f} s")
+    first = next((i for i, p in enumerate(ps) if p > 0), None)
+    wall = time.perf_counter() - t_start
+    first_s = None if first is None else results[first]["seconds"] + (t_made - t_start)
+    print(f"first positive P at episode {None if first is None else first + 1}"
+          f"{'' if first_s is None else f', {first_s:.2f} s after start (env creation included)'}; "
+          f"greedy episode: P = {greedy['P']:+.3f}, {greedy['outcome']} after {greedy['steps']} steps; "
+          f"{wall:.2f} s in all")
     if args.json:
-        print(json.dumps({"P": ps, "first_positive_episode": first_pos}))
+        print(json.dumps({"P": ps, "first_positive_episode": None if first is None else first + 1,
+                          "seconds_to_first_positive": first_s, "greedy_P": greedy["P"],
+                          "greedy_outcome": greedy["outcome"], "seconds": wall}))
     return 0
 
 
