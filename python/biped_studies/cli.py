@@ -138,9 +138,12 @@ def build_parser() -> argparse.ArgumentParser:
     le.add_argument("--step-down", type=float, default=None, help="trial_step_down, m (default 0.036)")
     _common(le)
 
-    b = sub.add_parser("bench", help="throughput (runs/s) in-process and with 1, 2, ... LocalCluster workers")
-    b.add_argument("--kind", choices=("tolerance", "stability-map"), default="tolerance",
-                   help="short PD step-down trials (10-40 ms) or 20 s stability runs (default tolerance)")
+    b = sub.add_parser("bench", help="throughput (runs/s) in-process and with 1, 2, ... LocalCluster workers; "
+                                     "--kind gym: Gymnasium env steps/s for 1 env and vectors of 8 and 32")
+    b.add_argument("--kind", choices=("tolerance", "stability-map", "gym"), default="tolerance",
+                   help="short PD step-down trials (10-40 ms), 20 s stability runs, or the Gymnasium environment "
+                        "(default tolerance)")
+    b.add_argument("--steps", type=int, default=20_000, help="--kind gym: env steps per measurement (default 20000)")
     b.add_argument("--runs", type=int, default=48, help="runs per measurement (default 48)")
     b.add_argument("--workers-list", type=parse_ints, default=[1, 2], help="worker counts (default 1,2)")
     b.add_argument("--batch", type=int, default=None, help="runs per dask task (default: auto)")
@@ -314,9 +317,32 @@ def bench_study(n: int, kind: str = "tolerance") -> Study:
     return build_study(kind, runs=runs)
 
 
+def cmd_bench_gym(args: argparse.Namespace) -> int:
+    from .gym_env import benchmark
+
+    if args.steps < 100:
+        raise UsageError(f"--steps must be >= 100, got {args.steps}")
+    res = benchmark(find_fmu(args.fmu), steps=args.steps)
+    if args.json:
+        print(json.dumps(res, indent=2))
+        return 0
+    import os
+
+    print(f"bench: BipedStepDown-v0 (36 mm), uniformly random actions, {args.steps} env steps (walking steps) "
+          f"per row; {os.cpu_count()} CPUs")
+    for r in res:
+        share = ("FMU share n/a (other processes)" if r["fmu_share"] is None else
+                 f"{100 * r['fmu_share']:4.1f} % in the FMU, {100 * (1 - r['fmu_share']):4.1f} % in Python")
+        print(f"  {r['what']:<34} {r['env_steps_per_s']:9.0f} env steps/s  ({share}; "
+              f"{r['steps_per_episode']:.1f} steps/episode)")
+    return 0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     from .execute import bench
 
+    if args.kind == "gym":
+        return cmd_bench_gym(args)
     fmu = find_fmu(args.fmu)
     st = bench_study(args.runs, args.kind)
     res = bench(st, fmu, args.workers_list, args.batch)

@@ -317,6 +317,12 @@ class BipedStepDownEnv(gym.Env):
         return self._obs.copy(), self._info(0.0, "walking")
 
     def step(self, action):
+        phi, reward, outcome = self._walk(action)
+        return (self._obs.copy(), reward, outcome in ("fell", "converged"), outcome == "truncated",
+                self._info(phi, outcome))
+
+    def _walk(self, action) -> tuple[float, float, str]:
+        """One walking step: (φ_act, reward, outcome); the observation is left in ``self._obs``."""
         if self._done:
             raise RuntimeError("step() called on a finished episode; call reset()")
         phi = self.action_to_phi(action)
@@ -339,9 +345,7 @@ class BipedStepDownEnv(gym.Env):
         else:
             outcome = "walking"
             self._obs = self._observe()
-        reward = float(fmu.real[1])
-        return (self._obs.copy(), reward, outcome in ("fell", "converged"), outcome == "truncated",
-                self._info(phi, outcome))
+        return phi, float(fmu.real[1]), outcome
 
     def close(self) -> None:
         fmu = getattr(self, "_fmu", None)
@@ -372,17 +376,43 @@ class BipedStepDownVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self._autoreset = np.zeros(num_envs, dtype=bool)
         self._obs = np.zeros((num_envs,) + self.single_observation_space.shape, dtype=np.float64)
+        # The sub-envs' info, field by field (the keys of BipedStepDownEnv's info).
+        self._info_arrays = {
+            "outcome": np.full(num_envs, "walking", dtype=object),
+            "fell": np.zeros(num_envs, dtype=bool),
+            "converged": np.zeros(num_envs, dtype=bool),
+            "step_down_m": np.zeros(num_envs),
+            "heel_strike_time": np.zeros(num_envs),
+            "time": np.zeros(num_envs),
+            "omega_dv": np.zeros(num_envs),
+            "phi_act": np.zeros(num_envs),
+            "step": np.zeros(num_envs, dtype=np.int64),
+            "on_lower_floor": np.zeros(num_envs, dtype=bool),
+        }
 
     @property
     def fmu_seconds(self) -> float:
         return sum(e.fmu_seconds for e in self.envs)
 
-    @staticmethod
-    def _batch_infos(infos: list[dict[str, Any]]) -> dict[str, Any]:
+    def _record(self, k: int, env: BipedStepDownEnv, phi: float, outcome: str) -> None:
+        a = self._info_arrays
+        r = env._fmu.real
+        a["outcome"][k] = outcome
+        a["fell"][k] = outcome == "fell"
+        a["converged"][k] = outcome == "converged"
+        a["step_down_m"][k] = env._height
+        a["heel_strike_time"][k] = r[2]
+        a["time"][k] = env._fmu.time
+        a["omega_dv"][k] = r[0]
+        a["phi_act"][k] = phi
+        a["step"][k] = env._k
+        a["on_lower_floor"][k] = env._height > 0.0 and env._k >= env.drop_landing
+
+    def _infos(self) -> dict[str, Any]:
+        mask = np.ones(self.num_envs, dtype=bool)
         out: dict[str, Any] = {}
-        mask = np.ones(len(infos), dtype=bool)
-        for key in infos[0]:
-            out[key] = np.array([i[key] for i in infos])
+        for key, values in self._info_arrays.items():
+            out[key] = values.copy()
             out["_" + key] = mask
         return out
 
@@ -393,27 +423,29 @@ class BipedStepDownVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"{len(seeds)} seeds for {self.num_envs} environments")
-        infos = []
         for k, (env, s) in enumerate(zip(self.envs, seeds)):
-            self._obs[k], info = env.reset(seed=s, options=options)
-            infos.append(info)
+            self._obs[k], _ = env.reset(seed=s, options=options)
+            self._record(k, env, 0.0, "walking")
         self._autoreset[:] = False
-        return self._obs.copy(), self._batch_infos(infos)
+        return self._obs.copy(), self._infos()
 
     def step(self, actions):
         n = self.num_envs
         rewards = np.zeros(n, dtype=np.float64)
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
-        infos = []
         for k, env in enumerate(self.envs):
             if self._autoreset[k]:
-                self._obs[k], info = env.reset()
+                self._obs[k], _ = env.reset()
+                phi, outcome = 0.0, "walking"
             else:
-                self._obs[k], rewards[k], terminated[k], truncated[k], info = env.step(actions[k])
-            infos.append(info)
+                phi, rewards[k], outcome = env._walk(actions[k])
+                self._obs[k] = env._obs
+                terminated[k] = outcome == "fell" or outcome == "converged"
+                truncated[k] = outcome == "truncated"
+            self._record(k, env, phi, outcome)
         self._autoreset = terminated | truncated
-        return self._obs.copy(), rewards, terminated, truncated, self._batch_infos(infos)
+        return self._obs.copy(), rewards, terminated, truncated, self._infos()
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
@@ -431,3 +463,63 @@ def register_envs() -> None:
 
 
 register_envs()
+
+
+def benchmark(fmu_path: str | os.PathLike | None = None, steps: int = 20_000, vector_sizes: Sequence[int] = (8, 32),
+              compare_modes: Sequence[str] = ("sync", "async"), seed: int = 0) -> list[dict[str, Any]]:
+    """Env steps per second with uniformly random actions on ``BipedStepDown-v0`` (36 mm), episodes
+    reset as they end: one ``gymnasium.make`` env (with its standard wrappers), the vector env of
+    each size in ``vector_sizes`` (one process), and ``compare_modes`` of Gymnasium's own vector
+    envs with the smallest size. An env step is one walking step (next-step autoreset steps,
+    which only reset, are not counted). ``fmu_share`` is the fraction of the wall time spent
+    inside the FMU's C calls (``None`` where the FMUs run in other processes)."""
+    out = []
+    rng = np.random.default_rng(seed)
+
+    def row(what: str, n_envs: int, walked: int, seconds: float, fmu_s: float | None, episodes: int) -> None:
+        out.append({"what": what, "envs": n_envs, "env_steps": walked, "seconds": seconds,
+                    "env_steps_per_s": walked / seconds, "fmu_share": None if fmu_s is None else fmu_s / seconds,
+                    "steps_per_episode": walked / max(episodes, 1)})
+
+    env = gym.make(ENV_ID, fmu_path=fmu_path)
+    actions = rng.integers(0, 21, size=steps)
+    env.reset(seed=seed)
+    f0, episodes = env.unwrapped.fmu_seconds, 0
+    t0 = _time.perf_counter()
+    for a in actions:
+        _, _, term, trunc, _ = env.step(int(a))
+        if term or trunc:
+            env.reset()
+            episodes += 1
+    row("gymnasium.make, 1 env", 1, steps, _time.perf_counter() - t0, env.unwrapped.fmu_seconds - f0, episodes)
+    env.close()
+
+    def run_vector(v, n: int, what: str, fmu_seconds) -> None:
+        v.reset(seed=seed)
+        batches = rng.integers(0, 21, size=(max(1, steps // n), n))
+        resetting = np.zeros(n, dtype=bool)
+        walked = episodes = 0
+        f0 = fmu_seconds()
+        t0 = _time.perf_counter()
+        for a in batches:
+            _, _, term, trunc, _ = v.step(a)
+            walked += int(n - resetting.sum())
+            resetting = term | trunc
+            episodes += int(resetting.sum())
+        seconds = _time.perf_counter() - t0
+        f1 = fmu_seconds()
+        row(what, n, walked, seconds, None if f1 is None else f1 - f0, episodes)
+        v.close()
+
+    for n in vector_sizes:
+        v = gym.make_vec(ENV_ID, n, vectorization_mode="vector_entry_point", fmu_path=fmu_path)
+        run_vector(v, n, f"vector_entry_point, {n} envs", lambda v=v: v.fmu_seconds)
+    n = min(vector_sizes) if vector_sizes else 8
+    for mode in compare_modes:
+        kwargs = {"vector_kwargs": {"context": "spawn"}} if mode == "async" else {}
+        v = gym.make_vec(ENV_ID, n, vectorization_mode=mode, fmu_path=fmu_path, **kwargs)
+        if mode == "sync":
+            run_vector(v, n, f"sync (SyncVectorEnv), {n} envs", lambda v=v: sum(e.unwrapped.fmu_seconds for e in v.envs))
+        else:
+            run_vector(v, n, f"async (subprocesses), {n} envs", lambda: None)
+    return out
