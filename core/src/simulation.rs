@@ -486,8 +486,8 @@ impl Simulation {
         }
         let start = self.walker.state().step_start;
         let d = self.config.learning.pulse_duration;
-        let pulse = (phi_act != 0.0)
-            .then(|| Pulse { amplitude: phi_act, until: if d > 0.0 { start + d } else { f64::INFINITY } });
+        let until = if d > 0.0 { start + d } else { f64::INFINITY };
+        let pulse = (phi_act != 0.0).then_some(Pulse { amplitude: phi_act, until });
         self.walker.set_pulse(pulse)?;
         self.controller.record_host_action(phi_act);
         Ok(())

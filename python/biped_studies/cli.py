@@ -333,7 +333,8 @@ def cmd_bench_gym(args: argparse.Namespace) -> int:
     for r in res:
         share = ("FMU share n/a (other processes)" if r["fmu_share"] is None else
                  f"{100 * r['fmu_share']:4.1f} % in the FMU, {100 * (1 - r['fmu_share']):4.1f} % in Python")
-        print(f"  {r['what']:<34} {r['env_steps_per_s']:9.0f} env steps/s  ({share}; "
+        cpu = "" if r["env_steps_per_cpu_s"] is None else f", {r['env_steps_per_cpu_s']:.0f} per CPU-s"
+        print(f"  {r['what']:<34} {r['env_steps_per_s']:9.0f} env steps/s{cpu}  ({share}; "
               f"{r['steps_per_episode']:.1f} steps/episode)")
     return 0
 

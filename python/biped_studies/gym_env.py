@@ -472,26 +472,33 @@ def benchmark(fmu_path: str | os.PathLike | None = None, steps: int = 20_000, ve
     each size in ``vector_sizes`` (one process), and ``compare_modes`` of Gymnasium's own vector
     envs with the smallest size. An env step is one walking step (next-step autoreset steps,
     which only reset, are not counted). ``fmu_share`` is the fraction of the wall time spent
-    inside the FMU's C calls (``None`` where the FMUs run in other processes)."""
+    inside the FMU's per-step C calls, ctypes marshalling included (``None`` where the FMUs run in
+    other processes). ``env_steps_per_cpu_s`` divides by this process's CPU time instead of the
+    wall time: the figure a machine shared with other work would give unloaded (``None`` for
+    subprocesses)."""
     out = []
     rng = np.random.default_rng(seed)
 
-    def row(what: str, n_envs: int, walked: int, seconds: float, fmu_s: float | None, episodes: int) -> None:
+    def row(what: str, n_envs: int, walked: int, seconds: float, cpu_s: float | None, fmu_s: float | None,
+            episodes: int) -> None:
         out.append({"what": what, "envs": n_envs, "env_steps": walked, "seconds": seconds,
-                    "env_steps_per_s": walked / seconds, "fmu_share": None if fmu_s is None else fmu_s / seconds,
+                    "env_steps_per_s": walked / seconds,
+                    "env_steps_per_cpu_s": None if cpu_s is None else walked / max(cpu_s, 1e-9),
+                    "fmu_share": None if fmu_s is None else fmu_s / seconds,
                     "steps_per_episode": walked / max(episodes, 1)})
 
     env = gym.make(ENV_ID, fmu_path=fmu_path)
     actions = rng.integers(0, 21, size=steps)
     env.reset(seed=seed)
     f0, episodes = env.unwrapped.fmu_seconds, 0
-    t0 = _time.perf_counter()
+    c0, t0 = _time.process_time(), _time.perf_counter()
     for a in actions:
         _, _, term, trunc, _ = env.step(int(a))
         if term or trunc:
             env.reset()
             episodes += 1
-    row("gymnasium.make, 1 env", 1, steps, _time.perf_counter() - t0, env.unwrapped.fmu_seconds - f0, episodes)
+    row("gymnasium.make, 1 env", 1, steps, _time.perf_counter() - t0, _time.process_time() - c0,
+        env.unwrapped.fmu_seconds - f0, episodes)
     env.close()
 
     def run_vector(v, n: int, what: str, fmu_seconds) -> None:
@@ -500,15 +507,15 @@ def benchmark(fmu_path: str | os.PathLike | None = None, steps: int = 20_000, ve
         resetting = np.zeros(n, dtype=bool)
         walked = episodes = 0
         f0 = fmu_seconds()
-        t0 = _time.perf_counter()
+        c0, t0 = _time.process_time(), _time.perf_counter()
         for a in batches:
             _, _, term, trunc, _ = v.step(a)
             walked += int(n - resetting.sum())
             resetting = term | trunc
             episodes += int(resetting.sum())
-        seconds = _time.perf_counter() - t0
+        seconds, cpu = _time.perf_counter() - t0, _time.process_time() - c0
         f1 = fmu_seconds()
-        row(what, n, walked, seconds, None if f1 is None else f1 - f0, episodes)
+        row(what, n, walked, seconds, None if f1 is None else cpu, None if f1 is None else f1 - f0, episodes)
         v.close()
 
     for n in vector_sizes:
