@@ -351,3 +351,33 @@ fn help_defaults_are_the_cores_defaults() {
     }
     assert!(checked >= 15, "only {checked} flags state a default");
 }
+
+#[test]
+fn trial_lists_every_steps_reward_and_the_end() {
+    let v = json(&["trial", "--json", "--step-down", "0.036"]);
+    assert_eq!(v["end"], "fell");
+    assert_eq!(v["failure"], "flight", "as `walk` reports for PD alone past 12 mm");
+    let rec = v["records"].as_array().unwrap();
+    assert_eq!(rec.len(), 4, "PD alone falls in the step after the 36 mm landing");
+    assert_eq!(f(&rec[0], "reward"), 5.0 - f(&rec[0], "omega_dv"));
+    assert_eq!(f(&rec[3], "reward"), -100.0);
+    assert!(rec[3]["omega_dv"].is_null(), "the fall has no ω_dv");
+    let p = rec.iter().map(|r| f(r, "reward")).sum::<f64>() / 4.0;
+    assert!((f(&v, "average_reward") - p).abs() < 1e-12);
+    let v = json(&["trial", "--json", "--step-down", "0.012"]);
+    assert_eq!(v["end"], "converged");
+    assert_eq!(v["records"].as_array().unwrap().len(), 20);
+    let dir = tmpdir("trial");
+    let bad = dir.join("q.json");
+    fs::write(
+        &bad,
+        r#"{"format":"biped-rl/q-table","version":1,"n_states":3,"n_actions":2,"values":[[0,0],[0,0],[0,0]]}"#,
+    )
+    .unwrap();
+    let o = biped(&["trial", "--policy", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--policy"), "{}", stderr(&o));
+    let o = biped(&["trial", "--step-down", "0.7"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--step-down"), "{}", stderr(&o));
+}
