@@ -35,6 +35,7 @@ python3 -m pytest -q tests/python
 step "examples on tiny sizes"
 python3 examples/fmu_step_down_study.py --heights 12 36 --stop 4
 python3 examples/train_sarsa_gym.py --episodes 3 --explore-episodes 2
+python3 -m biped_studies bench --kind gym --steps 2000
 cargo run --release -q -p biped-fmu --example bench_do_step -- --stop 1 --repeat 1
 
 step "wasm package and demo: Node, headless Chromium, build, end-to-end, size and speed"

@@ -4,6 +4,7 @@
     biped-studies tolerance     [--kp 2:4:5] [--kd 0.2,0.3,0.4] [--heights-mm 12,16,...,40]
     biped-studies learning      [--seeds 1:20] [--trials 20] [--step-down 0.036]
     biped-studies bench         [--kind tolerance|stability-map] [--runs 48] [--workers-list 1,2]
+    biped-studies bench --kind gym [--steps 20000]  (Gymnasium env steps/s: 1 env, vectors of 8 and 32)
     biped-studies consolidate   --out DIR       (rebuild results.parquet + figures from runs/)
     biped-studies fmu-info                      (the FMU's variables)
 
