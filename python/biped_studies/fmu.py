@@ -340,6 +340,13 @@ class Walker:
         self._mark = len(self._messages)
         return msgs
 
+    def failed(self, function: str, status: int, detail: str = "") -> FmuError:
+        """The error for an FMI call made outside :meth:`_call` (a raw C call) that returned
+        ``status``: carries the FMU's messages since the call began; the instance is then
+        re-instantiated by the next ``start``."""
+        self._broken = True
+        return FmuError(function, int(status), self._new_messages(), detail)
+
     def _call(self, function: str, thunk, detail: str = ""):
         self._mark = len(self._messages)
         try:

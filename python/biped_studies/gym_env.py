@@ -62,7 +62,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .fmu import FmuError, FmuModel, Walker, find_fmu, load_model
+from .fmu import FmuModel, Walker, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS
 
 ENV_ID = "BipedStepDown-v0"
@@ -106,9 +106,7 @@ class _FmuSteps:
         self.read()
 
     def _fail(self, function: str, status: int) -> None:
-        w = self.walker
-        w._broken = True
-        raise FmuError(function, status, w._new_messages(), f"t = {self.time}")
+        raise self.walker.failed(function, status, f"t = {self.time}")
 
     def read(self) -> None:
         dll, c = self._dll, self._comp
