@@ -23,9 +23,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(fmu, mode, height, args):
-    inputs = np.array([(0.0, 0.0, 0.0), (args.drop_time, 0.0, 0.0), (args.drop_time, height, 0.0),
-                       (args.stop, height, 0.0)],
-                      dtype=[("time", np.float64), ("step_down_height", np.float64), ("set_point_offset", np.float64)])
+    # Every input has a column (fmpy warns about missing ones); only step_down_height changes.
+    inputs = np.array([(0.0, 0.0, 0.0, 0.0), (args.drop_time, 0.0, 0.0, 0.0), (args.drop_time, height, 0.0, 0.0),
+                       (args.stop, height, 0.0, 0.0)],
+                      dtype=[("time", np.float64), ("step_down_height", np.float64), ("set_point_offset", np.float64),
+                             ("step_action", np.float64)])
     start = {"controller_mode": mode}
     if args.policy and mode == 1:
         start["policy_file"] = str(Path(args.policy).resolve())
