@@ -416,6 +416,7 @@ class BipedStepDownVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
         if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))  # the vector env's own np_random
             seeds = [None if seed is None else int(seed) + k for k in range(self.num_envs)]
         else:
             seeds = list(seed)
