@@ -901,6 +901,28 @@ mod tests {
     }
 
     #[test]
+    fn with_stop_on_fall_a_fall_still_ends_the_simulation() {
+        let mut i = Instance::new("t", cb(), false, None);
+        i.setup_experiment(None, 0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        let vr = |n| crate::variables::by_name(n).unwrap().vr;
+        i.set_boolean(&[vr("stop_at_heel_strike"), vr("stop_on_fall")], &[1, 1]).unwrap();
+        i.set_real(&[vr("trial_step_down")], &[0.036]).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut t = 0.0;
+        for _ in 0..3 {
+            assert!(i.do_step(t, 10.0).unwrap_err().message.is_empty());
+            assert_eq!(i.state, State::StepComplete);
+            t = i.last_successful_time();
+        }
+        // PD alone falls in the step after the 36 mm landing: the stop_on_fall discard, logged.
+        let e = i.do_step(t, 10.0).unwrap_err();
+        assert!(e.message.contains("fell"), "{}", e.message);
+        assert_eq!(i.state, State::StepFailed);
+        assert!(i.terminate_requested() && i.last_successful_time() > t);
+    }
+
+    #[test]
     fn invalid_combination_names_the_parameter_and_keeps_initialisation_mode() {
         let mut i = Instance::new("t", cb(), false, None);
         i.enter_initialization_mode().unwrap();
