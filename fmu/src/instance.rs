@@ -26,7 +26,8 @@ pub const POLICY_RESOURCE: &str = "policy.json";
 pub struct Fail {
     /// fmi2Warning, fmi2Discard, fmi2Error or fmi2Fatal.
     pub status: fmi2Status,
-    /// What happened (logged under the status's category).
+    /// What happened (logged under the status's category); empty for an early return the
+    /// host asked for (`stop_at_heel_strike`), which is not logged as a status.
     pub message: String,
 }
 
@@ -598,15 +599,32 @@ impl Instance {
             }
         }
         self.apply_inputs()?;
+        let stop_at_step = self.values.stop_at_heel_strike;
         let Some(sim) = self.sim.as_mut() else { return Err(error("fmi2DoStep: no simulation (internal error)")) };
+        if stop_at_step && sim.config().mode == ControllerMode::External && sim.at_heel_strike() {
+            // The host chose this step's pulse at the heel strike where the last step stopped.
+            let a = self.values.step_action;
+            sim.set_step_action(a).map_err(|e| error(format!("fmi2DoStep: step_action = {a}: {}", e.rule)))?;
+            self.obs = None;
+        }
         let core_t0 = sim.time();
         self.events.clear();
-        if let Err(e) = sim.advance_into(h, &mut self.events) {
-            self.state = State::Error;
-            return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
-        }
+        let advanced = if stop_at_step {
+            sim.advance_to_next_step(h, &mut self.events)
+        } else {
+            sim.advance_into(h, &mut self.events).map(|()| false)
+        };
+        let stopped = match advanced {
+            Ok(stopped) => stopped,
+            Err(e) => {
+                self.state = State::Error;
+                return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
+            }
+        };
+        // The FMU time of the stop is the core's elapsed time added to t, as for the events.
+        let reached = if stopped { t + (sim.time() - core_t0) } else { t + h };
         self.obs = None;
-        self.time = t + h;
+        self.time = reached;
         self.log_events(t, core_t0);
         if self.values.stop_on_fall {
             if let Some(f) = self.events.iter().find_map(|e| if let SimEvent::Fall(f) = e { Some(*f) } else { None }) {
@@ -625,6 +643,9 @@ impl Instance {
             }
         }
         self.last_successful_time = self.time;
+        if stopped {
+            return Err(Fail { status: fmi2Status_fmi2Discard, message: String::new() });
+        }
         Ok(())
     }
 
@@ -838,6 +859,67 @@ mod tests {
         assert!(i.do_step(t, 0.0).is_err());
         assert!(i.do_step(t, -1.0).is_err());
         assert!(i.do_step(t * (1.0 + 1e-12), h).is_ok());
+    }
+
+    #[test]
+    fn stop_at_heel_strike_returns_at_each_step_and_keeps_stepping() {
+        let mut i = Instance::new("t", cb(), false, None);
+        i.setup_experiment(None, 0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        let vr = |n| crate::variables::by_name(n).unwrap().vr;
+        i.set_boolean(&[vr("stop_at_heel_strike"), vr("end_trials")], &[1, 1]).unwrap();
+        i.set_integer(&[vr("controller_mode")], &[3]).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let outputs = [vr("last_heel_strike_time"), vr("last_reward"), vr("omega_dv")];
+        let mut out = [0.0; 3];
+        let mut t = 0.0;
+        for k in 1..=4 {
+            // The second step carries a pulse: the core charges it in that step's reward.
+            let phi = if k == 2 { 0.5 } else { 0.0 };
+            i.set_real(&[vr("step_action")], &[phi]).unwrap();
+            let e = i.do_step(t, 10.0).unwrap_err();
+            assert_eq!(e.status, fmi2Status_fmi2Discard);
+            assert!(e.message.is_empty(), "an asked-for early return is not logged: {}", e.message);
+            assert_eq!(i.state, State::StepComplete);
+            i.get_real(&outputs, &mut out).unwrap();
+            assert_eq!(i.last_successful_time(), out[0], "stops exactly at heel strike {k}");
+            assert_eq!(i.time(), out[0]);
+            assert!(out[0] > t + 0.2 && out[0] < t + 1.0, "one walking step, not more: {t} -> {}", out[0]);
+            assert_eq!(out[1], 5.0 - phi - out[2], "reward of step {k}");
+            let mut steps = [0];
+            i.get_integer(&[vr("step_count")], &mut steps).unwrap();
+            assert_eq!(steps[0], k);
+            t = out[0];
+        }
+        // A short interval without a heel strike completes normally.
+        i.do_step(t, 0.01).unwrap();
+        // step_action is taken only at a heel strike; elsewhere the step goes on unchanged.
+        i.set_real(&[vr("step_action")], &[1.0]).unwrap();
+        assert_eq!(i.do_step(t + 0.01, 10.0).unwrap_err().status, fmi2Status_fmi2Discard);
+        i.get_real(&outputs, &mut out).unwrap();
+        assert_eq!(out[1], 5.0 - out[2], "no pulse was charged: the step had begun");
+    }
+
+    #[test]
+    fn with_stop_on_fall_a_fall_still_ends_the_simulation() {
+        let mut i = Instance::new("t", cb(), false, None);
+        i.setup_experiment(None, 0.0, None).unwrap();
+        i.enter_initialization_mode().unwrap();
+        let vr = |n| crate::variables::by_name(n).unwrap().vr;
+        i.set_boolean(&[vr("stop_at_heel_strike"), vr("stop_on_fall")], &[1, 1]).unwrap();
+        i.set_real(&[vr("trial_step_down")], &[0.036]).unwrap();
+        i.exit_initialization_mode().unwrap();
+        let mut t = 0.0;
+        for _ in 0..3 {
+            assert!(i.do_step(t, 10.0).unwrap_err().message.is_empty());
+            assert_eq!(i.state, State::StepComplete);
+            t = i.last_successful_time();
+        }
+        // PD alone falls in the step after the 36 mm landing: the stop_on_fall discard, logged.
+        let e = i.do_step(t, 10.0).unwrap_err();
+        assert!(e.message.contains("fell"), "{}", e.message);
+        assert_eq!(i.state, State::StepFailed);
+        assert!(i.terminate_requested() && i.last_successful_time() > t);
     }
 
     #[test]
