@@ -450,6 +450,16 @@ fn study_reading(r: &Reproduction) -> String {
         best_of(false),
         best_of(true)
     );
+    let rule = &r.recommended_rule;
+    let _ = writeln!(
+        s,
+        "* **Does a policy over ω_dv alone suffice?** The hand rule φ_act = round₀.₁(clip({} (ω_dv − 0.1), 0, 2)) on the recommended walker {} the test scenario and overcomes {} of the 40 heights of 1–40 mm; the recommended variant's learned policies walk it {} times in {}. The example `scenario_sensitivity` (core) retrains that variant with any learning setting changed.",
+        rule.gain,
+        if rule.scenario_walked { "walks" } else { "does not walk" },
+        rule.heights_overcome,
+        r.study[r.recommended_index].scenario_passes,
+        r.study[r.recommended_index].experiments
+    );
     let shipped = biped_core::study::shipped_variant().name;
     let _ = writeln!(
         s,

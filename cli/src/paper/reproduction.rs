@@ -141,6 +141,9 @@ pub struct Reproduction {
     pub recommended: Column,
     /// Ceiling of the hand feedback rule (model notes §4) on the faithful walker, m.
     pub rule_ceiling: f64,
+    /// The steeper hand rule φ_act = round₀.₁(clip(1.5 (ω_dv − 0.1), 0, 2)) on the recommended
+    /// walker: whether a policy over ω_dv alone can keep both promises there.
+    pub recommended_rule: RuleCheck,
     /// The learning study (faithful variant first).
     pub study: Vec<VariantResult>,
     /// Index of the recommended variant in `study`.
@@ -152,6 +155,17 @@ pub struct Reproduction {
 }
 
 pub use biped_core::experiments::explore_off;
+
+/// A hand feedback rule tried on both promises.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RuleCheck {
+    /// Gain of the rule, rad per rad/s.
+    pub gain: f64,
+    /// Whether it walks the test scenario.
+    pub scenario_walked: bool,
+    /// Of the heights 1–40 mm (1 mm steps), how many it overcomes with a return to the cycle.
+    pub heights_overcome: usize,
+}
 
 /// The paper's experiment with other counts; exploration stops at the same fraction of the trials.
 fn scaled(paper: LearningExperiment, experiments: u32, trials: u32) -> LearningExperiment {
@@ -314,6 +328,16 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
     phase("recommended column: Figs. 8-12");
     let rv = &variants[recommended_index];
     let recommended = column(&rv.name, &rv.config, &rv.heights, options)?;
+    let rule = feedback_rule_policy(&rv.config, 1.5);
+    let recommended_rule = RuleCheck {
+        gain: 1.5,
+        scenario_walked: run_scenario(&rv.config, Some(&rule), &Scenario::default())?.passed(),
+        heights_overcome: check_policy(&rv.config, Some(&rule), &millimetre_heights(40))?
+            .survived
+            .iter()
+            .filter(|s| **s)
+            .count(),
+    };
     lap("recommended", &mut timings, &mut clock);
 
     let mut rep = Reproduction {
@@ -327,6 +351,7 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
         faithful,
         recommended,
         rule_ceiling,
+        recommended_rule,
         study,
         recommended_index,
         claims: Vec::new(),
