@@ -25,4 +25,4 @@ pub mod trial;
 pub mod walker;
 
 pub use params::{ParamError, PdParams, SimOptions, WalkerParams};
-pub use simulation::{ControllerMode, Observation, SimConfig, SimEvent, Simulation, SimulationError};
+pub use simulation::{ControllerMode, Observation, SimConfig, SimEvent, Simulation, SimulationError, Snapshot};

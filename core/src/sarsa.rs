@@ -367,14 +367,15 @@ impl QTable {
     }
 }
 
-/// Serialized form of [`QTable`] as written.
+/// Serialized form of [`QTable`] as written: the values as the `Option<f64>` rows that are read
+/// (the same JSON; a binary encoding such as the wasm snapshot's needs the match).
 #[derive(Serialize)]
-struct QTableFileOut<'a> {
+struct QTableFileOut {
     format: &'static str,
     version: u32,
     n_states: u32,
     n_actions: u32,
-    values: Vec<&'a [f64]>,
+    values: Vec<Vec<Option<f64>>>,
 }
 
 /// Serialized form of [`QTable`] as read (`null` entries are reported as non-finite).
@@ -425,7 +426,11 @@ impl Serialize for QTable {
             version: Q_TABLE_VERSION,
             n_states: self.n_states,
             n_actions: self.n_actions,
-            values: self.values.chunks(self.n_actions as usize).collect(),
+            values: self
+                .values
+                .chunks(self.n_actions as usize)
+                .map(|row| row.iter().copied().map(Some).collect())
+                .collect(),
         }
         .serialize(serializer)
     }

@@ -241,9 +241,13 @@ struct TrialBook {
     heel_strikes: u64,
 }
 
+/// The whole state of a [`Simulation`] as one serde value (the snapshot of the FMU, the CLI and
+/// wasm). [`Simulation::snapshot`] writes it as versioned JSON; an adapter that needs another
+/// serde encoding (wasm: no JSON code in the module) goes through [`Simulation::to_snapshot`] and
+/// [`Simulation::from_snapshot`], which checks it as [`Simulation::restore`] does.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct Snapshot {
+pub struct Snapshot {
     format: String,
     version: u32,
     config: SimConfig,
@@ -585,7 +589,12 @@ impl Simulation {
 
     /// The whole state as bytes (versioned JSON): plant, controller, Q-table, traces, RNGs, trials.
     pub fn snapshot(&self) -> Vec<u8> {
-        let snap = Snapshot {
+        serde_json::to_vec(&self.to_snapshot()).unwrap_or_default()
+    }
+
+    /// The whole state as a serde value, for an encoding other than [`Simulation::snapshot`]'s JSON.
+    pub fn to_snapshot(&self) -> Snapshot {
+        Snapshot {
             format: SNAPSHOT_FORMAT.to_string(),
             version: SNAPSHOT_VERSION,
             config: self.config.clone(),
@@ -593,8 +602,7 @@ impl Simulation {
             walker: self.walker.state().clone(),
             controller: self.controller.clone(),
             book: self.book.clone(),
-        };
-        serde_json::to_vec(&snap).unwrap_or_default()
+        }
     }
 
     /// Restores a simulation from `snapshot()` bytes; garbage, truncated or inconsistent bytes
@@ -606,6 +614,14 @@ impl Simulation {
             .map_err(|e| SimulationError::Snapshot(format!("not a biped-rl snapshot: {e}")))?;
         let snap: Snapshot =
             serde_json::from_slice(bytes).map_err(|e| SimulationError::Snapshot(format!("corrupt snapshot: {e}")))?;
+        Self::from_snapshot(snap)
+    }
+
+    /// A simulation from a decoded [`Snapshot`], with the checks of [`Simulation::restore`]: the
+    /// format tag and version, the configuration, the plant state and the controller.
+    pub fn from_snapshot(snap: Snapshot) -> Result<Self, SimulationError> {
+        crate::envelope::check_tags(&snap.format, snap.version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION)
+            .map_err(|e| SimulationError::Snapshot(format!("not a biped-rl snapshot: {e}")))?;
         snap.config.validate()?;
         let walker = Walker::from_parts(snap.config.walker, snap.config.pd, snap.config.options, snap.walker)?;
         snap.controller.validate().map_err(SimulationError::Snapshot)?;

@@ -432,10 +432,12 @@ mod nan_as_null {
     use serde::{Deserialize, Deserializer, Serializer};
 
     pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        // `Some`, not a bare f64, so that the written form is the `Option<f64>` that is read
+        // (the same JSON; a binary encoding such as the wasm snapshot's needs the match).
         if x.is_nan() {
             s.serialize_none()
         } else {
-            s.serialize_f64(*x)
+            s.serialize_some(x)
         }
     }
 

@@ -1,7 +1,9 @@
 //! Conversions across the JS boundary: configuration objects in, events and summaries out,
 //! core errors as JS `Error`s that name the offending field. No logic of the model lives here.
 
-use biped_core::simulation::{SimConfig, SimEvent, SimulationError};
+use biped_core::envelope::EnvelopeError;
+use biped_core::sarsa::{QTable, Q_TABLE_FORMAT, Q_TABLE_VERSION};
+use biped_core::simulation::{SimConfig, SimEvent, SimulationError, Snapshot, SNAPSHOT_FORMAT, SNAPSHOT_VERSION};
 use biped_core::trial::TrialSummary;
 use biped_core::walker::{FailureCause, FailureKind, SimError};
 use biped_core::ParamError;
@@ -53,8 +55,10 @@ fn is_record(v: &JsValue) -> bool {
 /// field or a value of the wrong type throws an `Error` naming its path (e.g. `pd.kp`), and the
 /// result is validated by the core (the error names the parameter).
 ///
-/// The object goes through `JSON.stringify` and the core's serde format (the one the CLI and the
-/// snapshots use), so `deny_unknown_fields` holds; `undefined` fields count as missing.
+/// The object is first copied as plain data (`JSON.stringify` + `JSON.parse` in JS: getters run
+/// once, `undefined` fields count as missing, NaN and ±Infinity become `null` and are refused),
+/// then read with the core's serde form through serde-wasm-bindgen, so that
+/// `deny_unknown_fields` and the defaults are those of the CLI's config files.
 pub fn config_from_js(value: JsValue) -> Result<SimConfig, js_sys::Error> {
     if value.is_undefined() || value.is_null() {
         return Ok(SimConfig::default());
@@ -62,20 +66,18 @@ pub fn config_from_js(value: JsValue) -> Result<SimConfig, js_sys::Error> {
     if !is_record(&value) {
         return Err(error("config must be an object (fields missing from it take their defaults)", Some("config")));
     }
-    // One key per line, so that serde_json's error line tells the field.
-    let text = js_sys::JSON::stringify_with_replacer_and_space(&value, &JsValue::NULL, &JsValue::from(1))
-        .ok()
-        .and_then(|s| s.as_string())
-        .ok_or_else(|| error("config must be plain data (JSON.stringify failed on it)", Some("config")))?;
-    // `from_slice` shares its code with the snapshot reader (a smaller module).
-    let config: SimConfig = serde_json::from_slice(text.as_bytes()).map_err(|e| {
-        let path = json_path_at(&text, e.line());
-        let message = e.to_string();
-        let message = message.rsplit_once(" at line ").map_or(message.as_str(), |(m, _)| m);
-        // JSON.stringify turns NaN and ±Infinity into null.
-        let hint = if message.contains("null") { " (NaN and ±Infinity are not valid values)" } else { "" };
-        let field = if path.is_empty() { "config".to_string() } else { path };
+    let plain = plain_copy(&value, "config must be plain data (JSON.stringify failed on it)")?;
+    let config: SimConfig = from_js(plain.clone()).map_err(|(field, message)| {
+        let field = if field == "." { "config".to_string() } else { field };
+        // JSON has no NaN or ±Infinity: the plain copy holds `null` there, read as a unit value.
+        let hint = if message.contains("unit value") { " (NaN and ±Infinity are not valid values)" } else { "" };
         error(&format!("config.{field}: {message}{hint}"), Some(&field))
+    })?;
+    // serde-wasm-bindgen reads only the fields a struct knows, so `deny_unknown_fields` cannot
+    // act: a field that does not come back when the result is written out was not read.
+    unread_field(&plain, &to_js(&config)?, "").map_or(Ok(()), |(field, known)| {
+        let key = field.rsplit(['.', ']']).next().unwrap_or(&field);
+        Err(error(&format!("config.{field}: unknown field `{key}`, expected one of {known}"), Some(&field)))
     })?;
     config.validate().map_err(|e| param_error(&e))?;
     if config.seed > MAX_SAFE_SEED {
@@ -87,74 +89,60 @@ pub fn config_from_js(value: JsValue) -> Result<SimConfig, js_sys::Error> {
     Ok(config)
 }
 
-/// The path (`pd.kp`, `terrain[0].height`) of the value on line `line` (1-based) of JSON text
-/// laid out by `JSON.stringify(v, null, 1)`: one member or element per line.
-pub fn json_path_at(text: &str, line: usize) -> String {
-    // (segment, is array, next element index)
-    let mut stack: Vec<(String, bool, usize)> = Vec::new();
-    let join = |stack: &[(String, bool, usize)], last: Option<&str>| {
-        let mut out = String::new();
-        for seg in stack.iter().map(|f| f.0.as_str()).chain(last) {
-            if seg.is_empty() {
-                continue;
-            }
-            if !seg.starts_with('[') && !out.is_empty() {
-                out.push('.');
-            }
-            out.push_str(seg);
-        }
-        out
-    };
-    for (n, raw) in text.lines().enumerate() {
-        let t = raw.trim();
-        if t.starts_with('}') || t.starts_with(']') {
-            if n + 1 == line {
-                return join(&stack, None);
-            }
-            stack.pop();
-            continue;
-        }
-        let (seg, rest) = match stack.last_mut() {
-            Some((_, true, next)) => {
-                *next += 1;
-                (format!("[{}]", *next - 1), t)
-            }
-            Some(_) => match split_key(t) {
-                Some((key, rest)) => (key.to_string(), rest),
-                None => (String::new(), t),
-            },
-            None => (String::new(), t),
-        };
-        if n + 1 == line {
-            return join(&stack, Some(&seg));
-        }
-        let rest = rest.trim_end_matches(',');
-        if rest.ends_with('{') || rest.ends_with('[') {
-            stack.push((seg, rest.ends_with('['), 0));
-        }
-    }
-    join(&stack, None)
+/// Any serializable value as plain JS data (objects, arrays, numbers; `None` as `null`), exact
+/// for every f64.
+pub fn to_js<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, js_sys::Error> {
+    value
+        .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(|e| error(&format!("cannot convert to JS: {e}"), None))
 }
 
-/// Splits `"key": value` into the key (unescaped when it has no escapes) and the value text.
-fn split_key(t: &str) -> Option<(&str, &str)> {
-    let body = t.strip_prefix('"')?;
-    let mut escaped = false;
-    for (i, c) in body.char_indices() {
-        match c {
-            '\\' if !escaped => escaped = true,
-            '"' if !escaped => return Some((body.get(..i)?, body.get(i + 1..)?.trim_start_matches(':').trim_start())),
-            _ => escaped = false,
+/// JSON text of plain data (`JSON.stringify`: shortest round-trip numbers, read back exactly by
+/// `JSON.parse` and by serde_json in the CLI and the FMU).
+pub fn to_json_text<T: Serialize + ?Sized>(value: &T) -> Result<String, js_sys::Error> {
+    js_sys::JSON::stringify(&to_js(value)?)
+        .ok()
+        .and_then(|s| s.as_string())
+        .ok_or_else(|| error("cannot convert to JSON: JSON.stringify failed", None))
+}
+
+/// Reads `T` from plain JS data with its serde form; the error is the path (`values[3]`, `.` for
+/// the top) and the message.
+pub fn from_js<T: serde::de::DeserializeOwned>(value: JsValue) -> Result<T, (String, String)> {
+    serde_path_to_error::deserialize(serde_wasm_bindgen::Deserializer::from(value)).map_err(|e| {
+        let path = e.path().to_string();
+        let message = JsValue::from(e.into_inner());
+        let message = message.dyn_ref::<js_sys::Error>().map_or_else(|| format!("{message:?}"), |e| e.message().into());
+        (path, message)
+    })
+}
+
+/// The path of the first key of the plain data `input` that is missing from `read` (the same
+/// data as it came back out of the core), with the keys that were known there; `None` when every
+/// key was read.
+fn unread_field(input: &JsValue, read: &JsValue, path: &str) -> Option<(String, String)> {
+    if Array::is_array(input) && Array::is_array(read) {
+        let (input, read) = (Array::from(input), Array::from(read));
+        return (0..input.length().min(read.length()))
+            .find_map(|i| unread_field(&input.get(i), &read.get(i), &format!("{path}[{i}]")));
+    }
+    if !(is_record(input) && is_record(read)) {
+        return None;
+    }
+    let read_keys = Object::keys(&Object::from(read.clone()));
+    for key in Object::keys(&Object::from(input.clone())).iter() {
+        let name = key.as_string().unwrap_or_default();
+        let inner = if path.is_empty() { name.clone() } else { format!("{path}.{name}") };
+        if !read_keys.includes(&key, 0) {
+            let known: Vec<String> = read_keys.iter().filter_map(|k| k.as_string()).map(|k| format!("`{k}`")).collect();
+            return Some((inner, known.join(", ")));
+        }
+        let (a, b) = (Reflect::get(input, &key).ok()?, Reflect::get(read, &key).ok()?);
+        if let Some(found) = unread_field(&a, &b, &inner) {
+            return Some(found);
         }
     }
     None
-}
-
-/// Any serializable value as plain JS data (through the core's JSON format: `JSON.parse`).
-pub fn to_js<T: Serialize + ?Sized>(value: &T) -> Result<JsValue, js_sys::Error> {
-    let bytes = serde_json::to_vec(value).map_err(|e| error(&format!("cannot convert to JS: {e}"), None))?;
-    let text = core::str::from_utf8(&bytes).map_err(|_| error("cannot convert to JS: not UTF-8", None))?;
-    js_sys::JSON::parse(text).map_err(|_| error("cannot convert to JS: JSON.parse failed", None))
 }
 
 /// Deep-merges the plain object `patch` into `base` (nested objects merge, everything else —
@@ -305,13 +293,14 @@ pub fn string_arg(name: &str, value: &JsValue) -> Result<String, js_sys::Error> 
     value.as_string().ok_or_else(|| error(&format!("invalid argument `{name}`: must be a string"), Some(name)))
 }
 
-/// A deep copy of plain data through JSON (getters run once, under `catch`).
-pub fn plain_copy(value: &JsValue) -> Result<JsValue, js_sys::Error> {
+/// A deep copy of plain data through JSON (getters run once, under `catch`); `message` names
+/// what was wrong when it is not plain data.
+pub fn plain_copy(value: &JsValue, message: &str) -> Result<JsValue, js_sys::Error> {
     let text = js_sys::JSON::stringify(value)
         .ok()
         .and_then(|s| s.as_string())
-        .ok_or_else(|| error("the configuration patch must be plain data", Some("config")))?;
-    js_sys::JSON::parse(&text).map_err(|_| error("the configuration patch must be plain data", Some("config")))
+        .ok_or_else(|| error(message, Some("config")))?;
+    js_sys::JSON::parse(&text).map_err(|_| error(message, Some("config")))
 }
 
 /// Events as a JS array of plain objects.
@@ -338,22 +327,47 @@ pub fn count(name: &str, value: f64, max: u32) -> Result<u32, js_sys::Error> {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::json_path_at;
-
-    #[test]
-    fn paths_follow_the_stringify_layout() {
-        // JSON.stringify({pd: {kp: "3"}, terrain: [{position: 1}, {position: 2, height: 0}], seed: 1}, null, 1)
-        let text = "{\n \"pd\": {\n  \"kp\": \"3\"\n },\n \"terrain\": [\n  {\n   \"position\": 1\n  },\n  {\n   \
-                    \"position\": 2,\n   \"height\": 0\n  }\n ],\n \"seed\": 1\n}";
-        let want = ["", "pd", "pd.kp", "pd", "terrain", "terrain[0]", "terrain[0].position", "terrain[0]"];
-        for (i, w) in want.iter().enumerate() {
-            assert_eq!(json_path_at(text, i + 1), *w, "line {}", i + 1);
-        }
-        assert_eq!(json_path_at(text, 10), "terrain[1].position");
-        assert_eq!(json_path_at(text, 14), "seed");
-        assert_eq!(json_path_at("{\n \"a\\\"b\": 1\n}", 2), "a\\\"b");
-        assert_eq!(json_path_at("{\n \"trial_drops\": [\n  0.9\n ]\n}", 3), "trial_drops[0]");
+/// A Q-table from its JSON text (format `biped-rl/q-table`): parsed by `JSON.parse` (exact for
+/// every f64), the envelope checked first so that a foreign document is named as such, then read
+/// with the core's serde form (which checks the shape and that every value is finite).
+pub fn q_table_from_json(json: &str) -> Result<QTable, js_sys::Error> {
+    let fail = |m: &dyn std::fmt::Display| error(&format!("loadPolicy: {m}"), Some("json"));
+    let value = js_sys::JSON::parse(json).map_err(|e| {
+        let text = e.dyn_ref::<js_sys::Error>().map(|e| String::from(e.message())).unwrap_or_default();
+        fail(&format_args!("not JSON: {text}"))
+    })?;
+    if !is_record(&value) {
+        return Err(fail(&"not a biped-rl/q-table document (not a JSON object)"));
     }
+    let tag = |key: &str| Reflect::get(&value, &key.into()).ok().filter(|v| !v.is_undefined());
+    let shown =
+        |v: &Option<JsValue>| v.as_ref().and_then(|v| js_sys::JSON::stringify(v).ok()).and_then(|s| s.as_string());
+    let (format, version) = (tag("format"), tag("version"));
+    if format.as_ref().and_then(JsValue::as_string).as_deref() != Some(Q_TABLE_FORMAT) {
+        let found = shown(&format).unwrap_or_else(|| "<missing>".into());
+        return Err(fail(&EnvelopeError::WrongFormat { expected: Q_TABLE_FORMAT, found }));
+    }
+    if version.as_ref().and_then(JsValue::as_f64) != Some(f64::from(Q_TABLE_VERSION)) {
+        let found = shown(&version).unwrap_or_else(|| "<missing>".into());
+        return Err(fail(&EnvelopeError::UnsupportedVersion {
+            format: Q_TABLE_FORMAT,
+            found,
+            supported: Q_TABLE_VERSION,
+        }));
+    }
+    from_js::<QTable>(value).map_err(|(path, message)| fail(&format_args!("{path}: {message}")))
+}
+
+/// The core's snapshot from `Simulation.snapshot()` bytes: the format tag and version first (so
+/// that foreign bytes are named as such), then the whole postcard message, with no bytes left.
+pub fn snapshot_from_bytes(bytes: &[u8]) -> Result<Snapshot, js_sys::Error> {
+    let fail = |m: &dyn std::fmt::Display| error(&format!("restore: not a biped-rl snapshot: {m}"), Some("bytes"));
+    let ((format, version), _) = postcard::take_from_bytes::<(String, u32)>(bytes).map_err(|e| fail(&e))?;
+    biped_core::envelope::check_tags(&format, version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION).map_err(|e| fail(&e))?;
+    let (snapshot, rest) = postcard::take_from_bytes::<Snapshot>(bytes)
+        .map_err(|e| error(&format!("restore: corrupt snapshot: {e}"), Some("bytes")))?;
+    if !rest.is_empty() {
+        return Err(error(&format!("restore: corrupt snapshot: {} bytes after its end", rest.len()), Some("bytes")));
+    }
+    Ok(snapshot)
 }

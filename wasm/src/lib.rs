@@ -307,7 +307,7 @@ impl Simulation {
         #[wasm_bindgen(js_name = keepPolicy)] keep_policy: Option<bool>,
     ) -> Result<(), js_sys::Error> {
         let base = to_js(self.inner.config())?;
-        merge_into(&base, &convert::plain_copy(&patch)?)?;
+        merge_into(&base, &convert::plain_copy(&patch, "the configuration patch must be plain data")?)?;
         let config = config_from_js(base)?;
         let mut next = biped_core::Simulation::new(config).map_err(|e| sim_error("reconfigure", &e))?;
         if keep_policy.unwrap_or(true) {
@@ -481,25 +481,28 @@ impl Simulation {
         (0..p.n_states()).map(|s| p.state_centre(s)).collect()
     }
 
-    /// The learned policy: the Q-table as JSON (format `biped-rl/q-table`).
-    pub fn policy(&self) -> String {
-        self.inner.policy_json()
+    /// The learned policy: the Q-table as JSON (format `biped-rl/q-table`, read by the CLI and
+    /// the FMU; every value round-trips exactly).
+    pub fn policy(&self) -> Result<String, js_sys::Error> {
+        convert::to_json_text(self.inner.controller().agent().q())
     }
 
     /// Loads a policy written by `policy()` (or the CLI/FMU); its shape must fit the learning
-    /// parameters. Throws on malformed JSON or a wrong shape.
+    /// parameters. Throws on malformed JSON, a foreign format or a wrong shape.
     #[wasm_bindgen(js_name = loadPolicy)]
     pub fn load_policy(
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "string")] json: &JsValue,
     ) -> Result<(), js_sys::Error> {
         let json = convert::string_arg("json", json)?;
-        self.inner.load_policy_json(&json).map_err(|e| sim_error("loadPolicy", &e))
+        let q = convert::q_table_from_json(&json)?;
+        self.inner.load_policy(q).map_err(|e| sim_error("loadPolicy", &e))
     }
 
-    /// The whole state (plant, controllers, Q-table, traces, random generators, trials) as bytes.
-    pub fn snapshot(&self) -> Vec<u8> {
-        self.inner.snapshot()
+    /// The whole state (plant, controllers, Q-table, traces, random generators, trials) as bytes:
+    /// the core's snapshot (format `biped-rl/simulation`) in postcard encoding.
+    pub fn snapshot(&self) -> Result<Vec<u8>, js_sys::Error> {
+        postcard::to_allocvec(&self.inner.to_snapshot()).map_err(|e| error(&format!("snapshot: {e}"), None))
     }
 
     /// A simulation restored from `snapshot()` bytes; it continues bit-identically. Throws on
@@ -511,7 +514,8 @@ impl Simulation {
             return Err(error("invalid argument `bytes`: must be a Uint8Array (from snapshot())", Some("bytes")));
         }
         let bytes = js_sys::Uint8Array::new(bytes).to_vec();
-        let inner = biped_core::Simulation::restore(&bytes).map_err(|e| sim_error("restore", &e))?;
+        let snapshot = convert::snapshot_from_bytes(&bytes)?;
+        let inner = biped_core::Simulation::from_snapshot(snapshot).map_err(|e| sim_error("restore", &e))?;
         Ok(Self::wrap(inner))
     }
 

@@ -4,6 +4,7 @@
 
 use biped_core::experiments::feedback_rule_policy;
 use biped_core::golden::GOLDEN_DIGEST;
+use biped_core::sarsa::QTable;
 use biped_core::SimConfig;
 use biped_wasm::{golden_digest, DrawIndex, Simulation};
 use js_sys::{Array, Float64Array, Reflect, Uint8Array, JSON};
@@ -184,7 +185,7 @@ fn bad_arguments_throw_instead_of_panicking() {
         .is_err());
     assert!(Simulation::restore(&bytes(b"garbage")).is_err());
     assert!(Simulation::restore(&bytes(&[])).is_err());
-    let snap = sim.snapshot();
+    let snap = sim.snapshot().unwrap();
     assert!(Simulation::restore(&bytes(&snap[..snap.len() / 2])).is_err(), "truncated snapshot");
     assert!(sim.reconfigure(js(r#"{"pd":{"bogus":1}}"#), None).is_err());
     assert!(sim.reconfigure(js("3"), None).is_err());
@@ -244,8 +245,18 @@ fn a_short_learning_run_raises_p() {
     assert!(get(&t0, "failure").as_string().is_some(), "the first trial falls");
     // The policy moves to another simulation.
     let mut other = Simulation::new(Some(js(r#"{"mode":"learned"}"#))).unwrap();
-    other.load_policy(&s(&sim.policy())).unwrap();
+    other.load_policy(&s(&sim.policy().unwrap())).unwrap();
     assert_eq!(other.greedy_policy(), sim.greedy_policy());
+    // The page's policy JSON is the core's format: serde_json (the CLI, the FMU) reads every value
+    // back bit for bit, and the page reads the core's JSON.
+    let text = sim.policy().unwrap();
+    let native = QTable::from_json(&text).expect("the core reads the page's policy");
+    let mut again = Simulation::new(Some(js(r#"{"mode":"learned"}"#))).unwrap();
+    again.load_policy(&s(&native.to_json().unwrap())).unwrap();
+    assert_eq!(again.policy().unwrap(), text, "the same text after a round trip through serde_json");
+    let back = QTable::from_json(&again.policy().unwrap()).unwrap();
+    let bits = |q: &QTable| q.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&back), bits(&native));
 }
 
 #[wasm_bindgen_test]
@@ -255,30 +266,45 @@ fn snapshot_restore_continues_bit_identically() {
     a.train_trials(3.0).unwrap();
     events(&mut a, 1.3);
     a.schedule_step_down(0.03).unwrap();
-    let mut b = Simulation::restore(&bytes(&a.snapshot())).expect("own snapshot restores");
+    let mut b = Simulation::restore(&bytes(&a.snapshot().unwrap())).expect("own snapshot restores");
     let (ea, eb) = (events(&mut a, 2.0), events(&mut b, 2.0));
     assert_eq!(ea.len(), eb.len());
     let (da, db) = (draw(&a), draw(&b));
     assert_eq!(da.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), db.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
-    assert_eq!(a.policy(), b.policy());
+    assert_eq!(a.policy().unwrap(), b.policy().unwrap());
     assert_eq!(a.p_curve(), b.p_curve());
+    // The bytes are the core's snapshot: the same again after a restore, and foreign bytes are
+    // named as such.
+    assert_eq!(b.snapshot().unwrap(), Simulation::restore(&bytes(&b.snapshot().unwrap())).unwrap().snapshot().unwrap());
+    let foreign = restore_error(b"\x10biped-rl/q-table\x02");
+    assert!(foreign.contains("wrong format tag \"biped-rl/q-table\""), "{foreign}");
+    let mut longer = a.snapshot().unwrap();
+    longer.push(0);
+    assert!(restore_error(&longer).contains("1 bytes after its end"));
+}
+
+fn restore_error(b: &[u8]) -> String {
+    match Simulation::restore(&bytes(b)) {
+        Ok(_) => panic!("restored foreign bytes"),
+        Err(e) => String::from(e.message()),
+    }
 }
 
 #[wasm_bindgen_test]
 fn reconfigure_merges_and_keeps_the_policy() {
     let mut sim = Simulation::new(Some(js(r#"{"trial_drops":[0.036]}"#))).unwrap();
     sim.train_trials(3.0).unwrap();
-    let policy = sim.policy();
+    let policy = sim.policy().unwrap();
     sim.reconfigure(js(r#"{"pd":{"kp":3.2},"terrain":[{"position":1.0,"height":0.01}]}"#), None).unwrap();
     let c = sim.config().unwrap();
     assert_eq!(num(&get(&c, "pd"), "kp"), 3.2);
     assert_eq!(num(&get(&c, "pd"), "phi_d"), 0.5, "untouched fields are kept");
     assert_eq!(Array::from(&get(&c, "trial_drops")).length(), 1, "untouched fields are kept");
-    assert_eq!(sim.policy(), policy);
+    assert_eq!(sim.policy().unwrap(), policy);
     assert_eq!(sim.time(), 0.0);
     assert_eq!(sim.floor_edge_count(), 1);
     sim.reset(Some(false)).unwrap();
-    assert_ne!(sim.policy(), policy);
+    assert_ne!(sim.policy().unwrap(), policy);
     sim.set_mode(&s("learning")).unwrap();
     assert_eq!(sim.mode(), "learning");
 }
