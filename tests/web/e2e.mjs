@@ -1,17 +1,19 @@
 // End-to-end test of the demo page in Debian's headless Chromium (playwright-core, no browser
-// download): serves dist/web on 127.0.0.1, then checks that the page loads without console
-// errors or network access, animates, that a 36 mm step-down fells the PD walker and the learned
-// policy recovers, that a short learning run raises P, that it fits a phone and works from the
-// keyboard. Screenshots go to tests/artifacts/.
+// download), served by a plain static server that knows nothing of the project (`python3 -m
+// http.server`, the README's command): the page loads without console errors or network access,
+// animates, a 36 mm step-down fells the PD walker and the shipped policy recovers; 500 trials
+// train in the package's Web Worker while no animation frame takes longer than 50 ms, P rises,
+// and the policy learned there recovers the 36 mm step-down; the page fits a phone and works
+// from the keyboard. Screenshots go to tests/artifacts/.
 //
-//   node tests/web/e2e.mjs            (after `cargo xtask wasm`)
+//   node --test tests/web/e2e.mjs            (after `cargo xtask wasm`)
 import { test, after, before } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
-import { serve } from './serve.mjs';
+import { staticServer } from './static-server.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -20,14 +22,22 @@ const artifacts = path.join(root, 'tests/artifacts');
 const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync'];
+/** Longest allowed gap between two animation frames while the worker trains, ms. */
+const MAX_FRAME_MS = 50;
+/** Trials of the worker run. */
+const WORKER_TRIALS = 500;
 
 let browser, http, page;
 const problems = []; // console errors, page errors, failed or non-local requests
 
+const requests = []; // every URL the pages and their workers asked for
+
 function watch(p, label) {
   p.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(`${label} console.${m.type()}: ${m.text()}`); });
   p.on('pageerror', (e) => problems.push(`${label} page error: ${e.message}`));
+  p.on('request', (r) => requests.push(r.url()));
   p.on('requestfailed', (r) => problems.push(`${label} request failed: ${r.url()} ${r.failure()?.errorText}`));
+  p.on('response', (r) => { if (r.status() >= 400) problems.push(`${label} HTTP ${r.status()}: ${r.url()}`); });
 }
 
 async function newPage(viewport, label) {
@@ -67,18 +77,18 @@ async function waitOutcome(p, outcome, timeout = 30000) {
 before(async () => {
   assert.ok(fs.existsSync(path.join(dist, 'index.html')), 'dist/web is missing: run `cargo xtask wasm` first');
   fs.mkdirSync(artifacts, { recursive: true });
-  http = await serve(dist);
+  http = await staticServer(dist);
   browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
   page = await newPage({ width: 1280, height: 860 }, 'desktop');
 });
 
 after(async () => {
   await browser?.close();
-  http?.server.close();
+  http?.close();
 });
 
 test('the page loads the package and the policy from the local server only', async () => {
-  assert.ok(http.log.some((l) => l.endsWith('/pkg/biped_wasm_bg.wasm')), 'the wasm module was fetched');
+  assert.ok(requests.some((u) => u.endsWith('/pkg/biped_wasm_bg.wasm')), 'the wasm module was fetched');
   const shipped = await page.evaluate(() => window.bipedDemo.hasShippedPolicy);
   assert.equal(shipped, fs.existsSync(path.join(dist, 'policy.json')));
   assert.match((await status(page)).text, /Walking on the nominal gait/);
@@ -142,24 +152,65 @@ test('a step-down planned ahead of the walker lands there', async () => {
   await setRange(page, '#drop', 36);
 });
 
-test('a short learning run in the page raises P', async () => {
-  await page.locator('#trials').fill('20');
+test(`${WORKER_TRIALS} trials train in the worker: no frame over ${MAX_FRAME_MS} ms, P rises`, async () => {
+  await page.check('#mode-pd');
+  await page.selectOption('#speed', '1');
+  await setRange(page, '#drop', 36);
+  await page.locator('#trials').fill(String(WORKER_TRIALS));
+  // Animation frame timestamps, from before the start to the end of the run.
+  await page.evaluate(() => {
+    window.frameTimes = [];
+    window.recordFrames = true;
+    const tick = (t) => { window.frameTimes.push(t); if (window.recordFrames) requestAnimationFrame(tick); };
+    requestAnimationFrame(tick);
+  });
+  await page.waitForTimeout(300);
   await page.click('#learn');
   assert.equal(await page.evaluate(() => window.bipedDemo.mode), 'learning');
-  // The page stays responsive while it learns: frames keep coming.
   const t0 = await page.evaluate(() => window.bipedDemo.time);
-  await page.waitForTimeout(300);
-  assert.ok((await page.evaluate(() => window.bipedDemo.time)) > t0, 'the walk goes on during learning');
-  await page.waitForFunction(() => !window.bipedDemo.learning && window.bipedDemo.pCurve().length === 20, null,
-    { timeout: 120000 });
+  await page.waitForFunction((n) => !window.bipedDemo.learning && window.bipedDemo.pCurve().length === n,
+    WORKER_TRIALS, { timeout: 240000 });
+  const frames = await page.evaluate(() => { window.recordFrames = false; return window.frameTimes; });
+  assert.ok((await page.evaluate(() => window.bipedDemo.time)) > t0, 'the walk went on during learning');
+  assert.ok(requests.some((u) => u.endsWith('/pkg/worker.js')), 'the worker entry was loaded');
+  const gaps = frames.slice(1).map((t, i) => t - frames[i]);
+  const worst = Math.max(...gaps);
+  const seconds = (frames.at(-1) - frames[0]) / 1000;
+  console.log(`# ${WORKER_TRIALS} trials in the worker: ${frames.length} frames in ${seconds.toFixed(1)} s, ` +
+    `longest frame ${worst.toFixed(1)} ms, ${gaps.filter((g) => g > 20).length} frames over 20 ms`);
+  assert.ok(frames.length > 30, `frames kept coming (${frames.length})`);
+  assert.ok(worst <= MAX_FRAME_MS, `longest animation frame ${worst.toFixed(1)} ms <= ${MAX_FRAME_MS} ms`);
   const p = await page.evaluate(() => window.bipedDemo.pCurve());
   const mean = (a) => a.reduce((s, v) => s + v, 0) / a.length;
-  const first = mean(p.slice(0, 5)), last = mean(p.slice(-5));
-  console.log(`# P first 5 trials ${first.toFixed(2)}, last 5 ${last.toFixed(2)}`);
-  assert.ok(last > first + 5, `P rises: first 5 mean ${first.toFixed(2)}, last 5 mean ${last.toFixed(2)}`);
-  const caption = await page.locator('#p-summary').textContent();
-  assert.match(caption, /trial 20\/20/);
+  const first = mean(p.slice(0, 20)), last = mean(p.slice(-20));
+  console.log(`# P first 20 trials ${first.toFixed(2)}, last 20 ${last.toFixed(2)}`);
+  assert.ok(last > first + 5, `P rises: first 20 mean ${first.toFixed(2)}, last 20 mean ${last.toFixed(2)}`);
+  assert.match(await page.locator('#p-summary').textContent(), new RegExp(`trial ${WORKER_TRIALS}/${WORKER_TRIALS}`));
   await page.screenshot({ path: path.join(artifacts, 'e2e-learning.png'), fullPage: true });
+});
+
+test('the policy learned in the worker recovers from a 36 mm step-down', async () => {
+  await page.check('#mode-learned');
+  await page.selectOption('#policy-source', 'page');
+  await page.selectOption('#speed', '4');
+  await setRange(page, '#drop', 36);
+  await page.click('#reset');
+  await page.waitForTimeout(300);
+  await page.click('#stepdown-now');
+  const s = await waitOutcome(page, 'recovered');
+  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+  assert.match(await page.locator('#mode-note').textContent(), /learned in this page/);
+});
+
+test('a worker run can be stopped', async () => {
+  await page.locator('#trials').fill(String(WORKER_TRIALS));
+  await page.click('#learn');
+  await page.waitForFunction(() => window.bipedDemo.pCurve().length >= 3, null, { timeout: 60000 });
+  await page.click('#learn-stop');
+  await page.waitForFunction(() => !window.bipedDemo.learning, null, { timeout: 30000 });
+  const n = (await page.evaluate(() => window.bipedDemo.pCurve())).length;
+  assert.ok(n >= 3 && n < WORKER_TRIALS, `stopped after ${n} trials`);
+  assert.equal(await page.locator('#learn').isDisabled(), false, 'Learn is enabled again');
 });
 
 test('keyboard: space toggles play/pause, controls are labelled and reachable', async () => {

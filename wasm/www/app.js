@@ -1,6 +1,8 @@
-// The biped-rl demo: a walker simulated in WebAssembly, drawn in real time, learning in the
-// background. No network beyond this page's own files; no libraries.
+// The biped-rl demo: a walker simulated in WebAssembly, drawn in real time, learning in a Web
+// Worker (the package's `biped-wasm/worker` entry). No network beyond this page's own files; no
+// libraries.
 import init, { Simulation, DrawIndex as I } from './pkg/biped_wasm.js';
+import { startTraining } from './pkg/worker.js';
 import { Camera, drawWalker } from './render.js';
 import { drawPCurve, drawPolicy } from './plots.js';
 
@@ -10,7 +12,7 @@ const ui = {
   reset: $('reset'), autorestart: $('autorestart'), policySource: $('policy-source'), modeNote: $('mode-note'),
   kp: $('kp'), kd: $('kd'), phid: $('phid'), drop: $('drop'), ahead: $('ahead'),
   stepdown: $('stepdown'), stepdownNow: $('stepdown-now'), trials: $('trials'), learn: $('learn'),
-  learnStop: $('learn-stop'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
+  learnStop: $('learn-stop'), convergedValue: $('converged-value'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
   policySummary: $('policy-summary'), readout: $('readout'),
 };
 
@@ -27,9 +29,11 @@ const CAUSE = {
 };
 const RECOVERED_STEPS = 4; // heel strikes after the landing with the last |ω_dv| < 0.1 rad/s
 const RESTART_AFTER = 2.0; // s of wall time lying fallen before standing up again
+const PLOT_INTERVAL = 100; // ms between two redraws of the plots while the worker trains
 
 const app = {
-  display: null, trainer: null, shipped: null, page: null, mode: 'pd', playing: true,
+  display: null, training: null, shipped: null, page: null, mode: 'pd', playing: true,
+  pCurve: [], trials: [], greedy: null, centres: null, plotsDirty: true, lastPlot: 0,
   state: null, floor: { profile: new Float64Array(128), n: 0 }, marks: [], planned: null,
   camera: new Camera(), drop: null, outcome: '', fallenFor: 0, nominal: null,
   learning: false, learnTotal: 20, explore: 15, runs: 0, lastOmega: NaN, ready: false, lastReadout: 0,
@@ -137,7 +141,7 @@ function applyPolicy() {
   if (app.mode === 'learning') {
     json = app.page;
     note = app.learning
-      ? `Trials run in the background; the walker shows the current greedy policy.`
+      ? 'Trials run in a Web Worker; the walker uses its latest greedy policy.'
       : (app.page ? 'Learning finished: the walker uses the policy learned in this page.' : 'Press “Learn from scratch”.');
   } else if (app.mode === 'learned') {
     json = src === 'shipped' ? app.shipped : app.page;
@@ -170,7 +174,6 @@ function reconfigure() {
   const pd = pdConfig();
   try {
     app.display.reconfigure({ pd }, true);
-    app.trainer.reconfigure({ pd }, true);
   } catch (err) {
     showError(err);
     return;
@@ -182,75 +185,90 @@ function reconfigure() {
   applyPolicy();
 }
 
-// ---- Background learning: one trial at a time, within a time budget per slice ----
+// ---- Learning in a Web Worker: it owns its simulation and streams P, the greedy policy and the
+// Q-table; this thread only draws ----
 
 function startLearning() {
   const n = Math.max(5, Math.min(500, Math.round(Number(ui.trials.value) || 20)));
+  app.training?.terminate();
   app.learnTotal = n;
   app.explore = Math.round(0.75 * n);
   app.runs += 1;
-  try {
-    app.trainer.reconfigure({ pd: pdConfig(), trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed: app.runs }, false);
-  } catch (err) {
-    showError(err);
-    return;
-  }
+  app.pCurve = [];
+  app.trials = [];
+  app.plotsDirty = true;
+  const config = {
+    pd: pdConfig(), trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed: app.runs,
+    learning: { converged_value: ui.convergedValue.value },
+  };
+  app.training = startTraining({ config, trials: n, exploreTrials: app.explore, epsilon: 0.3 }, onTrainerMessage);
   app.learning = true;
   ui.learn.disabled = true;
   ui.learnStop.disabled = false;
-  setTimeout(learnSlice, 0);
   applyPolicy();
 }
 
 function stopLearning() {
+  app.training?.stop();
+}
+
+function finishLearning() {
+  app.training = null;
   app.learning = false;
   ui.learn.disabled = false;
   ui.learnStop.disabled = true;
   applyPolicy();
 }
 
-function learnSlice() {
-  if (!app.learning) return;
-  const t0 = performance.now();
-  try {
-    while (performance.now() - t0 < 10) {
-      const done = app.trainer.trialCount();
-      if (done >= app.learnTotal) break;
-      app.trainer.setEpsilon(done < app.explore ? 0.3 : 0);
-      app.trainer.trainTrials(1);
-    }
-  } catch (err) {
-    showError(err);
-    stopLearning();
-    return;
-  }
-  app.page = app.trainer.policy();
+function usePagePolicy(json) {
+  app.page = json;
   if (app.mode === 'learning' || (app.mode === 'learned' && ui.policySource.value === 'page')) {
-    try { app.display.loadPolicy(app.page); app.display.setMode('learned'); } catch (err) { showError(err); }
+    try { app.display.loadPolicy(json); app.display.setMode('learned'); } catch (err) { showError(err); }
   }
-  drawPlots();
-  if (app.trainer.trialCount() >= app.learnTotal) stopLearning();
-  else setTimeout(learnSlice, 0);
+}
+
+function onTrainerMessage(m) {
+  if (m.type === 'trial') {
+    app.pCurve.push(m.trial.averageReward);
+    app.trials.push(m.trial);
+    app.greedy = m.greedy;
+    app.centres = m.centres;
+    app.plotsDirty = true;
+  } else if (m.type === 'policy') {
+    usePagePolicy(m.policy);
+  } else if (m.type === 'done') {
+    app.pCurve = Array.from(m.pCurve);
+    app.trials = m.trials;
+    app.plotsDirty = true;
+    usePagePolicy(m.policy);
+    finishLearning();
+  } else if (m.type === 'error') {
+    showError(Object.assign(new Error(m.message), { field: m.field }));
+    finishLearning();
+  }
 }
 
 function drawPlots() {
-  if (!app.trainer) return;
-  const p = app.trainer.pCurve();
-  const trials = p.length ? app.trainer.trials() : [];
+  if (!app.display) return;
+  app.plotsDirty = false;
+  const p = app.pCurve;
+  const trials = app.trials;
   drawPCurve(ui.pplot, p, trials.map((t) => t.failure !== null), app.explore);
   if (p.length) {
     const k = Math.min(5, p.length);
     const mean = (a) => a.reduce((s, v) => s + v, 0) / a.length;
     const fell = trials.filter((t) => t.failure !== null).length;
-    ui.pSummary.textContent = `P per trial: first ${k} mean ${mean(Array.from(p.slice(0, k))).toFixed(1)}, ` +
-      `last ${k} mean ${mean(Array.from(p.slice(-k))).toFixed(1)} (trial ${p.length}/${app.learnTotal}, ` +
+    ui.pSummary.textContent = `P per trial: first ${k} mean ${mean(p.slice(0, k)).toFixed(1)}, ` +
+      `last ${k} mean ${mean(p.slice(-k)).toFixed(1)} (trial ${p.length}/${app.learnTotal}, ` +
       `${fell} fell; red = fell, green = recovered; shaded = exploring).`;
-    ui.pSummary.dataset.first = String(mean(Array.from(p.slice(0, k))));
-    ui.pSummary.dataset.last = String(mean(Array.from(p.slice(-k))));
+    ui.pSummary.dataset.first = String(mean(p.slice(0, k)));
+    ui.pSummary.dataset.last = String(mean(p.slice(-k)));
     ui.pSummary.dataset.trials = String(p.length);
   }
-  const centres = app.display.stateCentres();
-  const policy = app.display.greedyPolicy();
+  // The display's policy (the one the walker uses); while learning, the worker's latest greedy one.
+  const streamed = app.learning && app.greedy;
+  const centres = streamed ? app.centres : app.display.stateCentres();
+  const policy = streamed ? app.greedy : app.display.greedyPolicy();
   const trigger = app.display.config().learning.trigger;
   drawPolicy(ui.policyplot, centres, policy, trigger, app.lastOmega);
   const active = app.display.mode === 'learned';
@@ -311,6 +329,12 @@ function frame(now) {
   app.camera.follow(s[I.HipX], dtWall);
   const planned = app.planned ? { x: app.planned.x, height: app.planned.height } : null;
   drawWalker(ui.canvas, app.camera, s, app.floor, app.marks, planned);
+  // At most once per frame, however many trials arrived; while the worker streams trials, ten
+  // times a second (the walker's frames come first).
+  if (app.plotsDirty && (!app.learning || now - app.lastPlot > PLOT_INTERVAL)) {
+    app.lastPlot = now;
+    drawPlots();
+  }
   if (now - app.lastReadout > 250) {
     app.lastReadout = now;
     readout();
@@ -374,7 +398,7 @@ function bind() {
     startLearning();
   });
   ui.learnStop.addEventListener('click', stopLearning);
-  new ResizeObserver(() => drawPlots()).observe(ui.pplot);
+  new ResizeObserver(() => { app.plotsDirty = true; }).observe(ui.pplot);
 }
 
 async function main() {
@@ -392,7 +416,6 @@ async function main() {
   }
   if (!app.shipped) ui.policySource.value = 'page';
   app.display = new Simulation({ pd: pdConfig() });
-  app.trainer = new Simulation({ pd: pdConfig(), trial_drops: [0.036] });
   app.nominal = app.display.nominal();
   app.state = new Float64Array(Simulation.drawStateLength());
   bind();
@@ -412,7 +435,8 @@ window.bipedDemo = {
   get learning() { return app.learning; },
   get time() { return app.state ? app.state[I.Time] : 0; },
   get hasShippedPolicy() { return app.shipped !== null; },
-  pCurve: () => (app.trainer ? Array.from(app.trainer.pCurve()) : []),
+  get learnTotal() { return app.learnTotal; },
+  pCurve: () => app.pCurve.slice(),
 };
 
 main();

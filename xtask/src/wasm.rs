@@ -133,6 +133,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         println!("[3/5] wasm-opt skipped");
     }
+    // The package's own modules (the worker entry and its types) next to the generated glue.
+    copy_dir(&root.join("wasm/package"), &pkg)?;
     write_package_json(&root, &pkg)?;
     copy_file(&root.join("wasm/README.md"), &pkg.join("README.md"))?;
 
@@ -242,15 +244,18 @@ fn write_package_json(root: &Path, pkg: &Path) -> Result<(), String> {
         "repository": env!("CARGO_PKG_REPOSITORY"),
         "type": "module",
         "main": "./biped_wasm.js",
-        "module": "./biped_wasm.js",
         "types": "./biped_wasm.d.ts",
         "exports": {
-            ".": { "types": "./biped_wasm.d.ts", "import": "./biped_wasm.js", "default": "./biped_wasm.js" },
+            ".": { "types": "./biped_wasm.d.ts", "default": "./biped_wasm.js" },
+            "./worker": { "types": "./worker.d.ts", "default": "./worker.js" },
             "./biped_wasm_bg.wasm": "./biped_wasm_bg.wasm",
             "./package.json": "./package.json"
         },
-        "files": ["biped_wasm.js", "biped_wasm.d.ts", "biped_wasm_bg.wasm", "biped_wasm_bg.wasm.d.ts", "snippets/", "README.md"],
-        "sideEffects": false,
+        "files": ["biped_wasm.js", "biped_wasm.d.ts", "biped_wasm_bg.wasm", "biped_wasm_bg.wasm.d.ts", "worker.js",
+                  "worker.d.ts", "snippets/", "README.md"],
+        // Importing the glue runs nothing (`init` is explicit); the worker entry installs its
+        // message handler when it runs as a worker.
+        "sideEffects": ["./worker.js"],
         "keywords": ["biped", "walking", "reinforcement-learning", "sarsa", "wasm", "simulation"],
     });
     let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
