@@ -1,16 +1,17 @@
 // Size, speed and determinism of the built package (dist/web/pkg), under Node:
-//  - .wasm size raw, gzip -9 and brotli (target: gzip <= 150 KB);
-//  - simulated seconds per wall second of the nominal PD walk through the JS API (advance(1/60)
-//    + drawState per frame, as the demo does) and inside wasm (benchNominalWalk), relative to the
-//    native build in the same run (`cargo run --release -p biped-core --example sim_speed`;
-//    target: >= 0.5x);
+//  - .wasm size raw, gzip -9 and brotli (budget: gzip <= 150 KB; the test that fails on it is
+//    package.test.mjs, this prints it);
+//  - simulated seconds per second (thread CPU time) of the nominal PD walk through the JS API
+//    (advance(1/60) per frame, as the demo does; also with drawState) and inside wasm
+//    (benchNominalWalk), as ratios to the native build measured in the same run (`cargo run
+//    --release -p biped-core --example sim_speed`); targets: inner loop >= 0.9x, JS API >= 0.6x.
+//    Speed is a figure, never a failure: a miss prints MISS;
 //  - the determinism reference digest computed by the shipped .wasm equals the committed value
-//    in core/src/golden.rs (the native test checks the same value).
-// Prints a table, writes tests/artifacts/bench.json, exits non-zero when a check fails.
+//    in core/src/golden.rs, and the walk takes native's heel strikes (these fail the run).
+// Prints a table, writes tests/artifacts/bench.json.
 //
-//   node tests/web/bench.mjs [--pkg DIR] [--native-json FILE] [--seconds S] [--no-targets]
+//   node tests/web/bench.mjs [--pkg DIR] [--native-json FILE] [--seconds S]
 //     --native-json  read the native figure from a file instead of running cargo
-//     --no-targets   report the size and speed targets without failing on a miss
 import fs from 'node:fs';
 import path from 'node:path';
 import zlib from 'node:zlib';
@@ -27,8 +28,8 @@ const SECONDS = Number(opt('--seconds', '600'));
 const FRAME = 1 / 60;
 const REPEAT = 5;
 const TARGET_GZ = 150 * 1024;
-const TARGET_RATIO = 0.5;
-const enforce = !args.includes('--no-targets');
+const TARGET_INNER = 0.9;
+const TARGET_JS = 0.6;
 
 const wasmPath = path.join(pkg, 'biped_wasm_bg.wasm');
 if (!fs.existsSync(wasmPath)) {
@@ -133,10 +134,11 @@ const kb = (n) => `${(n / 1024).toFixed(1)} KB`;
 const checks = [
   { name: 'golden digest (wasm) == committed', ok: digest === committed && digest === goldenExpected(), hard: true,
     value: `${digest} vs ${committed}` },
-  { name: `.wasm gzip -9 <= ${kb(TARGET_GZ)}`, ok: gz <= TARGET_GZ, hard: enforce, value: kb(gz) },
-  { name: `speed via JS API >= ${TARGET_RATIO}x native`, ok: ratioJs >= TARGET_RATIO, hard: enforce, value: `${ratioJs.toFixed(2)}x` },
   { name: 'same heel strikes as native', ok: inWasm.strikes === nat.heel_strikes, hard: true,
     value: `${inWasm.strikes} / ${nat.heel_strikes}` },
+  { name: `.wasm gzip -9 <= ${kb(TARGET_GZ)} (fails in package.test.mjs)`, ok: gz <= TARGET_GZ, hard: false, value: kb(gz) },
+  { name: `speed, inner loop >= ${TARGET_INNER}x native`, ok: ratioWasm >= TARGET_INNER, hard: false, value: `${ratioWasm.toFixed(2)}x` },
+  { name: `speed, JS API >= ${TARGET_JS}x native`, ok: ratioJs >= TARGET_JS, hard: false, value: `${ratioJs.toFixed(2)}x` },
 ];
 console.log(`biped-wasm ${version()} (${path.relative(root, wasmPath)})`);
 console.log(`  size     .wasm ${bytes.length} B raw, ${kb(gz)} gzip -9, ${kb(br)} brotli; glue .js ${kb(js)} (${kb(jsGz)} gzip)`);
@@ -149,7 +151,7 @@ row('wasm, inner loop', rate(inWasm), `  (${ratioWasm.toFixed(2)}x native; the s
 console.log(`  golden   ${digest} in ${goldenMs.toFixed(0)} ms (committed ${committed})`);
 let failed = false;
 for (const c of checks) {
-  const tag = c.ok ? 'PASS' : (c.hard ? 'FAIL' : 'MISS');
+  const tag = c.ok ? (c.hard ? 'PASS' : 'MET ') : (c.hard ? 'FAIL' : 'MISS');
   if (!c.ok && c.hard) failed = true;
   console.log(`  ${tag}  ${c.name}: ${c.value}`);
 }

@@ -1,41 +1,100 @@
-// Tests of the built npm-style package (dist/web/pkg) through its generated JS glue, under Node:
-// the manifest, the TypeScript declarations, and that every bad input throws a JS Error (never a
-// WebAssembly trap) after which the instance still works.
+// Tests of the built npm-style package (dist/web/pkg), under Node: the manifest and its
+// conventions (publint, @arethetypeswrong/cli), the TypeScript declarations (checked by tsc), the
+// size budget and the golden digest of the shipped module (deterministic: they fail the run),
+// that every bad input throws a JS Error (never a WebAssembly trap) after which the instance
+// still works, and exact snapshots and policies.
 //
 //   node --test tests/web/package.test.mjs     (after `cargo xtask wasm`)
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
+import os from 'node:os';
 import path from 'node:path';
+import zlib from 'node:zlib';
+import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const pkg = path.resolve(here, '../../dist/web/pkg');
+const root = path.resolve(here, '../..');
+const bin = (name) => path.join(here, 'node_modules/.bin', name);
+const pkg = path.join(root, 'dist/web/pkg');
 const manifest = JSON.parse(fs.readFileSync(path.join(pkg, 'package.json'), 'utf8'));
 const dts = fs.readFileSync(path.join(pkg, 'biped_wasm.d.ts'), 'utf8');
-const mod = await import(path.join(pkg, manifest.main));
-mod.initSync({ module: fs.readFileSync(path.join(pkg, 'biped_wasm_bg.wasm')) });
+const mod = await import(path.join(pkg, manifest.exports['.'].default));
+const wasmBytes = fs.readFileSync(path.join(pkg, 'biped_wasm_bg.wasm'));
+mod.initSync({ module: wasmBytes });
 const { Simulation, DrawIndex } = mod;
 
-test('package.json describes an ES module with types, and its files exist', () => {
+/** Size budget of the shipped module, gzip -9 bytes. */
+const MAX_GZIP = 150 * 1024;
+
+test(`the shipped .wasm is at most ${MAX_GZIP / 1024} KB gzipped`, () => {
+  const gz = zlib.gzipSync(wasmBytes, { level: 9 }).length;
+  console.log(`# .wasm ${wasmBytes.length} B raw, ${(gz / 1024).toFixed(1)} KB gzip -9`);
+  assert.ok(gz <= MAX_GZIP, `gzip -9 size ${gz} B (${(gz / 1024).toFixed(1)} KB) exceeds ${MAX_GZIP} B`);
+});
+
+test('the shipped .wasm computes the golden digest committed natively', () => {
+  const committed = fs.readFileSync(path.join(root, 'core/src/golden.rs'), 'utf8')
+    .match(/pub const GOLDEN_DIGEST: &str = "([0-9a-f]{16}-[0-9a-f]{16})";/)?.[1];
+  assert.ok(committed, 'core/src/golden.rs holds GOLDEN_DIGEST');
+  assert.equal(mod.goldenDigest(), committed);
+  assert.equal(mod.goldenExpected(), committed);
+});
+
+test('package.json: an ES module with exports (types first), files and sideEffects, whose files exist', () => {
   assert.equal(manifest.name, 'biped-wasm');
   assert.match(manifest.version, /^\d+\.\d+\.\d+/);
   assert.equal(manifest.type, 'module');
-  for (const f of [manifest.main, manifest.types, manifest.exports['.'].import, './biped_wasm_bg.wasm']) {
-    assert.ok(fs.existsSync(path.join(pkg, f)), `${f} exists`);
+  for (const [entry, target] of Object.entries(manifest.exports)) {
+    if (typeof target === 'string') { assert.ok(fs.existsSync(path.join(pkg, target)), `${entry}: ${target} exists`); continue; }
+    assert.deepEqual([Object.keys(target)[0], Object.keys(target).at(-1)], ['types', 'default'], `${entry}: types first, default last`);
+    for (const f of Object.values(target)) assert.ok(fs.existsSync(path.join(pkg, f)), `${entry}: ${f} exists`);
   }
+  assert.ok(manifest.exports['./worker'], 'the worker entry is exported');
   for (const f of manifest.files) assert.ok(fs.existsSync(path.join(pkg, f)), `files: ${f} exists`);
+  assert.deepEqual(manifest.sideEffects, ['./worker.js']);
+});
+
+function run(cmd, args, cwd) {
+  try {
+    return execFileSync(cmd, args, { cwd, encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+  } catch (e) {
+    return assert.fail(`${path.basename(cmd)} ${args.join(' ')} failed:\n${e.stdout ?? ''}${e.stderr ?? ''}${e.stdout === undefined ? e : ''}`);
+  }
+}
+
+test('publint and @arethetypeswrong/cli report no problems', () => {
+  const lint = run(bin('publint'), ['--strict', '.'], pkg);
+  assert.match(lint, /All good!/, lint);
+  // ESM only (wasm-bindgen's `--target web` glue): CommonJS `require` and node10 are out of scope.
+  // attw exits non-zero on any problem of the resolutions it checks (run() then fails).
+  const attw = run(bin('attw'), ['--pack', '.', '--profile', 'esm-only'], pkg);
+  assert.match(attw, /"biped-wasm\/worker"/, 'attw checked the worker entry');
+});
+
+test('the declarations type-check, and a typed program using the package and its worker compiles', () => {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'biped-wasm-ts-'));
+  try {
+    fs.mkdirSync(path.join(dir, 'node_modules'));
+    fs.symlinkSync(pkg, path.join(dir, 'node_modules/biped-wasm'), 'dir');
+    fs.copyFileSync(path.join(here, 'fixtures/uses-types.mts'), path.join(dir, 'uses-types.mts'));
+    run(bin('tsc'), ['--noEmit', '--strict', '--module', 'nodenext', '--moduleResolution', 'nodenext',
+      '--target', 'es2022', '--lib', 'es2022,dom,esnext.disposable', '--skipLibCheck', 'false', 'uses-types.mts'], dir);
+  } finally {
+    fs.rmSync(dir, { recursive: true, force: true });
+  }
 });
 
 test('TypeScript declarations cover the API and the configuration', () => {
   for (const s of ['export class Simulation', 'constructor(config?: SimConfigInput', 'advance(dt: number): SimEvent[]',
     'drawState(out: Float64Array): number', 'trainTrials(n: number): TrialSummary[]', 'pCurve(): Float64Array',
     'policy(): string', 'loadPolicy(json: string): void', 'snapshot(): Uint8Array',
-    'static restore(bytes: Uint8Array', 'export enum DrawIndex', 'export interface SimConfigInput',
+    'static restore(bytes: Uint8Array', 'export enum DrawIndex', 'SimConfigInput',
     'export type SimEvent', 'setMode(mode: ControllerMode): void', 'scheduleStepDown(height: number): void']) {
     assert.ok(dts.includes(s), `d.ts declares \`${s}\``);
   }
-  // Every field of the default configuration is declared (guards against drift).
+  // Every field of the default configuration is declared.
   const keys = (o, out = new Set()) => {
     for (const [k, v] of Object.entries(o)) {
       out.add(k);

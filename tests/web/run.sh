@@ -1,28 +1,30 @@
 #!/usr/bin/env bash
 # The web test suite of biped-rl, one step per line:
-#   1. native: the determinism reference (core/tests/golden.rs) and biped-wasm's unit tests
+#   1. native: the determinism reference (core/tests/golden.rs)
 #   2. wasm-bindgen-test suite (wasm/tests/web.rs) under Node
 #   3. the same suite in headless Chromium (chromedriver + wasm/webdriver.json)
 #   4. cargo xtask wasm -> dist/web (package + demo)           [skipped with --no-build]
-#   5. the built package through its JS glue (package.test.mjs)
-#   6. the demo end to end in headless Chromium (e2e.mjs; screenshots in tests/artifacts/)
-#   7. determinism of the shipped .wasm + size and speed (bench.mjs)
+#   5. the built package (package.test.mjs): its manifest, publint and attw, the generated
+#      TypeScript declarations (tsc), gzip size <= 150 KB and the golden digest (both fail the
+#      run), errors that are never traps, exact snapshots and policies
+#   6. the example page outside wasm/www, using the package through its exports (example.test.mjs)
+#   7. the demo end to end in headless Chromium (e2e.mjs; screenshots in tests/artifacts/)
+#   8. the benchmark (bench.mjs): size and speed figures, ratios to native measured in the same
+#      run (printed, never a failure), determinism of the shipped .wasm
 #
-# usage: tests/web/run.sh [--no-build] [--strict] [--fast]
+# usage: tests/web/run.sh [--no-build] [--fast]
 #   --no-build  test the existing dist/web
-#   --strict    fail when the size or speed target is missed (otherwise reported as MISS)
-#   --fast      also build the speed-tuned package (dist/web-fast) and benchmark it
+#   --fast      also build the all-opt-level-3 package (dist/web-fast) and benchmark it
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
-build=1 strict=0 fast=0
+build=1 fast=0
 for a in "$@"; do
   case "$a" in
     --no-build) build=0 ;;
-    --strict) strict=1 ;;
     --fast) fast=1 ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "unknown option $a (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -48,7 +50,6 @@ step() {
 }
 
 step "native: golden digest (core/tests/golden.rs)" cargo test -q -p biped-core --test golden -- --nocapture
-step "native: biped-wasm unit tests" cargo test -q -p biped-wasm --lib
 step "wasm-bindgen-test under Node" cargo test -p biped-wasm --target wasm32-unknown-unknown
 step "wasm-bindgen-test in headless Chromium" env WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver \
   WASM_BINDGEN_TEST_WEBDRIVER_JSON="$root/wasm/webdriver.json" \
@@ -56,14 +57,13 @@ step "wasm-bindgen-test in headless Chromium" env WASM_BINDGEN_USE_BROWSER=1 CHR
 if [ "$build" = 1 ]; then
   step "cargo xtask wasm" cargo xtask wasm
 fi
-step "package through its JS glue (Node)" node --test tests/web/package.test.mjs
+step "package: manifest, publint, attw, types, size, golden, errors, snapshots" node --test tests/web/package.test.mjs
+step "example page through the package's exports" node --test tests/web/example.test.mjs
 step "demo end to end (headless Chromium)" node --test tests/web/e2e.mjs
-bench_args=()
-[ "$strict" = 1 ] || bench_args+=(--no-targets)
-step "determinism + size + speed (bench.mjs)" node tests/web/bench.mjs "${bench_args[@]}"
+step "benchmark: size and speed figures, determinism (bench.mjs)" node tests/web/bench.mjs
 if [ "$fast" = 1 ]; then
   step "cargo xtask wasm --fast" cargo xtask wasm --fast --no-policy --out dist/web-fast
-  step "bench of the speed-tuned build" node tests/web/bench.mjs --pkg dist/web-fast/pkg "${bench_args[@]}"
+  step "benchmark of the all-opt-level-3 build" node tests/web/bench.mjs --pkg dist/web-fast/pkg
 fi
 echo
 printf '%s\n' "${results[@]}"

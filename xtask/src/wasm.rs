@@ -234,33 +234,19 @@ fn check_wasm_bindgen(version: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// `pkg/package.json` from the manifest `wasm/package/package.json` (kept in source, so that the
+/// order of the export conditions is the one written: `types` first, `default` last), with the
+/// workspace version.
 fn write_package_json(root: &Path, pkg: &Path) -> Result<(), String> {
-    let manifest = serde_json::json!({
-        "name": "biped-wasm",
-        "version": env!("CARGO_PKG_VERSION"),
-        "description": "WebAssembly build of biped-rl: a planar curved-foot biped walker with PD hip control \
-                        and Sarsa(lambda) learning against step-downs",
-        "license": env!("CARGO_PKG_LICENSE"),
-        "repository": env!("CARGO_PKG_REPOSITORY"),
-        "type": "module",
-        "main": "./biped_wasm.js",
-        "types": "./biped_wasm.d.ts",
-        "exports": {
-            ".": { "types": "./biped_wasm.d.ts", "default": "./biped_wasm.js" },
-            "./worker": { "types": "./worker.d.ts", "default": "./worker.js" },
-            "./biped_wasm_bg.wasm": "./biped_wasm_bg.wasm",
-            "./package.json": "./package.json"
-        },
-        "files": ["biped_wasm.js", "biped_wasm.d.ts", "biped_wasm_bg.wasm", "biped_wasm_bg.wasm.d.ts", "worker.js",
-                  "worker.d.ts", "snippets/", "README.md"],
-        // Importing the glue runs nothing (`init` is explicit); the worker entry installs its
-        // message handler when it runs as a worker.
-        "sideEffects": ["./worker.js"],
-        "keywords": ["biped", "walking", "reinforcement-learning", "sarsa", "wasm", "simulation"],
-    });
-    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
+    const PLACEHOLDER: &str = "\"version\": \"0.0.0-workspace\"";
+    let source = root.join("wasm/package/package.json");
+    let text = fs::read_to_string(&source).map_err(|e| format!("cannot read {}: {e}", rel(root, &source)))?;
+    if !text.contains(PLACEHOLDER) {
+        return Err(format!("{} must hold {PLACEHOLDER} (the workspace version goes there)", rel(root, &source)));
+    }
+    let text = text.replace(PLACEHOLDER, &format!("\"version\": \"{}\"", env!("CARGO_PKG_VERSION")));
     let path = pkg.join("package.json");
-    fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", rel(root, &path)))
+    fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", rel(root, &path)))
 }
 
 fn run_cmd(cmd: &mut Command, what: &str) -> Result<(), String> {
