@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The web test suite of biped-rl, one step per line:
-#   1. native: the determinism reference (core/tests/golden.rs)
+#   1. native: the determinism reference (core/tests/golden.rs) and that wasm/src/types.d.ts is
+#      what the generator writes from the serde types (biped-wasm's unit tests)
 #   2. wasm-bindgen-test suite (wasm/tests/web.rs) under Node
 #   3. the same suite in headless Chromium (chromedriver + wasm/webdriver.json)
 #   4. cargo xtask wasm -> dist/web (package + demo)           [skipped with --no-build]
@@ -50,6 +51,7 @@ step() {
 }
 
 step "native: golden digest (core/tests/golden.rs)" cargo test -q -p biped-core --test golden -- --nocapture
+step "native: generated TypeScript declarations are current (biped-wasm)" cargo test -q -p biped-wasm --lib
 step "wasm-bindgen-test under Node" cargo test -p biped-wasm --target wasm32-unknown-unknown
 step "wasm-bindgen-test in headless Chromium" env WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver \
   WASM_BINDGEN_TEST_WEBDRIVER_JSON="$root/wasm/webdriver.json" \

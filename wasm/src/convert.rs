@@ -165,11 +165,6 @@ pub fn merge_into(base: &JsValue, patch: &JsValue) -> Result<(), js_sys::Error> 
     Ok(())
 }
 
-/// Name of a failure kind in JS: the core's one name.
-pub fn kind_name(k: FailureKind) -> &'static str {
-    k.name()
-}
-
 /// Integer code of a failure kind in the draw state: the core's code (0 none, 1 forward, 2
 /// backward, 3 flight).
 pub fn kind_code(k: Option<FailureKind>) -> f64 {
@@ -244,31 +239,6 @@ fn event_to_js(e: &SimEvent) -> JsValue {
     }
 }
 
-/// A trial summary as JS sees it.
-#[derive(Serialize)]
-#[serde(rename_all = "camelCase")]
-pub struct JsTrial {
-    index: u32,
-    drop: f64,
-    steps: u32,
-    average_reward: f64,
-    failure: Option<&'static str>,
-    converged: bool,
-}
-
-impl From<&TrialSummary> for JsTrial {
-    fn from(t: &TrialSummary) -> Self {
-        Self {
-            index: t.index,
-            drop: t.drop,
-            steps: t.steps,
-            average_reward: t.average_reward,
-            failure: t.failure.map(kind_name),
-            converged: t.converged,
-        }
-    }
-}
-
 #[wasm_bindgen(module = "/js/copy.js")]
 extern "C" {
     #[wasm_bindgen(js_name = copyF64)]
@@ -314,7 +284,7 @@ pub fn events_to_js(events: &[SimEvent]) -> Array {
 
 /// Trial summaries as a JS array of plain objects.
 pub fn trials_to_js(trials: &[TrialSummary]) -> Result<JsValue, js_sys::Error> {
-    let v: Vec<JsTrial> = trials.iter().map(JsTrial::from).collect();
+    let v: Vec<crate::shapes::TrialSummary> = trials.iter().map(crate::shapes::TrialSummary::from).collect();
     to_js(&v)
 }
 

@@ -6,6 +6,9 @@
 //! crate panics.
 
 mod convert;
+pub mod shapes;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod typescript;
 
 use biped_core::golden;
 use biped_core::simulation::{ControllerMode, SimEvent};
@@ -17,115 +20,10 @@ pub const MAX_ADVANCE: f64 = 60.0;
 /// Most trials one `trainTrials` call accepts (call it repeatedly, in chunks, from a page).
 pub const MAX_TRAIN_CHUNK: u32 = 100_000;
 
+// The declarations of the plain data (configuration, events, summaries), generated from the
+// serde types (`typescript`); wasm-bindgen puts them into biped_wasm.d.ts.
 #[wasm_bindgen(typescript_custom_section)]
-const TS_TYPES: &'static str = r#"
-/** Controller mode: PD alone, PD + greedy learned policy, PD + Sarsa(λ) learning, PD + external offset. */
-export type ControllerMode = "pd" | "learned" | "learning" | "external";
-
-/** Mechanics (SI units). Field names are those of the core's serde format (CLI/TOML/FMU share it). */
-export interface WalkerParams {
-  /** Leg length hip to sole, m (0.4). */ leg_length: number;
-  /** Foot radius, m (0.1). */ foot_radius: number;
-  /** Mass of one leg, kg (1.0). */ leg_mass: number;
-  /** Leg inertia about its centre of mass, kg·m² (0.01). */ leg_inertia: number;
-  /** Hip to leg centre of mass, m (0.11). */ leg_com: number;
-  /** Hip point mass, kg (2.75). */ hip_mass: number;
-  /** Floor slope, rad (0). */ slope: number;
-  /** Gravity, m/s² (9.81). */ gravity: number;
-}
-/** PD hip controller τ = kp (φ_d + φ_act − φ_r) − kd φ_r'. */
-export interface PdParams {
-  /** Proportional gain, N·m/rad (3). */ kp: number;
-  /** Derivative gain, N·m·s/rad (0.3). */ kd: number;
-  /** Desired hip angle φ_d, rad (0.5). */ phi_d: number;
-  /** No hip torque at all. */ passive: boolean;
-}
-/** Contact, failure and integrator settings. */
-export interface SimOptions {
-  /** Heel strike needs φ_r above this, rad (0.1). */ phi_min: number;
-  /** Stance angle of a forward fall, rad (1.2). */ fall_angle: number;
-  /** A step longer than this fails, s (3). */ step_time_limit: number;
-  scuff_is_failure: boolean;
-  rtol: number;
-  atol: number;
-  /** Largest integrator step, s (0.05). */ max_step: number;
-}
-export interface SarsaParams {
-  alpha: number; gamma: number; lambda: number; epsilon: number; temperature: number;
-  traces: "replacing" | "accumulating"; tie_break: "random" | "lowest_index" | "unvisited_zero";
-}
-/** Learning controller (paper §III). */
-export interface LearningParams {
-  sarsa: Partial<SarsaParams>;
-  /** ω_dv interval boundaries and width, rad/s (−2, 2, 0.1). */ state_min: number; state_max: number; state_step: number;
-  /** Actions φ_act = i · action_step, rad (21, 0.1). */ n_actions: number; action_step: number;
-  /** Act only when ω_dv exceeds this, rad/s (0.1). */ trigger: number;
-  /** Pulse duration from the heel strike, s (0.1). */ pulse_duration: number;
-  reward_constant: number; failure_reward: number; converge_threshold: number; converge_steps: number;
-  /** Value of the return to the cycle: "terminal" (faithful) or "walk_on" (r + γⁿ·c/(1 − γ)). */
-  converged_value: "terminal" | "walk_on";
-  /** A trial cut by the step cap: "terminal" or "bootstrap". */ truncation: "terminal" | "bootstrap";
-  /** Untriggered steps: "skip" (faithful) or "chain" (semi-Markov). */ untriggered: "skip" | "chain";
-  /** ω_dv in the reward: "signed" (paper eq. 5) or "absolute". */ reward_deviation: "signed" | "absolute";
-  /** With chained drops: one learning episode per "trial" or per "drop". */ chained_episode: "trial" | "drop";
-  /** Extension: the step duration as a second state feature in this many bins (1: off), first bin edge and width, s. */
-  duration_bins: number; duration_min: number; duration_step: number;
-}
-export interface TrialSetup {
-  steps_before_drop: number; max_steps: number; explore_trials: number;
-  /** Step-downs per trial (1); more are chained, each scheduled a drawn gap (s) after the previous landing. */
-  drops_per_trial: number; drop_gap_min: number; drop_gap_max: number;
-  /** After a trial without a fall: start "on_cycle" or "where_left". */ start: "on_cycle" | "where_left";
-}
-/** A step-down of the floor: beyond `position` (m) the floor is `height` (m) lower. */
-export interface StepDown { position: number; height: number; }
-/** A (partial) configuration: missing fields take the defaults; unknown fields throw. */
-export interface SimConfigInput {
-  walker?: Partial<WalkerParams>;
-  pd?: Partial<PdParams>;
-  options?: Partial<SimOptions>;
-  learning?: Partial<Omit<LearningParams, "sarsa">> & { sarsa?: Partial<SarsaParams> };
-  trial?: Partial<TrialSetup>;
-  terrain?: StepDown[];
-  mode?: ControllerMode;
-  /** Seed of every random draw, an integer in [0, 2^53 − 1]. */ seed?: number;
-  restart_after_fall?: boolean;
-  /** Step-down of each restarted/trained trial, m (several: one drawn per trial). */ trial_drops?: number[];
-  /** Trials end on convergence and at the step cap in every mode (default: only while learning). */ end_trials?: boolean;
-}
-/** A complete configuration, as returned by `config()` and `defaultConfig()`. */
-export interface SimConfig {
-  walker: WalkerParams; pd: PdParams; options: SimOptions; learning: LearningParams; trial: TrialSetup;
-  terrain: StepDown[]; mode: ControllerMode; seed: number; restart_after_fall: boolean; trial_drops: number[];
-  end_trials: boolean;
-}
-export type FailureKind = "fell_forward" | "fell_backward" | "flight";
-/** One finished trial; `averageReward` is its P (paper eq. 6). */
-export interface TrialSummary {
-  index: number; /** m */ drop: number; steps: number; averageReward: number;
-  failure: FailureKind | null; converged: boolean;
-}
-/** A heel strike: ω_dv (rad/s) and the pulse φ_act (rad) the controller chose; positions in m, times in s. */
-export interface HeelStrikeEvent {
-  type: "heelStrike"; time: number; step: number; omegaDv: number; phiAct: number; drop: number;
-  stanceRate: number; stepLength: number; stepDuration: number; contactX: number; contactY: number;
-  hipX: number; hipY: number; scuffDepth: number; frictionNeeded: number;
-}
-/** A fall, with its kind and the detected cause. */
-export interface FallEvent {
-  type: "fall"; time: number; kind: FailureKind;
-  cause: "stance_angle_limit" | "step_time_limit" | "stance_rate_zero" | "negative_contact_force" | "impact_pulls"
-    | "impact_reverses" | "trailing_foot_stuck" | "scuffing";
-  stanceAngle: number; stanceRate: number;
-}
-export type TrialEndEvent = { type: "trialEnd" } & TrialSummary;
-export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;
-/** The nominal limit cycle of the PD gait. */
-export interface NominalGait {
-  /** ω*_st, rad/s */ omegaSt: number; /** s */ period: number; /** m */ stepLength: number;
-  /** m/s */ speed: number; floquetModuli: number[]; stable: boolean;
-}
-"#;
+const TS_TYPES: &'static str = include_str!("types.d.ts");
 
 /// Indices into the array filled by `Simulation.drawState` (the `DrawIndex.Length` entries of
 /// one frame). Positions are in the floor frame, m (x along the walk, y up); angles rad.
@@ -522,23 +420,13 @@ impl Simulation {
     /// The nominal limit cycle of the PD gait (ω*_st, period, step length, speed, Floquet moduli).
     #[wasm_bindgen(unchecked_return_type = "NominalGait")]
     pub fn nominal(&self) -> Result<JsValue, js_sys::Error> {
-        #[derive(serde::Serialize)]
-        #[serde(rename_all = "camelCase")]
-        struct Nominal<'a> {
-            omega_st: f64,
-            period: f64,
-            step_length: f64,
-            speed: f64,
-            floquet_moduli: &'a [f64],
-            stable: bool,
-        }
         let c = self.inner.nominal();
-        to_js(&Nominal {
+        to_js(&shapes::NominalGait {
             omega_st: c.omega_st,
             period: c.period,
             step_length: c.step_length,
             speed: c.speed,
-            floquet_moduli: &c.floquet_moduli,
+            floquet_moduli: c.floquet_moduli.clone(),
             stable: c.stable,
         })
     }

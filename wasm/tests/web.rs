@@ -6,6 +6,7 @@ use biped_core::experiments::feedback_rule_policy;
 use biped_core::golden::GOLDEN_DIGEST;
 use biped_core::sarsa::QTable;
 use biped_core::SimConfig;
+use biped_wasm::shapes::JsEvent;
 use biped_wasm::{golden_digest, DrawIndex, Simulation};
 use js_sys::{Array, Float64Array, Reflect, Uint8Array, JSON};
 use wasm_bindgen::{JsCast, JsValue};
@@ -311,15 +312,28 @@ fn reconfigure_merges_and_keeps_the_policy() {
 
 #[wasm_bindgen_test]
 fn events_are_plain_objects_with_the_declared_fields() {
-    let mut sim = Simulation::new(Some(js(r#"{"terrain":[{"position":0.5,"height":0.036}]}"#))).unwrap();
-    let evs = events(&mut sim, 4.0);
-    let s = &of_type(&evs, "heelStrike")[0];
-    for key in ["time", "step", "omegaDv", "phiAct", "drop", "stanceRate", "stepLength", "contactX", "hipY"] {
-        assert!(get(s, key).as_f64().is_some(), "heelStrike.{key}");
+    // The objects js/events.js builds are, key for key and value for value, the serde shapes the
+    // TypeScript declarations are generated from (biped_wasm::shapes), for the core's events.
+    let config = r#"{"terrain":[{"position":0.5,"height":0.036}],"restart_after_fall":true,"end_trials":true}"#;
+    let mut sim = Simulation::new(Some(js(config))).unwrap();
+    let evs = events(&mut sim, 6.0);
+    let mut core = biped_core::Simulation::new(serde_json::from_str(config).unwrap()).unwrap();
+    let mut reference = Vec::new();
+    for _ in 0..360 {
+        core.advance_into(1.0 / 60.0, &mut reference).unwrap();
+    }
+    assert_eq!(evs.len(), reference.len());
+    let json = |v: &JsValue| JSON::stringify(v).unwrap().as_string().unwrap();
+    let shape = serde_wasm_bindgen::Serializer::json_compatible();
+    for (built, core_event) in evs.iter().zip(&reference) {
+        let expected = serde::Serialize::serialize(&JsEvent::from(core_event), &shape).unwrap();
+        assert_eq!(json(built), json(&expected));
+    }
+    for ty in ["heelStrike", "fall", "trialEnd"] {
+        assert!(!of_type(&evs, ty).is_empty(), "a {ty} event");
     }
     let f = &of_type(&evs, "fall")[0];
     assert!(["fell_forward", "fell_backward", "flight"].contains(&text(f, "kind").as_str()));
-    assert!(!text(f, "cause").is_empty());
     assert!(f.dyn_ref::<js_sys::Object>().is_some());
 }
 

@@ -1,0 +1,608 @@
+// Generated from the serde types of biped-core and biped-wasm (wasm/src/typescript.rs):
+// `cargo run -p biped-wasm --example write_types` rewrites this file. Do not edit.
+
+/** Everything that defines a simulation. */
+export interface SimConfig {
+  /** Mechanics. */
+  walker: WalkerParams;
+  /** PD hip controller. */
+  pd: PdParams;
+  /** Contact, failure and integrator settings. */
+  options: SimOptions;
+  /** Learning controller. */
+  learning: LearningParams;
+  /** Trial set-up (used when trials restart). */
+  trial: TrialSetup;
+  /** Step-downs of the floor. */
+  terrain: StepDown[];
+  /** Controller mode. */
+  mode: ControllerMode;
+  /** Seed of every random draw (exploration, tie-breaks, random trial heights). */
+  seed: number;
+  /** After a fall, start a new trial on the limit cycle (a long run becomes an experiment). */
+  restart_after_fall: boolean;
+  /** Step-down of each restarted trial, m (0: none). Several values: one drawn per trial. */
+  trial_drops: number[];
+  /**
+   * Trials also end on convergence and at the step cap in every controller mode (by default
+   * only while learning): a PD or learned-policy walk then runs the same step-down trials as
+   * the offline runner, and hosts read their outcome instead of re-deriving it.
+   */
+  end_trials: boolean;
+}
+
+/** Mechanical parameters of the planar two-link walker with circular feet. */
+export interface WalkerParams {
+  /** Leg length from hip to sole, m (paper: 0.4). */
+  leg_length: number;
+  /** Radius of the circular foot, m (paper: 0.1). */
+  foot_radius: number;
+  /** Mass of one leg, kg (paper: 1.0). */
+  leg_mass: number;
+  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). */
+  leg_inertia: number;
+  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). */
+  leg_com: number;
+  /** Point mass at the hip, kg (open; default 2.75). */
+  hip_mass: number;
+  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). */
+  slope: number;
+  /** Gravitational acceleration, m/s² (default 9.81). */
+  gravity: number;
+}
+
+/** The PD hip controller of the paper's eq. (1): τ = kp (φ_d + φ_act − φ_r) − kd φ_r'. */
+export interface PdParams {
+  /** Proportional gain, N·m/rad (calibrated default 3). */
+  kp: number;
+  /** Derivative gain, N·m·s/rad (calibrated default 0.3). */
+  kd: number;
+  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). */
+  phi_d: number;
+  /** No hip torque at all (passive dynamic walking, e.g. down a slope). */
+  passive: boolean;
+}
+
+/** Contact, failure-detection and integrator settings of the hybrid simulation. */
+export interface SimOptions {
+  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. */
+  phi_min: number;
+  /** Stance angle beyond which the walker has fallen forward, rad. */
+  fall_angle: number;
+  /** A step lasting longer than this has failed (fallen forward, stalled), s. */
+  step_time_limit: number;
+  /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). */
+  scuff_is_failure: boolean;
+  /** Relative error tolerance of the integrator. */
+  rtol: number;
+  /** Absolute error tolerance of the integrator (rad, rad/s). */
+  atol: number;
+  /** Largest integrator step, s. */
+  max_step: number;
+}
+
+/** Parameters of the learning controller and of its reward. */
+export interface LearningParams {
+  /** Sarsa(λ) parameters (α 0.5, γ 0.9, λ 0.5, ε 0.3, T 10, replacing traces). */
+  sarsa: SarsaParams;
+  /** Lowest interval boundary of ω_dv, rad/s (paper: −2.0). */
+  state_min: number;
+  /** Highest interval boundary of ω_dv, rad/s (paper: 2.0). */
+  state_max: number;
+  /** Width of a state interval, rad/s (paper: 0.1). */
+  state_step: number;
+  /** Number of actions: φ_act = i · action_step for i in 0..n_actions (paper: 21). */
+  n_actions: number;
+  /** Spacing of the actions, rad (paper: 0.1). */
+  action_step: number;
+  /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). */
+  trigger: number;
+  /**
+   * Duration of the rectangular set-point pulse from the heel strike, s (open; 0.1).
+   * Zero or less means "until the next heel strike".
+   */
+  pulse_duration: number;
+  /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). */
+  reward_constant: number;
+  /** Reward of a failure (paper: −100). */
+  failure_reward: number;
+  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). */
+  converge_threshold: number;
+  /** Consecutive converged steps that end a trial (paper: 10). */
+  converge_steps: number;
+  /** What the return to the limit cycle is worth to the pending action (faithful: terminal). */
+  converged_value: ConvergedValue;
+  /** What a trial cut by the step cap is worth (faithful reading so far: terminal). */
+  truncation: Truncation;
+  /** How steps on which the agent is not triggered enter the pending transition. */
+  untriggered: Untriggered;
+  /** How ω_dv enters the step reward (paper eq. 5: signed). */
+  reward_deviation: RewardDeviation;
+  /** With chained drops: one learning episode per trial, or one per drop. */
+  chained_episode: ChainedEpisode;
+  /**
+   * A second state feature (extension, not in the paper): the duration of the step that just
+   * ended, in this many bins (1: no feature, the paper's state).
+   */
+  duration_bins: number;
+  /** Upper edge of the first duration bin, s (shorter steps fall in it). */
+  duration_min: number;
+  /** Width of the middle duration bins, s (the last bin takes every longer step). */
+  duration_step: number;
+}
+
+/** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
+export interface SarsaParams {
+  /** Learning rate α, in (0, 1] (default 0.5). */
+  alpha: number;
+  /** Discount factor γ per step, in [0, 1] (default 0.9). */
+  gamma: number;
+  /** Trace decay λ, in [0, 1] (default 0.5). */
+  lambda: number;
+  /**
+   * Probability ε of a Boltzmann (exploratory) draw instead of the greedy action, in [0, 1]
+   * (default 0.3).
+   */
+  epsilon: number;
+  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). */
+  temperature: number;
+  /** Eligibility trace kind (default replacing). */
+  traces: TraceKind;
+  /** Greedy tie rule (default random). */
+  tie_break: TieBreak;
+}
+
+/** How the eligibility trace of the visited pair is updated. */
+export type TraceKind =
+  /** `e(s,a) ← 1` after decay (replacing traces). */
+  | "replacing"
+  /** `e(s,a) ← e(s,a) + 1` after decay (accumulating traces). */
+  | "accumulating";
+
+/** How ties between greedy actions are broken. */
+export type TieBreak =
+  /** Uniformly among the tied actions, with one draw from the agent's RNG. */
+  | "random"
+  /** The lowest tied action index; no draw. */
+  | "lowest_index"
+  /** A row never updated (all zero) gives action 0 (for the walker: no pulse, PD alone); other ties are broken uniformly as `Random`. */
+  | "unvisited_zero";
+
+/** The value of a trial's return to the limit cycle, for the pending action. */
+export type ConvergedValue =
+  /** A terminal transition: the target is the reward alone (the faithful reading; it pays an action that keeps ω_dv above the trigger ≈ r/(1 − γ) but one that converges only r). */
+  | "terminal"
+  /** The value of walking on along the nominal gait: target r + γⁿ · c/(1 − γ), with c the reward constant (the reward of a nominal step). */
+  | "walk_on";
+
+/** The value of a trial cut by the step cap. */
+export type Truncation =
+  /** Closed as if terminal (target r). */
+  | "terminal"
+  /** Truncated, not terminated (as Gymnasium separates them): bootstrapped with the greedy value of the current state, or the nominal gait's c/(1 − γ) when not triggered. */
+  | "bootstrap";
+
+/** How untriggered steps (ω_dv ≤ trigger) enter the pending transition. */
+export type Untriggered =
+  /** Skipped: the transition's reward is that of the step right after the action, and it bootstraps with γ at the next decision (the faithful reading). */
+  | "skip"
+  /** Chained into one semi-Markov step: reward Σ γʲ r_j over the n steps, bootstrap γⁿ. */
+  | "chain";
+
+/** How ω_dv enters the step reward c − φ_act(k−1) − dev(ω_dv(k)). */
+export type RewardDeviation =
+  /** dev = ω_dv (paper eq. 5: a slow step earns more). */
+  | "signed"
+  /** dev = |ω_dv| (too slow and too fast cost alike). */
+  | "absolute";
+
+/** Learning episodes of a trial with chained drops. */
+export type ChainedEpisode =
+  /** The trial is one episode: the return of an action includes the later, exogenous drops. */
+  | "trial"
+  /** Each drop starts an episode: when the next drop is scheduled, the pending action is truncated (bootstrapped as by `Truncation::Bootstrap`), so its value is that of the recovery it led to, not of drops that no action could have prevented. */
+  | "drop";
+
+/** How a trial is set up (the paper's open choices, as named parameters). */
+export interface TrialSetup {
+  /** Heel strikes on the level floor before the landing on the lowered floor (open; 2). */
+  steps_before_drop: number;
+  /** A trial that neither falls nor converges ends after this many steps (counted as not fallen). */
+  max_steps: number;
+  /**
+   * In a running simulation that learns online, exploration ε is set to 0 once this many
+   * trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring.
+   */
+  explore_trials: number;
+  /**
+   * Step-downs per trial (paper: 1). With more, each further drop is scheduled at the first
+   * heel strike at least a drawn gap after the previous landing, from whatever state the
+   * walker is in ("chained drops").
+   */
+  drops_per_trial: number;
+  /** Shortest gap between a landing on a lowered floor and the scheduling of the next drop, s. */
+  drop_gap_min: number;
+  /** Longest such gap, s (drawn uniformly in [min, max]). */
+  drop_gap_max: number;
+  /** Where a trial starts after a trial that did not fall. */
+  start: TrialStart;
+}
+
+/** Where a trial following a fall-free trial starts. */
+export type TrialStart =
+  /** Every trial starts on the nominal limit cycle (the paper's reading). */
+  | "on_cycle"
+  /** A trial starts where the previous one ended; only a fall restarts on the cycle. */
+  | "where_left";
+
+/** One step-down: beyond `position` the floor is `height` lower. */
+export interface StepDown {
+  /** Position of the edge along the walk (slope frame x), m. */
+  position: number;
+  /** How much lower the floor is beyond the edge, m (≥ 0). */
+  height: number;
+}
+
+/** Which controller drives the hip set-point. */
+export type ControllerMode =
+  /** The PD controller alone. */
+  | "pd"
+  /** PD plus the learned policy, greedy (no exploration, no learning). */
+  | "learned"
+  /** PD plus Sarsa(λ) learning online (exploring, updating). */
+  | "learning"
+  /** PD plus an offset set from outside (host-side controller). */
+  | "external";
+
+/** One finished trial; `averageReward` is its P (paper eq. 6). */
+export interface TrialSummary {
+  /** Trial number since the simulation started (0-based). */
+  index: number;
+  /** The (first) step-down of the trial, m. */
+  drop: number;
+  /** Steps taken (rewards received, including the failure). */
+  steps: number;
+  /** Average reward per step P (paper eq. 6). */
+  averageReward: number;
+  /** How it fell, if it did. */
+  failure: FailureKind | null;
+  /** Whether it converged back to the limit cycle (|ω_dv| below the threshold for the steps asked). */
+  converged: boolean;
+}
+
+/**
+ * How a walk failed. Every adapter uses its one serde name (`FailureKind::name`) and its one
+ * integer code (`FailureKind::code`).
+ */
+export type FailureKind =
+  /** Fell forward: stance angle beyond the limit, or no heel strike within the time limit. */
+  | "fell_forward"
+  /** Fell backward: the stance leg stopped and turned back before the heel strike. */
+  | "fell_backward"
+  /** "Running": the vertical contact force turned negative (the stance foot would lift off). */
+  | "flight";
+
+/** A heel strike: ω_dv and the pulse φ_act the controller chose; positions in m, times in s. */
+export interface HeelStrikeEvent {
+  /** `"heelStrike"`. */
+  type: "heelStrike";
+  /** Time of the impact, s. */
+  time: number;
+  /** Number of this step since the start (1 for the first heel strike). */
+  step: number;
+  /** Stance rate after the impact minus the nominal ω*_st, rad/s. */
+  omegaDv: number;
+  /** Set-point pulse chosen for this step, rad (0: none). */
+  phiAct: number;
+  /** How much lower the new stance floor is than the old one, m (0: level). */
+  drop: number;
+  /** Stance rate just after the impact, rad/s. */
+  stanceRate: number;
+  /** Distance from the previous footprint (touch-down point) to this one, m. */
+  stepLength: number;
+  /** Duration of the step that ended here, s. */
+  stepDuration: number;
+  /** Contact point of the new stance foot, x, m. */
+  contactX: number;
+  /** Contact point of the new stance foot, y, m. */
+  contactY: number;
+  /** Hip x at the impact, m. */
+  hipX: number;
+  /** Hip y at the impact, m. */
+  hipY: number;
+  /** Deepest penetration of the swing sole below the floor during the step (scuffing), m. */
+  scuffDepth: number;
+  /** Largest |tangential/normal| force ratio at the stance foot seen at integrator nodes. */
+  frictionNeeded: number;
+}
+
+/** A fall, with its kind and the detected cause. */
+export interface FallEvent {
+  /** `"fall"`. */
+  type: "fall";
+  /** Time of the detected failure, s. */
+  time: number;
+  /** How it fell. */
+  kind: FailureKind;
+  /** What was detected. */
+  cause: FailureCause;
+  /** Stance leg angle at the failure, rad. */
+  stanceAngle: number;
+  /** Stance leg rate at the failure, rad/s. */
+  stanceRate: number;
+}
+
+/**
+ * The detail behind a failure. One serde name (`FailureCause::name`) and one integer code
+ * (`FailureCause::code`) for every adapter.
+ */
+export type FailureCause =
+  /** The stance angle passed `SimOptions::fall_angle`. */
+  | "stance_angle_limit"
+  /** No heel strike within `SimOptions::step_time_limit`. */
+  | "step_time_limit"
+  /** The stance rate crossed zero. */
+  | "stance_rate_zero"
+  /** The normal contact force crossed zero during the swing. */
+  | "negative_contact_force"
+  /** The impact impulse would pull the floor (it must push). */
+  | "impact_pulls"
+  /** After the impact the new stance leg rotates backwards. */
+  | "impact_reverses"
+  /** After the impact the trailing foot would move into the floor. */
+  | "trailing_foot_stuck"
+  /** The swing sole passed below the floor (only with `scuff_is_failure`). */
+  | "scuffing";
+
+/** The end of a trial (in a simulation that ends trials), with its summary. */
+export interface TrialEndEvent {
+  /** `"trialEnd"`. */
+  type: "trialEnd";
+  /** Trial number since the simulation started (0-based). */
+  index: number;
+  /** The (first) step-down of the trial, m. */
+  drop: number;
+  /** Steps taken (rewards received, including the failure). */
+  steps: number;
+  /** Average reward per step P (paper eq. 6). */
+  averageReward: number;
+  /** How it fell, if it did. */
+  failure: FailureKind | null;
+  /** Whether it converged back to the limit cycle. */
+  converged: boolean;
+}
+
+/** The nominal limit cycle of the PD gait. */
+export interface NominalGait {
+  /** Stance rate just after the heel strike ω*_st, rad/s. */
+  omegaSt: number;
+  /** Step period, s. */
+  period: number;
+  /** Step length, m. */
+  stepLength: number;
+  /** Walking speed, m/s. */
+  speed: number;
+  /** Moduli of the Floquet multipliers, largest first. */
+  floquetModuli: number[];
+  /** Whether every multiplier lies inside the unit circle. */
+  stable: boolean;
+}
+
+/**
+ * Everything that defines a simulation.
+ * 
+ * The input form of `SimConfig`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface SimConfigInput {
+  /** Mechanics. */
+  walker?: WalkerParamsInput;
+  /** PD hip controller. */
+  pd?: PdParamsInput;
+  /** Contact, failure and integrator settings. */
+  options?: SimOptionsInput;
+  /** Learning controller. */
+  learning?: LearningParamsInput;
+  /** Trial set-up (used when trials restart). */
+  trial?: TrialSetupInput;
+  /** Step-downs of the floor. */
+  terrain?: StepDownInput[];
+  /** Controller mode. */
+  mode?: ControllerMode;
+  /** Seed of every random draw (exploration, tie-breaks, random trial heights). */
+  seed?: number;
+  /** After a fall, start a new trial on the limit cycle (a long run becomes an experiment). */
+  restart_after_fall?: boolean;
+  /** Step-down of each restarted trial, m (0: none). Several values: one drawn per trial. */
+  trial_drops?: number[];
+  /**
+   * Trials also end on convergence and at the step cap in every controller mode (by default
+   * only while learning): a PD or learned-policy walk then runs the same step-down trials as
+   * the offline runner, and hosts read their outcome instead of re-deriving it.
+   */
+  end_trials?: boolean;
+}
+
+/**
+ * Mechanical parameters of the planar two-link walker with circular feet.
+ * 
+ * The input form of `WalkerParams`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface WalkerParamsInput {
+  /** Leg length from hip to sole, m (paper: 0.4). */
+  leg_length?: number;
+  /** Radius of the circular foot, m (paper: 0.1). */
+  foot_radius?: number;
+  /** Mass of one leg, kg (paper: 1.0). */
+  leg_mass?: number;
+  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). */
+  leg_inertia?: number;
+  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). */
+  leg_com?: number;
+  /** Point mass at the hip, kg (open; default 2.75). */
+  hip_mass?: number;
+  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). */
+  slope?: number;
+  /** Gravitational acceleration, m/s² (default 9.81). */
+  gravity?: number;
+}
+
+/**
+ * The PD hip controller of the paper's eq. (1): τ = kp (φ_d + φ_act − φ_r) − kd φ_r'.
+ * 
+ * The input form of `PdParams`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface PdParamsInput {
+  /** Proportional gain, N·m/rad (calibrated default 3). */
+  kp?: number;
+  /** Derivative gain, N·m·s/rad (calibrated default 0.3). */
+  kd?: number;
+  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). */
+  phi_d?: number;
+  /** No hip torque at all (passive dynamic walking, e.g. down a slope). */
+  passive?: boolean;
+}
+
+/**
+ * Contact, failure-detection and integrator settings of the hybrid simulation.
+ * 
+ * The input form of `SimOptions`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface SimOptionsInput {
+  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. */
+  phi_min?: number;
+  /** Stance angle beyond which the walker has fallen forward, rad. */
+  fall_angle?: number;
+  /** A step lasting longer than this has failed (fallen forward, stalled), s. */
+  step_time_limit?: number;
+  /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). */
+  scuff_is_failure?: boolean;
+  /** Relative error tolerance of the integrator. */
+  rtol?: number;
+  /** Absolute error tolerance of the integrator (rad, rad/s). */
+  atol?: number;
+  /** Largest integrator step, s. */
+  max_step?: number;
+}
+
+/**
+ * Parameters of the learning controller and of its reward.
+ * 
+ * The input form of `LearningParams`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface LearningParamsInput {
+  /** Sarsa(λ) parameters (α 0.5, γ 0.9, λ 0.5, ε 0.3, T 10, replacing traces). */
+  sarsa?: SarsaParamsInput;
+  /** Lowest interval boundary of ω_dv, rad/s (paper: −2.0). */
+  state_min?: number;
+  /** Highest interval boundary of ω_dv, rad/s (paper: 2.0). */
+  state_max?: number;
+  /** Width of a state interval, rad/s (paper: 0.1). */
+  state_step?: number;
+  /** Number of actions: φ_act = i · action_step for i in 0..n_actions (paper: 21). */
+  n_actions?: number;
+  /** Spacing of the actions, rad (paper: 0.1). */
+  action_step?: number;
+  /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). */
+  trigger?: number;
+  /**
+   * Duration of the rectangular set-point pulse from the heel strike, s (open; 0.1).
+   * Zero or less means "until the next heel strike".
+   */
+  pulse_duration?: number;
+  /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). */
+  reward_constant?: number;
+  /** Reward of a failure (paper: −100). */
+  failure_reward?: number;
+  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). */
+  converge_threshold?: number;
+  /** Consecutive converged steps that end a trial (paper: 10). */
+  converge_steps?: number;
+  /** What the return to the limit cycle is worth to the pending action (faithful: terminal). */
+  converged_value?: ConvergedValue;
+  /** What a trial cut by the step cap is worth (faithful reading so far: terminal). */
+  truncation?: Truncation;
+  /** How steps on which the agent is not triggered enter the pending transition. */
+  untriggered?: Untriggered;
+  /** How ω_dv enters the step reward (paper eq. 5: signed). */
+  reward_deviation?: RewardDeviation;
+  /** With chained drops: one learning episode per trial, or one per drop. */
+  chained_episode?: ChainedEpisode;
+  /**
+   * A second state feature (extension, not in the paper): the duration of the step that just
+   * ended, in this many bins (1: no feature, the paper's state).
+   */
+  duration_bins?: number;
+  /** Upper edge of the first duration bin, s (shorter steps fall in it). */
+  duration_min?: number;
+  /** Width of the middle duration bins, s (the last bin takes every longer step). */
+  duration_step?: number;
+}
+
+/**
+ * Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`).
+ * 
+ * The input form of `SarsaParams`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface SarsaParamsInput {
+  /** Learning rate α, in (0, 1] (default 0.5). */
+  alpha?: number;
+  /** Discount factor γ per step, in [0, 1] (default 0.9). */
+  gamma?: number;
+  /** Trace decay λ, in [0, 1] (default 0.5). */
+  lambda?: number;
+  /**
+   * Probability ε of a Boltzmann (exploratory) draw instead of the greedy action, in [0, 1]
+   * (default 0.3).
+   */
+  epsilon?: number;
+  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). */
+  temperature?: number;
+  /** Eligibility trace kind (default replacing). */
+  traces?: TraceKind;
+  /** Greedy tie rule (default random). */
+  tie_break?: TieBreak;
+}
+
+/**
+ * How a trial is set up (the paper's open choices, as named parameters).
+ * 
+ * The input form of `TrialSetup`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface TrialSetupInput {
+  /** Heel strikes on the level floor before the landing on the lowered floor (open; 2). */
+  steps_before_drop?: number;
+  /** A trial that neither falls nor converges ends after this many steps (counted as not fallen). */
+  max_steps?: number;
+  /**
+   * In a running simulation that learns online, exploration ε is set to 0 once this many
+   * trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring.
+   */
+  explore_trials?: number;
+  /**
+   * Step-downs per trial (paper: 1). With more, each further drop is scheduled at the first
+   * heel strike at least a drawn gap after the previous landing, from whatever state the
+   * walker is in ("chained drops").
+   */
+  drops_per_trial?: number;
+  /** Shortest gap between a landing on a lowered floor and the scheduling of the next drop, s. */
+  drop_gap_min?: number;
+  /** Longest such gap, s (drawn uniformly in [min, max]). */
+  drop_gap_max?: number;
+  /** Where a trial starts after a trial that did not fall. */
+  start?: TrialStart;
+}
+
+/**
+ * One step-down: beyond `position` the floor is `height` lower.
+ * 
+ * The input form of `StepDown`: Every field is required; an unknown field throws.
+ */
+export interface StepDownInput {
+  /** Position of the edge along the walk (slope frame x), m. */
+  position: number;
+  /** How much lower the floor is beyond the edge, m (≥ 0). */
+  height: number;
+}
+
+/** An event of `Simulation.advance`, told apart by `type`. */
+export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;

@@ -1,0 +1,394 @@
+//! The TypeScript declarations of the plain data the package exchanges (`types.d.ts`, put into
+//! `biped_wasm.d.ts` by wasm-bindgen's `typescript_custom_section`), generated from the serde
+//! types themselves: the shapes are traced with serde-reflection (field names, renames, enum
+//! names as serde writes them), the doc comments and `#[serde(default)]` are read from the Rust
+//! sources with syn. Nothing is kept by hand: `cargo run -p biped-wasm --example write_types`
+//! rewrites the file, and a test fails when it is stale. Native only (not in the wasm module).
+
+use serde_reflection::{ContainerFormat, Format, Named, Registry, Tracer, TracerConfig, VariantFormat};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Path of the generated declarations, next to this file.
+pub fn types_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("src/types.d.ts")
+}
+
+/// The declarations, as `types_path()` should hold them.
+pub fn declarations() -> Result<String, String> {
+    let registry = trace()?;
+    let docs = read_docs()?;
+    Ok(render(&registry, &docs))
+}
+
+/// The serde types whose declarations are generated, roots first (the order of the file).
+const ROOTS: [&str; 6] = ["SimConfig", "TrialSummary", "HeelStrikeEvent", "FallEvent", "TrialEndEvent", "NominalGait"];
+/// The configuration, whose partial input form (`SimConfigInput`) is generated too.
+const CONFIG: &str = "SimConfig";
+
+fn trace() -> Result<Registry, String> {
+    let mut tracer = Tracer::new(TracerConfig::default());
+    let err = |what: &str, e: serde_reflection::Error| format!("tracing {what}: {e}");
+    // serde-reflection learns the variants of an enum only when the enum itself is traced: every
+    // enum of these types is listed (a new one makes `registry()` fail, naming it).
+    macro_rules! trace {
+        ($($t:ty),* $(,)?) => {
+            $(tracer.trace_simple_type::<$t>().map_err(|e| err(stringify!($t), e))?;)*
+        };
+    }
+    use biped_core::{learning, sarsa, simulation, trial, walker};
+    trace!(
+        simulation::ControllerMode,
+        walker::FailureKind,
+        walker::FailureCause,
+        sarsa::TraceKind,
+        sarsa::TieBreak,
+        learning::ConvergedValue,
+        learning::Truncation,
+        learning::Untriggered,
+        learning::RewardDeviation,
+        learning::ChainedEpisode,
+        trial::TrialStart,
+        crate::shapes::HeelStrikeTag,
+        crate::shapes::FallTag,
+        crate::shapes::TrialEndTag,
+    );
+    tracer.trace_simple_type::<biped_core::SimConfig>().map_err(|e| err("SimConfig", e))?;
+    tracer.trace_simple_type::<crate::shapes::TrialSummary>().map_err(|e| err("TrialSummary", e))?;
+    tracer.trace_simple_type::<crate::shapes::HeelStrikeEvent>().map_err(|e| err("HeelStrikeEvent", e))?;
+    tracer.trace_simple_type::<crate::shapes::FallEvent>().map_err(|e| err("FallEvent", e))?;
+    tracer.trace_simple_type::<crate::shapes::TrialEndEvent>().map_err(|e| err("TrialEndEvent", e))?;
+    tracer.trace_simple_type::<crate::shapes::NominalGait>().map_err(|e| err("NominalGait", e))?;
+    tracer.registry().map_err(|e| format!("serde-reflection registry: {e}"))
+}
+
+/// What the sources say about one struct or enum.
+#[derive(Default)]
+struct ItemDocs {
+    doc: String,
+    /// Fields (structs) or variants (enums) in declaration order: doc, `#[serde(default)]`.
+    members: Vec<(String, bool)>,
+    /// `#[serde(default)]` on the container: every field may be missing.
+    default: bool,
+}
+
+/// Docs of every struct and enum of the core's sources and of `shapes.rs`, by Rust name (all the
+/// items of one name, for the rare name used twice).
+fn read_docs() -> Result<BTreeMap<String, Vec<ItemDocs>>, String> {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![manifest.join("src/shapes.rs")];
+    collect_rs(&manifest.join("../core/src"), &mut files)?;
+    let mut out: BTreeMap<String, Vec<ItemDocs>> = BTreeMap::new();
+    for file in files {
+        let text = std::fs::read_to_string(&file).map_err(|e| format!("cannot read {}: {e}", file.display()))?;
+        let ast = syn::parse_file(&text).map_err(|e| format!("cannot parse {}: {e}", file.display()))?;
+        items_docs(&ast.items, &mut out);
+    }
+    Ok(out)
+}
+
+fn collect_rs(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), String> {
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("cannot read {}: {e}", dir.display()))?;
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for path in paths {
+        if path.is_dir() {
+            collect_rs(&path, out)?;
+        } else if path.extension().is_some_and(|x| x == "rs") {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+fn items_docs(items: &[syn::Item], out: &mut BTreeMap<String, Vec<ItemDocs>>) {
+    for item in items {
+        let (name, docs) = match item {
+            syn::Item::Struct(s) => {
+                let members = s.fields.iter().map(|f| (doc_of(&f.attrs), serde_default(&f.attrs))).collect();
+                (s.ident.to_string(), ItemDocs { doc: doc_of(&s.attrs), members, default: serde_default(&s.attrs) })
+            }
+            syn::Item::Enum(e) => {
+                let members = e.variants.iter().map(|v| (doc_of(&v.attrs), false)).collect();
+                (e.ident.to_string(), ItemDocs { doc: doc_of(&e.attrs), members, default: false })
+            }
+            syn::Item::Mod(m) => {
+                if let Some((_, inner)) = &m.content {
+                    items_docs(inner, out);
+                }
+                continue;
+            }
+            _ => continue,
+        };
+        out.entry(name).or_default().push(docs);
+    }
+}
+
+/// The `///` lines of an item, joined with newlines, trimmed.
+fn doc_of(attrs: &[syn::Attribute]) -> String {
+    let lines: Vec<String> = attrs
+        .iter()
+        .filter(|a| a.path().is_ident("doc"))
+        .filter_map(|a| match &a.meta {
+            syn::Meta::NameValue(syn::MetaNameValue {
+                value: syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(s), .. }),
+                ..
+            }) => Some(s.value().trim().to_string()),
+            _ => None,
+        })
+        .collect();
+    // Rustdoc links read as plain code in TypeScript.
+    lines.join("\n").trim().replace("[`", "`").replace("`]", "`")
+}
+
+/// Whether `#[serde(default ...)]` is among the attributes.
+fn serde_default(attrs: &[syn::Attribute]) -> bool {
+    let mut found = false;
+    for a in attrs.iter().filter(|a| a.path().is_ident("serde")) {
+        let _ = a.parse_nested_meta(|meta| {
+            if meta.path.is_ident("default") {
+                found = true;
+            }
+            // Skip a value (`= "..."`) so that parsing goes on.
+            if meta.input.peek(syn::Token![=]) {
+                let _: syn::Expr = meta.value()?.parse()?;
+            }
+            Ok(())
+        });
+    }
+    found
+}
+
+/// Docs of the container `name` whose member count is `n` (the one meant when a name is used twice).
+fn docs_for<'a>(docs: &'a BTreeMap<String, Vec<ItemDocs>>, name: &str, n: usize) -> Option<&'a ItemDocs> {
+    docs.get(name)?.iter().find(|d| d.members.len() == n)
+}
+
+/// A doc comment at `indent`, or nothing.
+fn comment(out: &mut String, doc: &str, indent: &str) {
+    if doc.is_empty() {
+        return;
+    }
+    let doc = doc.replace("*/", "*\u{200b}/");
+    if doc.contains('\n') {
+        let _ = writeln!(out, "{indent}/**");
+        for line in doc.lines() {
+            let _ = writeln!(out, "{indent} * {line}").map(|_| ());
+        }
+        let _ = writeln!(out, "{indent} */");
+    } else {
+        let _ = writeln!(out, "{indent}/** {doc} */");
+    }
+}
+
+/// The names a container's formats refer to, in order of appearance.
+fn referenced(format: &Format, out: &mut Vec<String>) {
+    match format {
+        Format::TypeName(n) => out.push(n.clone()),
+        Format::Option(f) | Format::Seq(f) | Format::TupleArray { content: f, .. } => referenced(f, out),
+        Format::Map { key, value } => {
+            referenced(key, out);
+            referenced(value, out);
+        }
+        Format::Tuple(fs) => fs.iter().for_each(|f| referenced(f, out)),
+        _ => {}
+    }
+}
+
+fn container_refs(c: &ContainerFormat) -> Vec<String> {
+    let mut out = Vec::new();
+    match c {
+        ContainerFormat::Struct(fields) => fields.iter().for_each(|f| referenced(&f.value, &mut out)),
+        ContainerFormat::NewTypeStruct(f) => referenced(f, &mut out),
+        ContainerFormat::TupleStruct(fs) => fs.iter().for_each(|f| referenced(f, &mut out)),
+        _ => {}
+    }
+    out
+}
+
+/// Containers reachable from `roots`, depth-first in field order (the order of the file).
+fn reachable(registry: &Registry, roots: &[&str]) -> Vec<String> {
+    fn visit(registry: &Registry, name: &str, seen: &mut BTreeSet<String>, out: &mut Vec<String>) {
+        if !seen.insert(name.to_string()) {
+            return;
+        }
+        out.push(name.to_string());
+        if let Some(c) = registry.get(name) {
+            for r in container_refs(c) {
+                visit(registry, &r, seen, out);
+            }
+        }
+    }
+    let (mut seen, mut out) = (BTreeSet::new(), Vec::new());
+    for r in roots {
+        visit(registry, r, &mut seen, &mut out);
+    }
+    out
+}
+
+/// A single-variant unit enum is a tag: written as its string literal.
+fn tag_literal(registry: &Registry, name: &str) -> Option<String> {
+    match registry.get(name)? {
+        ContainerFormat::Enum(variants) if variants.len() == 1 => {
+            let v = variants.values().next()?;
+            matches!(v.value, VariantFormat::Unit).then(|| format!("{:?}", v.name))
+        }
+        _ => None,
+    }
+}
+
+/// The TS type of a format; `input` names the input form of the structs in `inputs`.
+fn ts(registry: &Registry, format: &Format, inputs: Option<&BTreeSet<String>>) -> String {
+    match format {
+        Format::TypeName(n) => {
+            if let Some(lit) = tag_literal(registry, n) {
+                lit
+            } else if inputs.is_some_and(|i| i.contains(n)) {
+                format!("{n}Input")
+            } else {
+                n.clone()
+            }
+        }
+        Format::Unit => "null".into(),
+        Format::Bool => "boolean".into(),
+        Format::Str | Format::Char => "string".into(),
+        Format::Bytes => "Uint8Array".into(),
+        Format::Option(f) => format!("{} | null", ts(registry, f, inputs)),
+        Format::Seq(f) | Format::TupleArray { content: f, .. } => {
+            let inner = ts(registry, f, inputs);
+            if inner.contains(' ') {
+                format!("({inner})[]")
+            } else {
+                format!("{inner}[]")
+            }
+        }
+        Format::Map { value, .. } => format!("Record<string, {}>", ts(registry, value, inputs)),
+        Format::Tuple(fs) => format!("[{}]", fs.iter().map(|f| ts(registry, f, inputs)).collect::<Vec<_>>().join(", ")),
+        Format::Variable(_) => "unknown".into(),
+        // Every integer and float is a JS number (the seed is checked against 2^53 − 1).
+        _ => "number".into(),
+    }
+}
+
+fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>) -> String {
+    let mut out = String::from(
+        "// Generated from the serde types of biped-core and biped-wasm (wasm/src/typescript.rs):\n\
+         // `cargo run -p biped-wasm --example write_types` rewrites this file. Do not edit.\n",
+    );
+    let names = reachable(registry, &ROOTS);
+    // The structs of the configuration, which have an input form (fields of a defaulted struct
+    // may be missing; a struct without defaults is the same in both forms).
+    let config_structs: BTreeSet<String> = reachable(registry, &[CONFIG])
+        .into_iter()
+        .filter(|n| matches!(registry.get(n), Some(ContainerFormat::Struct(_))))
+        .collect();
+    for name in &names {
+        let Some(container) = registry.get(name) else { continue };
+        match container {
+            ContainerFormat::Struct(fields) => {
+                render_struct(&mut out, registry, docs, name, fields, None);
+            }
+            ContainerFormat::Enum(variants) if tag_literal(registry, name).is_none() => {
+                let d = docs_for(docs, name, variants.len());
+                out.push('\n');
+                comment(&mut out, d.map_or("", |d| d.doc.as_str()), "");
+                let mut lines = Vec::new();
+                for (i, v) in variants.values().enumerate() {
+                    let vdoc = d.and_then(|d| d.members.get(i)).map_or("", |m| m.0.as_str());
+                    let vdoc = vdoc.replace('\n', " ");
+                    lines.push(if vdoc.is_empty() {
+                        format!("  | {:?}", v.name)
+                    } else {
+                        format!("  /** {vdoc} */\n  | {:?}", v.name)
+                    });
+                }
+                let _ = writeln!(out, "export type {name} =\n{};", lines.join("\n"));
+            }
+            _ => {}
+        }
+    }
+    for name in reachable(registry, &[CONFIG]) {
+        if let Some(ContainerFormat::Struct(fields)) = registry.get(&name) {
+            render_struct(&mut out, registry, docs, &name, fields, Some(&config_structs));
+        }
+    }
+    let (union, members) = crate::shapes::SIM_EVENT_UNION;
+    let _ = writeln!(out, "\n/** An event of `Simulation.advance`, told apart by `type`. */");
+    let _ = writeln!(out, "export type {union} = {};", members.join(" | "));
+    out
+}
+
+/// One interface: the full form, or with `inputs` the input form `{name}Input` (optional fields
+/// where serde has a default, nested structs in their input form).
+fn render_struct(
+    out: &mut String,
+    registry: &Registry,
+    docs: &BTreeMap<String, Vec<ItemDocs>>,
+    name: &str,
+    fields: &[Named<Format>],
+    inputs: Option<&BTreeSet<String>>,
+) {
+    let d = docs_for(docs, name, fields.len());
+    out.push('\n');
+    let doc = d.map_or(String::new(), |d| d.doc.clone());
+    let title = match inputs {
+        Some(_) => {
+            let note = if d.is_some_and(|d| d.default) {
+                "Missing fields take their defaults; an unknown field throws."
+            } else {
+                "Every field is required; an unknown field throws."
+            };
+            comment(out, &format!("{doc}\n\nThe input form of `{name}`: {note}"), "");
+            format!("{name}Input")
+        }
+        None => {
+            comment(out, &doc, "");
+            name.to_string()
+        }
+    };
+    let _ = writeln!(out, "export interface {title} {{");
+    for (i, f) in fields.iter().enumerate() {
+        let member = d.and_then(|d| d.members.get(i));
+        comment(out, member.map_or("", |m| m.0.as_str()), "  ");
+        let optional = inputs.is_some() && (d.is_some_and(|d| d.default) || member.is_some_and(|m| m.1));
+        let _ = writeln!(out, "  {}{}: {};", f.name, if optional { "?" } else { "" }, ts(registry, &f.value, inputs));
+    }
+    out.push_str("}\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_committed_declarations_are_the_generated_ones() {
+        let generated = declarations().expect("the declarations generate");
+        let committed = std::fs::read_to_string(types_path()).unwrap_or_default();
+        assert!(
+            generated == committed,
+            "wasm/src/types.d.ts is stale: run `cargo run -p biped-wasm --example write_types`"
+        );
+    }
+
+    #[test]
+    fn the_declarations_name_every_configuration_field_with_its_doc() {
+        let text = declarations().unwrap();
+        for s in [
+            "export interface SimConfig {",
+            "export interface SimConfigInput {",
+            "  pd?: PdParamsInput;",
+            "  terrain?: StepDownInput[];",
+            "export interface StepDownInput {\n",
+            "  mode: ControllerMode;",
+            "  failure: FailureKind | null;",
+            "  type: \"heelStrike\";",
+            "export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;",
+        ] {
+            assert!(text.contains(s), "declares `{s}`:\n{text}");
+        }
+        // StepDown has no serde default: its input fields are required.
+        let step_down = text.split("export interface StepDownInput {").nth(1).unwrap();
+        assert!(step_down.split('}').next().unwrap().contains("  height: number;"));
+    }
+}
