@@ -148,7 +148,7 @@ else
   npm_msg="installed"
 fi
 wasm_opt_v="$("$WEB_DIR/node_modules/.bin/wasm-opt" --version)" || die "tests/web/node_modules/.bin/wasm-opt --version failed"
-log npm "$npm_msg (playwright-core, binaryen: $wasm_opt_v)"
+log npm "$npm_msg (playwright-core, publint, @arethetypeswrong/cli, binaryen: $wasm_opt_v)"
 
 # ---------------------------------------------------------------- 5. Python
 py_check() {
