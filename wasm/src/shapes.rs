@@ -143,27 +143,20 @@ pub struct FallEvent {
     pub stance_rate: f64,
 }
 
-/// The end of a trial (in a simulation that ends trials), with its summary.
+/// The end of a trial (in a simulation that ends trials): the tag, then its summary's fields.
+/// Declared in TypeScript as `{ type: "trialEnd" } & TrialSummary` ([`TRIAL_END_EVENT`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-#[cfg_attr(not(target_arch = "wasm32"), derive(serde::Deserialize))]
-#[serde(rename_all = "camelCase")]
 pub struct TrialEndEvent {
     /// `"trialEnd"`.
     #[serde(rename = "type")]
     pub tag: TrialEndTag,
-    /// Trial number since the simulation started (0-based).
-    pub index: u32,
-    /// The (first) step-down of the trial, m.
-    pub drop: f64,
-    /// Steps taken (rewards received, including the failure).
-    pub steps: u32,
-    /// Average reward per step P (paper eq. 6).
-    pub average_reward: f64,
-    /// How it fell, if it did.
-    pub failure: Option<FailureKind>,
-    /// Whether it converged back to the limit cycle.
-    pub converged: bool,
+    /// The trial's summary.
+    #[serde(flatten)]
+    pub summary: TrialSummary,
 }
+
+/// The TypeScript declaration of [`TrialEndEvent`]: name, tag type and the flattened summary.
+pub const TRIAL_END_EVENT: (&str, &str, &str) = ("TrialEndEvent", "TrialEndTag", "TrialSummary");
 
 /// The members of the `SimEvent` union that `Simulation.advance` returns.
 pub const SIM_EVENT_UNION: (&str, [&str; 3]) = ("SimEvent", ["HeelStrikeEvent", "FallEvent", "TrialEndEvent"]);
@@ -209,15 +202,9 @@ impl From<&SimEvent> for JsEvent {
                 stance_angle: f.state.q1,
                 stance_rate: f.state.q1d,
             }),
-            SimEvent::TrialEnded(t) => Self::TrialEnd(TrialEndEvent {
-                tag: TrialEndTag::TrialEnd,
-                index: t.index,
-                drop: t.drop,
-                steps: t.steps,
-                average_reward: t.average_reward,
-                failure: t.failure,
-                converged: t.converged,
-            }),
+            SimEvent::TrialEnded(t) => {
+                Self::TrialEnd(TrialEndEvent { tag: TrialEndTag::TrialEnd, summary: TrialSummary::from(t) })
+            }
         }
     }
 }

@@ -354,24 +354,6 @@ export type FailureCause =
   /** The swing sole passed below the floor (only with `scuff_is_failure`). */
   | "scuffing";
 
-/** The end of a trial (in a simulation that ends trials), with its summary. */
-export interface TrialEndEvent {
-  /** `"trialEnd"`. */
-  type: "trialEnd";
-  /** Trial number since the simulation started (0-based). */
-  index: number;
-  /** The (first) step-down of the trial, m. */
-  drop: number;
-  /** Steps taken (rewards received, including the failure). */
-  steps: number;
-  /** Average reward per step P (paper eq. 6). */
-  averageReward: number;
-  /** How it fell, if it did. */
-  failure: FailureKind | null;
-  /** Whether it converged back to the limit cycle. */
-  converged: boolean;
-}
-
 /** The nominal limit cycle of the PD gait. */
 export interface NominalGait {
   /** Stance rate just after the heel strike ω*_st, rad/s. */
@@ -603,6 +585,12 @@ export interface StepDownInput {
   /** How much lower the floor is beyond the edge, m (≥ 0). */
   height: number;
 }
+
+/**
+ * The end of a trial (in a simulation that ends trials): the tag, then its summary's fields.
+ * Declared in TypeScript as `{ type: "trialEnd" } & TrialSummary` (`TRIAL_END_EVENT`).
+ */
+export type TrialEndEvent = { type: "trialEnd" } & TrialSummary;
 
 /** An event of `Simulation.advance`, told apart by `type`. */
 export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;

@@ -23,7 +23,7 @@ pub fn declarations() -> Result<String, String> {
 }
 
 /// The serde types whose declarations are generated, roots first (the order of the file).
-const ROOTS: [&str; 6] = ["SimConfig", "TrialSummary", "HeelStrikeEvent", "FallEvent", "TrialEndEvent", "NominalGait"];
+const ROOTS: [&str; 5] = ["SimConfig", "TrialSummary", "HeelStrikeEvent", "FallEvent", "NominalGait"];
 /// The configuration, whose partial input form (`SimConfigInput`) is generated too.
 const CONFIG: &str = "SimConfig";
 
@@ -58,7 +58,6 @@ fn trace() -> Result<Registry, String> {
     tracer.trace_simple_type::<crate::shapes::TrialSummary>().map_err(|e| err("TrialSummary", e))?;
     tracer.trace_simple_type::<crate::shapes::HeelStrikeEvent>().map_err(|e| err("HeelStrikeEvent", e))?;
     tracer.trace_simple_type::<crate::shapes::FallEvent>().map_err(|e| err("FallEvent", e))?;
-    tracer.trace_simple_type::<crate::shapes::TrialEndEvent>().map_err(|e| err("TrialEndEvent", e))?;
     tracer.trace_simple_type::<crate::shapes::NominalGait>().map_err(|e| err("NominalGait", e))?;
     tracer.registry().map_err(|e| format!("serde-reflection registry: {e}"))
 }
@@ -313,6 +312,13 @@ fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>) -> String
             render_struct(&mut out, registry, docs, &name, fields, Some(&config_structs));
         }
     }
+    // A tag and a flattened struct (serde-reflection does not trace `flatten`): an intersection.
+    let (name, tag, body) = crate::shapes::TRIAL_END_EVENT;
+    let d = docs.get(name).and_then(|d| d.first()).map_or("", |d| d.doc.as_str());
+    out.push('\n');
+    comment(&mut out, d, "");
+    let tag = tag_literal(registry, tag).unwrap_or_else(|| tag.to_string());
+    let _ = writeln!(out, "export type {name} = {{ type: {tag} }} & {body};");
     let (union, members) = crate::shapes::SIM_EVENT_UNION;
     let _ = writeln!(out, "\n/** An event of `Simulation.advance`, told apart by `type`. */");
     let _ = writeln!(out, "export type {union} = {};", members.join(" | "));
