@@ -204,12 +204,21 @@ test('the policy learned in the worker recovers from a 36 mm step-down', async (
 
 test('a worker run can be stopped', async () => {
   await page.locator('#trials').fill(String(WORKER_TRIALS));
-  await page.click('#learn');
-  await page.waitForFunction(() => window.bipedDemo.pCurve().length >= 3, null, { timeout: 60000 });
-  await page.click('#learn-stop');
+  // Start, then press Stop as soon as the first trial arrives: from inside the page, since a
+  // whole run takes about a second, less than a few round trips of the test driver.
+  await page.evaluate(() => new Promise((resolve) => {
+    document.getElementById('learn').click();
+    const poll = () => {
+      if (window.bipedDemo.pCurve().length === 0) { setTimeout(poll, 0); return; }
+      document.getElementById('learn-stop').click();
+      resolve();
+    };
+    poll();
+  }));
   await page.waitForFunction(() => !window.bipedDemo.learning, null, { timeout: 30000 });
   const n = (await page.evaluate(() => window.bipedDemo.pCurve())).length;
-  assert.ok(n >= 3 && n < WORKER_TRIALS, `stopped after ${n} trials`);
+  assert.ok(n >= 1 && n < WORKER_TRIALS, `stopped after ${n} of ${WORKER_TRIALS} trials`);
+  assert.match(await page.locator('#p-summary').textContent(), new RegExp(`trial ${n}/${WORKER_TRIALS}`));
   assert.equal(await page.locator('#learn').isDisabled(), false, 'Learn is enabled again');
 });
 
