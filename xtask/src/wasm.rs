@@ -133,6 +133,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
     } else {
         println!("[3/5] wasm-opt skipped");
     }
+    // The package's own modules (the worker entry and its types) next to the generated glue.
+    copy_dir(&root.join("wasm/package"), &pkg)?;
     write_package_json(&root, &pkg)?;
     copy_file(&root.join("wasm/README.md"), &pkg.join("README.md"))?;
 
@@ -232,30 +234,19 @@ fn check_wasm_bindgen(version: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// `pkg/package.json` from the manifest `wasm/package/package.json` (kept in source, so that the
+/// order of the export conditions is the one written: `types` first, `default` last), with the
+/// workspace version.
 fn write_package_json(root: &Path, pkg: &Path) -> Result<(), String> {
-    let manifest = serde_json::json!({
-        "name": "biped-wasm",
-        "version": env!("CARGO_PKG_VERSION"),
-        "description": "WebAssembly build of biped-rl: a planar curved-foot biped walker with PD hip control \
-                        and Sarsa(lambda) learning against step-downs",
-        "license": env!("CARGO_PKG_LICENSE"),
-        "repository": env!("CARGO_PKG_REPOSITORY"),
-        "type": "module",
-        "main": "./biped_wasm.js",
-        "module": "./biped_wasm.js",
-        "types": "./biped_wasm.d.ts",
-        "exports": {
-            ".": { "types": "./biped_wasm.d.ts", "import": "./biped_wasm.js", "default": "./biped_wasm.js" },
-            "./biped_wasm_bg.wasm": "./biped_wasm_bg.wasm",
-            "./package.json": "./package.json"
-        },
-        "files": ["biped_wasm.js", "biped_wasm.d.ts", "biped_wasm_bg.wasm", "biped_wasm_bg.wasm.d.ts", "snippets/", "README.md"],
-        "sideEffects": false,
-        "keywords": ["biped", "walking", "reinforcement-learning", "sarsa", "wasm", "simulation"],
-    });
-    let text = serde_json::to_string_pretty(&manifest).map_err(|e| e.to_string())?;
+    const PLACEHOLDER: &str = "\"version\": \"0.0.0-workspace\"";
+    let source = root.join("wasm/package/package.json");
+    let text = fs::read_to_string(&source).map_err(|e| format!("cannot read {}: {e}", rel(root, &source)))?;
+    if !text.contains(PLACEHOLDER) {
+        return Err(format!("{} must hold {PLACEHOLDER} (the workspace version goes there)", rel(root, &source)));
+    }
+    let text = text.replace(PLACEHOLDER, &format!("\"version\": \"{}\"", env!("CARGO_PKG_VERSION")));
     let path = pkg.join("package.json");
-    fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", rel(root, &path)))
+    fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", rel(root, &path)))
 }
 
 fn run_cmd(cmd: &mut Command, what: &str) -> Result<(), String> {
