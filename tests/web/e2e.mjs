@@ -139,6 +139,29 @@ test('the learned policy recovers from the same 36 mm step-down', async () => {
   await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-learned-recovery.png') });
 });
 
+test('the default walker is the recommended variant; the paper\'s walker and its policy are one choice away', async () => {
+  assert.equal(await page.evaluate(() => window.bipedDemo.walker), 'recommended');
+  const shipped = JSON.parse(fs.readFileSync(path.join(dist, 'recommended.json'), 'utf8'));
+  const shown = await page.evaluate(() => window.bipedDemo.config);
+  assert.deepEqual(shown.walker, shipped.walker);
+  assert.deepEqual(shown.learning, shipped.learning);
+  assert.equal(Number(await page.inputValue('#kp')), shipped.pd.kp);
+  await page.selectOption('#walker-choice', 'paper');
+  const paper = await page.evaluate(() => window.bipedDemo.config);
+  assert.equal(paper.walker.hip_mass, 2.75);
+  assert.equal(paper.learning.duration_bins, 1);
+  assert.equal(Number(await page.inputValue('#kp')), paper.pd.kp);
+  await page.check('#mode-learned');
+  await page.selectOption('#policy-source', 'shipped');
+  await page.click('#reset');
+  await page.waitForTimeout(300);
+  await page.click('#stepdown-now');
+  const s = await waitOutcome(page, 'recovered');
+  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+  await page.selectOption('#walker-choice', 'recommended');
+  assert.equal((await page.evaluate(() => window.bipedDemo.config)).walker.hip_mass, shipped.walker.hip_mass);
+});
+
 test('a step-down planned ahead of the walker lands there', async () => {
   await page.check('#mode-pd');
   await page.click('#reset');
@@ -153,6 +176,9 @@ test('a step-down planned ahead of the walker lands there', async () => {
 });
 
 test(`${WORKER_TRIALS} trials train in the worker: no frame over ${MAX_FRAME_MS} ms, P rises`, async () => {
+  // On the paper's walker, whose learning starts where PD alone falls (Fig. 8: P ≈ −18); the
+  // recommended walker finds a rescuing pulse within a few trials.
+  await page.selectOption('#walker-choice', 'paper');
   await page.check('#mode-pd');
   await page.selectOption('#speed', '1');
   await setRange(page, '#drop', 36);
@@ -200,6 +226,7 @@ test('the policy learned in the worker recovers from a 36 mm step-down', async (
   const s = await waitOutcome(page, 'recovered');
   assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
   assert.match(await page.locator('#mode-note').textContent(), /learned in this page/);
+  await page.selectOption('#walker-choice', 'recommended');
 });
 
 test('a worker run can be stopped', async () => {

@@ -372,6 +372,17 @@ impl Simulation {
         self.inner.controller().greedy_policy()
     }
 
+    /// The step-duration bin of a step lasting `duration` s (0 without the duration feature):
+    /// `greedyPolicy()` and `stateCentres()` hold one block of ω_dv intervals per bin. Throws
+    /// unless `duration` is finite and ≥ 0.
+    #[wasm_bindgen(js_name = durationBin)]
+    pub fn duration_bin(&self, duration: f64) -> Result<u32, js_sys::Error> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(convert::error(&format!("duration: {duration} is not a finite time >= 0 s"), Some("duration")));
+        }
+        Ok(self.inner.config().learning.duration_bin(duration))
+    }
+
     /// Centre of each ω_dv interval of the learning controller, rad/s.
     #[wasm_bindgen(js_name = stateCentres)]
     pub fn state_centres(&self) -> Vec<f64> {

@@ -9,7 +9,7 @@ import { drawPCurve, drawPolicy } from './plots.js';
 const $ = (id) => document.getElementById(id);
 const ui = {
   canvas: $('walker'), status: $('status'), detail: $('detail'), play: $('play'), speed: $('speed'),
-  reset: $('reset'), autorestart: $('autorestart'), policySource: $('policy-source'), modeNote: $('mode-note'),
+  reset: $('reset'), autorestart: $('autorestart'), policySource: $('policy-source'), walker: $('walker-choice'), modeNote: $('mode-note'),
   kp: $('kp'), kd: $('kd'), phid: $('phid'), drop: $('drop'), ahead: $('ahead'),
   stepdown: $('stepdown'), stepdownNow: $('stepdown-now'), trials: $('trials'), learn: $('learn'),
   learnStop: $('learn-stop'), convergedValue: $('converged-value'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
@@ -32,7 +32,10 @@ const RESTART_AFTER = 2.0; // s of wall time lying fallen before standing up aga
 const PLOT_INTERVAL = 100; // ms between two redraws of the plots while the worker trains
 
 const app = {
-  display: null, training: null, shipped: null, page: null, mode: 'pd', playing: true,
+  display: null, training: null, page: null,
+  // The walkers the page shows: the study's recommended variant (the default when the build shipped
+  // it) and the paper's walker read faithfully, each with its configuration and shipped policy.
+  walkers: { recommended: { config: null, policy: null }, paper: { config: {}, policy: null } }, mode: 'pd', playing: true,
   pCurve: [], trials: [], greedy: null, centres: null, plotsDirty: true, lastPlot: 0,
   state: null, floor: { profile: new Float64Array(128), n: 0 }, marks: [], planned: null,
   camera: new Camera(), drop: null, outcome: '', fallenFor: 0, nominal: null,
@@ -45,6 +48,21 @@ function setStatus(text, outcome = '', detail = '') {
   ui.status.dataset.outcome = outcome;
   ui.detail.textContent = detail;
   app.outcome = outcome;
+}
+
+function walker() { return app.walkers[ui.walker.value]; }
+
+function shippedPolicy() { return walker().policy; }
+
+/// The displayed walk's configuration: the walker's, with the page's PD gains.
+function displayConfig() { return { ...walker().config, pd: { ...walker().config.pd, ...pdConfig() } }; }
+
+/// Puts gains on the sliders.
+function showGains(pd) {
+  for (const [el, out, digits, v] of [[ui.kp, 'kp-out', 1, pd.kp], [ui.kd, 'kd-out', 2, pd.kd], [ui.phid, 'phid-out', 2, pd.phi_d]]) {
+    el.value = String(v);
+    $(out).textContent = Number(el.value).toFixed(digits);
+  }
 }
 
 function pdConfig() {
@@ -144,10 +162,12 @@ function applyPolicy() {
       ? 'Trials run in a Web Worker; the walker uses its latest greedy policy.'
       : (app.page ? 'Learning finished: the walker uses the policy learned in this page.' : 'Press “Learn from scratch”.');
   } else if (app.mode === 'learned') {
-    json = src === 'shipped' ? app.shipped : app.page;
+    json = src === 'shipped' ? shippedPolicy() : app.page;
     if (!json && src === 'shipped') note = 'No shipped policy (built with --no-policy): train one in Learning mode.';
     else if (!json) note = 'No policy learned in this page yet: switch to Learning.';
-    else note = src === 'shipped' ? 'Greedy policy trained at build time (Fig. 9 protocol, best of 20).' : 'Greedy policy learned in this page.';
+    else if (src === 'page') note = 'Greedy policy learned in this page.';
+    else if (ui.walker.value === 'recommended') note = 'Greedy policy trained at build time for the recommended variant (it walks the test scenario and every step-down of 1–40 mm).';
+    else note = 'Greedy policy trained at build time (Fig. 9 protocol, best of 20).';
   } else {
     note = 'PD alone: τ = kp (φ_d − φ_r) − kd φ_r′, no pulses.';
   }
@@ -167,6 +187,29 @@ function setMode(mode) {
     ui.policySource.value = 'page';
     if (!app.learning && !app.page) startLearning();
   }
+  applyPolicy();
+}
+
+/// Shows another walker: its gains on the sliders, a new simulation, its shipped policy.
+function switchWalker() {
+  app.training?.terminate();
+  app.training = null;
+  app.learning = false;
+  app.page = null;
+  showGains(walker().config.pd);
+  let next;
+  try {
+    next = new Simulation(displayConfig());
+  } catch (err) {
+    showError(err);
+    return;
+  }
+  app.display.free();
+  app.display = next;
+  app.nominal = app.display.nominal();
+  restartWalk();
+  setStatus(`${ui.walker.selectedOptions[0].textContent}: ω*_st = ${app.nominal.omegaSt.toFixed(3)} rad/s, ` +
+    `${app.nominal.speed.toFixed(3)} m/s.`);
   applyPolicy();
 }
 
@@ -197,9 +240,12 @@ function startLearning() {
   app.pCurve = [];
   app.trials = [];
   app.plotsDirty = true;
+  // The displayed walker, trained on one drop per trial from the cycle (the paper's Fig. 8).
+  const base = displayConfig();
   const config = {
-    pd: pdConfig(), trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed: app.runs,
-    learning: { converged_value: ui.convergedValue.value },
+    ...base, trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed: app.runs,
+    learning: { ...base.learning, converged_value: ui.convergedValue.value },
+    trial: { ...base.trial, drops_per_trial: 1, start: 'on_cycle' },
   };
   app.training = startTraining({ config, trials: n, exploreTrials: app.explore, epsilon: 0.3 }, onTrainerMessage);
   app.learning = true;
@@ -267,8 +313,16 @@ function drawPlots() {
   }
   // The display's policy (the one the walker uses); while learning, the worker's latest greedy one.
   const streamed = app.learning && app.greedy;
-  const centres = streamed ? app.centres : app.display.stateCentres();
-  const policy = streamed ? app.greedy : app.display.greedyPolicy();
+  let centres = streamed ? app.centres : app.display.stateCentres();
+  let policy = streamed ? app.greedy : app.display.greedyPolicy();
+  // With the step-duration feature the policy has one block of ω_dv intervals per duration bin:
+  // show the block of steps as long as the nominal gait's.
+  const bins = app.display.config().learning.duration_bins;
+  if (bins > 1 && policy.length === centres.length && policy.length % bins === 0) {
+    const n = policy.length / bins, b = app.display.durationBin(app.nominal.period);
+    centres = centres.slice(b * n, (b + 1) * n);
+    policy = policy.slice(b * n, (b + 1) * n);
+  }
   const trigger = app.display.config().learning.trigger;
   drawPolicy(ui.policyplot, centres, policy, trigger, app.lastOmega);
   const active = app.display.mode === 'learned';
@@ -368,6 +422,7 @@ function bind() {
     r.addEventListener('change', () => r.checked && setMode(r.value));
   }
   ui.policySource.addEventListener('change', applyPolicy);
+  ui.walker.addEventListener('change', switchWalker);
   const sliders = [[ui.kp, 'kp-out', 1], [ui.kd, 'kd-out', 2], [ui.phid, 'phid-out', 2], [ui.drop, 'drop-out', 0], [ui.ahead, 'ahead-out', 2]];
   for (const [el, out, digits] of sliders) {
     el.addEventListener('input', () => { $(out).textContent = Number(el.value).toFixed(digits); });
@@ -408,14 +463,27 @@ async function main() {
     setStatus(`This browser could not start the WebAssembly module: ${err}`, 'error');
     return;
   }
-  try {
-    const res = await fetch('./policy.json');
-    if (res.ok) app.shipped = await res.text();
-  } catch {
-    app.shipped = null;
+  const text = async (name) => {
+    try {
+      const res = await fetch(`./${name}`);
+      return res.ok ? await res.text() : null;
+    } catch {
+      return null;
+    }
+  };
+  const [paperPolicy, recommendedConfig, recommendedPolicy] =
+    await Promise.all([text('policy.json'), text('recommended.json'), text('policy_recommended.json')]);
+  app.walkers.paper.policy = paperPolicy;
+  app.walkers.paper.config = { pd: Simulation.defaultConfig().pd };
+  if (recommendedConfig && recommendedPolicy) {
+    app.walkers.recommended = { config: JSON.parse(recommendedConfig), policy: recommendedPolicy };
+  } else {
+    ui.walker.querySelector('option[value="recommended"]').disabled = true;
+    ui.walker.value = 'paper';
   }
-  if (!app.shipped) ui.policySource.value = 'page';
-  app.display = new Simulation({ pd: pdConfig() });
+  if (!shippedPolicy()) ui.policySource.value = 'page';
+  showGains(walker().config.pd);
+  app.display = new Simulation(displayConfig());
   app.nominal = app.display.nominal();
   app.state = new Float64Array(Simulation.drawStateLength());
   bind();
@@ -434,7 +502,9 @@ window.bipedDemo = {
   get mode() { return app.mode; },
   get learning() { return app.learning; },
   get time() { return app.state ? app.state[I.Time] : 0; },
-  get hasShippedPolicy() { return app.shipped !== null; },
+  get hasShippedPolicy() { return shippedPolicy() !== null; },
+  get walker() { return ui.walker.value; },
+  get config() { return app.display.config(); },
   get learnTotal() { return app.learnTotal; },
   pCurve: () => app.pCurve.slice(),
 };

@@ -21,7 +21,7 @@ fn shipped_policy_json(seed: u64) -> Result<String, String> {
 /// The recommended variant's policy (`resources/policy_recommended.json`) and the configuration
 /// it needs (`resources/recommended.json`, a `SimConfig`), chosen by the scenario and all-heights
 /// checks (`biped_core::study::shipped_policy`).
-fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String> {
+pub(crate) fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String> {
     let t0 = std::time::Instant::now();
     let v = biped_core::study::shipped_variant();
     let shipped = biped_core::study::shipped_policy(&v, seed)

@@ -142,7 +142,8 @@ pub fn run(args: &[String]) -> Result<(), String> {
     println!("[4/5] demo page wasm/www -> {}", rel(&root, &opts.out));
     copy_dir(&root.join("wasm/www"), &opts.out)?;
 
-    // 5. The trained policy of the demo's learned mode.
+    // 5. The trained policies of the demo's learned mode: the paper's walker (`policy.json`) and
+    // the recommended variant (`recommended.json`, `policy_recommended.json`), its default.
     let policy_path = opts.out.join("policy.json");
     let mut report = serde_json::json!({
         "package": "biped-wasm",
@@ -166,10 +167,15 @@ pub fn run(args: &[String]) -> Result<(), String> {
         println!("      {:.1} s; greedy policy overcomes {survived:?} mm", t.elapsed().as_secs_f64());
         report["policy"] =
             serde_json::json!({ "seed": POLICY_SEED, "survives_mm": survived, "checked_mm": CHECK_HEIGHTS_MM });
+        // The page's default walker: the recommended variant (its configuration and policy).
+        crate::fmu::write_recommended(&opts.out, POLICY_SEED)?;
     } else {
         println!("[5/5] policy skipped (the demo learns in-page)");
-        if policy_path.exists() {
-            fs::remove_file(&policy_path).map_err(|e| format!("cannot remove {}: {e}", policy_path.display()))?;
+        for name in ["policy.json", "policy_recommended.json", "recommended.json"] {
+            let path = opts.out.join(name);
+            if path.exists() {
+                fs::remove_file(&path).map_err(|e| format!("cannot remove {}: {e}", path.display()))?;
+            }
         }
     }
     let build_json = opts.out.join("build.json");
