@@ -59,6 +59,10 @@ pub fn parse(text: &str, format: Format) -> Result<Value, String> {
         Format::Toml => {
             toml::from_str::<SimConfig>(text).map_err(|e| toml_message(text, &e))?;
             let table: toml::Table = toml::from_str(text).map_err(|e| toml_message(text, &e))?;
+            // TOML can spell nan and inf, JSON (the overlay's tree) cannot: name the key here.
+            if let Some((key, x)) = non_finite(&table, "") {
+                return Err(format!("TOML error: `{key}` = {x} is not a finite number"));
+            }
             serde_json::to_value(table).map_err(|e| e.to_string())
         }
         Format::Json => {
@@ -66,6 +70,19 @@ pub fn parse(text: &str, format: Format) -> Result<Value, String> {
             serde_json::from_str(text).map_err(|e| format!("JSON error: {e}"))
         }
     }
+}
+
+/// The first float of `table` that is NaN or infinite, with its dotted key.
+fn non_finite(table: &toml::Table, prefix: &str) -> Option<(String, f64)> {
+    fn walk(v: &toml::Value, key: String) -> Option<(String, f64)> {
+        match v {
+            toml::Value::Float(x) if !x.is_finite() => Some((key, *x)),
+            toml::Value::Table(t) => non_finite(t, &key),
+            toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, v)| walk(v, format!("{key}[{i}]"))),
+            _ => None,
+        }
+    }
+    table.iter().find_map(|(k, v)| walk(v, if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }))
 }
 
 /// One-line TOML error: message with line and column.
@@ -86,7 +103,7 @@ fn toml_message(text: &str, e: &toml::de::Error) -> String {
 pub fn overlay(base: &SimConfig, doc: &Value) -> Result<SimConfig, String> {
     let mut tree = serde_json::to_value(base).map_err(|e| e.to_string())?;
     merge(&mut tree, doc);
-    serde_json::from_value(tree).map_err(|e| e.to_string())
+    serde_path_to_error::deserialize(tree).map_err(|e| format!("`{}`: {}", e.path(), e.inner()))
 }
 
 /// Recursive merge: objects merge key by key, anything else replaces.
@@ -104,6 +121,25 @@ fn merge(base: &mut Value, over: &Value) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_non_finite_toml_number_is_refused_by_its_key() {
+        for (text, key) in [
+            ("[pd]\nkp = nan\n", "`pd.kp` = NaN"),
+            ("[walker]\nhip_mass = inf\n", "`walker.hip_mass` = inf"),
+            ("trial_drops = [0.01, -inf]\n", "`trial_drops[1]` = -inf"),
+        ] {
+            let e = parse(text, Format::Toml).unwrap_err();
+            assert!(e.contains(key) && e.contains("not a finite number"), "{text:?}: {e}");
+        }
+        assert!(parse("[pd]\nkp = 4.0\n", Format::Toml).is_ok());
+    }
+
+    #[test]
+    fn an_overlay_of_the_wrong_type_names_the_key() {
+        let e = overlay(&SimConfig::default(), &serde_json::json!({ "pd": { "kd": "soft" } })).unwrap_err();
+        assert!(e.starts_with("`pd.kd`: invalid type"), "{e}");
+    }
 
     #[test]
     fn overlay_keeps_unset_fields() {
