@@ -19,6 +19,7 @@ pub mod params;
 pub mod presets;
 pub mod sarsa;
 pub mod simulation;
+pub mod spec;
 pub mod study;
 pub mod terrain;
 pub mod trial;
