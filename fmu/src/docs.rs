@@ -19,7 +19,7 @@ fn start_text(s: Option<Start>) -> String {
     }
 }
 
-fn variables_table(out: &mut String, causality: Causality) {
+pub(crate) fn variables_table(out: &mut String, causality: Causality) {
     out.push_str(
         "<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>\n",
     );

@@ -20,7 +20,7 @@ const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
         .or_else(|| p.downcast_ref::<String>().cloned())
@@ -79,7 +79,7 @@ fn run(
 ///
 /// # Safety
 /// If `p` is non-NULL it must be valid for reading `n` values for the duration of the call.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Res<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Res<&'a [T]> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -97,7 +97,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Res<&'a [T]> {
 ///
 /// # Safety
 /// If `p` is non-NULL it must be valid for writing `n` values and not aliased during the call.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Res<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Res<&'a mut [T]> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -115,7 +115,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Res<&'a mut [T]> 
 ///
 /// # Safety
 /// If non-NULL, `p` must be valid for one write.
-unsafe fn write_out<T>(p: *mut T, v: T, what: &str) -> Res {
+pub(crate) unsafe fn write_out<T>(p: *mut T, v: T, what: &str) -> Res {
     if p.is_null() {
         return Err(error(format!("`{what}` is NULL")));
     }
@@ -128,7 +128,7 @@ unsafe fn write_out<T>(p: *mut T, v: T, what: &str) -> Res {
 ///
 /// # Safety
 /// If non-NULL, `p` must point to a NUL-terminated string valid for the call.
-unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
+pub(crate) unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
     if p.is_null() {
         return None;
     }
@@ -136,7 +136,7 @@ unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
     unsafe { CStr::from_ptr(p) }.to_str().ok()
 }
 
-fn vr_list(vr: &[fmi2ValueReference]) -> String {
+pub(crate) fn vr_list(vr: &[fmi2ValueReference]) -> String {
     let v: Vec<String> = vr.iter().take(16).map(|x| x.to_string()).collect();
     if vr.len() > 16 {
         format!("[{}, …] ({} values)", v.join(", "), vr.len())

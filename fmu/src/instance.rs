@@ -101,6 +101,12 @@ pub fn path_from_file_uri(uri: &str) -> Option<PathBuf> {
         }
     }
     let s = String::from_utf8(out).ok()?;
+    // `file:///C:/dir` names the Windows path `C:/dir` (RFC 8089, appendix E.2).
+    #[cfg(windows)]
+    let s = match s.as_bytes() {
+        [b'/', drive, b':', ..] if drive.is_ascii_alphabetic() => s[1..].to_string(),
+        _ => s,
+    };
     if s.is_empty() {
         return None;
     }
@@ -115,6 +121,39 @@ fn describe_sim_error(e: &SimulationError) -> String {
         }
         other => other.to_string(),
     }
+}
+
+/// A simulation stopped right after an event, with the events up to it.
+struct Stopped {
+    sim: Simulation,
+    events: Vec<SimEvent>,
+}
+
+/// Replays a step from `replay` (the simulation at `core_t0`, s) up to the first heel strike or
+/// fall of `events` that lies strictly before `core_end`, s. `None` when there is none, or when
+/// no representable interval lands exactly on it (then the full step stands).
+fn replay_to_first_event(replay: Simulation, core_t0: f64, core_end: f64, events: &[SimEvent]) -> Option<Stopped> {
+    let first = events.iter().find_map(|e| match e {
+        SimEvent::HeelStrike { strike, .. } => Some(strike.time),
+        SimEvent::Fall(f) => Some(f.time),
+        SimEvent::TrialEnded(_) => None,
+    })?;
+    if first >= core_end {
+        return None;
+    }
+    // The core ends an advance at `time + dt`; pick the dt whose sum is exactly the event time.
+    let dt = first - core_t0;
+    let candidates = [dt, f64::from_bits(dt.to_bits().wrapping_sub(1)), f64::from_bits(dt.to_bits() + 1)];
+    let dt = candidates.into_iter().find(|d| *d > 0.0 && core_t0 + d == first)?;
+    let mut sim = replay;
+    let mut out = Vec::new();
+    sim.advance_into(dt, &mut out).ok()?;
+    let reached = out.iter().any(|e| match e {
+        SimEvent::HeelStrike { strike, .. } => strike.time == first,
+        SimEvent::Fall(f) => f.time == first,
+        SimEvent::TrialEnded(_) => false,
+    });
+    (reached && sim.time() == first).then_some(Stopped { sim, events: out })
 }
 
 impl Instance {
@@ -134,11 +173,18 @@ impl Instance {
                 &format!("fmuResourceLocation `{loc}` is not a local file: URI; the shipped policy is unavailable"),
             );
         }
+        Self::with_logger(logger, resource_dir, guid())
+    }
+
+    /// A new instance over any logger (the FMI 3.0 adapter passes its own), its resource
+    /// directory and the interface identity written into and checked in FMU states (the FMI 2.0
+    /// GUID or the FMI 3.0 instantiation token).
+    pub fn with_logger(logger: Logger, resource_dir: Option<PathBuf>, interface_id: String) -> Self {
         Self {
             magic: INSTANCE_MAGIC,
             logger,
             state: State::Instantiated,
-            guid: guid(),
+            guid: interface_id,
             resource_dir,
             values: Values::default(),
             start_time: 0.0,
@@ -552,7 +598,7 @@ impl Instance {
         for e in &self.events {
             let msg = match e {
                 SimEvent::HeelStrike { strike, omega_dv, phi_act } => format!(
-                    "t = {:.6} s: heel strike #{} (step length {:.4} m, drop {:.4} m), omega_dv = {:.4} rad/s, phi_act = {:.2} rad",
+                    "t = {:.6} s: heel strike {} (step length {:.4} m, drop {:.4} m), omega_dv = {:.4} rad/s, phi_act = {:.2} rad",
                     at(strike.time),
                     strike.step,
                     strike.step_length,
@@ -579,6 +625,13 @@ impl Instance {
 
     /// fmi2DoStep from `t` (must match the FMU time) over `h` > 0 seconds.
     pub fn do_step(&mut self, t: f64, h: f64) -> Res {
+        self.step(t, h, false).map(|_| ())
+    }
+
+    /// A communication step from `t` over `h` > 0 s. With `return_early` (FMI 3.0 early return)
+    /// it ends at the first heel strike or fall strictly inside the step and returns that time,
+    /// s; `None` when the step reached `t + h`.
+    pub fn step(&mut self, t: f64, h: f64, return_early: bool) -> Res<Option<f64>> {
         if !t.is_finite() {
             return Err(error(format!("fmi2DoStep: currentCommunicationPoint must be finite, got {t}")));
         }
@@ -600,13 +653,25 @@ impl Instance {
         self.apply_inputs()?;
         let Some(sim) = self.sim.as_mut() else { return Err(error("fmi2DoStep: no simulation (internal error)")) };
         let core_t0 = sim.time();
+        // The core integrates independently of the communication points, so the same walk
+        // replayed up to the first event ends there exactly as the full step passed it.
+        let replay = return_early.then(|| sim.clone());
         self.events.clear();
         if let Err(e) = sim.advance_into(h, &mut self.events) {
             self.state = State::Error;
             return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
         }
+        let mut ended_early = None;
+        if let Some(replay) = replay {
+            if let Some(stopped) = replay_to_first_event(replay, core_t0, sim.time(), &self.events) {
+                let dt = stopped.sim.time() - core_t0;
+                *sim = stopped.sim;
+                self.events = stopped.events;
+                ended_early = Some(t + dt);
+            }
+        }
         self.obs = None;
-        self.time = t + h;
+        self.time = ended_early.unwrap_or(t + h);
         self.log_events(t, core_t0);
         if self.values.stop_on_fall {
             if let Some(f) = self.events.iter().find_map(|e| if let SimEvent::Fall(f) = e { Some(*f) } else { None }) {
@@ -625,7 +690,7 @@ impl Instance {
             }
         }
         self.last_successful_time = self.time;
-        Ok(())
+        Ok(ended_early)
     }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
@@ -799,6 +864,8 @@ mod tests {
         assert_eq!(path_from_file_uri("http://x/y"), None);
         assert_eq!(path_from_file_uri("file://otherhost/x"), None);
         assert_eq!(path_from_file_uri("file:///bad%zz"), None);
+        #[cfg(windows)]
+        assert_eq!(path_from_file_uri("file:///C:/a%20b/res"), Some(PathBuf::from("C:/a b/res")));
     }
 
     fn initialised() -> Instance {

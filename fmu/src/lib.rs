@@ -1,6 +1,6 @@
-//! biped-fmu: the FMI 2.0 Co-Simulation FMU `BipedWalker` over biped-core's [`Simulation`].
+//! biped-fmu: the FMI 2.0 and FMI 3.0 Co-Simulation FMU `BipedWalker` over biped-core's [`Simulation`].
 //!
-//! The crate builds a `cdylib` (the FMU binary, exporting every FMI 2.0 function) and an `rlib`
+//! The crate builds a `cdylib` (the FMU binary, exporting every FMI 2.0 and FMI 3.0 function) and an `rlib`
 //! (the variable table, model description and documentation generators, used by the
 //! `biped-fmu-files` binary and the tests).
 //!
@@ -8,11 +8,13 @@
 //! * [`machine`]: the state machine's table of allowed states per function.
 //! * [`instance`]: one instance in safe Rust; [`ffi`]: the C functions.
 //! * [`state`]: the serialized FMU state; [`model_description`], [`docs`]: generated files.
+//! * [`fmi3`]: the FMI 3.0 adapter (its own model description, call table and C functions).
 //!
 //! [`Simulation`]: biped_core::Simulation
 
 pub mod docs;
 pub mod ffi;
+pub mod fmi3;
 pub mod instance;
 pub mod logging;
 pub mod machine;

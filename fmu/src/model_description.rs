@@ -162,7 +162,7 @@ pub fn guid() -> String {
 }
 
 /// The GUID of a model description body (rendered with an empty GUID): two FNV-1a hashes.
-fn guid_of(body: &str) -> String {
+pub(crate) fn guid_of(body: &str) -> String {
     let a = fnv1a64(0xcbf2_9ce4_8422_2325, body.as_bytes());
     let b = fnv1a64(0x6c62_272e_07bb_0142, body.as_bytes());
     let x = (u128::from(a) << 64) | u128::from(b);

@@ -48,6 +48,21 @@ fn library_path() -> PathBuf {
         })
 }
 
+/// The `file:` URI of a local directory (`file:///C:/dir/...` on Windows, RFC 8089).
+fn file_uri(path: &std::path::Path) -> String {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let text = if text.starts_with('/') { text } else { format!("/{text}") };
+    let mut uri = String::from("file://");
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~:".contains(&b) {
+            uri.push(char::from(b));
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    uri
+}
+
 unsafe extern "C" fn host_calloc(n: usize, size: usize) -> *mut c_void {
     // SAFETY: plain libc calloc; the FMU does not use it (canNotUseMemoryManagementFunctions).
     unsafe { libc_calloc(n, size) }
@@ -91,7 +106,7 @@ impl Fmu {
     fn new(lib: Fmi2Binding, name: &str, resources: &std::path::Path) -> Self {
         let cname = CString::new(name).unwrap();
         let guid = CString::new(biped_fmu::guid()).unwrap();
-        let uri = CString::new(format!("file://{}", resources.display())).unwrap();
+        let uri = CString::new(file_uri(resources)).unwrap();
         let cb = Box::new(callbacks());
         // SAFETY: all strings are NUL-terminated and outlive the call; `cb` outlives the instance.
         let c = unsafe {

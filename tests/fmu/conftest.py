@@ -1,6 +1,7 @@
-"""Fixtures for the FMU tests: the packaged FMU (built once per session by `cargo xtask fmu`
-unless dist/BipedWalker.fmu is newer than every source it is made of), the native core's
-trajectories (the `native_trajectory` example), and a capturing FMI logger.
+"""Fixtures for the FMU tests: the packaged FMUs (built once per session by `cargo xtask fmu`
+unless dist/BipedWalker.fmu and dist/BipedWalker3.fmu are newer than every source they are made
+of), the native core's trajectories (the `native_trajectory` example), and capturing FMI 2.0 and
+FMI 3.0 loggers.
 
 Environment:
   BIPED_FMU_REBUILD=1   always run `cargo xtask fmu` first
@@ -22,6 +23,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 FMU = ROOT / "dist" / "BipedWalker.fmu"
+FMU3 = ROOT / "dist" / "BipedWalker3.fmu"
 SOURCES = [ROOT / "fmu", ROOT / "core" / "src", ROOT / "core" / "Cargo.toml", ROOT / "xtask",
            ROOT / "Cargo.toml", ROOT / "Cargo.lock"]
 
@@ -49,14 +51,45 @@ def _target_dir():
 
 @pytest.fixture(scope="session")
 def fmu_path():
-    stale = not FMU.exists() or FMU.stat().st_mtime < _newest_source_mtime()
+    newest = _newest_source_mtime()
+    stale = any(not f.exists() or f.stat().st_mtime < newest for f in (FMU, FMU3))
     if stale or os.environ.get("BIPED_FMU_REBUILD") == "1":
         args = ["xtask", "fmu"]
         if os.environ.get("BIPED_FMU_POLICY"):
             args += ["--policy", os.environ["BIPED_FMU_POLICY"]]
         _cargo(*args)
-    assert FMU.exists()
+    assert FMU.exists() and FMU3.exists()
     return str(FMU)
+
+
+@pytest.fixture(scope="session")
+def fmu3_path(fmu_path):
+    return str(FMU3)
+
+
+@pytest.fixture(scope="session")
+def unzipped3(fmu3_path):
+    d = tempfile.mkdtemp(prefix="biped-fmu3-test-")
+    with zipfile.ZipFile(fmu3_path) as z:
+        z.extractall(d)
+    yield Path(d)
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def md3(fmu3_path):
+    from fmpy import read_model_description
+    return read_model_description(fmu3_path)
+
+
+@pytest.fixture(scope="session")
+def vr3(md3):
+    return {v.name: v.valueReference for v in md3.modelVariables}
+
+
+@pytest.fixture(scope="session")
+def so3_path(unzipped3):
+    return str(unzipped3 / "binaries" / "x86_64-linux" / "BipedWalker.so")
 
 
 @pytest.fixture(scope="session")
@@ -168,6 +201,49 @@ class LogCapture:
 @pytest.fixture
 def logs():
     return LogCapture()
+
+
+def _log3(env, status, category, message):
+    if _current is not None:
+        _current.records.append(("", status, category.decode(), message.decode("utf-8")))
+
+
+def log_message3(env, status, category, message):
+    """An fmi3LogMessageCallback body that records into the running test's LogCapture."""
+    _log3(env, status, category, message)
+
+
+_LOGGER3 = None
+
+
+def fmi3_log_callback():
+    """One fmi3LogMessageCallback for the whole session (kept alive), recording into `logs`."""
+    global _LOGGER3
+    from fmpy.fmi3 import fmi3LogMessageCallback
+    if _LOGGER3 is None:
+        _LOGGER3 = fmi3LogMessageCallback(_log3)
+    return _LOGGER3
+
+
+@pytest.fixture
+def slave3(md3, unzipped3, logs):
+    """Factory: slave3(name, logging_on=False, early_return=False) -> an instantiated FMU3Slave."""
+    from fmpy.fmi3 import FMU3Slave
+    made = []
+
+    def make(name="biped3", logging_on=False, early_return=False):
+        s = FMU3Slave(guid=md3.guid, unzipDirectory=str(unzipped3),
+                      modelIdentifier=md3.coSimulation.modelIdentifier, instanceName=name)
+        s.instantiate(visible=False, loggingOn=logging_on, earlyReturnAllowed=early_return, logMessage=log_message3)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        try:
+            s.freeInstance()
+        except Exception:
+            pass
 
 
 @pytest.fixture

@@ -523,7 +523,7 @@ def test_debug_logging_categories(slave, vr, md, logs):
     run(s, vr, md, 0.0, 1000, names=["q1"])
     cats = {c for (_, _, c, _) in logs.records}
     assert "logEvents" in cats and "logCalls" not in cats
-    assert any("heel strike #1" in m for m in logs.messages())
+    assert any("heel strike 1 (step length" in m for m in logs.messages())
     logs.clear()
     s.setDebugLogging(False, [])
     run(s, vr, md, 1.0, 500, names=["q1"])

@@ -1,7 +1,9 @@
-//! The `fmu` task: builds `biped-fmu` (release) and packages `dist/BipedWalker.fmu`.
+//! The `fmu` task: builds `biped-fmu` (release) for every platform and packages the FMI 2.0
+//! FMU `dist/BipedWalker.fmu` and the FMI 3.0 FMU `dist/BipedWalker3.fmu`.
 //!
 //! ```text
-//! cargo xtask fmu [--out PATH] [--policy Q_TABLE.json] [--policy-seed N]
+//! cargo xtask fmu [--platforms x86_64-linux,x86_64-windows,aarch64-linux] [--out PATH] [--out3 PATH]
+//!                 [--policy Q_TABLE.json] [--policy-seed N]
 //! cargo xtask fmu --write-model-description
 //! ```
 
@@ -45,7 +47,107 @@ fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String> {
     Ok(())
 }
 
+/// A platform an FMU binary is built for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Platform {
+    /// FMI 3.0 platform tuple (also the name used by `--platforms`).
+    fmi3: &'static str,
+    /// FMI 2.0 platform folder, if FMI 2.0 defines one.
+    fmi2: Option<&'static str>,
+    /// Rust target triple.
+    triple: &'static str,
+    /// File name of the built library.
+    lib: &'static str,
+    /// Extension of the FMU binary.
+    ext: &'static str,
+    /// The C cross toolchain (linker, and compiler for fmi-sys's logger.c) and its Debian package.
+    linker: &'static str,
+    linker_package: &'static str,
+}
+
+/// Every platform the FMUs ship (`--platforms` picks some).
+const PLATFORMS: [Platform; 3] = [
+    Platform {
+        fmi3: "x86_64-linux",
+        fmi2: Some("linux64"),
+        triple: "x86_64-unknown-linux-gnu",
+        lib: "libbiped_fmu.so",
+        ext: "so",
+        linker: "cc",
+        linker_package: "gcc",
+    },
+    Platform {
+        fmi3: "x86_64-windows",
+        fmi2: Some("win64"),
+        triple: "x86_64-pc-windows-gnu",
+        lib: "biped_fmu.dll",
+        ext: "dll",
+        linker: "x86_64-w64-mingw32-gcc",
+        linker_package: "gcc-mingw-w64-x86-64",
+    },
+    Platform {
+        fmi3: "aarch64-linux",
+        fmi2: None,
+        triple: "aarch64-unknown-linux-gnu",
+        lib: "libbiped_fmu.so",
+        ext: "so",
+        linker: "aarch64-linux-gnu-gcc",
+        linker_package: "gcc-aarch64-linux-gnu",
+    },
+];
+
+fn parse_platforms(list: &str) -> Result<Vec<Platform>, String> {
+    let mut out = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let p = PLATFORMS.iter().find(|p| p.fmi3 == name || p.fmi2 == Some(name)).ok_or_else(|| {
+            let known: Vec<&str> = PLATFORMS.iter().map(|p| p.fmi3).collect();
+            format!("--platforms: unknown platform `{name}` (known: {})", known.join(", "))
+        })?;
+        if !out.contains(p) {
+            out.push(*p);
+        }
+    }
+    if out.is_empty() {
+        return Err("--platforms needs at least one platform".into());
+    }
+    Ok(out)
+}
+
+/// What is missing to build for `p` (a Rust target, a linker), or nothing.
+fn missing_toolchain(p: &Platform) -> Vec<String> {
+    let mut missing = Vec::new();
+    if p.triple != host_triple() {
+        let installed = Command::new("rustup")
+            .args(["target", "list", "--installed"])
+            .output()
+            .map(|o| String::from_utf8_lossy(&o.stdout).lines().any(|l| l.trim() == p.triple))
+            .unwrap_or(false);
+        if !installed {
+            missing.push(format!("the Rust target {} (rustup target add {})", p.triple, p.triple));
+        }
+        let linker = Command::new(p.linker).arg("--version").output().map(|o| o.status.success()).unwrap_or(false);
+        if !linker {
+            missing.push(format!("the linker {} (Debian package {})", p.linker, p.linker_package));
+        }
+    }
+    missing
+}
+
+fn host_triple() -> &'static str {
+    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        "x86_64-unknown-linux-gnu"
+    } else if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+        "aarch64-unknown-linux-gnu"
+    } else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+        "x86_64-pc-windows-gnu"
+    } else {
+        "unsupported host"
+    }
+}
+
 struct Options {
+    platforms: Vec<Platform>,
+    out3: Option<PathBuf>,
     out: Option<PathBuf>,
     policy: Option<PathBuf>,
     policy_seed: u64,
@@ -53,12 +155,21 @@ struct Options {
 }
 
 fn parse(args: &[String]) -> Result<Options, String> {
-    let mut o = Options { out: None, policy: None, policy_seed: DEFAULT_POLICY_SEED, write_model_description: false };
+    let mut o = Options {
+        platforms: PLATFORMS.to_vec(),
+        out3: None,
+        out: None,
+        policy: None,
+        policy_seed: DEFAULT_POLICY_SEED,
+        write_model_description: false,
+    };
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let mut value = |name: &str| it.next().cloned().ok_or_else(|| format!("{name} needs a value"));
         match a.as_str() {
             "--out" => o.out = Some(PathBuf::from(value("--out")?)),
+            "--out3" => o.out3 = Some(PathBuf::from(value("--out3")?)),
+            "--platforms" => o.platforms = parse_platforms(&value("--platforms")?)?,
             "--policy" => o.policy = Some(PathBuf::from(value("--policy")?)),
             "--policy-seed" => {
                 o.policy_seed = value("--policy-seed")?.parse().map_err(|e| format!("--policy-seed: {e}"))?;
@@ -66,13 +177,16 @@ fn parse(args: &[String]) -> Result<Options, String> {
             "--write-model-description" => o.write_model_description = true,
             "-h" | "--help" => {
                 println!(
-                    "usage: cargo xtask fmu [--out PATH] [--policy Q_TABLE.json] [--policy-seed N]\n       \
+                    "usage: cargo xtask fmu [--platforms LIST] [--out PATH] [--out3 PATH] [--policy Q_TABLE.json] [--policy-seed N]\n       \
                      cargo xtask fmu --write-model-description\n\n  \
-                     Builds biped-fmu (release) and writes dist/{MODEL_IDENTIFIER}.fmu with modelDescription.xml,\n  \
-                     binaries/<platform>/{MODEL_IDENTIFIER}.<ext>, resources/policy.json (the default policy,\n  \
-                     trained by biped_core::experiments::default_policy(seed), unless --policy is given)\n  \
+                     Builds biped-fmu (release) for each platform and writes the FMI 2.0 FMU dist/{MODEL_IDENTIFIER}.fmu\n  \
+                     (binaries/linux64, binaries/win64) and the FMI 3.0 FMU dist/{MODEL_IDENTIFIER}3.fmu (binaries/x86_64-linux,\n  \
+                     binaries/x86_64-windows, binaries/aarch64-linux), each with its modelDescription.xml, resources/policy.json\n  \
+                     (the default policy, trained by biped_core::experiments::default_policy(seed), unless --policy is given)\n  \
                      and documentation/index.html.\n  \
-                     --write-model-description regenerates modelDescription/{MODEL_IDENTIFIER}.xml only."
+                     --platforms: a comma-separated subset of x86_64-linux, x86_64-windows, aarch64-linux (default: all);\n  \
+                     a platform whose cross toolchain is missing is an error (scripts/setup.sh installs them).\n  \
+                     --write-model-description regenerates modelDescription/{MODEL_IDENTIFIER}.xml and {MODEL_IDENTIFIER}3.xml only."
                 );
                 std::process::exit(0);
             }
@@ -119,19 +233,6 @@ fn target_dir() -> Result<PathBuf, String> {
     v["target_directory"].as_str().map(PathBuf::from).ok_or_else(|| "cargo metadata has no target_directory".into())
 }
 
-/// (platform folder, file name of the built library, extension of the FMU binary).
-fn platform() -> Result<(&'static str, &'static str, &'static str), String> {
-    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
-        Ok(("linux64", "libbiped_fmu.so", "so"))
-    } else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
-        Ok(("darwin64", "libbiped_fmu.dylib", "dylib"))
-    } else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
-        Ok(("win64", "biped_fmu.dll", "dll"))
-    } else {
-        Err("FMI 2.0 defines binaries only for linux64, darwin64 and win64 (x86_64)".into())
-    }
-}
-
 fn exe(name: &str) -> String {
     if cfg!(windows) {
         format!("{name}.exe")
@@ -141,16 +242,83 @@ fn exe(name: &str) -> String {
 }
 
 fn write_model_description() -> Result<(), String> {
-    let path = workspace_root().join("modelDescription").join(format!("{MODEL_IDENTIFIER}.xml"));
+    let dir = workspace_root().join("modelDescription");
+    let (two, three) = (dir.join(format!("{MODEL_IDENTIFIER}.xml")), dir.join(format!("{MODEL_IDENTIFIER}3.xml")));
     exec(
         cargo()
             .args(["run", "--release", "--quiet", "-p", "biped-fmu", "--bin", "biped-fmu-files", "--"])
             .arg("--model-description")
-            .arg(&path),
+            .arg(&two)
+            .arg("--model-description3")
+            .arg(&three),
         "biped-fmu-files",
     )?;
-    println!("wrote {}", path.display());
+    println!("wrote {} and {}", two.display(), three.display());
     Ok(())
+}
+
+/// Builds the FMU library for every platform (all toolchains are checked first) and returns
+/// the path of each built library.
+fn build_libraries(platforms: &[Platform]) -> Result<Vec<(Platform, PathBuf)>, String> {
+    let missing: Vec<String> = platforms
+        .iter()
+        .flat_map(|p| missing_toolchain(p).into_iter().map(move |m| format!("{}: {m}", p.fmi3)))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "cannot build every requested platform; missing:\n  {}\ninstall them with scripts/setup.sh, or choose fewer with --platforms",
+            missing.join("\n  ")
+        ));
+    }
+    let target = target_dir()?;
+    let mut out = Vec::new();
+    for p in platforms {
+        let native = p.triple == host_triple();
+        let mut cmd = cargo();
+        cmd.args(["build", "--release", "-p", "biped-fmu", "--lib"]);
+        if !native {
+            cmd.args(["--target", p.triple]);
+        }
+        exec(&mut cmd, &format!("cargo build -p biped-fmu for {}", p.triple))?;
+        let dir = if native { target.join("release") } else { target.join(p.triple).join("release") };
+        let lib = dir.join(p.lib);
+        if !lib.is_file() {
+            return Err(format!("the built FMU library {} does not exist", lib.display()));
+        }
+        out.push((*p, lib));
+    }
+    Ok(out)
+}
+
+/// Zips a staged FMU directory into `out` (replacing it).
+fn zip_fmu(stage: &Path, out: &Path, entries: &[&str]) -> Result<(), String> {
+    if let Some(d) = out.parent() {
+        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+    }
+    if out.exists() {
+        std::fs::remove_file(out).map_err(|e| format!("cannot replace {}: {e}", out.display()))?;
+    }
+    exec(
+        Command::new("zip").current_dir(stage).args(["-q", "-r", "-X"]).arg(out).args(entries),
+        "zip (install it, e.g. via scripts/setup.sh)",
+    )?;
+    let size = std::fs::metadata(out).map_err(|e| e.to_string())?.len();
+    println!("{} ({:.1} KiB)", out.display(), size as f64 / 1024.0);
+    Ok(())
+}
+
+fn copy_dir(from: &Path, to: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(to).map_err(|e| format!("cannot create {}: {e}", to.display()))?;
+    for entry in std::fs::read_dir(from).map_err(|e| format!("cannot read {}: {e}", from.display()))? {
+        let entry = entry.map_err(|e| e.to_string())?;
+        std::fs::copy(entry.path(), to.join(entry.file_name()))
+            .map_err(|e| format!("cannot copy {}: {e}", entry.path().display()))?;
+    }
+    Ok(())
+}
+
+fn absolute(p: PathBuf) -> Result<PathBuf, String> {
+    Ok(if p.is_absolute() { p } else { std::env::current_dir().map_err(|e| e.to_string())?.join(p) })
 }
 
 /// Runs the task with its command-line arguments.
@@ -160,36 +328,49 @@ pub fn run(args: &[String]) -> Result<(), String> {
         return write_model_description();
     }
     let root = workspace_root();
-    let (plat, lib_name, ext) = platform()?;
+    let libs = build_libraries(&o.platforms)?;
     exec(
-        cargo().args(["build", "--release", "-p", "biped-fmu", "--lib", "--bin", "biped-fmu-files"]),
-        "cargo build -p biped-fmu",
+        cargo().args(["build", "--release", "-p", "biped-fmu", "--bin", "biped-fmu-files"]),
+        "cargo build biped-fmu-files",
     )?;
     let release = target_dir()?.join("release");
-    let lib = release.join(lib_name);
-    if !lib.is_file() {
-        return Err(format!("the built FMU library {} does not exist", lib.display()));
-    }
 
-    let stage = target_dir()?.join("fmu-stage").join(MODEL_IDENTIFIER);
-    if stage.exists() {
-        std::fs::remove_dir_all(&stage).map_err(|e| format!("cannot clean {}: {e}", stage.display()))?;
+    let stages = target_dir()?.join("fmu-stage");
+    let stage = stages.join(MODEL_IDENTIFIER);
+    let stage3 = stages.join(format!("{MODEL_IDENTIFIER}3"));
+    for s in [&stage, &stage3] {
+        if s.exists() {
+            std::fs::remove_dir_all(s).map_err(|e| format!("cannot clean {}: {e}", s.display()))?;
+        }
     }
-    let bin_dir = stage.join("binaries").join(plat);
     let res_dir = stage.join("resources");
-    for d in [&bin_dir, &res_dir] {
-        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
-    }
+    std::fs::create_dir_all(&res_dir).map_err(|e| format!("cannot create {}: {e}", res_dir.display()))?;
     exec(
         Command::new(release.join(exe("biped-fmu-files")))
             .arg("--model-description")
             .arg(stage.join("modelDescription.xml"))
             .arg("--documentation")
-            .arg(stage.join("documentation").join("index.html")),
+            .arg(stage.join("documentation").join("index.html"))
+            .arg("--model-description3")
+            .arg(stage3.join("modelDescription.xml"))
+            .arg("--documentation3")
+            .arg(stage3.join("documentation").join("index.html")),
         "biped-fmu-files",
     )?;
-    std::fs::copy(&lib, bin_dir.join(format!("{MODEL_IDENTIFIER}.{ext}")))
-        .map_err(|e| format!("cannot copy {}: {e}", lib.display()))?;
+    for (p, lib) in &libs {
+        let mut dests = vec![stage3.join("binaries").join(p.fmi3)];
+        if let Some(two) = p.fmi2 {
+            dests.push(stage.join("binaries").join(two));
+        }
+        for d in dests {
+            std::fs::create_dir_all(&d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+            std::fs::copy(lib, d.join(format!("{MODEL_IDENTIFIER}.{}", p.ext)))
+                .map_err(|e| format!("cannot copy {}: {e}", lib.display()))?;
+        }
+    }
+    if !libs.iter().any(|(p, _)| p.fmi2.is_some()) {
+        return Err("no platform of the FMI 2.0 FMU chosen (FMI 2.0 has x86_64-linux and x86_64-windows)".into());
+    }
 
     let policy = match &o.policy {
         Some(p) => {
@@ -213,33 +394,25 @@ pub fn run(args: &[String]) -> Result<(), String> {
     std::fs::write(res_dir.join("policy.json"), policy).map_err(|e| format!("cannot write policy.json: {e}"))?;
     write_recommended(&res_dir, o.policy_seed)?;
 
-    let committed = root.join("modelDescription").join(format!("{MODEL_IDENTIFIER}.xml"));
-    let generated = std::fs::read_to_string(stage.join("modelDescription.xml")).unwrap_or_default();
-    if std::fs::read_to_string(&committed).ok().as_deref() != Some(generated.as_str()) {
-        eprintln!(
-            "warning: {} differs from the generated model description; run `cargo xtask fmu --write-model-description`",
-            committed.display()
-        );
+    copy_dir(&res_dir, &stage3.join("resources"))?;
+
+    for (name, dir) in [(MODEL_IDENTIFIER.to_string(), &stage), (format!("{MODEL_IDENTIFIER}3"), &stage3)] {
+        let committed = root.join("modelDescription").join(format!("{name}.xml"));
+        let generated = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap_or_default();
+        if std::fs::read_to_string(&committed).ok().as_deref() != Some(generated.as_str()) {
+            eprintln!(
+                "warning: {} differs from the generated model description; run `cargo xtask fmu --write-model-description`",
+                committed.display()
+            );
+        }
     }
 
-    let out = o.out.unwrap_or_else(|| root.join("dist").join(format!("{MODEL_IDENTIFIER}.fmu")));
-    let out = if out.is_absolute() { out } else { std::env::current_dir().map_err(|e| e.to_string())?.join(out) };
-    if let Some(d) = out.parent() {
-        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
-    }
-    if out.exists() {
-        std::fs::remove_file(&out).map_err(|e| format!("cannot replace {}: {e}", out.display()))?;
-    }
-    exec(
-        Command::new("zip").current_dir(&stage).args(["-q", "-r", "-X"]).arg(&out).args([
-            "modelDescription.xml",
-            "binaries",
-            "resources",
-            "documentation",
-        ]),
-        "zip (install it, e.g. via scripts/setup.sh)",
-    )?;
-    let size = std::fs::metadata(&out).map_err(|e| e.to_string())?.len();
-    println!("{} ({:.1} KiB)", out.display(), size as f64 / 1024.0);
+    let entries = ["modelDescription.xml", "binaries", "resources", "documentation"];
+    let out = absolute(o.out.unwrap_or_else(|| root.join("dist").join(format!("{MODEL_IDENTIFIER}.fmu"))))?;
+    zip_fmu(&stage, &out, &entries)?;
+    let out3 = absolute(o.out3.unwrap_or_else(|| root.join("dist").join(format!("{MODEL_IDENTIFIER}3.fmu"))))?;
+    zip_fmu(&stage3, &out3, &entries)?;
+    let names: Vec<&str> = libs.iter().map(|(p, _)| p.fmi3).collect();
+    println!("platforms: {}", names.join(", "));
     Ok(())
 }

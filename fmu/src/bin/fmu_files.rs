@@ -1,4 +1,5 @@
-//! Writes the generated FMU files: `biped-fmu-files [--model-description PATH] [--documentation PATH] [--guid]`.
+//! Writes the generated FMU files: `biped-fmu-files [--model-description PATH] [--documentation PATH]
+//! [--model-description3 PATH] [--documentation3 PATH] [--guid]` (the `3` options: the FMI 3.0 FMU).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -18,6 +19,8 @@ fn run() -> Result<(), String> {
         match args[i].as_str() {
             "--model-description" => write(value()?, &biped_fmu::model_description_xml())?,
             "--documentation" => write(value()?, &biped_fmu::documentation_html())?,
+            "--model-description3" => write(value()?, &biped_fmu::fmi3::model_description::model_description_xml())?,
+            "--documentation3" => write(value()?, &biped_fmu::fmi3::docs::documentation_html())?,
             "--guid" => {
                 println!("{}", biped_fmu::guid());
                 i += 1;

@@ -1,0 +1,193 @@
+//! The FMI 3.0 `modelDescription.xml`, generated from the same variable table as the FMI 2.0
+//! one ([`VARIABLES`]), and the instantiation token derived from it.
+
+use crate::logging::CATEGORIES;
+use crate::model_description::{
+    fmt_f64, guid_of, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
+};
+use crate::variables::{Causality, Start, VarType, Variable, UNITS, VARIABLES};
+use std::fmt::Write as _;
+
+/// Value reference of FMI 3.0's independent variable `time`, s (outside the table's 0–255).
+pub const TIME_VR: u32 = 999;
+
+/// The FMI 3.0 type name of a variable type.
+pub fn type_name(t: VarType) -> &'static str {
+    match t {
+        VarType::Real => "Float64",
+        VarType::Integer => "Int32",
+        VarType::Boolean => "Boolean",
+        VarType::String => "String",
+    }
+}
+
+fn bound(v: &Variable, x: f64) -> String {
+    match v.var_type() {
+        VarType::Integer => format!("{}", x as i64),
+        _ => fmt_f64(x),
+    }
+}
+
+fn variable(out: &mut String, v: &Variable) {
+    let initial = match v.causality {
+        Causality::Parameter => " initial=\"exact\"",
+        Causality::Input => "",
+        Causality::Output => " initial=\"calculated\"",
+    };
+    let ty = type_name(v.var_type());
+    let _ = write!(
+        out,
+        "    <{ty} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}",
+        xml_escape(v.name),
+        v.vr,
+        xml_escape(v.description),
+        v.causality.xml(),
+        v.variability.xml(),
+    );
+    if let Some(u) = v.unit {
+        let _ = write!(out, " unit=\"{}\"", xml_escape(u));
+    }
+    if let Some(m) = v.min {
+        let _ = write!(out, " min=\"{}\"", bound(v, m));
+    }
+    if let Some(m) = v.max {
+        let _ = write!(out, " max=\"{}\"", bound(v, m));
+    }
+    match v.start() {
+        Some(Start::Real(x)) => {
+            let _ = write!(out, " start=\"{}\"", fmt_f64(x));
+        }
+        Some(Start::Integer(x)) => {
+            let _ = write!(out, " start=\"{x}\"");
+        }
+        Some(Start::Boolean(x)) => {
+            let _ = write!(out, " start=\"{x}\"");
+        }
+        Some(Start::String(s)) => {
+            // FMI 3.0 gives a String's start value as a child element.
+            let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </{ty}>", xml_escape(&s));
+            return;
+        }
+        None => {}
+    }
+    out.push_str("/>\n");
+}
+
+fn render(token: &str) -> String {
+    let mut out = String::with_capacity(24 * 1024);
+    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
+    out.push_str(
+        "     Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->\n",
+    );
+    let _ = writeln!(
+        out,
+        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{MODEL_IDENTIFIER}\" instantiationToken=\"{token}\" \
+         description=\"Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller \
+         that recovers from step-downs (biped-rl)\" author=\"biped-rl\" version=\"{}\" \
+         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\">",
+        env!("CARGO_PKG_VERSION"),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let _ = writeln!(
+        out,
+        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
+         canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" \
+         providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" \
+         providesPerElementDependencies=\"false\" canHandleVariableCommunicationStepSize=\"true\" \
+         maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"true\" \
+         canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>"
+    );
+    out.push_str("  <UnitDefinitions>\n");
+    for (name, [kg, m, s, rad]) in UNITS {
+        let mut base = String::new();
+        for (sym, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+            if *e != 0 {
+                let _ = write!(base, " {sym}=\"{e}\"");
+            }
+        }
+        let _ = writeln!(out, "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n    </Unit>", xml_escape(name));
+    }
+    out.push_str("  </UnitDefinitions>\n");
+    out.push_str("  <LogCategories>\n");
+    for c in CATEGORIES {
+        let description = crate::fmi3::names::fmi3_wording(c.description);
+        let _ = writeln!(out, "    <Category name=\"{}\" description=\"{}\"/>", c.name, xml_escape(&description));
+    }
+    out.push_str("  </LogCategories>\n");
+    let _ = writeln!(
+        out,
+        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
+        fmt_f64(DEFAULT_START_TIME),
+        fmt_f64(DEFAULT_STOP_TIME),
+        fmt_f64(DEFAULT_STEP_SIZE)
+    );
+    out.push_str("  <ModelVariables>\n");
+    let _ = writeln!(
+        out,
+        "    <Float64 name=\"time\" valueReference=\"{TIME_VR}\" description=\"Simulation time, s\" \
+         causality=\"independent\" variability=\"continuous\" unit=\"s\"/>"
+    );
+    for v in VARIABLES {
+        variable(&mut out, v);
+    }
+    out.push_str("  </ModelVariables>\n");
+    out.push_str("  <ModelStructure>\n");
+    let outputs: Vec<&Variable> = VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect();
+    for v in &outputs {
+        let _ = writeln!(out, "    <Output valueReference=\"{}\"/>", v.vr);
+    }
+    for v in &outputs {
+        let _ = writeln!(out, "    <InitialUnknown valueReference=\"{}\"/>", v.vr);
+    }
+    out.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    out
+}
+
+/// The instantiation token: a 128-bit hash of the FMI 3.0 description (rendered with an empty
+/// token) shaped as a UUID, so any change to the interface changes it.
+pub fn instantiation_token() -> String {
+    guid_of(&render(""))
+}
+
+/// The complete FMI 3.0 `modelDescription.xml`.
+pub fn model_description_xml() -> String {
+    render(&instantiation_token())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn token_is_the_hash_of_the_description_and_differs_from_the_fmi2_guid() {
+        let t = instantiation_token();
+        let xml = model_description_xml();
+        assert!(xml.contains(&format!("instantiationToken=\"{t}\"")));
+        assert_eq!(guid_of(&xml.replace(&t, "")), t);
+        assert_ne!(t, crate::guid());
+        assert!(!xml.contains("fmi2"), "FMI 2.0 names in the FMI 3.0 description");
+    }
+
+    #[test]
+    fn every_table_variable_appears_once_with_its_fmi3_type() {
+        let xml = model_description_xml();
+        for v in VARIABLES {
+            let tag = format!("<{} name=\"{}\" valueReference=\"{}\"", type_name(v.var_type()), v.name, v.vr);
+            assert_eq!(xml.matches(&tag).count(), 1, "{tag}");
+        }
+        assert!(VARIABLES.iter().all(|v| v.vr != TIME_VR));
+    }
+
+    /// The committed copy must equal the generated one.
+    #[test]
+    fn committed_model_description_is_up_to_date() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BipedWalker3.xml");
+        let committed = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(
+            committed == model_description_xml(),
+            "modelDescription/BipedWalker3.xml is missing or out of date with fmu/src/variables.rs; \
+             regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
+        );
+    }
+}

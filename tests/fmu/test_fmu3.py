@@ -1,0 +1,667 @@
+"""The FMI 3.0 FMU dist/BipedWalker3.fmu through fmpy's FMI 3.0 API (and raw ctypes): validity,
+bit-identity with the FMI 2.0 FMU, early return at heel strikes, FMU states, and the FMI 3.0
+counterpart of every bad-input test of test_fmu.py. Also: every FMI 2.0 log message conforms
+to FMI 2.0 §2.1.5 (a literal '#' is written '##')."""
+
+import ctypes
+import math
+import re
+import threading
+import zipfile
+from ctypes import byref, c_void_p, c_double, c_int, c_uint, c_size_t, c_char_p, c_bool, POINTER
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from conftest import ROOT, fmi3_log_callback
+from test_fmu import DROP, H, assert_identical, drop_input, init, outputs, run
+
+TIME_VR = 999
+
+
+def getter3(s, md3):
+    kinds = {v.name: v.type for v in md3.modelVariables}
+    return lambda name, vr: {"Float64": s.getFloat64, "Int32": s.getInt32, "Boolean": s.getBoolean}[kinds[name]]([vr])[0]
+
+
+def init3(s, vr3, reals=(), ints=(), bools=(), strings=(), start=0.0, stop=None):
+    s.enterInitializationMode(startTime=start, stopTime=stop)
+    for n, x in reals:
+        s.setFloat64([vr3[n]], [x])
+    for n, x in ints:
+        s.setInt32([vr3[n]], [x])
+    for n, x in bools:
+        s.setBoolean([vr3[n]], [x])
+    for n, x in strings:
+        s.setString([vr3[n]], [x])
+    s.exitInitializationMode()
+
+
+def run3(s, vr3, md3, t0, n, h=H, names=None):
+    """Steps n times on the grid t0 + k*h; returns ({name: array} after each step, end time)."""
+    names = names or outputs(md3)
+    get = getter3(s, md3)
+    rec = {n_: [] for n_ in names}
+    t = t0
+    for k in range(n):
+        nxt = t0 + (k + 1) * h
+        _, terminate, early, reached = s.doStep(currentCommunicationPoint=t, communicationStepSize=nxt - t)
+        assert not terminate and not early and reached == nxt
+        t = nxt
+        for name in names:
+            rec[name].append(get(name, vr3[name]))
+    return {k: np.array(v, dtype=float) for k, v in rec.items()}, t
+
+
+# --------------------------------------------------------------------------------------------
+# The packages
+
+
+def test_fmpy_validates_both_fmus(fmu_path, fmu3_path):
+    assert validate_fmu(fmu_path) == []
+    assert validate_fmu(fmu3_path) == []
+
+
+def test_package_layout_platforms_and_committed_model_description(fmu_path, fmu3_path, unzipped3):
+    two = set(zipfile.ZipFile(fmu_path).namelist())
+    for f in ["binaries/linux64/BipedWalker.so", "binaries/win64/BipedWalker.dll"]:
+        assert f in two, f
+    three = set(zipfile.ZipFile(fmu3_path).namelist())
+    for f in ["modelDescription.xml", "binaries/x86_64-linux/BipedWalker.so", "binaries/x86_64-windows/BipedWalker.dll",
+              "binaries/aarch64-linux/BipedWalker.so", "resources/policy.json", "documentation/index.html"]:
+        assert f in three, f
+    packaged = (unzipped3 / "modelDescription.xml").read_text()
+    committed = (ROOT / "modelDescription" / "BipedWalker3.xml").read_text()
+    assert packaged == committed, "run `cargo xtask fmu --write-model-description`"
+    # The binaries are what their folders say (ELF x86-64, PE32+ x86-64, ELF aarch64).
+    z = zipfile.ZipFile(fmu3_path)
+    linux, win, arm = (z.read(f"binaries/{p}") for p in
+                       ["x86_64-linux/BipedWalker.so", "x86_64-windows/BipedWalker.dll", "aarch64-linux/BipedWalker.so"])
+    assert linux[:4] == b"\x7fELF" and int.from_bytes(linux[18:20], "little") == 62  # EM_X86_64
+    assert arm[:4] == b"\x7fELF" and int.from_bytes(arm[18:20], "little") == 183  # EM_AARCH64
+    pe = int.from_bytes(win[0x3C:0x40], "little")
+    assert win[:2] == b"MZ" and win[pe:pe + 4] == b"PE\0\0" and int.from_bytes(win[pe + 4:pe + 6], "little") == 0x8664
+
+
+def test_same_variable_table_in_both_descriptions(md, md3):
+    two = {v.name: v for v in md.modelVariables}
+    three = {v.name: v for v in md3.modelVariables}
+    assert set(three) == set(two) | {"time"}
+    kinds = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    for name, v in two.items():
+        w = three[name]
+        assert (w.valueReference, w.causality, w.variability, kinds[v.type], w.unit) == \
+               (v.valueReference, v.causality, v.variability, w.type, v.unit), name
+        assert (w.start, w.min, w.max) == (v.start, v.min, v.max), name
+    assert three["time"].causality == "independent" and three["time"].valueReference == TIME_VR
+    cs = md3.coSimulation
+    assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate and cs.mightReturnEarlyFromDoStep
+    assert not cs.hasEventMode
+    assert md3.guid != md.guid
+
+
+def test_documentation_of_the_fmi3_fmu(unzipped3, md3):
+    html = (unzipped3 / "documentation" / "index.html").read_text()
+    for v in md3.modelVariables:
+        if v.name != "time":
+            assert f"<code>{v.name}</code>" in html, v.name
+    for needle in ["Early return", "fmi3DoStep", "terminateSimulation", md3.guid]:
+        assert needle in html
+
+
+# --------------------------------------------------------------------------------------------
+# Trajectories: FMI 3.0 equals FMI 2.0, bit for bit
+
+
+def test_simulate_fmu_walks_20_s_and_fmi3_equals_fmi2_bit_for_bit(fmu_path, fmu3_path, md):
+    two = simulate_fmu(fmu_path, stop_time=20.0, output_interval=H)
+    three = simulate_fmu(fmu3_path, stop_time=20.0, output_interval=H)
+    assert len(three) == 20001 and three["time"][-1] == pytest.approx(20.0)
+    assert not three["fallen"].any() and three["step_count"][-1] > 40 and three["hip_x"][-1] > 5.0
+    assert_identical(three, two, ["time"] + outputs(md))
+
+
+def test_learned_policy_over_a_step_down_input_fmi3_equals_fmi2(fmu_path, fmu3_path, md):
+    start = {"controller_mode": 1}
+    two = simulate_fmu(fmu_path, stop_time=10.0, output_interval=H, start_values=start, input=drop_input())
+    three = simulate_fmu(fmu3_path, stop_time=10.0, output_interval=H, start_values=start, input=drop_input())
+    assert three["heel_strike_count"][-1] > 15 and not three["fallen"][-1]
+    assert_identical(three, two, outputs(md))
+
+
+# --------------------------------------------------------------------------------------------
+# Early return at heel strikes
+
+
+def test_early_return_stops_at_every_heel_strike(slave3, vr3, md3, fmu3_path):
+    h = 0.05
+    s = slave3("early", early_return=True)
+    init3(s, vr3)
+    get = getter3(s, md3)
+    t, grid, strikes = 0.0, [], []
+    while t < 6.0 - 1e-12:
+        nxt = round(math.floor(t / h + 1e-9) * h + h, 12)
+        _, terminate, early, reached = s.doStep(currentCommunicationPoint=t, communicationStepSize=nxt - t)
+        assert not terminate
+        if early:
+            assert t < reached < nxt
+            # The step ended exactly at the heel strike it reports.
+            assert get("last_heel_strike_time", vr3["last_heel_strike_time"]) == reached
+            strikes.append((reached, get("heel_strike_count", vr3["heel_strike_count"]),
+                            get("omega_dv", vr3["omega_dv"])))
+        else:
+            assert reached == nxt
+            grid.append((nxt, get("q1", vr3["q1"]), get("hip_x", vr3["hip_x"])))
+        t = reached
+    assert len(strikes) >= 12
+    assert [c for _, c, _ in strikes] == list(range(1, len(strikes) + 1)), "one return per heel strike"
+
+    # Without early return: the same heel strikes (times, ω_dv) and, at the grid points, the same bits.
+    plain = slave3("plain")
+    init3(plain, vr3)
+    getp = getter3(plain, md3)
+    seen, plain_grid, t = [], [], 0.0
+    for k in range(int(round(6.0 / h))):
+        nxt = round((k + 1) * h, 12)
+        plain.doStep(currentCommunicationPoint=t, communicationStepSize=nxt - t)
+        t = nxt
+        plain_grid.append((nxt, getp("q1", vr3["q1"]), getp("hip_x", vr3["hip_x"])))
+        c = getp("heel_strike_count", vr3["heel_strike_count"])
+        seen.append((getp("last_heel_strike_time", vr3["last_heel_strike_time"]), c))
+    first_seen = {}
+    for ts, c in seen:
+        first_seen.setdefault(c, ts)
+    matched = [(ts, first_seen[c]) for ts, c, _ in strikes if c in first_seen]
+    assert len(matched) >= len(strikes) - 1 and all(a == b for a, b in matched), matched
+    assert grid == plain_grid, "early return must not change the walk"
+
+    # fmpy's own loop with early return: it records at every heel strike.
+    res = simulate_fmu(fmu3_path, stop_time=3.0, output_interval=h, early_return_allowed=True)
+    hs = res["last_heel_strike_time"]
+    assert set(hs[hs > 0]) <= set(res["time"]), "every heel strike is a sample time"
+
+
+def test_stop_on_fall_requests_termination(slave3, vr3, md3, fmu3_path, logs):
+    res = simulate_fmu(fmu3_path, stop_time=10.0, output_interval=H, input=drop_input(),
+                       start_values={"stop_on_fall": True})
+    assert res["fallen"][-1] and res["time"][-1] < 4.0
+
+    for early in (False, True):
+        s = slave3(f"stop{early}", early_return=early)
+        init3(s, vr3, bools=[("stop_on_fall", True)])
+        t, h = 0.0, 0.01
+        for k in range(1000):
+            if k == 200:
+                s.setFloat64([vr3["step_down_height"]], [DROP])
+            _, terminate, was_early, reached = s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            if terminate:
+                break
+            t = reached
+        assert terminate and s.getBoolean([vr3["fallen"]]) == [True]
+        if early:
+            assert was_early and t < reached < t + h  # ended at the fall
+        else:
+            assert not was_early and reached == pytest.approx(t + h)
+        with pytest.raises(FMICallException):
+            s.doStep(currentCommunicationPoint=reached, communicationStepSize=h)
+        assert "fmi3DoStep is not allowed in state StepMode after terminateSimulation" in logs.text()
+        s.terminate()
+
+
+# --------------------------------------------------------------------------------------------
+# FMU state
+
+
+def test_state_get_set_serialize_deserialize_continue_identically(slave3, slave, vr3, vr, md3, md):
+    s = slave3("state")
+    init3(s, vr3, reals=[("trial_step_down", 0.02), ("epsilon", 0.5)],
+          ints=[("controller_mode", 2), ("seed", 7), ("steps_before_drop", 1)], bools=[("restart_after_fall", True)])
+    _, t = run3(s, vr3, md3, 0.0, 3000)
+    state = s.getFMUState()
+    blob = s.serializeFMUState(state)
+    a, _ = run3(s, vr3, md3, t, 3000)
+    s.setFMUState(state)
+    b, _ = run3(s, vr3, md3, t, 3000)
+    assert_identical(a, b, outputs(md3), "set: ")
+    restored = s.deserializeFMUState(blob)
+    s.setFMUState(restored)
+    c, _ = run3(s, vr3, md3, t, 3000)
+    assert_identical(a, c, outputs(md3), "deserialized: ")
+    s.freeFMUState(state)
+    s.freeFMUState(restored)
+    other = slave3("state2")
+    st = other.deserializeFMUState(blob)
+    other.setFMUState(st)
+    other.freeFMUState(st)
+    d, _ = run3(other, vr3, md3, t, 3000)
+    assert_identical(a, d, outputs(md3), "other instance: ")
+
+    # The FMI 2.0 FMU, same settings and steps: the same walk.
+    two = slave("state-fmi2")
+    init(two, vr, reals=[("trial_step_down", 0.02), ("epsilon", 0.5)],
+         ints=[("controller_mode", 2), ("seed", 7), ("steps_before_drop", 1)], bools=[("restart_after_fall", True)])
+    run(two, vr, md, 0.0, 3000)
+    e, _ = run(two, vr, md, t, 3000)
+    assert_identical(a, e, outputs(md), "FMI 2.0: ")
+    # An FMI 2.0 state is not an FMI 3.0 state (another interface).
+    blob2 = two.serializeFMUstate(two.getFMUstate())
+    with pytest.raises(FMICallException):
+        s.deserializeFMUState(blob2)
+
+
+def test_reset_returns_to_a_fresh_start(slave3, vr3, md3):
+    s = slave3("reset")
+    init3(s, vr3, reals=[("kp", 3.6)], ints=[("controller_mode", 2)])
+    run3(s, vr3, md3, 0.0, 1500)
+    s.reset()
+    s.enterInitializationMode(startTime=0.0)
+    assert s.getFloat64([vr3["kp"]]) == [3.0]
+    s.exitInitializationMode()
+    after, _ = run3(s, vr3, md3, 0.0, 1500)
+    f = slave3("fresh")
+    init3(f, vr3)
+    fresh, _ = run3(f, vr3, md3, 0.0, 1500)
+    assert_identical(after, fresh, outputs(md3))
+
+
+# --------------------------------------------------------------------------------------------
+# Bad input: the FMI 3.0 counterparts of test_fmu.py's tests
+
+
+def test_wrong_call_order_is_an_error_with_a_log_message(slave3, vr3, logs):
+    s = slave3("order")
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
+    assert "fmi3DoStep is not allowed in state Instantiated" in logs.text()
+    with pytest.raises(FMICallException):
+        s.getFloat64([vr3["q1"]])
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    s.enterInitializationMode(startTime=0.0)
+    with pytest.raises(FMICallException):
+        s.enterInitializationMode(startTime=0.0)
+    assert s.getFloat64([vr3["q1"]])[0] < 0
+    s.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        s.enterStepMode()
+    assert "fmi3ExitInitializationMode enters Step Mode" in logs.text()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
+    assert s.getFloat64([TIME_VR]) == [H]
+    with pytest.raises(FMICallException):
+        s.enterEventMode()
+    with pytest.raises(FMICallException):
+        s.updateDiscreteStates()
+    assert "no Event Mode" in logs.text()
+    s.terminate()
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
+    assert "fmi3DoStep is not allowed in state Terminated" in logs.text()
+    assert s.getFloat64([vr3["q1"]])[0] != 0
+    assert "fmi2" not in logs.text(), "FMI 3.0 messages name FMI 3.0 functions"
+
+
+def test_nan_inf_and_out_of_range_values_change_nothing(slave3, vr3, logs):
+    s = slave3("nan")
+    s.enterInitializationMode(startTime=0.0)
+    for bad in (math.nan, math.inf, -math.inf):
+        with pytest.raises(FMICallException):
+            s.setFloat64([vr3["kp"], vr3["kd"]], [4.0, bad])
+    assert "is not finite" in logs.text() and "no value was changed" in logs.text()
+    assert s.getFloat64([vr3["kp"], vr3["kd"]]) == [3.0, 0.3]
+    with pytest.raises(FMICallException):
+        s.setInt32([vr3["controller_mode"]], [7])
+    assert "outside its range [0, 3]" in logs.text()
+    with pytest.raises(FMICallException):
+        s.setFloat64([vr3["q1"]], [0.1])
+    assert "`q1` is an output" in logs.text()
+    with pytest.raises(FMICallException):
+        s.setFloat64([TIME_VR], [1.0])
+    assert "`time` is the independent variable" in logs.text()
+    s.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        s.setFloat64([vr3["kp"]], [4.0])
+    assert "`kp` is a fixed parameter" in logs.text()
+    with pytest.raises(FMICallException):
+        s.setFloat64([vr3["set_point_offset"]], [math.nan])
+    s.setFloat64([vr3["set_point_offset"]], [0.1])
+
+
+def test_unknown_value_references_and_wrong_types(slave3, vr3, logs):
+    s = slave3("vr")
+    init3(s, vr3)
+    for call in (lambda: s.getFloat64([9999]), lambda: s.setFloat64([vr3["set_point_offset"], 9999], [0.1, 1.0]),
+                 lambda: s.getInt32([9999]), lambda: s.getBoolean([100000]), lambda: s.getString([4294967295]),
+                 lambda: s.getFloat32([vr3["q1"]]), lambda: s.getInt64([vr3["step_count"]]),
+                 lambda: s.setUInt8([vr3["passive"]], [1])):
+        with pytest.raises(FMICallException):
+            call()
+    text = logs.text()
+    assert "unknown value reference 9999" in text
+    assert "is the Float64 variable `q1`, not a Float32 variable" in text
+    assert s.getFloat64([vr3["set_point_offset"]]) == [0.0]
+    with pytest.raises(FMICallException):
+        s.getFloat64([vr3["fallen"]])
+    assert "is the Boolean variable `fallen`, not a Float64 variable" in logs.text()
+    assert s.getFloat32([]) == [] and s.getInt64([]) == []  # empty batches are fine
+
+
+def test_invalid_parameter_combinations_name_the_parameter(slave3, vr3, logs):
+    s = slave3("combo")
+    s.enterInitializationMode(startTime=0.0)
+    s.setFloat64([vr3["leg_com"]], [0.45])
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    assert "invalid parameter `leg_com` = 0.45" in logs.text()
+    s.setFloat64([vr3["leg_com"]], [0.11])
+    s.setBoolean([vr3["stop_on_fall"], vr3["restart_after_fall"]], [True, True])
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    assert "`stop_on_fall` and `restart_after_fall`" in logs.text()
+    s.setBoolean([vr3["restart_after_fall"]], [False])
+    s.setString([vr3["policy_file"]], ["/nonexistent/policy.json"])
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    assert "cannot read policy_file `/nonexistent/policy.json`" in logs.text()
+    s.setString([vr3["policy_file"]], [""])
+    s.exitInitializationMode()
+
+
+def test_communication_point_checks(slave3, vr3, logs):
+    s = slave3("time")
+    init3(s, vr3, stop=0.01)
+    for t, h in [(0.5, H), (0.0, -H), (0.0, 0.0), (0.0, math.nan), (math.inf, H)]:
+        with pytest.raises(FMICallException):
+            s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    assert "does not match the FMU time" in logs.text()
+    assert "communicationStepSize must be finite and > 0" in logs.text()
+    for k in range(10):
+        s.doStep(currentCommunicationPoint=(k * 0.001) * (1 + 1e-13), communicationStepSize=H)
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=0.01, communicationStepSize=H)
+    assert "beyond the stopTime" in logs.text()
+
+
+def test_garbage_and_truncated_state_bytes_are_rejected(slave3, vr3, md3, logs):
+    s = slave3("garbage")
+    init3(s, vr3)
+    run3(s, vr3, md3, 0.0, 100)
+    q1 = s.getFloat64([vr3["q1"]])
+    st = s.getFMUState()
+    blob = s.serializeFMUState(st)
+    for bad in (b"garbage" * 100, blob[: len(blob) // 2], blob[:-1], blob + b"\0",
+                blob[:40] + bytes([blob[40] ^ 0xFF]) + blob[41:], b"\0"):
+        with pytest.raises(FMICallException):
+            s.deserializeFMUState(bad)
+    text = logs.text()
+    assert "bad magic bytes" in text and "checksum mismatch" in text and "fmi3DeserializeFMUState" in text
+    with pytest.raises(FMICallException):
+        s.setFMUState(c_void_p(12345))
+    assert "is not an FMU state of this instance" in logs.text()
+    assert s.getFloat64([vr3["q1"]]) == q1
+    s.freeFMUState(st)
+    with pytest.raises(FMICallException):
+        s.setFMUState(st)
+
+
+INSTANTIATE_ARGS = [c_char_p, c_char_p, c_char_p, c_bool, c_bool, c_bool, c_bool, c_void_p, c_size_t, c_void_p,
+                    c_void_p, c_void_p]
+
+
+@pytest.fixture
+def raw3(so3_path, md3, logs):
+    """The FMI 3.0 C functions via ctypes, plus a component (not yet initialised)."""
+    lib = ctypes.CDLL(so3_path)
+    lib.fmi3InstantiateCoSimulation.restype = c_void_p
+    lib.fmi3InstantiateCoSimulation.argtypes = INSTANTIATE_ARGS
+    lib.fmi3DoStep.argtypes = [c_void_p, c_double, c_double, c_bool, c_void_p, c_void_p, c_void_p, c_void_p]
+    lib.fmi3EnterInitializationMode.argtypes = [c_void_p, c_bool, c_double, c_double, c_bool, c_double]
+    lib.fmi3FreeInstance.argtypes = [c_void_p]
+    lib.fmi3FreeInstance.restype = None
+    lib.fmi3SetTime.argtypes = [c_void_p, c_double]
+    cb = ctypes.cast(fmi3_log_callback(), c_void_p)
+    res = (str(ROOT / "dist") + "/").encode()
+    comp = lib.fmi3InstantiateCoSimulation(b"raw", md3.guid.encode(), res, False, False, False, False, None, 0,
+                                           None, cb, None)
+    assert comp
+    comp = c_void_p(comp)
+    yield lib, comp, cb
+    lib.fmi3FreeInstance(comp)
+
+
+def _step(lib, c, t, h):
+    flags = [c_bool(), c_bool(), c_bool()]
+    last = c_double()
+    status = lib.fmi3DoStep(c, t, h, True, byref(flags[0]), byref(flags[1]), byref(flags[2]), byref(last))
+    return status, last.value
+
+
+def test_null_arguments_via_ctypes(raw3, md3, vr3, logs):
+    lib, c, cb = raw3
+    token = md3.guid.encode()
+    null = None
+    new = lib.fmi3InstantiateCoSimulation
+    assert not new(null, token, null, False, False, False, False, null, 0, null, cb, null)
+    assert not new(b"x", b"{nope}", null, False, False, False, False, null, 0, null, cb, null)
+    assert not new(b"x", null, null, False, False, False, False, null, 0, null, cb, null)
+    assert not new(b"x", token, null, False, False, True, False, null, 0, null, cb, null)  # eventModeUsed
+    assert not new(b"x", token, null, False, False, False, False, (c_uint * 1)(200), 1, null, cb, null)
+    lib.fmi3InstantiateModelExchange.restype = c_void_p
+    lib.fmi3InstantiateModelExchange.argtypes = [c_char_p, c_char_p, c_char_p, c_bool, c_bool, c_void_p, c_void_p]
+    assert not lib.fmi3InstantiateModelExchange(b"x", token, null, False, False, null, cb)
+    assert new(b"nolog", token, null, False, False, False, False, null, 0, null, null, null)  # no logger: fine
+    text = logs.text()
+    assert "instanceName must be a non-empty" in text and "does not match this binary's token" in text
+    assert "no Event Mode" in text and "Co-Simulation only" in text and "intermediate update" in text
+    # A NULL instance, or an FMI 2.0-style pointer that is no FMI 3.0 instance: fmi3Error, no crash.
+    assert _step(lib, null, 0.0, H)[0] == 3
+    assert lib.fmi3GetFloat64(null, null, 0, null, 0) == 3
+    lib.fmi3FreeInstance(null)
+
+    assert lib.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0) == 0
+    assert lib.fmi3ExitInitializationMode(c) == 0
+    one = (c_uint * 1)(vr3["q1"])
+    val = (c_double * 1)()
+    assert lib.fmi3GetFloat64(c, null, 1, val, 1) == 3
+    assert lib.fmi3GetFloat64(c, one, 1, null, 1) == 3
+    assert lib.fmi3GetFloat64(c, one, 1, val, 2) == 3
+    assert "nValues = 2 but nValueReferences = 1" in logs.text()
+    assert lib.fmi3GetFloat64(c, null, 0, null, 0) == 0
+    assert lib.fmi3SetFloat64(c, null, 0, null, 0) == 0
+    assert "is NULL but its length is 1" in logs.text()
+    sv = (c_uint * 1)(vr3["policy_file"])
+    assert lib.fmi3SetString(c, sv, 1, (c_char_p * 1)(None), 1) == 3
+    assert lib.fmi3GetFMUState(c, null) == 3
+    st = c_void_p()
+    assert lib.fmi3GetFMUState(c, byref(st)) == 0 and st.value
+    assert lib.fmi3SerializedFMUStateSize(c, st, null) == 3
+    assert lib.fmi3SerializeFMUState(c, st, null, c_size_t(100)) == 3
+    assert lib.fmi3DeserializeFMUState(c, null, c_size_t(10), byref(c_void_p())) == 3
+    assert lib.fmi3DeserializeFMUState(c, b"x" * 10, c_size_t(10), null) == 3
+    assert lib.fmi3FreeFMUState(c, null) == 3
+    assert lib.fmi3FreeFMUState(c, byref(st)) == 0 and not st.value
+    assert lib.fmi3SetDebugLogging(c, True, 1, (c_char_p * 1)(None)) == 3
+    assert lib.fmi3SetDebugLogging(c, True, 1, (c_char_p * 1)(b"nope")) == 3
+    assert "unknown log category `nope`" in logs.text()
+    assert lib.fmi3SetDebugLogging(c, True, 5, null) == 3
+    # fmi3DoStep with a NULL out-pointer
+    b = c_bool()
+    assert lib.fmi3DoStep(c, 0.0, H, True, null, byref(b), byref(b), byref(c_double())) == 3
+    assert "`eventHandlingNeeded` is NULL" in logs.text()
+    status, last = _step(lib, c, 0.0, H)
+    assert status == 0 and last == H
+    assert lib.fmi3SetTime(c, 1.0) == 3
+    assert "Model Exchange is not supported" in logs.text()
+    assert lib.fmi3GetClock(c, one, 1, null) == 3
+    assert _step(lib, c, H, H)[0] == 0  # still usable after all that
+    assert "fmi2" not in logs.text()
+
+
+def test_debug_logging_categories(slave3, vr3, md3, logs):
+    s = slave3("log", logging_on=True)
+    s.setDebugLogging(True, ["logEvents"])
+    logs.clear()
+    init3(s, vr3)
+    run3(s, vr3, md3, 0.0, 1000, names=["q1"])
+    cats = {c for (_, _, c, _) in logs.records}
+    assert "logEvents" in cats and "logCalls" not in cats
+    assert any("heel strike 1 (step length" in m for m in logs.messages())
+    logs.clear()
+    s.setDebugLogging(False, [])
+    run3(s, vr3, md3, 1.0, 500, names=["q1"])
+    assert logs.records == []
+    with pytest.raises(FMICallException):
+        s.getFloat64([9999])
+    assert [c for (_, _, c, _) in logs.records] == ["logStatusError"]
+    s.setDebugLogging(True, [])
+    logs.clear()
+    s.doStep(currentCommunicationPoint=1.5, communicationStepSize=H)
+    assert any(c == "logCalls" and "fmi3DoStep(currentCommunicationPoint=1.5" in m for (_, _, c, m) in logs.records)
+
+
+# --------------------------------------------------------------------------------------------
+# Lifecycle: many instances, memory, unloading, threads
+
+
+def _rss_kib():
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    raise RuntimeError("no VmRSS")
+
+
+def test_1000_instantiate_free_cycles_keep_memory_flat(raw3, md3):
+    lib, _, _ = raw3
+    token = md3.guid.encode()
+
+    def cycle():
+        c = c_void_p(lib.fmi3InstantiateCoSimulation(b"cycle", token, None, False, False, False, True, None, 0,
+                                                     None, None, None))
+        assert c.value
+        assert lib.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0) == 0
+        assert lib.fmi3ExitInitializationMode(c) == 0
+        for k in range(5):
+            assert _step(lib, c, k * H, H)[0] == 0
+        st = c_void_p()
+        assert lib.fmi3GetFMUState(c, byref(st)) == 0  # left for fmi3FreeInstance to free
+        lib.fmi3FreeInstance(c)
+
+    for _ in range(50):
+        cycle()
+    before = _rss_kib()
+    for _ in range(1000):
+        cycle()
+    after = _rss_kib()
+    print(f"VmRSS before {before} KiB, after 1000 cycles {after} KiB")
+    assert after - before < 1024, (before, after)
+
+
+def test_load_and_unload_the_library_many_times(md3, unzipped3):
+    from fmpy.fmi3 import FMU3Slave
+    q1 = next(v.valueReference for v in md3.modelVariables if v.name == "q1")
+    values = []
+    for i in range(20):
+        s = FMU3Slave(guid=md3.guid, unzipDirectory=str(unzipped3), modelIdentifier="BipedWalker",
+                      instanceName=f"load{i}")
+        s.instantiate(logMessage=lambda *a: None)
+        s.enterInitializationMode(startTime=0.0)
+        s.exitInitializationMode()
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+        values.append(s.getFloat64([q1])[0])
+        s.terminate()
+        s.freeInstance()
+    assert len(values) == 20 and len(set(values)) == 1 and math.isfinite(values[0])
+
+
+def test_instances_in_several_threads(raw3, md3, vr3):
+    lib, _, _ = raw3
+    token = md3.guid.encode()
+    q1 = (c_uint * 1)(vr3["q1"])
+
+    def walk(kp, out):
+        c = c_void_p(lib.fmi3InstantiateCoSimulation(b"thread", token, None, False, False, False, False, None, 0,
+                                                     None, None, None))
+        out.append(("instantiate", bool(c.value)))
+        out.append(("init", lib.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0)))
+        out.append(("kp", lib.fmi3SetFloat64(c, (c_uint * 1)(vr3["kp"]), 1, (c_double * 1)(kp), 1)))
+        out.append(("exit", lib.fmi3ExitInitializationMode(c)))
+        v = (c_double * 1)()
+        for k in range(3000):
+            status, _ = _step(lib, c, k * H, H)
+            lib.fmi3GetFloat64(c, q1, 1, v, 1)
+            out.append((status, v[0]))
+        lib.fmi3FreeInstance(c)
+
+    kps = [3.0, 3.2, 3.0, 3.2]
+    serial = []
+    for kp in kps:
+        out = []
+        walk(kp, out)
+        serial.append(out)
+    outs = [[] for _ in kps]
+    threads = [threading.Thread(target=walk, args=(kp, o)) for kp, o in zip(kps, outs)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for r in serial:
+        assert r[0] == ("instantiate", True) and all(x[1] == 0 for x in r[1:4]), r[:4]
+        assert len(r) == 3004 and all(status == 0 for status, _ in r[4:])
+    assert outs == serial
+    assert serial[0] == serial[2] and serial[0] != serial[1]
+
+
+# --------------------------------------------------------------------------------------------
+# FMI 2.0 §2.1.5: every log message conforms ('#' only as '##' or in a #<type><vr># reference)
+
+_HASH_OK = re.compile(r"##|#[ribs]\d+#")
+
+
+def _conforms(message):
+    return "#" not in _HASH_OK.sub("", message)
+
+
+def test_every_fmi2_log_message_conforms(slave, vr, md, logs):
+    assert not _conforms("heel strike #1") and _conforms("heel strike ##1") and _conforms("see #r12#")
+    # Every category on, then a walk with heel strikes, a step-down, trials, a fall with
+    # stop_on_fall, and every kind of error the suite provokes elsewhere.
+    s = slave("every#message", logging_on=True)
+    s.setDebugLogging(True, [])
+    init(s, vr, reals=[("trial_step_down", 0.03)], ints=[("controller_mode", 2), ("steps_before_drop", 2)],
+         bools=[("stop_on_fall", True)], strings=[("policy_file", "")])
+    t = 0.0
+    try:
+        for k in range(20000):
+            if k == 1000:
+                s.setReal([vr["step_down_height"]], [0.045])
+            s.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+            t += H
+    except FMICallException:
+        pass
+    for call in (lambda: s.getReal([9999]), lambda: s.setReal([vr["kp"]], [math.nan]),
+                 lambda: s.doStep(currentCommunicationPoint=t, communicationStepSize=H),
+                 lambda: s.deSerializeFMUstate(b"#garbage#" * 10), lambda: s.setString([vr["policy_file"]], ["a#b"]),
+                 lambda: s.cancelStep(), lambda: s.getIntegerStatus(0)):
+        with pytest.raises(FMICallException):
+            call()
+    s.terminate()
+    # A named instance with '#' and an illegal call in each state.
+    p = slave("#2")
+    with pytest.raises(FMICallException):
+        p.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
+    p.setupExperiment(startTime=0.0)
+    p.enterInitializationMode()
+    p.setString([vr["policy_file"]], ["/nonexistent/#1.json"])
+    with pytest.raises(FMICallException):
+        p.exitInitializationMode()
+    messages = logs.messages()
+    cats = {c for (_, _, c, _) in logs.records}
+    assert {"logEvents", "logCalls", "logStatusError", "logStatusDiscard"} <= cats, cats
+    assert any("heel strike" in m for m in messages) and any("the walker fell" in m for m in messages)
+    assert len(messages) > 1000
+    bad = [m for m in messages if not _conforms(m)]
+    assert bad == [], bad[:5]
+    assert any("##1.json" in m for m in messages), "a literal '#' from a parameter is written '##'"
