@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{538cc138-371e-8991-a815-ecca3ad4a250}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{eeaa6465-4408-8a17-8cba-cf0fa6d3aa68}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -40,7 +40,7 @@
   </UnitDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Calls that return fmi3Warning (always reported unless disabled by name)"/>
-    <Category name="logStatusDiscard" description="Calls that return fmi3Discard, e.g. a fall with stop_on_fall (always reported unless disabled by name)"/>
+    <Category name="logStatusDiscard" description="Calls that return fmi3Discard (always reported unless disabled by name)"/>
     <Category name="logStatusError" description="Calls that return fmi3Error: illegal call order, bad arguments, invalid parameters (always reported unless disabled by name)"/>
     <Category name="logStatusFatal" description="Calls that return fmi3Fatal: an internal panic (always reported unless disabled by name)"/>
     <Category name="logEvents" description="Heel strikes, falls, trial ends and scheduled step-downs (debug logging)"/>
@@ -64,7 +64,7 @@
     <Float64 name="phi_min" valueReference="20" description="A heel strike needs the hip angle above this (guard against mid-swing scuffing), rad" causality="parameter" variability="fixed" initial="exact" unit="rad" min="0.0" max="1.5" start="0.1"/>
     <Float64 name="fall_angle" valueReference="21" description="Stance angle beyond which the walker has fallen forward, rad" causality="parameter" variability="fixed" initial="exact" unit="rad" min="0.0" max="1.5" start="1.2"/>
     <Float64 name="step_time_limit" valueReference="22" description="A step lasting longer than this is a fall (stalled), s" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="3.0"/>
-    <Float64 name="rtol" valueReference="23" description="Relative error tolerance of the DOP853 integrator (fmi2SetupExperiment&apos;s tolerance is not used)" causality="parameter" variability="fixed" initial="exact" min="1e-14" max="0.01" start="1e-9"/>
+    <Float64 name="rtol" valueReference="23" description="Relative error tolerance of the DOP853 integrator (fmi3EnterInitializationMode&apos;s tolerance is not used)" causality="parameter" variability="fixed" initial="exact" min="1e-14" max="0.01" start="1e-9"/>
     <Float64 name="atol" valueReference="24" description="Absolute error tolerance of the integrator (rad and rad/s)" causality="parameter" variability="fixed" initial="exact" min="0.0" max="0.01" start="1e-11"/>
     <Float64 name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" max="1.0" start="0.05"/>
     <Float64 name="alpha" valueReference="30" description="Sarsa(lambda) learning rate alpha, in (0, 1]" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.5"/>
@@ -88,7 +88,7 @@
     <Boolean name="passive" valueReference="52" description="No hip torque at all (passive dynamic walking, e.g. down a slope)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="scuff_is_failure" valueReference="53" description="Count the swing sole passing below the floor mid-swing (scuffing) as a fall" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="restart_after_fall" valueReference="54" description="After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <Boolean name="stop_on_fall" valueReference="55" description="A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="stop_on_fall" valueReference="55" description="A fall stops the simulation: fmi3DoStep returns fmi3OK with terminateSimulation = true" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <String name="policy_file" valueReference="56" description="Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2" causality="parameter" variability="fixed" initial="exact">
       <Start value=""/>
     </String>

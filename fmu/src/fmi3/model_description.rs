@@ -40,7 +40,7 @@ fn variable(out: &mut String, v: &Variable) {
         "    <{ty} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}",
         xml_escape(v.name),
         v.vr,
-        xml_escape(v.description),
+        xml_escape(&crate::fmi3::names::fmi3_wording(v.description)),
         v.causality.xml(),
         v.variability.xml(),
     );

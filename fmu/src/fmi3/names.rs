@@ -6,8 +6,13 @@
 
 /// FMI 2.0 phrases and their FMI 3.0 counterparts, most specific first.
 pub const WORDING: &[(&str, &str)] = &[
+    (
+        "fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true",
+        "fmi3DoStep returns fmi3OK with terminateSimulation = true",
+    ),
     ("fmi2GetBooleanStatus(fmi2Terminated) = true", "fmi3DoStep's terminateSimulation = true"),
     ("fmi2GetRealStatus(fmi2LastSuccessfulTime) = fall time", "fmi3Terminate must follow"),
+    ("fmi2Discard, e.g. a fall with stop_on_fall", "fmi3Discard"),
     ("fmi2GetReal", "fmi3GetFloat64"),
     ("fmi2SetReal", "fmi3SetFloat64"),
     ("fmi2GetInteger", "fmi3GetInt32"),
