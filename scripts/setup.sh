@@ -15,8 +15,10 @@ set -euo pipefail
 # (workspace.dependencies); the CLI rejects .wasm files made by another crate version.
 WASM_BINDGEN_VERSION="0.2.130"
 
-APT_PACKAGES=(libclang-dev clang chromium chromium-driver zip unzip pkg-config)
-RUST_TARGETS=(wasm32-unknown-unknown)
+APT_PACKAGES=(libclang-dev clang chromium chromium-driver zip unzip pkg-config
+  # Cross toolchains of the FMU binaries (win64, aarch64) and the emulators that test them.
+  gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user)
+RUST_TARGETS=(wasm32-unknown-unknown x86_64-pc-windows-gnu aarch64-unknown-linux-gnu)
 RUST_COMPONENTS=(rustfmt clippy)
 PY_IMPORTS=(fmpy libcosimpy distributed gymnasium pytest pyarrow matplotlib)
 CHROMIUM=/usr/bin/chromium
@@ -193,6 +195,26 @@ else
   py_out="$(py_check 2>&1)" || die "python check still fails after pip install: $py_out"
   INSTALLED+=(python)
   log python "installed $(grep -cE '^[A-Za-z].*==' "$PY_REQ") pinned requirements"
+fi
+
+# ---------------------------------------------------------------- 6. wine prefix (win64 tests)
+# scripts/wine-run.sh runs the win64 test binaries in a private prefix. Wine 8 lacks
+# bcryptprimitives.dll (Rust's std imports ProcessPrng from it), so a test-only shim built with
+# mingw goes into the prefix; real Windows 10+ has the DLL, and no FMU ships the shim.
+WINEPREFIX_DIR="${BIPED_WINEPREFIX:-$ROOT/target/wine-prefix}"
+SHIM_SRC="$ROOT/scripts/wine/bcryptprimitives.c"
+SHIM="$WINEPREFIX_DIR/drive_c/windows/system32/bcryptprimitives.dll"
+if [ -f "$SHIM" ] && [ "$SHIM" -nt "$SHIM_SRC" ]; then
+  log wine "ok ($WINEPREFIX_DIR, bcryptprimitives shim)"
+else
+  log wine "creating the prefix $WINEPREFIX_DIR and the bcryptprimitives shim"
+  mkdir -p "$WINEPREFIX_DIR"
+  WINEPREFIX="$WINEPREFIX_DIR" WINEDEBUG=-all /usr/lib/wine/wine64 wineboot --init >/dev/null 2>&1 ||
+    die "wineboot --init failed for $WINEPREFIX_DIR"
+  WINEPREFIX="$WINEPREFIX_DIR" /usr/lib/wine/wineserver -w 2>/dev/null || true
+  x86_64-w64-mingw32-gcc -O2 -shared -o "$SHIM" "$SHIM_SRC" -ladvapi32 || die "building the bcryptprimitives shim failed"
+  INSTALLED+=(wine)
+  log wine "created"
 fi
 
 # ---------------------------------------------------------------- browser smoke test

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # scripts/test.sh — set up what is missing, then run every test of biped-rl:
-# formatting and lints, the Rust tests, the FMU (built, validated and driven by fmpy, libcosimpy
-# and a Rust host), the Python studies, and the wasm package (Node, headless Chromium, e2e).
+# formatting and lints, the Rust tests, the FMUs (FMI 2.0 and 3.0; built, validated and driven by
+# fmpy, libcosimpy and Rust hosts; the win64 binary under wine, the aarch64 one under qemu-user),
+# the Python studies, and the wasm package (Node, headless Chromium, e2e).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -23,10 +24,26 @@ cargo clippy -p biped-wasm --target wasm32-unknown-unknown --all-targets --relea
 step "Rust tests (core, CLI, xtask)"
 cargo test --release -p biped-core -p biped-cli -p xtask
 
-step "FMU: package, Rust host, fmpy and libcosimpy"
+step "FMU: package (FMI 2.0 and 3.0, every platform), Rust hosts, fmpy and libcosimpy"
 cargo xtask fmu
+# Each Rust FMI 3.0 host run writes its 20 s trajectory here; the platforms are compared below.
+TRAJECTORIES="$ROOT/target/trajectories"
+rm -rf "$TRAJECTORIES"
+export BIPED_TRAJECTORY_DIR="$TRAJECTORIES"
 cargo test --release -p biped-fmu
 python3 -m pytest -q tests/fmu
+
+step "FMU on win64 (wine) and aarch64 (qemu-user): golden digest, Rust hosts, 20 s bit for bit"
+cargo test --release --target x86_64-pc-windows-gnu -p biped-core --test golden
+cargo test --release --target x86_64-pc-windows-gnu -p biped-fmu
+cargo test --release --target aarch64-unknown-linux-gnu -p biped-core --test golden
+cargo test --release --target aarch64-unknown-linux-gnu -p biped-fmu --test host3
+for platform in x86_64-windows aarch64-linux; do
+  cmp "$TRAJECTORIES/x86_64-linux.bin" "$TRAJECTORIES/$platform.bin" ||
+    { echo "[test] the 20 s trajectory through the $platform binary differs from x86_64-linux" >&2; exit 1; }
+done
+echo "20 s trajectories through the x86_64-linux, x86_64-windows and aarch64-linux binaries: identical bits"
+unset BIPED_TRAJECTORY_DIR
 
 step "Python studies and Gymnasium environment"
 python3 -m pip install --disable-pip-version-check --root-user-action=ignore -q --no-deps -e python

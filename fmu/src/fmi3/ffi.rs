@@ -101,6 +101,15 @@ fn run(
     }
 }
 
+/// `vr=[...]` for the call log.
+///
+/// # Safety
+/// `vr` must be NULL or valid for `n` reads.
+unsafe fn vr_args(vr: *const fmi3ValueReference, n: usize) -> String {
+    // SAFETY: forwarded contract.
+    format!("vr={}", unsafe { slice(vr, n, "vr") }.map(vr_list).unwrap_or_default())
+}
+
 /// Every variable is a scalar: `nValues` must equal `nValueReferences`.
 fn check_counts(func: &str, n_refs: usize, n_values: usize) -> Res {
     if n_refs == n_values {
@@ -407,9 +416,8 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: valid for `nValueReferences` reads (contract); only used for logging here.
-    let args =
-        || format!("vr={}", unsafe { slice(valueReferences, nValueReferences, "vr") }.map(vr_list).unwrap_or_default());
+    // SAFETY: valid for `nValueReferences` reads (the function's contract); only used for logging.
+    let args = || unsafe { vr_args(valueReferences, nValueReferences) };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::GetFloat64, args, |i| {
@@ -445,9 +453,8 @@ pub unsafe extern "C" fn fmi3GetInt32(
     values: *mut fmi3Int32,
     nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: valid for `nValueReferences` reads (contract); only used for logging here.
-    let args =
-        || format!("vr={}", unsafe { slice(valueReferences, nValueReferences, "vr") }.map(vr_list).unwrap_or_default());
+    // SAFETY: valid for `nValueReferences` reads (the function's contract); only used for logging.
+    let args = || unsafe { vr_args(valueReferences, nValueReferences) };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::GetInt32, args, |i| {
@@ -473,9 +480,8 @@ pub unsafe extern "C" fn fmi3GetBoolean(
     values: *mut fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: valid for `nValueReferences` reads (contract); only used for logging here.
-    let args =
-        || format!("vr={}", unsafe { slice(valueReferences, nValueReferences, "vr") }.map(vr_list).unwrap_or_default());
+    // SAFETY: valid for `nValueReferences` reads (the function's contract); only used for logging.
+    let args = || unsafe { vr_args(valueReferences, nValueReferences) };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::GetBoolean, args, |i| {
@@ -506,9 +512,8 @@ pub unsafe extern "C" fn fmi3GetString(
     values: *mut fmi3String,
     nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: valid for `nValueReferences` reads (contract); only used for logging here.
-    let args =
-        || format!("vr={}", unsafe { slice(valueReferences, nValueReferences, "vr") }.map(vr_list).unwrap_or_default());
+    // SAFETY: valid for `nValueReferences` reads (the function's contract); only used for logging.
+    let args = || unsafe { vr_args(valueReferences, nValueReferences) };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::GetString, args, |i| {
@@ -602,9 +607,8 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     values: *const fmi3Boolean,
     nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: valid for `nValueReferences` reads (contract); only used for logging here.
-    let args =
-        || format!("vr={}", unsafe { slice(valueReferences, nValueReferences, "vr") }.map(vr_list).unwrap_or_default());
+    // SAFETY: valid for `nValueReferences` reads (the function's contract); only used for logging.
+    let args = || unsafe { vr_args(valueReferences, nValueReferences) };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::SetBoolean, args, |i| {
@@ -636,9 +640,8 @@ pub unsafe extern "C" fn fmi3SetString(
     values: *const fmi3String,
     nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: valid for `nValueReferences` reads (contract); only used for logging here.
-    let args =
-        || format!("vr={}", unsafe { slice(valueReferences, nValueReferences, "vr") }.map(vr_list).unwrap_or_default());
+    // SAFETY: valid for `nValueReferences` reads (the function's contract); only used for logging.
+    let args = || unsafe { vr_args(valueReferences, nValueReferences) };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::SetString, args, |i| {
