@@ -55,7 +55,8 @@ th, td {{ border: 1px solid #ccc; padding: 0.25em 0.5em; vertical-align: top; te
 th {{ background: #f0f0f0; }} code {{ background: #f6f6f6; padding: 0 0.2em; }}
 </style></head><body>
 <h1>{MODEL_IDENTIFIER} — FMI 2.0 Co-Simulation FMU of biped-rl</h1>
-<p>GUID <code>{guid}</code>, version {version}. Platform: <code>binaries/linux64/{MODEL_IDENTIFIER}.so</code>.</p>
+<p>GUID <code>{guid}</code>, version {version}. Platforms: <code>binaries/linux64/{MODEL_IDENTIFIER}.so</code>, <code>binaries/win64/{MODEL_IDENTIFIER}.dll</code>.
+The same model as an FMI 3.0 Co-Simulation FMU (with early return at heel strikes): <code>{MODEL_IDENTIFIER}3.fmu</code>.</p>
 
 <h2>What it is</h2>
 <p>A planar two-link walker (no knees, circular feet that roll without slip) on a flat floor with

@@ -665,3 +665,38 @@ def test_every_fmi2_log_message_conforms(slave, vr, md, logs):
     bad = [m for m in messages if not _conforms(m)]
     assert bad == [], bad[:5]
     assert any("##1.json" in m for m in messages), "a literal '#' from a parameter is written '##'"
+
+
+# --------------------------------------------------------------------------------------------
+# The compatibility package (dist/compatibility) and the icons
+
+
+def test_both_fmus_reproduce_the_reference_result_bit_for_bit(fmu_path, fmu3_path):
+    from fmpy.util import read_csv
+    compat = ROOT / "dist" / "compatibility"
+    ref = read_csv(str(compat / "BipedWalker_ref.csv"))
+    inputs = read_csv(str(compat / "BipedWalker_in.csv"))
+    opt = dict(line.split(", ") for line in (compat / "BipedWalker_ref.opt").read_text().splitlines())
+    assert float(opt["RelTol"]) == 1e-9 and list(inputs.dtype.names) == ["time", "step_down_height"]
+    assert inputs["step_down_height"].max() > 0, "the input is a step-down"
+    names = [n for n in ref.dtype.names if n != "time"]
+    assert len(names) == 25 and len(ref) == 1001
+    for path in (fmu_path, fmu3_path):
+        res = simulate_fmu(path, start_time=float(opt["StartTime"]), stop_time=float(opt["StopTime"]),
+                           output_interval=float(opt["StepSize"]), input=inputs, output=names)
+        assert_identical({n: res[n] for n in ["time"] + names}, {n: ref[n] for n in ["time"] + names},
+                         ["time"] + names, f"{path}: ")
+    assert ref["heel_strike_count"][-1] > 20 and not ref["fallen"].any(), "walks on after the step-down"
+    assert ref["hip_y"][-1] < ref["hip_y"][0] - 0.009, "walked down the step"
+    hosts = (compat / "hosts.md").read_text()
+    for host in ["fmpy", "libcosimpy", "wine", "qemu-user", "remoting"]:
+        assert host in hosts.lower(), host
+
+
+def test_icons_and_documentation_in_both_fmus(fmu_path, fmu3_path):
+    for path, icon in ((fmu_path, "model.png"), (fmu3_path, "terminalsAndIcons/icon.png")):
+        z = zipfile.ZipFile(path)
+        png = z.read(icon)
+        assert png[:8] == b"\x89PNG\r\n\x1a\n"
+        assert (int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")) == (128, 128)
+        assert b"<html" in z.read("documentation/index.html")

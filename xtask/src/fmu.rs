@@ -290,6 +290,26 @@ fn build_libraries(platforms: &[Platform]) -> Result<Vec<(Platform, PathBuf)>, S
     Ok(out)
 }
 
+/// The compatibility package beside the FMUs (see [`crate::compat`]): the reference result is
+/// the native core's, written by the `native_trajectory` example.
+fn write_compatibility(dir: &Path) -> Result<(), String> {
+    let json = target_dir()?.join("compat-native.json");
+    exec(
+        cargo()
+            .args(["run", "--release", "--quiet", "-p", "biped-fmu", "--example", "native_trajectory", "--"])
+            .args(crate::compat::native_args())
+            .arg("--out")
+            .arg(&json),
+        "the native_trajectory example",
+    )?;
+    let text = std::fs::read_to_string(&json).map_err(|e| format!("cannot read {}: {e}", json.display()))?;
+    let hosts = include_str!("../../fmu/compat/hosts.md");
+    let rtol = biped_core::SimConfig::default().options.rtol;
+    crate::compat::write_package(dir, &text, hosts, rtol)?;
+    println!("{} (reference result, settings, input, hosts tested)", dir.display());
+    Ok(())
+}
+
 /// Zips a staged FMU directory into `out` (replacing it).
 fn zip_fmu(stage: &Path, out: &Path, entries: &[&str]) -> Result<(), String> {
     if let Some(d) = out.parent() {
@@ -395,6 +415,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
     write_recommended(&res_dir, o.policy_seed)?;
 
     copy_dir(&res_dir, &stage3.join("resources"))?;
+    let icon = crate::compat::icon_png()?;
+    let icon3 = stage3.join("terminalsAndIcons");
+    std::fs::create_dir_all(&icon3).map_err(|e| format!("cannot create {}: {e}", icon3.display()))?;
+    for p in [stage.join("model.png"), icon3.join("icon.png")] {
+        std::fs::write(&p, &icon).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
+    }
 
     for (name, dir) in [(MODEL_IDENTIFIER.to_string(), &stage), (format!("{MODEL_IDENTIFIER}3"), &stage3)] {
         let committed = root.join("modelDescription").join(format!("{name}.xml"));
@@ -409,9 +435,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
     let entries = ["modelDescription.xml", "binaries", "resources", "documentation"];
     let out = absolute(o.out.unwrap_or_else(|| root.join("dist").join(format!("{MODEL_IDENTIFIER}.fmu"))))?;
-    zip_fmu(&stage, &out, &entries)?;
+    zip_fmu(&stage, &out, &[&entries[..], &["model.png"]].concat())?;
     let out3 = absolute(o.out3.unwrap_or_else(|| root.join("dist").join(format!("{MODEL_IDENTIFIER}3.fmu"))))?;
-    zip_fmu(&stage3, &out3, &entries)?;
+    zip_fmu(&stage3, &out3, &[&entries[..], &["terminalsAndIcons"]].concat())?;
+    write_compatibility(&out.parent().map_or_else(|| root.join("dist"), Path::to_path_buf).join("compatibility"))?;
     let names: Vec<&str> = libs.iter().map(|(p, _)| p.fmi3).collect();
     println!("platforms: {}", names.join(", "));
     Ok(())

@@ -1,6 +1,7 @@
 //! `cargo xtask <task>`: build tasks that need more than cargo (packaging, wasm tooling).
 #![forbid(unsafe_code)]
 
+mod compat;
 mod fmu;
 mod wasm;
 
@@ -16,7 +17,7 @@ fn main() -> ExitCode {
         "fmu" => fmu::run(rest),
         "wasm" => wasm::run(rest),
         "help" | "--help" | "-h" => {
-            println!("usage: cargo xtask <fmu|wasm> [options]\n  fmu   build dist/BipedWalker.fmu\n  wasm  build dist/web (package + demo)");
+            println!("usage: cargo xtask <fmu|wasm> [options]\n  fmu   build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm  build dist/web (package + demo)");
             Ok(())
         }
         other => Err(format!("unknown task `{other}` (try `cargo xtask help`)")),
