@@ -75,8 +75,13 @@ pub fn native_args() -> Vec<String> {
     .collect()
 }
 
+/// A point of the icon, px.
+type Point = (f64, f64);
+/// An sRGB colour.
+type Rgb = [u8; 3];
+
 /// Distance from `p` to the segment `a`–`b`, px.
-fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+fn segment_distance(p: Point, a: Point, b: Point) -> f64 {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let len2 = dx * dx + dy * dy;
     let s = if len2 == 0.0 { 0.0 } else { (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0) };
@@ -91,7 +96,7 @@ pub fn icon_png() -> Result<Vec<u8>, String> {
     let hip = (64.0, 34.0);
     let (stance_foot, swing_foot) = ((46.0, 96.0), (86.0, 92.0));
     // (segment, half width px, colour)
-    let strokes: [((f64, f64), (f64, f64), f64, [u8; 3]); 4] = [
+    let strokes: [(Point, Point, f64, Rgb); 4] = [
         (hip, stance_foot, 5.0, [0x1f, 0x4e, 0x9a]),
         (hip, swing_foot, 5.0, [0xd0, 0x5a, 0x1c]),
         ((4.0, 110.0), (70.0, 110.0), 2.5, [0x30, 0x30, 0x30]),
