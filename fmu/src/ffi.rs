@@ -42,8 +42,7 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
     (inst.magic == INSTANCE_MAGIC).then_some(inst)
 }
 
-/// Runs `body` for the instance if `call` is allowed in its state; logs failures; turns a
-/// panic into fmi2Fatal (state Fatal) instead of unwinding into the host.
+/// Runs `body` for the instance if `call` is allowed in its state (see [`guarded`]).
 fn run(
     inst: Option<&mut Instance>,
     call: Call,
@@ -51,10 +50,23 @@ fn run(
     body: impl FnOnce(&mut Instance) -> Res,
 ) -> fmi2Status {
     let Some(inst) = inst else { return ERROR };
-    let name = machine::rule(call).name;
+    let illegal = |state| (!machine::allowed(call, state)).then(|| illegal_call_message(call, state));
+    guarded(inst, machine::rule(call).name, illegal, args, body)
+}
+
+/// The guard of every exported function of both FMI versions: logs the call (logCalls), refuses
+/// it with the message `illegal` gives for the current state, runs `body`, logs a failure under
+/// its status's category, and turns a panic into fmi2Fatal / fmi3Fatal (state Fatal) instead of
+/// unwinding into the host. FMI 2.0 and 3.0 share the status codes.
+pub(crate) fn guarded(
+    inst: &mut Instance,
+    name: &str,
+    illegal: impl FnOnce(State) -> Option<String>,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance) -> Res,
+) -> fmi2Status {
     inst.logger.debug(Category::Calls, || format!("{name}({})", args()));
-    if !machine::allowed(call, inst.state) {
-        let msg = illegal_call_message(call, inst.state);
+    if let Some(msg) = illegal(inst.state) {
         inst.logger.status(ERROR, &msg);
         return ERROR;
     }

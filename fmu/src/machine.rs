@@ -208,16 +208,33 @@ pub fn allowed(call: Call, state: State) -> bool {
 
 /// Names of the states in `mask`.
 pub fn state_names(mask: u16) -> Vec<&'static str> {
-    State::ALL.iter().filter(|s| mask & s.bit() != 0).map(|s| s.name()).collect()
+    names_of(mask, State::name)
+}
+
+/// Names (given by `name`) of the states in `mask`.
+pub fn names_of(mask: u16, name: fn(State) -> &'static str) -> Vec<&'static str> {
+    State::ALL.iter().filter(|s| mask & s.bit() != 0).map(|s| name(*s)).collect()
+}
+
+/// The log message for an illegal call of `function` in `state`: where it may be called
+/// (`allowed`, states named by `name`) and why (`note`). Shared by the FMI 2.0 and 3.0 tables.
+pub fn illegal_message(
+    function: &str,
+    allowed: u16,
+    note: &str,
+    state: State,
+    name: fn(State) -> &'static str,
+) -> String {
+    let allowed = names_of(allowed, name);
+    let where_ = if allowed.is_empty() { "in no state".to_string() } else { format!("in {}", allowed.join(", ")) };
+    let note = if note.is_empty() { String::new() } else { format!("; {note}") };
+    format!("{function} is not allowed in state {}: it may only be called {where_}{note}", name(state))
 }
 
 /// The log message for an illegal call.
 pub fn illegal_call_message(call: Call, state: State) -> String {
     let r = rule(call);
-    let allowed = state_names(r.allowed);
-    let where_ = if allowed.is_empty() { "in no state".to_string() } else { format!("in {}", allowed.join(", ")) };
-    let note = if r.note.is_empty() { String::new() } else { format!("; {}", r.note) };
-    format!("{} is not allowed in state {}: it may only be called {where_}{note}", r.name, state.name())
+    illegal_message(r.name, r.allowed, r.note, state, State::name)
 }
 
 #[cfg(test)]

@@ -43,6 +43,61 @@ fn bound(v: &Variable, x: f64) -> String {
     }
 }
 
+/// The ` unit`, ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
+pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
+    let mut attrs = String::new();
+    if let Some(u) = v.unit {
+        let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
+    }
+    if let Some(m) = v.min {
+        let _ = write!(attrs, " min=\"{}\"", bound(v, m));
+    }
+    if let Some(m) = v.max {
+        let _ = write!(attrs, " max=\"{}\"", bound(v, m));
+    }
+    attrs
+}
+
+/// The ` start` attribute of a Real, Integer or Boolean parameter or input (String start
+/// values differ between the versions; outputs have none).
+pub(crate) fn start_attribute(v: &Variable) -> Option<String> {
+    match v.start()? {
+        Start::Real(x) => Some(format!(" start=\"{}\"", fmt_f64(x))),
+        Start::Integer(x) => Some(format!(" start=\"{x}\"")),
+        Start::Boolean(x) => Some(format!(" start=\"{x}\"")),
+        Start::String(_) => None,
+    }
+}
+
+/// `<UnitDefinitions>` of [`UNITS`] (the same in FMI 2.0 and 3.0).
+pub(crate) fn unit_definitions(out: &mut String) {
+    out.push_str("  <UnitDefinitions>\n");
+    for (name, [kg, m, s, rad]) in UNITS {
+        let mut base = String::new();
+        for (sym, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+            if *e != 0 {
+                let _ = write!(base, " {sym}=\"{e}\"");
+            }
+        }
+        let _ = writeln!(out, "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n    </Unit>", xml_escape(name));
+    }
+    out.push_str("  </UnitDefinitions>\n");
+}
+
+/// `<LogCategories>`, each description worded by `describe` (FMI 3.0 names its functions).
+pub(crate) fn log_categories(out: &mut String, describe: impl Fn(&str) -> String) {
+    out.push_str("  <LogCategories>\n");
+    for c in CATEGORIES {
+        let _ = writeln!(
+            out,
+            "    <Category name=\"{}\" description=\"{}\"/>",
+            c.name,
+            xml_escape(&describe(c.description))
+        );
+    }
+    out.push_str("  </LogCategories>\n");
+}
+
 fn scalar_variable(out: &mut String, v: &Variable) {
     let initial = match v.causality {
         Causality::Parameter => " initial=\"exact\"",
@@ -58,30 +113,12 @@ fn scalar_variable(out: &mut String, v: &Variable) {
         v.causality.xml(),
         v.variability.xml(),
     );
-    let mut attrs = String::new();
-    if let Some(u) = v.unit {
-        let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
-    }
-    if let Some(m) = v.min {
-        let _ = write!(attrs, " min=\"{}\"", bound(v, m));
-    }
-    if let Some(m) = v.max {
-        let _ = write!(attrs, " max=\"{}\"", bound(v, m));
-    }
+    let mut attrs = unit_and_range_attributes(v);
     match v.start() {
-        Some(Start::Real(x)) => {
-            let _ = write!(attrs, " start=\"{}\"", fmt_f64(x));
-        }
-        Some(Start::Integer(x)) => {
-            let _ = write!(attrs, " start=\"{x}\"");
-        }
-        Some(Start::Boolean(x)) => {
-            let _ = write!(attrs, " start=\"{x}\"");
-        }
         Some(Start::String(s)) => {
             let _ = write!(attrs, " start=\"{}\"", xml_escape(&s));
         }
-        None => {}
+        _ => attrs.push_str(&start_attribute(v).unwrap_or_default()),
     }
     let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
     let _ = writeln!(out, "    </ScalarVariable>");
@@ -113,22 +150,8 @@ fn render(guid: &str) -> String {
          canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
          canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
     );
-    out.push_str("  <UnitDefinitions>\n");
-    for (name, [kg, m, s, rad]) in UNITS {
-        let mut base = String::new();
-        for (sym, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
-            if *e != 0 {
-                let _ = write!(base, " {sym}=\"{e}\"");
-            }
-        }
-        let _ = writeln!(out, "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n    </Unit>", xml_escape(name));
-    }
-    out.push_str("  </UnitDefinitions>\n");
-    out.push_str("  <LogCategories>\n");
-    for c in CATEGORIES {
-        let _ = writeln!(out, "    <Category name=\"{}\" description=\"{}\"/>", c.name, xml_escape(c.description));
-    }
-    out.push_str("  </LogCategories>\n");
+    unit_definitions(&mut out);
+    log_categories(&mut out, str::to_string);
     let _ = writeln!(
         out,
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",

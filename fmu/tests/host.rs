@@ -2,10 +2,12 @@
 //! `Fmi2Binding` and drives it like a master would (instantiate, initialise, 1000 steps, outputs,
 //! state round trip, errors, free), also from several threads at once.
 
+mod common;
 use biped_core::experiments::feedback_rule_policy;
 use biped_core::simulation::ControllerMode;
 use biped_core::terrain::StepDown;
 use biped_core::{SimConfig, Simulation};
+use common::library_path;
 use fmi_sys::fmi2::{self, Fmi2Binding};
 use std::ffi::{c_void, CString};
 use std::path::PathBuf;
@@ -28,24 +30,6 @@ static CAPTURE: Capture = Capture;
 
 fn logs_of(instance: &str) -> Vec<String> {
     LOGS.lock().unwrap().iter().filter(|(t, _)| t == instance).map(|(_, m)| m.clone()).collect()
-}
-
-/// The cdylib next to this test executable (`target/<profile>/deps/..`), or `$BIPED_FMU_LIB`.
-fn library_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("BIPED_FMU_LIB") {
-        return PathBuf::from(p);
-    }
-    let exe = std::env::current_exe().unwrap();
-    let deps = exe.parent().unwrap();
-    let name = format!("{}biped_fmu{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
-    // The newest of deps/ (refreshed by every build) and the uplifted copy.
-    [deps.join(&name), deps.parent().unwrap().join(&name)]
-        .into_iter()
-        .filter(|p| p.is_file())
-        .max_by_key(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok())
-        .unwrap_or_else(|| {
-            panic!("{name} not found next to {}; build it with `cargo build -p biped-fmu`", exe.display())
-        })
 }
 
 /// The `file:` URI of a local directory (`file:///C:/dir/...` on Windows, RFC 8089).

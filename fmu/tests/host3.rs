@@ -4,6 +4,8 @@
 //! trajectory of both interfaces so that scripts/test.sh can compare platforms bit for bit.
 //! scripts/test.sh also runs it under qemu-user (aarch64) and wine (win64).
 
+mod common;
+use common::library_path;
 use fmi_sys::fmi3::{self, Fmi3Binding};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::PathBuf;
@@ -21,23 +23,6 @@ unsafe extern "C" fn log_message(
     // SAFETY: the FMU passes two valid NUL-terminated strings for the duration of the call.
     let (c, m) = unsafe { (CStr::from_ptr(category), CStr::from_ptr(msg)) };
     LOGS.lock().unwrap().push((c.to_string_lossy().into_owned(), m.to_string_lossy().into_owned()));
-}
-
-/// The cdylib next to this test executable (`target/<triple>/<profile>/deps/..`), or `$BIPED_FMU_LIB`.
-fn library_path() -> PathBuf {
-    if let Some(p) = std::env::var_os("BIPED_FMU_LIB") {
-        return PathBuf::from(p);
-    }
-    let exe = std::env::current_exe().unwrap();
-    let deps = exe.parent().unwrap();
-    let name = format!("{}biped_fmu{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX);
-    [deps.join(&name), deps.parent().unwrap().join(&name)]
-        .into_iter()
-        .filter(|p| p.is_file())
-        .max_by_key(|p| std::fs::metadata(p).and_then(|m| m.modified()).ok())
-        .unwrap_or_else(|| {
-            panic!("{name} not found next to {}; build it with `cargo build -p biped-fmu`", exe.display())
-        })
 }
 
 fn load() -> Fmi3Binding {

@@ -69,11 +69,7 @@ def fmu3_path(fmu_path):
 
 @pytest.fixture(scope="session")
 def unzipped3(fmu3_path):
-    d = tempfile.mkdtemp(prefix="biped-fmu3-test-")
-    with zipfile.ZipFile(fmu3_path) as z:
-        z.extractall(d)
-    yield Path(d)
-    shutil.rmtree(d, ignore_errors=True)
+    yield from _unzip(fmu3_path, "biped-fmu3-test-")
 
 
 @pytest.fixture(scope="session")
@@ -92,13 +88,17 @@ def so3_path(unzipped3):
     return str(unzipped3 / "binaries" / "x86_64-linux" / "BipedWalker.so")
 
 
-@pytest.fixture(scope="session")
-def unzipped(fmu_path):
-    d = tempfile.mkdtemp(prefix="biped-fmu-test-")
-    with zipfile.ZipFile(fmu_path) as z:
+def _unzip(path, prefix):
+    d = tempfile.mkdtemp(prefix=prefix)
+    with zipfile.ZipFile(path) as z:
         z.extractall(d)
     yield Path(d)
     shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def unzipped(fmu_path):
+    yield from _unzip(fmu_path, "biped-fmu-test-")
 
 
 @pytest.fixture(scope="session")

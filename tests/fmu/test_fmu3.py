@@ -17,7 +17,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from conftest import ROOT, fmi3_log_callback
-from test_fmu import DROP, H, assert_identical, drop_input, init, outputs, run
+from test_fmu import DROP, H, _rss_kib, assert_identical, drop_input, init, outputs, run
 
 TIME_VR = 999
 
@@ -523,14 +523,6 @@ def test_debug_logging_categories(slave3, vr3, md3, logs):
 
 # --------------------------------------------------------------------------------------------
 # Lifecycle: many instances, memory, unloading, threads
-
-
-def _rss_kib():
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1])
-    raise RuntimeError("no VmRSS")
 
 
 def test_1000_instantiate_free_cycles_keep_memory_flat(raw3, md3):

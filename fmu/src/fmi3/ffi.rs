@@ -9,10 +9,9 @@
 
 use super::machine::{self, illegal_call_message, Call};
 use super::model_description::{instantiation_token, type_name, TIME_VR};
-use crate::ffi::{c_str, panic_text, slice, slice_mut, vr_list, write_out};
+use crate::ffi::{c_str, guarded, panic_text, slice, slice_mut, vr_list, write_out};
 use crate::instance::{error, FmuState, Instance, Res};
 use crate::logging::{Category, Logger};
-use crate::machine::State;
 use crate::variables::by_vr;
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
@@ -68,37 +67,17 @@ unsafe fn instance<'a>(c: fmi3Instance) -> Option<&'a mut Instance3> {
     (inst.magic == INSTANCE3_MAGIC).then_some(inst)
 }
 
-/// Runs `body` if `call` is allowed in the instance's state; logs failures; turns a panic into
-/// fmi3Fatal (state Fatal) instead of unwinding into the host.
+/// Runs `body` on the shared instance if `call` is allowed in its state (the guard of both
+/// versions: [`crate::ffi::guarded`]).
 fn run(
     inst: Option<&mut Instance3>,
     call: Call,
     args: impl FnOnce() -> String,
-    body: impl FnOnce(&mut Instance3) -> Res,
+    body: impl FnOnce(&mut Instance) -> Res,
 ) -> fmi3Status {
     let Some(inst) = inst else { return ERROR };
-    let name = machine::rule(call).name;
-    inst.inner.logger.debug(Category::Calls, || format!("{name}({})", args()));
-    if !machine::allowed(call, inst.inner.state) {
-        let msg = illegal_call_message(call, inst.inner.state);
-        inst.inner.logger.status(ERROR, &msg);
-        return ERROR;
-    }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(Ok(())) => OK,
-        Ok(Err(f)) => {
-            inst.inner.logger.status(f.status, &f.message);
-            f.status
-        }
-        Err(p) => {
-            inst.inner.state = State::Fatal;
-            inst.inner.logger.status(
-                FATAL,
-                &format!("{name}: internal error (panic: {}); the instance is unusable", panic_text(&*p)),
-            );
-            FATAL
-        }
-    }
+    let illegal = |state| (!machine::allowed(call, state)).then(|| illegal_call_message(call, state));
+    guarded(&mut inst.inner, machine::rule(call).name, illegal, args, body)
 }
 
 /// `vr=[...]` for the call log.
@@ -174,7 +153,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
                 None => return Err(error(format!("fmi3SetDebugLogging: category {i} is NULL or not UTF-8"))),
             }
         }
-        inst.inner.logger.set_debug_logging(loggingOn, &names).map_err(|m| error(format!("fmi3SetDebugLogging: {m}")))
+        inst.logger.set_debug_logging(loggingOn, &names).map_err(|m| error(format!("fmi3SetDebugLogging: {m}")))
     })
 }
 const _: fmi3SetDebugLoggingTYPE = Some(fmi3SetDebugLogging);
@@ -354,12 +333,8 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::EnterInitializationMode, args, |i| {
-        i.inner.setup_experiment(
-            toleranceDefined.then_some(tolerance),
-            startTime,
-            stopTimeDefined.then_some(stopTime),
-        )?;
-        i.inner.enter_initialization_mode()
+        i.setup_experiment(toleranceDefined.then_some(tolerance), startTime, stopTimeDefined.then_some(stopTime))?;
+        i.enter_initialization_mode()
     })
 }
 const _: fmi3EnterInitializationModeTYPE = Some(fmi3EnterInitializationMode);
@@ -373,7 +348,7 @@ const _: fmi3EnterInitializationModeTYPE = Some(fmi3EnterInitializationMode);
 pub unsafe extern "C" fn fmi3ExitInitializationMode(instance_: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::ExitInitializationMode, String::new, |i| i.inner.exit_initialization_mode())
+    run(inst, Call::ExitInitializationMode, String::new, |i| i.exit_initialization_mode())
 }
 const _: fmi3ExitInitializationModeTYPE = Some(fmi3ExitInitializationMode);
 
@@ -385,7 +360,7 @@ const _: fmi3ExitInitializationModeTYPE = Some(fmi3ExitInitializationMode);
 pub unsafe extern "C" fn fmi3Terminate(instance_: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::Terminate, String::new, |i| i.inner.terminate())
+    run(inst, Call::Terminate, String::new, |i| i.terminate())
 }
 const _: fmi3TerminateTYPE = Some(fmi3Terminate);
 
@@ -397,7 +372,7 @@ const _: fmi3TerminateTYPE = Some(fmi3Terminate);
 pub unsafe extern "C" fn fmi3Reset(instance_: fmi3Instance) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::Reset, String::new, |i| i.inner.reset())
+    run(inst, Call::Reset, String::new, |i| i.reset())
 }
 const _: fmi3ResetTYPE = Some(fmi3Reset);
 
@@ -427,14 +402,14 @@ pub unsafe extern "C" fn fmi3GetFloat64(
             (slice(valueReferences, nValueReferences, "valueReferences")?, slice_mut(values, nValues, "values")?)
         };
         if !vr.contains(&TIME_VR) {
-            return i.inner.get_real(vr, out);
+            return i.get_real(vr, out);
         }
         let others: Vec<u32> = vr.iter().copied().filter(|v| *v != TIME_VR).collect();
         let mut read = vec![0.0; others.len()];
-        i.inner.get_real(&others, &mut read)?;
+        i.get_real(&others, &mut read)?;
         let mut read = read.into_iter();
         for (slot, v) in out.iter_mut().zip(vr) {
-            *slot = if *v == TIME_VR { i.inner.time() } else { read.next().unwrap_or(f64::NAN) };
+            *slot = if *v == TIME_VR { i.time() } else { read.next().unwrap_or(f64::NAN) };
         }
         Ok(())
     })
@@ -463,7 +438,7 @@ pub unsafe extern "C" fn fmi3GetInt32(
         let (vr, out) = unsafe {
             (slice(valueReferences, nValueReferences, "valueReferences")?, slice_mut(values, nValues, "values")?)
         };
-        i.inner.get_integer(vr, out)
+        i.get_integer(vr, out)
     })
 }
 const _: fmi3GetInt32TYPE = Some(fmi3GetInt32);
@@ -491,7 +466,7 @@ pub unsafe extern "C" fn fmi3GetBoolean(
             (slice(valueReferences, nValueReferences, "valueReferences")?, slice_mut(values, nValues, "values")?)
         };
         let mut read = vec![0i32; vr.len()];
-        i.inner.get_boolean(vr, &mut read)?;
+        i.get_boolean(vr, &mut read)?;
         for (slot, x) in out.iter_mut().zip(read) {
             *slot = x != 0;
         }
@@ -522,7 +497,7 @@ pub unsafe extern "C" fn fmi3GetString(
         let (vr, out) = unsafe {
             (slice(valueReferences, nValueReferences, "valueReferences")?, slice_mut(values, nValues, "values")?)
         };
-        let ptrs = i.inner.get_string(vr)?;
+        let ptrs = i.get_string(vr)?;
         out.copy_from_slice(&ptrs);
         Ok(())
     })
@@ -560,7 +535,7 @@ pub unsafe extern "C" fn fmi3SetFloat64(
                 "fmi3SetFloat64: element {k}: `time` is the independent variable and cannot be set; no value was changed"
             )));
         }
-        i.inner.set_real(vr, vals)
+        i.set_real(vr, vals)
     })
 }
 const _: fmi3SetFloat64TYPE = Some(fmi3SetFloat64);
@@ -590,7 +565,7 @@ pub unsafe extern "C" fn fmi3SetInt32(
         let (vr, vals) = unsafe {
             (slice(valueReferences, nValueReferences, "valueReferences")?, slice(values, nValues, "values")?)
         };
-        i.inner.set_integer(vr, vals)
+        i.set_integer(vr, vals)
     })
 }
 const _: fmi3SetInt32TYPE = Some(fmi3SetInt32);
@@ -623,7 +598,7 @@ pub unsafe extern "C" fn fmi3SetBoolean(
             )
         };
         let vals: Vec<i32> = bytes.iter().map(|b| i32::from(*b != 0)).collect();
-        i.inner.set_boolean(vr, &vals)
+        i.set_boolean(vr, &vals)
     })
 }
 const _: fmi3SetBooleanTYPE = Some(fmi3SetBoolean);
@@ -661,7 +636,7 @@ pub unsafe extern "C" fn fmi3SetString(
                 }
             })
             .collect();
-        i.inner.set_string(vr, &vals)
+        i.set_string(vr, &vals)
     })
 }
 const _: fmi3SetStringTYPE = Some(fmi3SetString);
@@ -812,7 +787,7 @@ pub unsafe extern "C" fn fmi3GetFMUState(instance_: fmi3Instance, FMUState: *mut
         }
         // SAFETY: non-NULL and valid for a read per the contract.
         let existing = unsafe { *FMUState }.cast::<FmuState>();
-        let p = i.inner.get_fmu_state(existing)?;
+        let p = i.get_fmu_state(existing)?;
         // SAFETY: as above, valid for a write.
         unsafe { write_out(FMUState, p.cast::<std::ffi::c_void>(), "FMUState") }
     })
@@ -827,7 +802,7 @@ const _: fmi3GetFMUStateTYPE = Some(fmi3GetFMUState);
 pub unsafe extern "C" fn fmi3SetFMUState(instance_: fmi3Instance, FMUState: fmi3FMUState) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::SetFMUState, String::new, |i| i.inner.set_fmu_state(FMUState.cast()))
+    run(inst, Call::SetFMUState, String::new, |i| i.set_fmu_state(FMUState.cast()))
 }
 const _: fmi3SetFMUStateTYPE = Some(fmi3SetFMUState);
 
@@ -848,7 +823,7 @@ pub unsafe extern "C" fn fmi3FreeFMUState(instance_: fmi3Instance, FMUState: *mu
         if s.is_null() {
             return Ok(());
         }
-        i.inner.free_fmu_state(s.cast())?;
+        i.free_fmu_state(s.cast())?;
         // SAFETY: valid for a write per the contract.
         unsafe { write_out(FMUState, ptr::null_mut(), "FMUState") }
     })
@@ -868,7 +843,7 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
     run(inst, Call::SerializedFMUStateSize, String::new, |i| {
-        let n = i.inner.serialized_size(FMUState.cast())?;
+        let n = i.serialized_size(FMUState.cast())?;
         // SAFETY: valid for a write per the contract.
         unsafe { write_out(size, n, "size") }
     })
@@ -895,7 +870,7 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
         |i| {
             // SAFETY: valid for `size` writes per the contract.
             let buf = unsafe { slice_mut(serializedState, size, "serializedState")? };
-            i.inner.serialize(FMUState.cast(), buf)
+            i.serialize(FMUState.cast(), buf)
         },
     )
 }
@@ -926,7 +901,7 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
             let bytes = unsafe { slice(serializedState, size, "serializedState")? };
             // SAFETY: non-NULL, valid for a read.
             let existing = unsafe { *FMUState }.cast::<FmuState>();
-            let p = i.inner.deserialize(bytes, existing)?;
+            let p = i.deserialize(bytes, existing)?;
             // SAFETY: valid for a write.
             unsafe { write_out(FMUState, p.cast::<std::ffi::c_void>(), "FMUState") }
         },
@@ -961,6 +936,7 @@ pub unsafe extern "C" fn fmi3DoStep(
     };
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
+    let early_return_allowed = inst.as_deref().is_some_and(|i| i.early_return_allowed);
     run(inst, Call::DoStep, args, |i| {
         for (null, name) in [
             (eventHandlingNeeded.is_null(), "eventHandlingNeeded"),
@@ -972,17 +948,17 @@ pub unsafe extern "C" fn fmi3DoStep(
                 return Err(error(format!("fmi3DoStep: `{name}` is NULL")));
             }
         }
-        let early = match i.inner.step(t, h, i.early_return_allowed) {
+        let early = match i.step(t, h, early_return_allowed) {
             Ok(early) => early.is_some(),
             // A fall with stop_on_fall: FMI 3.0 reports it as terminateSimulation, not as an error.
-            Err(f) if f.status == DISCARD && i.inner.terminate_requested() => {
-                i.inner.logger.log(OK, Category::Events, &f.message);
-                i.early_return_allowed && i.inner.time() < t + h
+            Err(f) if f.status == DISCARD && i.terminate_requested() => {
+                i.logger.log(OK, Category::Events, &f.message);
+                early_return_allowed && i.time() < t + h
             }
             Err(f) => return Err(f),
         };
-        let terminate = i.inner.terminate_requested();
-        let reached = i.inner.time();
+        let terminate = i.terminate_requested();
+        let reached = i.time();
         // SAFETY: each pointer was checked non-NULL above and is valid for one write (contract).
         unsafe {
             write_out(eventHandlingNeeded, false, "eventHandlingNeeded")?;

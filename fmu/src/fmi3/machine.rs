@@ -232,16 +232,13 @@ pub fn state_name(state: State) -> &'static str {
 
 /// FMI 3.0 names of the states in `mask`.
 pub fn state_names(mask: u16) -> Vec<&'static str> {
-    State::ALL.iter().filter(|s| mask & s.bit() != 0).map(|s| state_name(*s)).collect()
+    crate::machine::names_of(mask, state_name)
 }
 
 /// The log message for an illegal call.
 pub fn illegal_call_message(call: Call, state: State) -> String {
     let r = rule(call);
-    let allowed = state_names(r.allowed);
-    let where_ = if allowed.is_empty() { "in no state".to_string() } else { format!("in {}", allowed.join(", ")) };
-    let note = if r.note.is_empty() { String::new() } else { format!("; {}", r.note) };
-    format!("{} is not allowed in state {}: it may only be called {where_}{note}", r.name, state_name(state))
+    crate::machine::illegal_message(r.name, r.allowed, r.note, state, state_name)
 }
 
 #[cfg(test)]

@@ -1,11 +1,11 @@
 //! The FMI 3.0 `modelDescription.xml`, generated from the same variable table as the FMI 2.0
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
-use crate::logging::CATEGORIES;
 use crate::model_description::{
-    fmt_f64, guid_of, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
+    fmt_f64, guid_of, log_categories, start_attribute, unit_and_range_attributes, unit_definitions, xml_escape,
+    DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
 };
-use crate::variables::{Causality, Start, VarType, Variable, UNITS, VARIABLES};
+use crate::variables::{Causality, Start, VarType, Variable, VARIABLES};
 use std::fmt::Write as _;
 
 /// Value reference of FMI 3.0's independent variable `time`, s (outside the table's 0–255).
@@ -18,13 +18,6 @@ pub fn type_name(t: VarType) -> &'static str {
         VarType::Integer => "Int32",
         VarType::Boolean => "Boolean",
         VarType::String => "String",
-    }
-}
-
-fn bound(v: &Variable, x: f64) -> String {
-    match v.var_type() {
-        VarType::Integer => format!("{}", x as i64),
-        _ => fmt_f64(x),
     }
 }
 
@@ -44,32 +37,13 @@ fn variable(out: &mut String, v: &Variable) {
         v.causality.xml(),
         v.variability.xml(),
     );
-    if let Some(u) = v.unit {
-        let _ = write!(out, " unit=\"{}\"", xml_escape(u));
+    out.push_str(&unit_and_range_attributes(v));
+    if let Some(Start::String(start)) = v.start() {
+        // FMI 3.0 gives a String's start value as a child element.
+        let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </{ty}>", xml_escape(&start));
+        return;
     }
-    if let Some(m) = v.min {
-        let _ = write!(out, " min=\"{}\"", bound(v, m));
-    }
-    if let Some(m) = v.max {
-        let _ = write!(out, " max=\"{}\"", bound(v, m));
-    }
-    match v.start() {
-        Some(Start::Real(x)) => {
-            let _ = write!(out, " start=\"{}\"", fmt_f64(x));
-        }
-        Some(Start::Integer(x)) => {
-            let _ = write!(out, " start=\"{x}\"");
-        }
-        Some(Start::Boolean(x)) => {
-            let _ = write!(out, " start=\"{x}\"");
-        }
-        Some(Start::String(s)) => {
-            // FMI 3.0 gives a String's start value as a child element.
-            let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </{ty}>", xml_escape(&s));
-            return;
-        }
-        None => {}
-    }
+    out.push_str(&start_attribute(v).unwrap_or_default());
     out.push_str("/>\n");
 }
 
@@ -98,23 +72,8 @@ fn render(token: &str) -> String {
          maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"true\" \
          canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>"
     );
-    out.push_str("  <UnitDefinitions>\n");
-    for (name, [kg, m, s, rad]) in UNITS {
-        let mut base = String::new();
-        for (sym, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
-            if *e != 0 {
-                let _ = write!(base, " {sym}=\"{e}\"");
-            }
-        }
-        let _ = writeln!(out, "    <Unit name=\"{}\">\n      <BaseUnit{base}/>\n    </Unit>", xml_escape(name));
-    }
-    out.push_str("  </UnitDefinitions>\n");
-    out.push_str("  <LogCategories>\n");
-    for c in CATEGORIES {
-        let description = crate::fmi3::names::fmi3_wording(c.description);
-        let _ = writeln!(out, "    <Category name=\"{}\" description=\"{}\"/>", c.name, xml_escape(&description));
-    }
-    out.push_str("  </LogCategories>\n");
+    unit_definitions(&mut out);
+    log_categories(&mut out, crate::fmi3::names::fmi3_wording);
     let _ = writeln!(
         out,
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
