@@ -8,6 +8,14 @@ use crate::model_description::{
 use crate::variables::{Causality, Start, VARIABLES};
 use std::fmt::Write as _;
 
+/// The style sheet of both documentation pages.
+pub(crate) const STYLE: &str = "<style>
+body { font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }
+table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.92em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }
+th { background: #f0f0f0; } code { background: #f6f6f6; padding: 0 0.2em; }
+</style>";
+
 fn start_text(s: Option<Start>) -> String {
     match s {
         Some(Start::Real(x)) => fmt_f64(x),
@@ -48,12 +56,7 @@ pub fn documentation_html() -> String {
         o,
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER} FMU</title>
-<style>
-body {{ font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }}
-table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.92em; }}
-th, td {{ border: 1px solid #ccc; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }}
-th {{ background: #f0f0f0; }} code {{ background: #f6f6f6; padding: 0 0.2em; }}
-</style></head><body>
+{STYLE}</head><body>
 <h1>{MODEL_IDENTIFIER} — FMI 2.0 Co-Simulation FMU of biped-rl</h1>
 <p>GUID <code>{guid}</code>, version {version}. Platforms: <code>binaries/linux64/{MODEL_IDENTIFIER}.so</code>, <code>binaries/win64/{MODEL_IDENTIFIER}.dll</code>.
 The same model as an FMI 3.0 Co-Simulation FMU (with early return at heel strikes): <code>{MODEL_IDENTIFIER}3.fmu</code>.</p>

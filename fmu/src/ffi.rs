@@ -7,7 +7,7 @@
 //! against the standard's typedefs.
 #![allow(non_snake_case)] // parameter names as in the standard's headers
 
-use crate::instance::{error, FmuState, Instance, Res, INSTANCE_MAGIC};
+use crate::instance::{error, Instance, Res, INSTANCE_MAGIC};
 use crate::logging::{Category, Logger};
 use crate::machine::{self, illegal_call_message, Call, State};
 use crate::model_description::guid;
@@ -501,6 +501,90 @@ const _: fmi2SetStringTYPE = Some(fmi2SetString);
 // ---------------------------------------------------------------------------------------------
 // FMU state
 
+/// The bodies of the FMU-state functions, shared by FMI 2.0 and FMI 3.0 (`func` names the C
+/// function in messages; an FMU state is a `*mut c_void` in both versions).
+pub(crate) mod fmu_state {
+    use super::{slice, slice_mut, write_out};
+    use crate::instance::{error, FmuState, Instance, Res};
+    use std::ffi::c_void;
+
+    /// fmiGetFMUstate: a new state, or `*slot` (a state of this instance) overwritten.
+    ///
+    /// # Safety
+    /// `slot` must be NULL or valid for one read and one write.
+    pub unsafe fn get(inst: &mut Instance, slot: *mut *mut c_void, func: &str) -> Res {
+        if slot.is_null() {
+            return Err(error(format!("{func}: the FMU state pointer is NULL")));
+        }
+        // SAFETY: non-NULL and valid for a read per the contract.
+        let existing = unsafe { *slot }.cast::<FmuState>();
+        let p = inst.get_fmu_state(existing)?;
+        // SAFETY: as above, valid for a write.
+        unsafe { write_out(slot, p.cast::<c_void>(), "FMU state") }
+    }
+
+    /// fmiFreeFMUstate: frees `*slot` and sets it to NULL (a NULL `*slot` is ignored).
+    ///
+    /// # Safety
+    /// `slot` must be NULL or valid for one read and one write.
+    pub unsafe fn free(inst: &mut Instance, slot: *mut *mut c_void, func: &str) -> Res {
+        if slot.is_null() {
+            return Err(error(format!("{func}: the FMU state pointer is NULL")));
+        }
+        // SAFETY: non-NULL, valid for a read per the contract.
+        let s = unsafe { *slot };
+        if s.is_null() {
+            return Ok(());
+        }
+        inst.free_fmu_state(s.cast())?;
+        // SAFETY: valid for a write per the contract.
+        unsafe { write_out(slot, std::ptr::null_mut(), "FMU state") }
+    }
+
+    /// fmiSerializedFMUstateSize into `size`, bytes.
+    ///
+    /// # Safety
+    /// `size` must be NULL or valid for one write.
+    pub unsafe fn size(inst: &mut Instance, state: *mut c_void, size: *mut usize) -> Res {
+        let n = inst.serialized_size(state.cast())?;
+        // SAFETY: valid for a write per the contract.
+        unsafe { write_out(size, n, "size") }
+    }
+
+    /// fmiSerializeFMUstate into the host's `size` bytes at `buf`.
+    ///
+    /// # Safety
+    /// `buf` must be NULL or valid for `size` writes.
+    pub unsafe fn serialize(inst: &mut Instance, state: *mut c_void, buf: *mut u8, size: usize) -> Res {
+        // SAFETY: valid for `size` writes per the contract.
+        let buf = unsafe { slice_mut(buf, size, "serializedState")? };
+        inst.serialize(state.cast(), buf)
+    }
+
+    /// fmiDeSerializeFMUstate: validates the bytes, then stores them in a new state or in `*slot`.
+    ///
+    /// # Safety
+    /// `bytes` must be NULL or valid for `size` reads; `slot` NULL or valid for a read and a write.
+    pub unsafe fn deserialize(
+        inst: &mut Instance,
+        bytes: *const u8,
+        size: usize,
+        slot: *mut *mut c_void,
+        func: &str,
+    ) -> Res {
+        if slot.is_null() {
+            return Err(error(format!("{func}: the FMU state pointer is NULL")));
+        }
+        // SAFETY: valid for `size` reads per the contract.
+        let bytes = unsafe { slice(bytes, size, "serializedState")? };
+        // SAFETY: non-NULL, valid for a read.
+        let existing = unsafe { *slot }.cast::<FmuState>();
+        let p = inst.deserialize(bytes, existing)?;
+        // SAFETY: valid for a write.
+        unsafe { write_out(slot, p.cast::<c_void>(), "FMU state") }
+    }
+}
+
 /// Saves the complete state (a new one, or overwriting `*FMUstate` if it is a state of this instance).
 ///
 /// # Safety
@@ -509,16 +593,8 @@ const _: fmi2SetStringTYPE = Some(fmi2SetString);
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(inst, Call::GetFMUstate, String::new, |inst| {
-        if FMUstate.is_null() {
-            return Err(error("fmi2GetFMUstate: `FMUstate` is NULL"));
-        }
-        // SAFETY: non-NULL and valid for a read per the contract.
-        let existing = unsafe { *FMUstate }.cast::<FmuState>();
-        let p = inst.get_fmu_state(existing)?;
-        // SAFETY: as above, valid for a write.
-        unsafe { write_out(FMUstate, p.cast::<std::ffi::c_void>(), "FMUstate") }
-    })
+    // SAFETY: `FMUstate` is valid for one read and one write (the function's contract).
+    run(inst, Call::GetFMUstate, String::new, |inst| unsafe { fmu_state::get(inst, FMUstate, "fmi2GetFMUstate") })
 }
 const _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
 
@@ -542,19 +618,8 @@ const _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(inst, Call::FreeFMUstate, String::new, |inst| {
-        if FMUstate.is_null() {
-            return Err(error("fmi2FreeFMUstate: `FMUstate` is NULL"));
-        }
-        // SAFETY: non-NULL, valid for a read per the contract.
-        let s = unsafe { *FMUstate };
-        if s.is_null() {
-            return Ok(());
-        }
-        inst.free_fmu_state(s.cast())?;
-        // SAFETY: valid for a write per the contract.
-        unsafe { write_out(FMUstate, ptr::null_mut(), "FMUstate") }
-    })
+    // SAFETY: `FMUstate` is valid for one read and one write (the function's contract).
+    run(inst, Call::FreeFMUstate, String::new, |inst| unsafe { fmu_state::free(inst, FMUstate, "fmi2FreeFMUstate") })
 }
 const _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
 
@@ -570,11 +635,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(inst, Call::SerializedFMUstateSize, String::new, |inst| {
-        let n = inst.serialized_size(FMUstate.cast())?;
-        // SAFETY: valid for a write per the contract.
-        unsafe { write_out(size, n, "size") }
-    })
+    // SAFETY: `size` is valid for one write (the function's contract).
+    run(inst, Call::SerializedFMUstateSize, String::new, |inst| unsafe { fmu_state::size(inst, FMUstate, size) })
 }
 const _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
 
@@ -591,16 +653,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(
-        inst,
-        Call::SerializeFMUstate,
-        || format!("size={size}"),
-        |inst| {
-            // SAFETY: valid for `size` writes per the contract; fmi2Byte (c_char) and u8 have the same layout.
-            let buf = unsafe { slice_mut(serializedState.cast::<u8>(), size, "serializedState")? };
-            inst.serialize(FMUstate.cast(), buf)
-        },
-    )
+    // SAFETY: valid for `size` writes per the contract; fmi2Byte (c_char) and u8 have the same layout.
+    let body = |inst: &mut Instance| unsafe { fmu_state::serialize(inst, FMUstate, serializedState.cast(), size) };
+    run(inst, Call::SerializeFMUstate, || format!("size={size}"), body)
 }
 const _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
 
@@ -617,23 +672,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(
-        inst,
-        Call::DeSerializeFMUstate,
-        || format!("size={size}"),
-        |inst| {
-            if FMUstate.is_null() {
-                return Err(error("fmi2DeSerializeFMUstate: `FMUstate` is NULL"));
-            }
-            // SAFETY: valid for `size` reads per the contract; same layout as u8.
-            let bytes = unsafe { slice(serializedState.cast::<u8>(), size, "serializedState")? };
-            // SAFETY: non-NULL, valid for a read.
-            let existing = unsafe { *FMUstate }.cast::<FmuState>();
-            let p = inst.deserialize(bytes, existing)?;
-            // SAFETY: valid for a write.
-            unsafe { write_out(FMUstate, p.cast::<std::ffi::c_void>(), "FMUstate") }
-        },
-    )
+    // SAFETY: valid for `size` reads (same layout as u8) and `FMUstate` for a read and a write, per the contract.
+    let body = |inst: &mut Instance| unsafe {
+        fmu_state::deserialize(inst, serializedState.cast(), size, FMUstate, "fmi2DeSerializeFMUstate")
+    };
+    run(inst, Call::DeSerializeFMUstate, || format!("size={size}"), body)
 }
 const _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
 

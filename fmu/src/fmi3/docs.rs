@@ -4,7 +4,7 @@
 use super::machine::{state_names, CALL_TABLE};
 use super::model_description::{instantiation_token, TIME_VR};
 use super::names::fmi3_wording;
-use crate::docs::variables_table;
+use crate::docs::{variables_table, STYLE};
 use crate::logging::CATEGORIES;
 use crate::model_description::{
     fmt_f64, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
@@ -19,12 +19,7 @@ pub fn documentation_html() -> String {
         o,
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER} FMI 3.0 FMU</title>
-<style>
-body {{ font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }}
-table {{ border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.92em; }}
-th, td {{ border: 1px solid #ccc; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }}
-th {{ background: #f0f0f0; }} code {{ background: #f6f6f6; padding: 0 0.2em; }}
-</style></head><body>
+{STYLE}</head><body>
 <h1>{MODEL_IDENTIFIER} — FMI 3.0 Co-Simulation FMU of biped-rl</h1>
 <p>Instantiation token <code>{token}</code>, version {version}. Platforms: <code>binaries/x86_64-linux</code>,
 <code>binaries/x86_64-windows</code>, <code>binaries/aarch64-linux</code> (the binaries shipped are listed in the archive).</p>

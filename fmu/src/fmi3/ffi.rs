@@ -9,8 +9,8 @@
 
 use super::machine::{self, illegal_call_message, Call};
 use super::model_description::{instantiation_token, type_name, TIME_VR};
-use crate::ffi::{c_str, guarded, panic_text, slice, slice_mut, vr_list, write_out};
-use crate::instance::{error, FmuState, Instance, Res};
+use crate::ffi::{c_str, fmu_state, guarded, panic_text, slice, slice_mut, vr_list, write_out};
+use crate::instance::{error, Instance, Res};
 use crate::logging::{Category, Logger};
 use crate::variables::by_vr;
 use fmi_sys::fmi3::*;
@@ -781,16 +781,8 @@ const _: fmi3SetBinaryTYPE = Some(fmi3SetBinary);
 pub unsafe extern "C" fn fmi3GetFMUState(instance_: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::GetFMUState, String::new, |i| {
-        if FMUState.is_null() {
-            return Err(error("fmi3GetFMUState: `FMUState` is NULL"));
-        }
-        // SAFETY: non-NULL and valid for a read per the contract.
-        let existing = unsafe { *FMUState }.cast::<FmuState>();
-        let p = i.get_fmu_state(existing)?;
-        // SAFETY: as above, valid for a write.
-        unsafe { write_out(FMUState, p.cast::<std::ffi::c_void>(), "FMUState") }
-    })
+    // SAFETY: `FMUState` is valid for one read and one write (the function's contract).
+    run(inst, Call::GetFMUState, String::new, |i| unsafe { fmu_state::get(i, FMUState, "fmi3GetFMUState") })
 }
 const _: fmi3GetFMUStateTYPE = Some(fmi3GetFMUState);
 
@@ -814,19 +806,8 @@ const _: fmi3SetFMUStateTYPE = Some(fmi3SetFMUState);
 pub unsafe extern "C" fn fmi3FreeFMUState(instance_: fmi3Instance, FMUState: *mut fmi3FMUState) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::FreeFMUState, String::new, |i| {
-        if FMUState.is_null() {
-            return Err(error("fmi3FreeFMUState: `FMUState` is NULL"));
-        }
-        // SAFETY: non-NULL, valid for a read per the contract.
-        let s = unsafe { *FMUState };
-        if s.is_null() {
-            return Ok(());
-        }
-        i.free_fmu_state(s.cast())?;
-        // SAFETY: valid for a write per the contract.
-        unsafe { write_out(FMUState, ptr::null_mut(), "FMUState") }
-    })
+    // SAFETY: `FMUState` is valid for one read and one write (the function's contract).
+    run(inst, Call::FreeFMUState, String::new, |i| unsafe { fmu_state::free(i, FMUState, "fmi3FreeFMUState") })
 }
 const _: fmi3FreeFMUStateTYPE = Some(fmi3FreeFMUState);
 
@@ -842,11 +823,8 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
 ) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(inst, Call::SerializedFMUStateSize, String::new, |i| {
-        let n = i.serialized_size(FMUState.cast())?;
-        // SAFETY: valid for a write per the contract.
-        unsafe { write_out(size, n, "size") }
-    })
+    // SAFETY: `size` is valid for one write (the function's contract).
+    run(inst, Call::SerializedFMUStateSize, String::new, |i| unsafe { fmu_state::size(i, FMUState, size) })
 }
 const _: fmi3SerializedFMUStateSizeTYPE = Some(fmi3SerializedFMUStateSize);
 
@@ -863,16 +841,9 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
 ) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(
-        inst,
-        Call::SerializeFMUState,
-        || format!("size={size}"),
-        |i| {
-            // SAFETY: valid for `size` writes per the contract.
-            let buf = unsafe { slice_mut(serializedState, size, "serializedState")? };
-            i.serialize(FMUState.cast(), buf)
-        },
-    )
+    // SAFETY: valid for `size` writes per the contract.
+    let body = |i: &mut Instance| unsafe { fmu_state::serialize(i, FMUState, serializedState, size) };
+    run(inst, Call::SerializeFMUState, || format!("size={size}"), body)
 }
 const _: fmi3SerializeFMUStateTYPE = Some(fmi3SerializeFMUState);
 
@@ -889,23 +860,11 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
 ) -> fmi3Status {
     // SAFETY: `instance_` is NULL or a live instance of this FMU (the function's contract).
     let inst = unsafe { instance(instance_) };
-    run(
-        inst,
-        Call::DeserializeFMUState,
-        || format!("size={size}"),
-        |i| {
-            if FMUState.is_null() {
-                return Err(error("fmi3DeserializeFMUState: `FMUState` is NULL"));
-            }
-            // SAFETY: valid for `size` reads per the contract.
-            let bytes = unsafe { slice(serializedState, size, "serializedState")? };
-            // SAFETY: non-NULL, valid for a read.
-            let existing = unsafe { *FMUState }.cast::<FmuState>();
-            let p = i.deserialize(bytes, existing)?;
-            // SAFETY: valid for a write.
-            unsafe { write_out(FMUState, p.cast::<std::ffi::c_void>(), "FMUState") }
-        },
-    )
+    // SAFETY: valid for `size` reads and `FMUState` for a read and a write, per the contract.
+    let body = |i: &mut Instance| unsafe {
+        fmu_state::deserialize(i, serializedState, size, FMUState, "fmi3DeserializeFMUState")
+    };
+    run(inst, Call::DeserializeFMUState, || format!("size={size}"), body)
 }
 const _: fmi3DeserializeFMUStateTYPE = Some(fmi3DeserializeFMUState);
 
