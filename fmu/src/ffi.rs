@@ -7,7 +7,7 @@
 //! against the standard's typedefs.
 #![allow(non_snake_case)] // parameter names as in the standard's headers
 
-use crate::instance::{error, FmuState, Instance, Res, INSTANCE_MAGIC};
+use crate::instance::{error, Instance, Res, INSTANCE_MAGIC};
 use crate::logging::{Category, Logger};
 use crate::machine::{self, illegal_call_message, Call, State};
 use crate::model_description::guid;
@@ -20,7 +20,7 @@ const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     p.downcast_ref::<&str>()
         .map(|s| s.to_string())
         .or_else(|| p.downcast_ref::<String>().cloned())
@@ -42,8 +42,7 @@ unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
     (inst.magic == INSTANCE_MAGIC).then_some(inst)
 }
 
-/// Runs `body` for the instance if `call` is allowed in its state; logs failures; turns a
-/// panic into fmi2Fatal (state Fatal) instead of unwinding into the host.
+/// Runs `body` for the instance if `call` is allowed in its state (see [`guarded`]).
 fn run(
     inst: Option<&mut Instance>,
     call: Call,
@@ -51,10 +50,23 @@ fn run(
     body: impl FnOnce(&mut Instance) -> Res,
 ) -> fmi2Status {
     let Some(inst) = inst else { return ERROR };
-    let name = machine::rule(call).name;
+    let illegal = |state| (!machine::allowed(call, state)).then(|| illegal_call_message(call, state));
+    guarded(inst, machine::rule(call).name, illegal, args, body)
+}
+
+/// The guard of every exported function of both FMI versions: logs the call (logCalls), refuses
+/// it with the message `illegal` gives for the current state, runs `body`, logs a failure under
+/// its status's category, and turns a panic into fmi2Fatal / fmi3Fatal (state Fatal) instead of
+/// unwinding into the host. FMI 2.0 and 3.0 share the status codes.
+pub(crate) fn guarded(
+    inst: &mut Instance,
+    name: &str,
+    illegal: impl FnOnce(State) -> Option<String>,
+    args: impl FnOnce() -> String,
+    body: impl FnOnce(&mut Instance) -> Res,
+) -> fmi2Status {
     inst.logger.debug(Category::Calls, || format!("{name}({})", args()));
-    if !machine::allowed(call, inst.state) {
-        let msg = illegal_call_message(call, inst.state);
+    if let Some(msg) = illegal(inst.state) {
         inst.logger.status(ERROR, &msg);
         return ERROR;
     }
@@ -83,7 +95,7 @@ fn run(
 ///
 /// # Safety
 /// If `p` is non-NULL it must be valid for reading `n` values for the duration of the call.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Res<&'a [T]> {
+pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Res<&'a [T]> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -101,7 +113,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Res<&'a [T]> {
 ///
 /// # Safety
 /// If `p` is non-NULL it must be valid for writing `n` values and not aliased during the call.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Res<&'a mut [T]> {
+pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Res<&'a mut [T]> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -119,7 +131,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Res<&'a mut [T]> 
 ///
 /// # Safety
 /// If non-NULL, `p` must be valid for one write.
-unsafe fn write_out<T>(p: *mut T, v: T, what: &str) -> Res {
+pub(crate) unsafe fn write_out<T>(p: *mut T, v: T, what: &str) -> Res {
     if p.is_null() {
         return Err(error(format!("`{what}` is NULL")));
     }
@@ -132,7 +144,7 @@ unsafe fn write_out<T>(p: *mut T, v: T, what: &str) -> Res {
 ///
 /// # Safety
 /// If non-NULL, `p` must point to a NUL-terminated string valid for the call.
-unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
+pub(crate) unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
     if p.is_null() {
         return None;
     }
@@ -140,7 +152,7 @@ unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
     unsafe { CStr::from_ptr(p) }.to_str().ok()
 }
 
-fn vr_list(vr: &[fmi2ValueReference]) -> String {
+pub(crate) fn vr_list(vr: &[fmi2ValueReference]) -> String {
     let v: Vec<String> = vr.iter().take(16).map(|x| x.to_string()).collect();
     if vr.len() > 16 {
         format!("[{}, …] ({} values)", v.join(", "), vr.len())
@@ -493,6 +505,90 @@ const _: fmi2SetStringTYPE = Some(fmi2SetString);
 // ---------------------------------------------------------------------------------------------
 // FMU state
 
+/// The bodies of the FMU-state functions, shared by FMI 2.0 and FMI 3.0 (`func` names the C
+/// function in messages; an FMU state is a `*mut c_void` in both versions).
+pub(crate) mod fmu_state {
+    use super::{slice, slice_mut, write_out};
+    use crate::instance::{error, FmuState, Instance, Res};
+    use std::ffi::c_void;
+
+    /// fmiGetFMUstate: a new state, or `*slot` (a state of this instance) overwritten.
+    ///
+    /// # Safety
+    /// `slot` must be NULL or valid for one read and one write.
+    pub unsafe fn get(inst: &mut Instance, slot: *mut *mut c_void, func: &str) -> Res {
+        if slot.is_null() {
+            return Err(error(format!("{func}: the FMU state pointer is NULL")));
+        }
+        // SAFETY: non-NULL and valid for a read per the contract.
+        let existing = unsafe { *slot }.cast::<FmuState>();
+        let p = inst.get_fmu_state(existing)?;
+        // SAFETY: as above, valid for a write.
+        unsafe { write_out(slot, p.cast::<c_void>(), "FMU state") }
+    }
+
+    /// fmiFreeFMUstate: frees `*slot` and sets it to NULL (a NULL `*slot` is ignored).
+    ///
+    /// # Safety
+    /// `slot` must be NULL or valid for one read and one write.
+    pub unsafe fn free(inst: &mut Instance, slot: *mut *mut c_void, func: &str) -> Res {
+        if slot.is_null() {
+            return Err(error(format!("{func}: the FMU state pointer is NULL")));
+        }
+        // SAFETY: non-NULL, valid for a read per the contract.
+        let s = unsafe { *slot };
+        if s.is_null() {
+            return Ok(());
+        }
+        inst.free_fmu_state(s.cast())?;
+        // SAFETY: valid for a write per the contract.
+        unsafe { write_out(slot, std::ptr::null_mut(), "FMU state") }
+    }
+
+    /// fmiSerializedFMUstateSize into `size`, bytes.
+    ///
+    /// # Safety
+    /// `size` must be NULL or valid for one write.
+    pub unsafe fn size(inst: &mut Instance, state: *mut c_void, size: *mut usize) -> Res {
+        let n = inst.serialized_size(state.cast())?;
+        // SAFETY: valid for a write per the contract.
+        unsafe { write_out(size, n, "size") }
+    }
+
+    /// fmiSerializeFMUstate into the host's `size` bytes at `buf`.
+    ///
+    /// # Safety
+    /// `buf` must be NULL or valid for `size` writes.
+    pub unsafe fn serialize(inst: &mut Instance, state: *mut c_void, buf: *mut u8, size: usize) -> Res {
+        // SAFETY: valid for `size` writes per the contract.
+        let buf = unsafe { slice_mut(buf, size, "serializedState")? };
+        inst.serialize(state.cast(), buf)
+    }
+
+    /// fmiDeSerializeFMUstate: validates the bytes, then stores them in a new state or in `*slot`.
+    ///
+    /// # Safety
+    /// `bytes` must be NULL or valid for `size` reads; `slot` NULL or valid for a read and a write.
+    pub unsafe fn deserialize(
+        inst: &mut Instance,
+        bytes: *const u8,
+        size: usize,
+        slot: *mut *mut c_void,
+        func: &str,
+    ) -> Res {
+        if slot.is_null() {
+            return Err(error(format!("{func}: the FMU state pointer is NULL")));
+        }
+        // SAFETY: valid for `size` reads per the contract.
+        let bytes = unsafe { slice(bytes, size, "serializedState")? };
+        // SAFETY: non-NULL, valid for a read.
+        let existing = unsafe { *slot }.cast::<FmuState>();
+        let p = inst.deserialize(bytes, existing)?;
+        // SAFETY: valid for a write.
+        unsafe { write_out(slot, p.cast::<c_void>(), "FMU state") }
+    }
+}
+
 /// Saves the complete state (a new one, or overwriting `*FMUstate` if it is a state of this instance).
 ///
 /// # Safety
@@ -501,16 +597,8 @@ const _: fmi2SetStringTYPE = Some(fmi2SetString);
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(inst, Call::GetFMUstate, String::new, |inst| {
-        if FMUstate.is_null() {
-            return Err(error("fmi2GetFMUstate: `FMUstate` is NULL"));
-        }
-        // SAFETY: non-NULL and valid for a read per the contract.
-        let existing = unsafe { *FMUstate }.cast::<FmuState>();
-        let p = inst.get_fmu_state(existing)?;
-        // SAFETY: as above, valid for a write.
-        unsafe { write_out(FMUstate, p.cast::<std::ffi::c_void>(), "FMUstate") }
-    })
+    // SAFETY: `FMUstate` is valid for one read and one write (the function's contract).
+    run(inst, Call::GetFMUstate, String::new, |inst| unsafe { fmu_state::get(inst, FMUstate, "fmi2GetFMUstate") })
 }
 const _: fmi2GetFMUstateTYPE = Some(fmi2GetFMUstate);
 
@@ -534,19 +622,8 @@ const _: fmi2SetFMUstateTYPE = Some(fmi2SetFMUstate);
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(inst, Call::FreeFMUstate, String::new, |inst| {
-        if FMUstate.is_null() {
-            return Err(error("fmi2FreeFMUstate: `FMUstate` is NULL"));
-        }
-        // SAFETY: non-NULL, valid for a read per the contract.
-        let s = unsafe { *FMUstate };
-        if s.is_null() {
-            return Ok(());
-        }
-        inst.free_fmu_state(s.cast())?;
-        // SAFETY: valid for a write per the contract.
-        unsafe { write_out(FMUstate, ptr::null_mut(), "FMUstate") }
-    })
+    // SAFETY: `FMUstate` is valid for one read and one write (the function's contract).
+    run(inst, Call::FreeFMUstate, String::new, |inst| unsafe { fmu_state::free(inst, FMUstate, "fmi2FreeFMUstate") })
 }
 const _: fmi2FreeFMUstateTYPE = Some(fmi2FreeFMUstate);
 
@@ -562,11 +639,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(inst, Call::SerializedFMUstateSize, String::new, |inst| {
-        let n = inst.serialized_size(FMUstate.cast())?;
-        // SAFETY: valid for a write per the contract.
-        unsafe { write_out(size, n, "size") }
-    })
+    // SAFETY: `size` is valid for one write (the function's contract).
+    run(inst, Call::SerializedFMUstateSize, String::new, |inst| unsafe { fmu_state::size(inst, FMUstate, size) })
 }
 const _: fmi2SerializedFMUstateSizeTYPE = Some(fmi2SerializedFMUstateSize);
 
@@ -583,16 +657,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(
-        inst,
-        Call::SerializeFMUstate,
-        || format!("size={size}"),
-        |inst| {
-            // SAFETY: valid for `size` writes per the contract; fmi2Byte (c_char) and u8 have the same layout.
-            let buf = unsafe { slice_mut(serializedState.cast::<u8>(), size, "serializedState")? };
-            inst.serialize(FMUstate.cast(), buf)
-        },
-    )
+    // SAFETY: valid for `size` writes per the contract; fmi2Byte (c_char) and u8 have the same layout.
+    let body = |inst: &mut Instance| unsafe { fmu_state::serialize(inst, FMUstate, serializedState.cast(), size) };
+    run(inst, Call::SerializeFMUstate, || format!("size={size}"), body)
 }
 const _: fmi2SerializeFMUstateTYPE = Some(fmi2SerializeFMUstate);
 
@@ -609,23 +676,11 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component of this FMU (the function's contract).
     let inst = unsafe { instance(c) };
-    run(
-        inst,
-        Call::DeSerializeFMUstate,
-        || format!("size={size}"),
-        |inst| {
-            if FMUstate.is_null() {
-                return Err(error("fmi2DeSerializeFMUstate: `FMUstate` is NULL"));
-            }
-            // SAFETY: valid for `size` reads per the contract; same layout as u8.
-            let bytes = unsafe { slice(serializedState.cast::<u8>(), size, "serializedState")? };
-            // SAFETY: non-NULL, valid for a read.
-            let existing = unsafe { *FMUstate }.cast::<FmuState>();
-            let p = inst.deserialize(bytes, existing)?;
-            // SAFETY: valid for a write.
-            unsafe { write_out(FMUstate, p.cast::<std::ffi::c_void>(), "FMUstate") }
-        },
-    )
+    // SAFETY: valid for `size` reads (same layout as u8) and `FMUstate` for a read and a write, per the contract.
+    let body = |inst: &mut Instance| unsafe {
+        fmu_state::deserialize(inst, serializedState.cast(), size, FMUstate, "fmi2DeSerializeFMUstate")
+    };
+    run(inst, Call::DeSerializeFMUstate, || format!("size={size}"), body)
 }
 const _: fmi2DeSerializeFMUstateTYPE = Some(fmi2DeSerializeFMUstate);
 

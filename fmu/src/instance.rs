@@ -102,6 +102,12 @@ pub fn path_from_file_uri(uri: &str) -> Option<PathBuf> {
         }
     }
     let s = String::from_utf8(out).ok()?;
+    // `file:///C:/dir` names the Windows path `C:/dir` (RFC 8089, appendix E.2).
+    #[cfg(windows)]
+    let s = match s.as_bytes() {
+        [b'/', drive, b':', ..] if drive.is_ascii_alphabetic() => s[1..].to_string(),
+        _ => s,
+    };
     if s.is_empty() {
         return None;
     }
@@ -116,6 +122,39 @@ fn describe_sim_error(e: &SimulationError) -> String {
         }
         other => other.to_string(),
     }
+}
+
+/// A simulation stopped right after an event, with the events up to it.
+struct Stopped {
+    sim: Simulation,
+    events: Vec<SimEvent>,
+}
+
+/// Replays a step from `replay` (the simulation at `core_t0`, s) up to the first heel strike or
+/// fall of `events` that lies strictly before `core_end`, s. `None` when there is none, or when
+/// no representable interval lands exactly on it (then the full step stands).
+fn replay_to_first_event(replay: Simulation, core_t0: f64, core_end: f64, events: &[SimEvent]) -> Option<Stopped> {
+    let first = events.iter().find_map(|e| match e {
+        SimEvent::HeelStrike { strike, .. } => Some(strike.time),
+        SimEvent::Fall(f) => Some(f.time),
+        SimEvent::TrialEnded(_) => None,
+    })?;
+    if first >= core_end {
+        return None;
+    }
+    // The core ends an advance at `time + dt`; pick the dt whose sum is exactly the event time.
+    let dt = first - core_t0;
+    let candidates = [dt, f64::from_bits(dt.to_bits().wrapping_sub(1)), f64::from_bits(dt.to_bits() + 1)];
+    let dt = candidates.into_iter().find(|d| *d > 0.0 && core_t0 + d == first)?;
+    let mut sim = replay;
+    let mut out = Vec::new();
+    sim.advance_into(dt, &mut out).ok()?;
+    let reached = out.iter().any(|e| match e {
+        SimEvent::HeelStrike { strike, .. } => strike.time == first,
+        SimEvent::Fall(f) => f.time == first,
+        SimEvent::TrialEnded(_) => false,
+    });
+    (reached && sim.time() == first).then_some(Stopped { sim, events: out })
 }
 
 impl Instance {
@@ -135,11 +174,18 @@ impl Instance {
                 &format!("fmuResourceLocation `{loc}` is not a local file: URI; the shipped policy is unavailable"),
             );
         }
+        Self::with_logger(logger, resource_dir, guid())
+    }
+
+    /// A new instance over any logger (the FMI 3.0 adapter passes its own), its resource
+    /// directory and the interface identity written into and checked in FMU states (the FMI 2.0
+    /// GUID or the FMI 3.0 instantiation token).
+    pub fn with_logger(logger: Logger, resource_dir: Option<PathBuf>, interface_id: String) -> Self {
         Self {
             magic: INSTANCE_MAGIC,
             logger,
             state: State::Instantiated,
-            guid: guid(),
+            guid: interface_id,
             resource_dir,
             values: Values::default(),
             start_time: 0.0,
@@ -553,7 +599,7 @@ impl Instance {
         for e in &self.events {
             let msg = match e {
                 SimEvent::HeelStrike { strike, omega_dv, phi_act } => format!(
-                    "t = {:.6} s: heel strike #{} (step length {:.4} m, drop {:.4} m), omega_dv = {:.4} rad/s, phi_act = {:.2} rad",
+                    "t = {:.6} s: heel strike {} (step length {:.4} m, drop {:.4} m), omega_dv = {:.4} rad/s, phi_act = {:.2} rad",
                     at(strike.time),
                     strike.step,
                     strike.step_length,
@@ -579,7 +625,25 @@ impl Instance {
     }
 
     /// fmi2DoStep from `t` (must match the FMU time) over `h` > 0 seconds.
+    /// With `stop_at_heel_strike` it ends at the next heel strike (or fall) with fmi2Discard and
+    /// an empty message, `fmi2LastSuccessfulTime` holding its exact time.
     pub fn do_step(&mut self, t: f64, h: f64) -> Res {
+        match self.step_stopping(t, h, false, self.values.stop_at_heel_strike)? {
+            Some(_) => Err(Fail { status: fmi2Status_fmi2Discard, message: String::new() }),
+            None => Ok(()),
+        }
+    }
+
+    /// A communication step from `t` over `h` > 0 s. With `return_early` (FMI 3.0 early return)
+    /// it ends at the first heel strike or fall strictly inside the step and returns that time,
+    /// s; `None` when the step reached `t + h`. (FMI 3.0 has early return for what the FMI 2.0
+    /// parameter `stop_at_heel_strike` does, so the parameter does not act here.)
+    pub fn step(&mut self, t: f64, h: f64, return_early: bool) -> Res<Option<f64>> {
+        self.step_stopping(t, h, return_early, false)
+    }
+
+    /// [`Instance::step`], also ending at the next heel strike or fall when `stop_at_step`.
+    fn step_stopping(&mut self, t: f64, h: f64, return_early: bool, stop_at_step: bool) -> Res<Option<f64>> {
         if !t.is_finite() {
             return Err(error(format!("fmi2DoStep: currentCommunicationPoint must be finite, got {t}")));
         }
@@ -599,7 +663,6 @@ impl Instance {
             }
         }
         self.apply_inputs()?;
-        let stop_at_step = self.values.stop_at_heel_strike;
         let Some(sim) = self.sim.as_mut() else { return Err(error("fmi2DoStep: no simulation (internal error)")) };
         if stop_at_step && sim.config().mode == ControllerMode::External && sim.at_heel_strike() {
             // The host chose this step's pulse at the heel strike where the last step stopped.
@@ -608,6 +671,9 @@ impl Instance {
             self.obs = None;
         }
         let core_t0 = sim.time();
+        // The core integrates independently of the communication points, so the same walk
+        // replayed up to the first event ends there exactly as the full step passed it.
+        let replay = return_early.then(|| sim.clone());
         self.events.clear();
         let advanced = if stop_at_step {
             sim.advance_to_next_step(h, &mut self.events)
@@ -621,10 +687,18 @@ impl Instance {
                 return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
             }
         };
-        // The FMU time of the stop is the core's elapsed time added to t, as for the events.
-        let reached = if stopped { t + (sim.time() - core_t0) } else { t + h };
+        // The FMU time of a stop is the core's elapsed time added to t, as for the events.
+        let mut ended_early = stopped.then(|| t + (sim.time() - core_t0));
+        if let (Some(replay), false) = (replay, stopped) {
+            if let Some(early) = replay_to_first_event(replay, core_t0, sim.time(), &self.events) {
+                let dt = early.sim.time() - core_t0;
+                *sim = early.sim;
+                self.events = early.events;
+                ended_early = Some(t + dt);
+            }
+        }
         self.obs = None;
-        self.time = reached;
+        self.time = ended_early.unwrap_or(t + h);
         self.log_events(t, core_t0);
         if self.values.stop_on_fall {
             if let Some(f) = self.events.iter().find_map(|e| if let SimEvent::Fall(f) = e { Some(*f) } else { None }) {
@@ -643,10 +717,7 @@ impl Instance {
             }
         }
         self.last_successful_time = self.time;
-        if stopped {
-            return Err(Fail { status: fmi2Status_fmi2Discard, message: String::new() });
-        }
-        Ok(())
+        Ok(ended_early)
     }
 
     /// fmi2GetRealStatus(fmi2LastSuccessfulTime).
@@ -820,6 +891,8 @@ mod tests {
         assert_eq!(path_from_file_uri("http://x/y"), None);
         assert_eq!(path_from_file_uri("file://otherhost/x"), None);
         assert_eq!(path_from_file_uri("file:///bad%zz"), None);
+        #[cfg(windows)]
+        assert_eq!(path_from_file_uri("file:///C:/a%20b/res"), Some(PathBuf::from("C:/a b/res")));
     }
 
     fn initialised() -> Instance {
