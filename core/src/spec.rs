@@ -253,7 +253,10 @@ mod tests {
                 // The foot and the centre of mass must lie on the leg: to reach leg_length's own
                 // bound, put both at the hip.
                 let base = if p.name == "leg_length" {
-                    SimConfig { walker: crate::WalkerParams { foot_radius: 0.0, leg_com: 0.0, ..d.walker }, ..d.clone() }
+                    SimConfig {
+                        walker: crate::WalkerParams { foot_radius: 0.0, leg_com: 0.0, ..d.walker },
+                        ..d.clone()
+                    }
                 } else {
                     d.clone()
                 };
