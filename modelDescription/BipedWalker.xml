@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{27ddb78c-eeb2-89e6-9b80-c73038cbfdf1}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{fb584cbd-e805-8fc4-a24d-721d5351baf5}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -115,7 +115,7 @@
     </ScalarVariable>
     <!-- index 17 -->
     <ScalarVariable name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0.0" max="1.0" start="0.05"/>
+      <Real unit="s" min="1e-6" max="1.0" start="0.05"/>
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="alpha" valueReference="30" description="Sarsa(lambda) learning rate alpha, in (0, 1]" causality="parameter" variability="fixed" initial="exact">
@@ -179,7 +179,7 @@
     </ScalarVariable>
     <!-- index 33 -->
     <ScalarVariable name="converge_threshold" valueReference="45" description="|omega_dv| below this counts as a converged step, rad/s" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="0.1"/>
+      <Real unit="rad/s" min="0.0" start="0.1"/>
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact">

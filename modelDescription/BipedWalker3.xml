@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{81e7a8db-b43e-88c6-818e-0dcfc0e7166d}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{b8351879-45ae-83dc-a772-9ff729f8b119}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -66,7 +66,7 @@
     <Float64 name="step_time_limit" valueReference="22" description="A step lasting longer than this is a fall (stalled), s" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="3.0"/>
     <Float64 name="rtol" valueReference="23" description="Relative error tolerance of the DOP853 integrator (fmi3EnterInitializationMode&apos;s tolerance is not used)" causality="parameter" variability="fixed" initial="exact" min="1e-14" max="0.01" start="1e-9"/>
     <Float64 name="atol" valueReference="24" description="Absolute error tolerance of the integrator (rad and rad/s)" causality="parameter" variability="fixed" initial="exact" min="0.0" max="0.01" start="1e-11"/>
-    <Float64 name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" max="1.0" start="0.05"/>
+    <Float64 name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-6" max="1.0" start="0.05"/>
     <Float64 name="alpha" valueReference="30" description="Sarsa(lambda) learning rate alpha, in (0, 1]" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.5"/>
     <Float64 name="gamma" valueReference="31" description="Sarsa(lambda) discount factor per step" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.9"/>
     <Float64 name="lambda" valueReference="32" description="Eligibility trace decay lambda" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.5"/>
@@ -82,7 +82,7 @@
     <Float64 name="trial_step_down" valueReference="42" description="Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" max="0.5" start="0.0"/>
     <Int32 name="explore_trials" valueReference="43" description="In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)" causality="parameter" variability="fixed" initial="exact" min="0" max="100000" start="0"/>
     <Int32 name="converge_steps" valueReference="44" description="Consecutive heel strikes with |omega_dv| &lt; converge_threshold that end a trial as converged (back on the limit cycle)" causality="parameter" variability="fixed" initial="exact" min="1" max="1000" start="10"/>
-    <Float64 name="converge_threshold" valueReference="45" description="|omega_dv| below this counts as a converged step, rad/s" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.1"/>
+    <Float64 name="converge_threshold" valueReference="45" description="|omega_dv| below this counts as a converged step, rad/s" causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" start="0.1"/>
     <Int32 name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
     <Int32 name="seed" valueReference="51" description="Seed of every random draw (exploration, greedy tie-breaks)" causality="parameter" variability="fixed" initial="exact" min="0" max="2147483647" start="1"/>
     <Boolean name="passive" valueReference="52" description="No hip torque at all (passive dynamic walking, e.g. down a slope)" causality="parameter" variability="fixed" initial="exact" start="false"/>

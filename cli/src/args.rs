@@ -25,63 +25,63 @@ pub struct ParamArgs {
     #[arg(long, value_name = "FILE", help_heading = SOURCES)]
     pub params: Option<PathBuf>,
 
-    /// Leg length, hip to sole, m [default 0.4].
+    /// The `leg_length` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = WALKER)]
     pub leg_length: Option<f64>,
-    /// Radius of the circular foot, m [default 0.1].
+    /// The `foot_radius` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = WALKER)]
     pub foot_radius: Option<f64>,
-    /// Mass of one leg, kg [default 1.0].
+    /// The `leg_mass` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "KG", allow_negative_numbers = true, help_heading = WALKER)]
     pub leg_mass: Option<f64>,
-    /// Inertia of one leg about its centre of mass, kg·m² [default 0.01].
+    /// The `leg_inertia` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "KGM2", allow_negative_numbers = true, help_heading = WALKER)]
     pub leg_inertia: Option<f64>,
-    /// Distance c from the hip to a leg's centre of mass, m [default 0.11].
+    /// The `leg_com` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = WALKER)]
     pub leg_com: Option<f64>,
-    /// Point mass M_h at the hip, kg [default 2.75].
+    /// The `hip_mass` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "KG", allow_negative_numbers = true, help_heading = WALKER)]
     pub hip_mass: Option<f64>,
-    /// Floor slope, rad, positive downhill [default 0].
+    /// The `slope` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = WALKER)]
     pub slope: Option<f64>,
-    /// Gravitational acceleration, m/s² [default 9.81].
+    /// The `gravity` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "M/S2", allow_negative_numbers = true, help_heading = WALKER)]
     pub gravity: Option<f64>,
 
-    /// Proportional gain kp, N·m/rad [default 3].
+    /// The `kp` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "NM/RAD", allow_negative_numbers = true, help_heading = PD)]
     pub kp: Option<f64>,
-    /// Derivative gain kd, N·m·s/rad [default 0.3].
+    /// The `kd` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "NMS/RAD", allow_negative_numbers = true, help_heading = PD)]
     pub kd: Option<f64>,
-    /// Desired hip angle φ_d, rad [default 0.5].
+    /// The `phi_d` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = PD)]
     pub phi_d: Option<f64>,
     /// No hip torque at all (passive walking, e.g. down a slope); `--passive=false` turns it off.
     #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true", help_heading = PD)]
     pub passive: Option<bool>,
-    /// Duration of the learning controller's set-point pulse, s [default 0.1].
+    /// The `pulse_duration` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = PD)]
     pub pulse_duration: Option<f64>,
 
-    /// Relative tolerance of the DOP853 integrator [default 1e-9].
+    /// The `rtol` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "TOL", allow_negative_numbers = true, help_heading = SIM)]
     pub rtol: Option<f64>,
-    /// Absolute tolerance of the integrator [default 1e-11].
+    /// The `atol` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "TOL", allow_negative_numbers = true, help_heading = SIM)]
     pub atol: Option<f64>,
-    /// Largest integrator step, s [default 0.05].
+    /// The `max_step` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = SIM)]
     pub max_step: Option<f64>,
-    /// A heel strike needs the hip angle above this, rad (guard against mid-swing scuffing) [default 0.1].
+    /// The `phi_min` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = SIM)]
     pub phi_min: Option<f64>,
-    /// Stance angle beyond which the walker has fallen forward, rad [default 1.2].
+    /// The `fall_angle` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = SIM)]
     pub fall_angle: Option<f64>,
-    /// A step lasting longer than this has failed, s [default 3].
+    /// The `step_time_limit` entry of `biped_core::spec` (its help text is generated from the table).
     #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = SIM)]
     pub step_time_limit: Option<f64>,
     /// Count scuffing (swing sole below the floor mid-swing) as a failure [default false].
@@ -149,6 +149,46 @@ impl ParamArgs {
     }
 }
 
+/// The help text of each parameter flag, from the core's parameter table
+/// ([`biped_core::spec`]) and the defaults of `config`: (clap argument id, text).
+pub fn parameter_help(config: &SimConfig) -> Vec<(&'static str, String)> {
+    PARAMETERS
+        .iter()
+        .filter(|(_, flag, _)| !flag.is_empty())
+        .filter_map(|(name, _, key)| {
+            let spec = biped_core::spec::find(name)?;
+            let default = biped_core::spec::value(config, key)?;
+            let unit = if spec.unit.is_empty() { String::new() } else { format!(", {}", spec.unit) };
+            Some((spec.name, format!("{}{unit} [default {}]", spec.doc, short(default))))
+        })
+        .collect()
+}
+
+/// A number as a person writes it: 3, 0.3, 1e-9.
+fn short(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// `command` with [`parameter_help`] set on every subcommand that takes the parameter flags.
+pub fn with_parameter_help(command: clap::Command, config: &SimConfig) -> clap::Command {
+    let help = parameter_help(config);
+    let names: Vec<String> = command.get_subcommands().map(|c| c.get_name().to_string()).collect();
+    names.into_iter().fold(command, |command, name| {
+        command.mut_subcommand(name, |mut sub| {
+            for (id, text) in &help {
+                if sub.get_arguments().any(|a| a.get_id() == *id) {
+                    sub = sub.mut_arg(*id, |a| a.help(text.clone()));
+                }
+            }
+            sub
+        })
+    })
+}
+
 /// Where a parameter can be set: (core name, flag or "" when only a file sets it, params-file key).
 pub const PARAMETERS: &[(&str, &str, &str)] = &[
     ("leg_length", "--leg-length", "walker.leg_length"),
@@ -209,4 +249,28 @@ fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
     use clap::builder::TypedValueParser as _;
     clap::builder::PossibleValuesParser::new(Preset::ALL.map(Preset::name))
         .map(|name| Preset::ALL.into_iter().find(|p| p.name() == name).unwrap_or_default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The help follows the core: a default changed in the configuration changes the text.
+    #[test]
+    fn parameter_help_comes_from_the_core_table_and_defaults() {
+        let d = SimConfig::default();
+        let help = parameter_help(&d);
+        let kp = |h: &[(&str, String)]| h.iter().find(|(id, _)| *id == "kp").unwrap().1.clone();
+        assert_eq!(kp(&help), "Proportional gain kp of the PD hip controller, N·m/rad [default 3]");
+        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        assert!(kp(&parameter_help(&changed)).ends_with("[default 3.5]"));
+        assert!(help.iter().any(|(id, text)| *id == "rtol" && text.ends_with("[default 1e-9]")), "{help:?}");
+        // Every flag of the table has a generated text.
+        let flags = PARAMETERS.iter().filter(|(_, flag, _)| !flag.is_empty()).count();
+        assert_eq!(help.len(), flags);
+        let command = with_parameter_help(<crate::Cli as clap::CommandFactory>::command(), &changed);
+        let cycle = command.find_subcommand("cycle").unwrap();
+        let arg = cycle.get_arguments().find(|a| a.get_id() == "kp").unwrap();
+        assert!(arg.get_help().unwrap().to_string().ends_with("[default 3.5]"));
+    }
 }

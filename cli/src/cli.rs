@@ -34,6 +34,14 @@ pub struct Cli {
 }
 
 impl Cli {
+    /// Parses the process's arguments with the parameter flags' help generated from the core's
+    /// parameter table and defaults ([`crate::args::parameter_help`]).
+    pub fn parse_with_generated_help() -> Self {
+        use clap::{CommandFactory, FromArgMatches};
+        let command = crate::args::with_parameter_help(Self::command(), &biped_core::SimConfig::default());
+        Self::from_arg_matches(&command.get_matches()).unwrap_or_else(|e| e.exit())
+    }
+
     /// The options every command sees.
     pub fn global(&self) -> Global {
         Global { json: self.json, quiet: self.quiet }

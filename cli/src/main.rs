@@ -2,12 +2,11 @@
 #![forbid(unsafe_code)]
 
 use biped_cli::{run, Cli};
-use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     // clap prints its own errors and exits with code 2 (0 for --help/--version).
-    let cli = Cli::parse();
+    let cli = Cli::parse_with_generated_help();
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -170,12 +170,7 @@ impl LearningParams {
             "largest action must be <= 3 rad",
         )?;
         check("trigger", self.trigger, true, "must be finite")?;
-        check(
-            "pulse_duration",
-            self.pulse_duration,
-            (0.0..=10.0).contains(&self.pulse_duration),
-            "must be in [0, 10] s",
-        )?;
+        check("pulse_duration", self.pulse_duration, self.pulse_duration <= 10.0, "must be finite and <= 10 s")?;
         check("reward_constant", self.reward_constant, true, "must be finite")?;
         check("failure_reward", self.failure_reward, true, "must be finite")?;
         check("converge_threshold", self.converge_threshold, self.converge_threshold > 0.0, "must be finite and > 0")?;

@@ -117,9 +117,9 @@ pub const PARAMETERS: &[ParamSpec] = &[
         "pulse_duration",
         "learning.pulse_duration",
         "s",
-        Some(Incl(0.0)),
+        None,
         Some(Incl(10.0)),
-        "Duration of the learning controller's set-point pulse",
+        "Duration of the learning controller's set-point pulse (≤ 0: until the next heel strike)",
     ),
     spec("trigger", "learning.trigger", "rad/s", None, None, "The agent acts only when ω_dv exceeds this"),
     spec(
@@ -265,6 +265,23 @@ mod tests {
                 let bad = with_value(&d, p.key, outside).unwrap();
                 let e = bad.validate().expect_err(&format!("{} = {outside} should be refused", p.name));
                 assert!(e.to_string().contains(p.name), "{} = {outside}: the error names it: {e}", p.name);
+            }
+        }
+    }
+
+    /// Where the table gives no bound, validation sets none either (far beyond the default is
+    /// accepted), except for the two lengths bounded by the leg's length.
+    #[test]
+    fn an_open_end_is_open_in_validation_too() {
+        let d = SimConfig::default();
+        for p in PARAMETERS {
+            let v = value(&d, p.key).unwrap();
+            for (bound, far) in [(p.min, v - 1e3), (p.max, v + 1e3)] {
+                if bound.is_some() || (far > v && ["foot_radius", "leg_com"].contains(&p.name)) {
+                    continue;
+                }
+                let c = with_value(&d, p.key, far).unwrap();
+                assert!(c.validate().is_ok(), "{} = {far}: the table has no bound there: {:?}", p.name, c.validate());
             }
         }
     }

@@ -459,7 +459,7 @@ const TABLE: &[Variable] = &[
         "Absolute error tolerance of the integrator (rad and rad/s)",
         config.options.atol
     ),
-    real_param!("max_step", 25, S, ZERO, ONE, "Largest integrator step, s", config.options.max_step),
+    real_param!("max_step", 25, S, Some(1e-6), ONE, "Largest integrator step, s", config.options.max_step),
     // --- learning controller ---
     real_param!("alpha", 30, NONE, ZERO, ONE, "Sarsa(lambda) learning rate alpha, in (0, 1]", config.learning.sarsa.alpha),
     real_param!("gamma", 31, NONE, ZERO, ONE, "Sarsa(lambda) discount factor per step", config.learning.sarsa.gamma),
@@ -587,7 +587,7 @@ const TABLE: &[Variable] = &[
         "converge_threshold",
         45,
         RADS,
-        None,
+        ZERO,
         None,
         "|omega_dv| below this counts as a converged step, rad/s",
         config.learning.converge_threshold
@@ -914,6 +914,25 @@ mod tests {
                 assert!(UNITS.iter().any(|(n, _)| *n == u), "unit {u} of {} is not defined", v.name);
             }
         }
+    }
+
+    /// The FMU's parameters are checked against the core's parameter table: each variable
+    /// named in it has the table's unit, the table's bounds as min/max (FMI bounds are inclusive,
+    /// so an exclusive bound appears as its value), and the core's default as start.
+    #[test]
+    fn parameters_agree_with_the_core_table() {
+        let d = SimConfig::default();
+        let mut checked = 0;
+        for spec in biped_core::spec::PARAMETERS {
+            let Some(v) = by_name(spec.name) else { continue };
+            let unit = (!spec.unit.is_empty()).then(|| spec.unit_ascii());
+            assert_eq!(v.unit.map(str::to_string), unit, "{}: unit", v.name);
+            assert_eq!(v.min, spec.min.map(biped_core::spec::Bound::value), "{}: min", v.name);
+            assert_eq!(v.max, spec.max.map(biped_core::spec::Bound::value), "{}: max", v.name);
+            assert_eq!(v.start(), biped_core::spec::value(&d, spec.key).map(Start::Real), "{}: start", v.name);
+            checked += 1;
+        }
+        assert!(checked >= 20, "only {checked} of the table's parameters are FMU variables");
     }
 
     #[test]
