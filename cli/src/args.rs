@@ -159,18 +159,9 @@ pub fn parameter_help(config: &SimConfig) -> Vec<(&'static str, String)> {
             let spec = biped_core::spec::find(name)?;
             let default = biped_core::spec::value(config, key)?;
             let unit = if spec.unit.is_empty() { String::new() } else { format!(", {}", spec.unit) };
-            Some((spec.name, format!("{}{unit} [default {}]", spec.doc, short(default))))
+            Some((spec.name, format!("{}{unit} [default {}]", spec.doc, biped_core::spec::display(default))))
         })
         .collect()
-}
-
-/// A number as a person writes it: 3, 0.3, 1e-9.
-fn short(x: f64) -> String {
-    if x != 0.0 && x.abs() < 1e-3 {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
 }
 
 /// `command` with [`parameter_help`] set on every subcommand that takes the parameter flags.

@@ -192,6 +192,20 @@ pub const PARAMETERS: &[ParamSpec] = &[
     spec("max_step", "options.max_step", "s", Some(Incl(1e-6)), Some(Incl(1.0)), "Largest integrator step"),
 ];
 
+/// A parameter value as a person writes it in a help text: 3, 0.3, 1e-9.
+pub fn display(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// The entry whose serde key is `key`.
+pub fn find_key(key: &str) -> Option<&'static ParamSpec> {
+    PARAMETERS.iter().find(|p| p.key == key)
+}
+
 /// The entry named `name`.
 pub fn find(name: &str) -> Option<&'static ParamSpec> {
     PARAMETERS.iter().find(|p| p.name == name)

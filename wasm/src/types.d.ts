@@ -33,31 +33,31 @@ export interface SimConfig {
 
 /** Mechanical parameters of the planar two-link walker with circular feet. */
 export interface WalkerParams {
-  /** Leg length from hip to sole, m (paper: 0.4). */
+  /** Leg length from hip to sole, m (paper: 0.4). [default 0.4] */
   leg_length: number;
-  /** Radius of the circular foot, m (paper: 0.1). */
+  /** Radius of the circular foot, m (paper: 0.1). [default 0.1] */
   foot_radius: number;
-  /** Mass of one leg, kg (paper: 1.0). */
+  /** Mass of one leg, kg (paper: 1.0). [default 1] */
   leg_mass: number;
-  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). */
+  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). [default 0.01] */
   leg_inertia: number;
-  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). */
+  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). [default 0.11] */
   leg_com: number;
-  /** Point mass at the hip, kg (open; default 2.75). */
+  /** Point mass at the hip, kg (open; default 2.75). [default 2.75] */
   hip_mass: number;
-  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). */
+  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). [default 0] */
   slope: number;
-  /** Gravitational acceleration, m/s² (default 9.81). */
+  /** Gravitational acceleration, m/s² (default 9.81). [default 9.81] */
   gravity: number;
 }
 
 /** The PD hip controller of the paper's eq. (1): τ = kp (φ_d + φ_act − φ_r) − kd φ_r'. */
 export interface PdParams {
-  /** Proportional gain, N·m/rad (calibrated default 3). */
+  /** Proportional gain, N·m/rad (calibrated default 3). [default 3] */
   kp: number;
-  /** Derivative gain, N·m·s/rad (calibrated default 0.3). */
+  /** Derivative gain, N·m·s/rad (calibrated default 0.3). [default 0.3] */
   kd: number;
-  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). */
+  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). [default 0.5] */
   phi_d: number;
   /** No hip torque at all (passive dynamic walking, e.g. down a slope). */
   passive: boolean;
@@ -65,19 +65,19 @@ export interface PdParams {
 
 /** Contact, failure-detection and integrator settings of the hybrid simulation. */
 export interface SimOptions {
-  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. */
+  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. [default 0.1] */
   phi_min: number;
-  /** Stance angle beyond which the walker has fallen forward, rad. */
+  /** Stance angle beyond which the walker has fallen forward, rad. [default 1.2] */
   fall_angle: number;
-  /** A step lasting longer than this has failed (fallen forward, stalled), s. */
+  /** A step lasting longer than this has failed (fallen forward, stalled), s. [default 3] */
   step_time_limit: number;
   /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). */
   scuff_is_failure: boolean;
-  /** Relative error tolerance of the integrator. */
+  /** Relative error tolerance of the integrator. [default 1e-9] */
   rtol: number;
-  /** Absolute error tolerance of the integrator (rad, rad/s). */
+  /** Absolute error tolerance of the integrator (rad, rad/s). [default 1e-11] */
   atol: number;
-  /** Largest integrator step, s. */
+  /** Largest integrator step, s. [default 0.05] */
   max_step: number;
 }
 
@@ -95,18 +95,18 @@ export interface LearningParams {
   n_actions: number;
   /** Spacing of the actions, rad (paper: 0.1). */
   action_step: number;
-  /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). */
+  /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). [default 0.1] */
   trigger: number;
   /**
    * Duration of the rectangular set-point pulse from the heel strike, s (open; 0.1).
-   * Zero or less means "until the next heel strike".
+   * Zero or less means "until the next heel strike". [default 0.1]
    */
   pulse_duration: number;
   /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). */
   reward_constant: number;
   /** Reward of a failure (paper: −100). */
   failure_reward: number;
-  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). */
+  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). [default 0.1] */
   converge_threshold: number;
   /** Consecutive converged steps that end a trial (paper: 10). */
   converge_steps: number;
@@ -133,18 +133,18 @@ export interface LearningParams {
 
 /** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
 export interface SarsaParams {
-  /** Learning rate α, in (0, 1] (default 0.5). */
+  /** Learning rate α, in (0, 1] (default 0.5). [default 0.5] */
   alpha: number;
-  /** Discount factor γ per step, in [0, 1] (default 0.9). */
+  /** Discount factor γ per step, in [0, 1] (default 0.9). [default 0.9] */
   gamma: number;
-  /** Trace decay λ, in [0, 1] (default 0.5). */
+  /** Trace decay λ, in [0, 1] (default 0.5). [default 0.5] */
   lambda: number;
   /**
    * Probability ε of a Boltzmann (exploratory) draw instead of the greedy action, in [0, 1]
-   * (default 0.3).
+   * (default 0.3). [default 0.3]
    */
   epsilon: number;
-  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). */
+  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [default 10] */
   temperature: number;
   /** Eligibility trace kind (default replacing). */
   traces: TraceKind;
@@ -410,21 +410,21 @@ export interface SimConfigInput {
  * The input form of `WalkerParams`: Missing fields take their defaults; an unknown field throws.
  */
 export interface WalkerParamsInput {
-  /** Leg length from hip to sole, m (paper: 0.4). */
+  /** Leg length from hip to sole, m (paper: 0.4). [default 0.4] */
   leg_length?: number;
-  /** Radius of the circular foot, m (paper: 0.1). */
+  /** Radius of the circular foot, m (paper: 0.1). [default 0.1] */
   foot_radius?: number;
-  /** Mass of one leg, kg (paper: 1.0). */
+  /** Mass of one leg, kg (paper: 1.0). [default 1] */
   leg_mass?: number;
-  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). */
+  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). [default 0.01] */
   leg_inertia?: number;
-  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). */
+  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). [default 0.11] */
   leg_com?: number;
-  /** Point mass at the hip, kg (open; default 2.75). */
+  /** Point mass at the hip, kg (open; default 2.75). [default 2.75] */
   hip_mass?: number;
-  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). */
+  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). [default 0] */
   slope?: number;
-  /** Gravitational acceleration, m/s² (default 9.81). */
+  /** Gravitational acceleration, m/s² (default 9.81). [default 9.81] */
   gravity?: number;
 }
 
@@ -434,11 +434,11 @@ export interface WalkerParamsInput {
  * The input form of `PdParams`: Missing fields take their defaults; an unknown field throws.
  */
 export interface PdParamsInput {
-  /** Proportional gain, N·m/rad (calibrated default 3). */
+  /** Proportional gain, N·m/rad (calibrated default 3). [default 3] */
   kp?: number;
-  /** Derivative gain, N·m·s/rad (calibrated default 0.3). */
+  /** Derivative gain, N·m·s/rad (calibrated default 0.3). [default 0.3] */
   kd?: number;
-  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). */
+  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). [default 0.5] */
   phi_d?: number;
   /** No hip torque at all (passive dynamic walking, e.g. down a slope). */
   passive?: boolean;
@@ -450,19 +450,19 @@ export interface PdParamsInput {
  * The input form of `SimOptions`: Missing fields take their defaults; an unknown field throws.
  */
 export interface SimOptionsInput {
-  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. */
+  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. [default 0.1] */
   phi_min?: number;
-  /** Stance angle beyond which the walker has fallen forward, rad. */
+  /** Stance angle beyond which the walker has fallen forward, rad. [default 1.2] */
   fall_angle?: number;
-  /** A step lasting longer than this has failed (fallen forward, stalled), s. */
+  /** A step lasting longer than this has failed (fallen forward, stalled), s. [default 3] */
   step_time_limit?: number;
   /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). */
   scuff_is_failure?: boolean;
-  /** Relative error tolerance of the integrator. */
+  /** Relative error tolerance of the integrator. [default 1e-9] */
   rtol?: number;
-  /** Absolute error tolerance of the integrator (rad, rad/s). */
+  /** Absolute error tolerance of the integrator (rad, rad/s). [default 1e-11] */
   atol?: number;
-  /** Largest integrator step, s. */
+  /** Largest integrator step, s. [default 0.05] */
   max_step?: number;
 }
 
@@ -484,18 +484,18 @@ export interface LearningParamsInput {
   n_actions?: number;
   /** Spacing of the actions, rad (paper: 0.1). */
   action_step?: number;
-  /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). */
+  /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). [default 0.1] */
   trigger?: number;
   /**
    * Duration of the rectangular set-point pulse from the heel strike, s (open; 0.1).
-   * Zero or less means "until the next heel strike".
+   * Zero or less means "until the next heel strike". [default 0.1]
    */
   pulse_duration?: number;
   /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). */
   reward_constant?: number;
   /** Reward of a failure (paper: −100). */
   failure_reward?: number;
-  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). */
+  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). [default 0.1] */
   converge_threshold?: number;
   /** Consecutive converged steps that end a trial (paper: 10). */
   converge_steps?: number;
@@ -526,18 +526,18 @@ export interface LearningParamsInput {
  * The input form of `SarsaParams`: Missing fields take their defaults; an unknown field throws.
  */
 export interface SarsaParamsInput {
-  /** Learning rate α, in (0, 1] (default 0.5). */
+  /** Learning rate α, in (0, 1] (default 0.5). [default 0.5] */
   alpha?: number;
-  /** Discount factor γ per step, in [0, 1] (default 0.9). */
+  /** Discount factor γ per step, in [0, 1] (default 0.9). [default 0.9] */
   gamma?: number;
-  /** Trace decay λ, in [0, 1] (default 0.5). */
+  /** Trace decay λ, in [0, 1] (default 0.5). [default 0.5] */
   lambda?: number;
   /**
    * Probability ε of a Boltzmann (exploratory) draw instead of the greedy action, in [0, 1]
-   * (default 0.3).
+   * (default 0.3). [default 0.3]
    */
   epsilon?: number;
-  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). */
+  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [default 10] */
   temperature?: number;
   /** Eligibility trace kind (default replacing). */
   traces?: TraceKind;

@@ -17,9 +17,35 @@ pub fn types_path() -> PathBuf {
 
 /// The declarations, as `types_path()` should hold them.
 pub fn declarations() -> Result<String, String> {
+    declarations_for(&biped_core::SimConfig::default())
+}
+
+/// The declarations with the defaults of `config` stated on the parameters of the core's
+/// parameter table (`biped_core::spec`), as the CLI's help and the FMU's start values state them.
+pub fn declarations_for(config: &biped_core::SimConfig) -> Result<String, String> {
     let registry = trace()?;
     let docs = read_docs()?;
-    Ok(render(&registry, &docs))
+    Ok(render(&registry, &docs, config))
+}
+
+/// The serde key prefix of each struct reachable from `SimConfig` by plain fields (`PdParams` →
+/// `pd`, `SarsaParams` → `learning.sarsa`).
+fn key_prefixes(registry: &Registry) -> BTreeMap<String, String> {
+    fn visit(registry: &Registry, name: &str, prefix: &str, out: &mut BTreeMap<String, String>) {
+        let Some(ContainerFormat::Struct(fields)) = registry.get(name) else { return };
+        for f in fields {
+            if let Format::TypeName(t) = &f.value {
+                let key = if prefix.is_empty() { f.name.clone() } else { format!("{prefix}.{}", f.name) };
+                if !out.contains_key(t) {
+                    out.insert(t.clone(), key.clone());
+                    visit(registry, t, &key, out);
+                }
+            }
+        }
+    }
+    let mut out = BTreeMap::new();
+    visit(registry, CONFIG, "", &mut out);
+    out
 }
 
 /// The serde types whose declarations are generated, roots first (the order of the file).
@@ -270,7 +296,8 @@ fn ts(registry: &Registry, format: &Format, inputs: Option<&BTreeSet<String>>) -
     }
 }
 
-fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>) -> String {
+fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>, config: &biped_core::SimConfig) -> String {
+    let defaults = Defaults { prefixes: key_prefixes(registry), config };
     let mut out = String::from(
         "// Generated from the serde types of biped-core and biped-wasm (wasm/src/typescript.rs):\n\
          // `cargo run -p biped-wasm --example write_types` rewrites this file. Do not edit.\n",
@@ -286,7 +313,7 @@ fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>) -> String
         let Some(container) = registry.get(name) else { continue };
         match container {
             ContainerFormat::Struct(fields) => {
-                render_struct(&mut out, registry, docs, name, fields, None);
+                render_struct(&mut out, registry, docs, &defaults, name, fields, None);
             }
             ContainerFormat::Enum(variants) if tag_literal(registry, name).is_none() => {
                 let d = docs_for(docs, name, variants.len());
@@ -309,7 +336,7 @@ fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>) -> String
     }
     for name in reachable(registry, &[CONFIG]) {
         if let Some(ContainerFormat::Struct(fields)) = registry.get(&name) {
-            render_struct(&mut out, registry, docs, &name, fields, Some(&config_structs));
+            render_struct(&mut out, registry, docs, &defaults, &name, fields, Some(&config_structs));
         }
     }
     // A tag and a flattened struct (serde-reflection does not trace `flatten`): an intersection.
@@ -325,12 +352,31 @@ fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>) -> String
     out
 }
 
+/// Where the defaults stated in the declarations come from.
+struct Defaults<'a> {
+    prefixes: BTreeMap<String, String>,
+    config: &'a biped_core::SimConfig,
+}
+
+impl Defaults<'_> {
+    /// " [default X]" for field `field` of struct `name` when the parameter table lists it.
+    fn note(&self, name: &str, field: &str) -> String {
+        let Some(prefix) = self.prefixes.get(name) else { return String::new() };
+        let key = format!("{prefix}.{field}");
+        match (biped_core::spec::find_key(&key), biped_core::spec::value(self.config, &key)) {
+            (Some(_), Some(v)) => format!(" [default {}]", biped_core::spec::display(v)),
+            _ => String::new(),
+        }
+    }
+}
+
 /// One interface: the full form, or with `inputs` the input form `{name}Input` (optional fields
 /// where serde has a default, nested structs in their input form).
 fn render_struct(
     out: &mut String,
     registry: &Registry,
     docs: &BTreeMap<String, Vec<ItemDocs>>,
+    defaults: &Defaults,
     name: &str,
     fields: &[Named<Format>],
     inputs: Option<&BTreeSet<String>>,
@@ -356,7 +402,9 @@ fn render_struct(
     let _ = writeln!(out, "export interface {title} {{");
     for (i, f) in fields.iter().enumerate() {
         let member = d.and_then(|d| d.members.get(i));
-        comment(out, member.map_or("", |m| m.0.as_str()), "  ");
+        let doc = member.map_or("", |m| m.0.as_str());
+        let note = defaults.note(name, &f.name);
+        comment(out, &if doc.is_empty() { note.trim().to_string() } else { format!("{doc}{note}") }, "  ");
         let optional = inputs.is_some() && (d.is_some_and(|d| d.default) || member.is_some_and(|m| m.1));
         let _ = writeln!(out, "  {}{}: {};", f.name, if optional { "?" } else { "" }, ts(registry, &f.value, inputs));
     }
@@ -396,5 +444,21 @@ mod tests {
         // StepDown has no serde default: its input fields are required.
         let step_down = text.split("export interface StepDownInput {").nth(1).unwrap();
         assert!(step_down.split('}').next().unwrap().contains("  height: number;"));
+    }
+
+    /// The defaults stated in the declarations are the configuration's: one changed there
+    /// changes the types' documentation (in the full and the input form).
+    #[test]
+    fn a_changed_default_changes_the_declarations() {
+        let d = biped_core::SimConfig::default();
+        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        let (before, after) = (declarations_for(&d).unwrap(), declarations_for(&changed).unwrap());
+        let kp_docs = |text: &str| {
+            text.lines().filter(|l| l.contains("Proportional gain")).map(str::to_string).collect::<Vec<_>>()
+        };
+        assert_eq!(kp_docs(&before).len(), 2, "PdParams and PdParamsInput");
+        assert!(kp_docs(&before).iter().all(|l| l.ends_with("[default 3] */")), "{:?}", kp_docs(&before));
+        assert!(kp_docs(&after).iter().all(|l| l.ends_with("[default 3.5] */")), "{:?}", kp_docs(&after));
+        assert!(before.contains("[default 1e-9] */"), "rtol");
     }
 }
