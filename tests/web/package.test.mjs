@@ -23,7 +23,7 @@ const dts = fs.readFileSync(path.join(pkg, 'biped_wasm.d.ts'), 'utf8');
 const mod = await import(path.join(pkg, manifest.exports['.'].default));
 const wasmBytes = fs.readFileSync(path.join(pkg, 'biped_wasm_bg.wasm'));
 mod.initSync({ module: wasmBytes });
-const { Simulation, DrawIndex } = mod;
+const { Simulation, DrawIndex, benchNominalWalk } = mod;
 
 /** Size budget of the shipped module, gzip -9 bytes. */
 const MAX_GZIP = 150 * 1024;
@@ -157,12 +157,35 @@ test('bad calls throw Errors and leave the simulation usable', () => {
   throwsError(() => sim.floorProfile({ length: 4 }), 'out');
   throwsError(() => Simulation.restore('abc'), 'bytes');
   throwsError(() => Simulation.restore(7), 'bytes');
+  // Non-finite numbers are refused by name, never clamped (issue 15's list).
+  const before = sim.snapshot();
+  throwsError(() => sim.setEpsilon(NaN), 'epsilon');
+  throwsError(() => sim.setExternalOffset(NaN), 'external_offset');
+  throwsError(() => sim.reconfigure({ pd: { kp: NaN } }), 'pd.kp');
+  throwsError(() => sim.reconfigure({ learning: { sarsa: { gamma: NaN } } }), 'learning.sarsa.gamma');
+  throwsError(() => sim.durationBin(NaN), 'duration');
+  throwsError(() => benchNominalWalk(sim, NaN, 1 / 60), 'seconds');
+  throwsError(() => benchNominalWalk(sim, 1, 0), 'frame');
+  throwsError(() => benchNominalWalk(sim, 1, -Infinity), 'frame');
+  assert.deepEqual(sim.snapshot(), before, 'the refused calls changed nothing');
   const out = new Float64Array(Simulation.drawStateLength());
   const events = sim.advance(1.0);
   assert.ok(events.some((e) => e.type === 'heelStrike'));
   assert.equal(sim.drawState(out), DrawIndex.Length);
   assert.ok(Math.abs(out[DrawIndex.Time] - 1.0) < 1e-12);
   assert.equal(sim.config().pd.kp, 3, 'the failed reconfigure left the configuration alone');
+});
+
+test('a freed simulation refuses every call with an Error, not a trap', () => {
+  const sim = new Simulation();
+  sim.free();
+  throwsError(() => sim.advance(0.1));
+  throwsError(() => sim.config());
+  throwsError(() => sim.snapshot());
+  throwsError(() => benchNominalWalk(sim, 1, 1 / 60));
+  // Other instances are unaffected.
+  const other = new Simulation();
+  assert.ok(other.advance(0.5).length > 0);
 });
 
 test('events, trials and configs are plain JSON-serialisable data', () => {

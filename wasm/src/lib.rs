@@ -461,9 +461,11 @@ pub fn golden_expected() -> String {
 /// heel strikes taken.
 #[wasm_bindgen(js_name = benchNominalWalk)]
 pub fn bench_nominal_walk(sim: &mut Simulation, seconds: f64, frame: f64) -> Result<u32, js_sys::Error> {
-    let ok = seconds.is_finite() && (0.0..=3600.0).contains(&seconds) && frame.is_finite() && frame > 1e-4;
-    if !ok {
-        return Err(error("benchNominalWalk: seconds must be in [0, 3600] and frame > 1e-4 s", Some("seconds")));
+    if !(seconds.is_finite() && (0.0..=3600.0).contains(&seconds)) {
+        return Err(error(&format!("benchNominalWalk: seconds = {seconds} must be in [0, 3600] s"), Some("seconds")));
+    }
+    if !(frame.is_finite() && frame > 1e-4) {
+        return Err(error(&format!("benchNominalWalk: frame = {frame} must be finite and > 1e-4 s"), Some("frame")));
     }
     golden::nominal_walk(&mut sim.inner, seconds, frame).map_err(|e| sim_error("benchNominalWalk", &e))
 }
