@@ -201,6 +201,38 @@ pub fn display(x: f64) -> String {
     }
 }
 
+impl ParamSpec {
+    /// The accepted range in words: `> 0`, `≥ 0`, `(−0.5, 0.5)`, `[0, 1]`, `≤ 10`, `any`.
+    pub fn range_text(&self) -> String {
+        let num = |x: f64| if x < 0.0 { format!("−{}", display(-x)) } else { display(x) };
+        match (self.min, self.max) {
+            (None, None) => "any".into(),
+            (Some(Bound::Inclusive(lo)), None) => format!("≥ {}", num(lo)),
+            (Some(Bound::Exclusive(lo)), None) => format!("> {}", num(lo)),
+            (None, Some(Bound::Inclusive(hi))) => format!("≤ {}", num(hi)),
+            (None, Some(Bound::Exclusive(hi))) => format!("< {}", num(hi)),
+            (Some(lo), Some(hi)) => {
+                let open = if matches!(lo, Bound::Inclusive(_)) { '[' } else { '(' };
+                let close = if matches!(hi, Bound::Inclusive(_)) { ']' } else { ')' };
+                format!("{open}{}, {}{close}", num(lo.value()), num(hi.value()))
+            }
+        }
+    }
+}
+
+/// The table as Markdown, with the defaults of `config` (the README's parameter table).
+pub fn markdown_table(config: &SimConfig) -> String {
+    let mut out =
+        String::from("| parameter | params-file key | unit | range | default | what |\n|---|---|---|---|---|---|\n");
+    for p in PARAMETERS {
+        let default = value(config, p.key).map_or_else(String::new, display);
+        let unit = if p.unit.is_empty() { "–" } else { p.unit };
+        let doc = p.doc.replace('|', "\\|");
+        out.push_str(&format!("| `{}` | `{}` | {unit} | {} | {default} | {doc} |\n", p.name, p.key, p.range_text()));
+    }
+    out
+}
+
 /// The entry whose serde key is `key`.
 pub fn find_key(key: &str) -> Option<&'static ParamSpec> {
     PARAMETERS.iter().find(|p| p.key == key)
@@ -298,6 +330,23 @@ mod tests {
                 assert!(c.validate().is_ok(), "{} = {far}: the table has no bound there: {:?}", p.name, c.validate());
             }
         }
+    }
+
+    #[test]
+    fn ranges_read_as_written_and_the_markdown_has_a_row_per_parameter() {
+        let r = |n: &str| find(n).unwrap().range_text();
+        assert_eq!(
+            (r("slope"), r("kp"), r("leg_length"), r("trigger")),
+            ("(−0.5, 0.5)".into(), "≥ 0".into(), "> 0".into(), "any".into())
+        );
+        assert_eq!(
+            (r("alpha"), r("phi_min"), r("pulse_duration")),
+            ("(0, 1]".into(), "[0, 1.5)".into(), "≤ 10".into())
+        );
+        let md = markdown_table(&SimConfig::default());
+        assert_eq!(md.lines().count(), 2 + PARAMETERS.len());
+        assert!(md.lines().skip(2).all(|l| l.matches(" | ").count() == 5), "a cell holds an unescaped |:\n{md}");
+        assert!(md.contains("| `kp` | `pd.kp` | N·m/rad | ≥ 0 | 3 |"));
     }
 
     #[test]

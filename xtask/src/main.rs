@@ -3,6 +3,7 @@
 
 mod compat;
 mod fmu;
+mod readme;
 mod wasm;
 
 use std::process::ExitCode;
@@ -16,8 +17,9 @@ fn main() -> ExitCode {
     let result = match task {
         "fmu" => fmu::run(rest),
         "wasm" => wasm::run(rest),
+        "readme" => readme::run(rest),
         "help" | "--help" | "-h" => {
-            println!("usage: cargo xtask <fmu|wasm> [options]\n  fmu   build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm  build dist/web (package + demo)");
+            println!("usage: cargo xtask <fmu|wasm|readme> [options]\n  fmu     build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm    build dist/web (package + demo)\n  readme  write README.md's parameter table from biped_core::spec");
             Ok(())
         }
         other => Err(format!("unknown task `{other}` (try `cargo xtask help`)")),
