@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # scripts/reproduce.sh — the main job: set up what is missing, reproduce every figure and claim of
 # the paper into out/ (REPORT.md, summary.json, SVG figures, CSV/JSON data), and build the FMU
-# (dist/BipedWalker.fmu) and the web package and demo (dist/web/).
+# (dist/BipedWalker.fmu, dist/BipedWalker3.fmu) and the web package and demo (dist/web/).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -10,4 +10,4 @@ scripts/setup.sh
 cargo run --release -p biped-cli -- reproduce --out "$OUT"
 cargo xtask fmu
 cargo xtask wasm
-printf '\n[reproduce] report: %s/REPORT.md  FMU: dist/BipedWalker.fmu  demo: dist/web/index.html\n' "$OUT"
+printf '\n[reproduce] report: %s/REPORT.md  FMUs: dist/BipedWalker.fmu (FMI 2.0), dist/BipedWalker3.fmu (FMI 3.0)  demo: dist/web/index.html\n' "$OUT"

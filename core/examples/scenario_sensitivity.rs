@@ -11,9 +11,8 @@
 //! Keys: trials (150: the paper's; exploration stops at the same fraction), semantics (a study semantics name), seeds, alpha, gamma, lambda, epsilon, temperature,
 //! drops_per_trial, gap_min, gap_max (s), duration_bins, duration_min, duration_step (s),
 //! max_mm (training heights 1..=max_mm), min_height (m).
-use biped_core::experiments::{check_policy, millimetre_heights, run_scenario, Scenario};
+use biped_core::experiments::{check_policy, feedback_rule_policy_from, millimetre_heights, run_scenario, Scenario};
 use biped_core::presets::Preset;
-use biped_core::sarsa::QTable;
 use biped_core::simulation::SimConfig;
 use biped_core::study::{self, Protocol, Semantics, StudyVariant};
 
@@ -100,17 +99,9 @@ fn set(v: &mut StudyVariant, key: &str, x: f64) -> Result<(), String> {
 }
 
 fn hand_rules(v: &StudyVariant) -> Result<(), String> {
-    let lp = v.config.learning;
-    let (ns, na) = (lp.n_states(), lp.n_actions);
     for k in [0.8, 1.0, 1.2, 1.5, 2.0, 2.5] {
         for offset in [0.0, 0.1, 0.2] {
-            let values = (0..ns * na)
-                .map(|i| {
-                    let target = (k * (lp.state_centre(i / na) - offset)).clamp(0.0, 2.0);
-                    -(lp.action_value(i % na) - target).powi(2)
-                })
-                .collect();
-            let q = QTable::from_values(ns, na, values).map_err(|e| e.to_string())?;
+            let q = feedback_rule_policy_from(&v.config, k, offset);
             let sc = run_scenario(&v.config, Some(&q), &Scenario::default()).map_err(|e| e.to_string())?;
             let hc = check_policy(&v.config, Some(&q), &millimetre_heights(40)).map_err(|e| e.to_string())?;
             println!(

@@ -311,12 +311,18 @@ pub fn millimetre_heights(max_mm: u32) -> Vec<f64> {
 /// The paper's hand-checkable feedback rule of model notes §4 as a Q-table:
 /// φ_act = round₀.₁(clip(gain (ω_dv − 0.1), 0, 2)) evaluated at each state's centre.
 pub fn feedback_rule_policy(config: &SimConfig, gain: f64) -> QTable {
+    feedback_rule_policy_from(config, gain, 0.1)
+}
+
+/// The feedback rule φ_act = round₀.₁(clip(gain (ω_dv − offset), 0, 2)) as a Q-table (gain in
+/// rad per rad/s, offset in rad/s).
+pub fn feedback_rule_policy_from(config: &SimConfig, gain: f64, offset: f64) -> QTable {
     let p = &config.learning;
     let n_s = p.n_states();
     let mut values = vec![0.0; (n_s * p.n_actions) as usize];
     for s in 0..n_s {
         let w = p.state_centre(s);
-        let act = (gain * (w - 0.1)).clamp(0.0, p.action_step * f64::from(p.n_actions - 1));
+        let act = (gain * (w - offset)).clamp(0.0, p.action_step * f64::from(p.n_actions - 1));
         let a = libm::round(act / p.action_step.max(1e-12)) as u32;
         values[(s * p.n_actions + a.min(p.n_actions - 1)) as usize] = 1.0;
     }

@@ -360,16 +360,18 @@ pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), Si
 /// 1–40 mm (1 mm steps) that PD alone already overcomes on `config`'s walker (0: it leaves every
 /// such disturbance to PD).
 pub fn pulse_after_absorbed(config: &SimConfig, q: &QTable) -> Result<f64, SimulationError> {
-    let heights = millimetre_heights(40);
-    let pd = check_policy(config, None, &heights)?;
-    let learned = check_policy(config, Some(q), &heights)?;
-    Ok(pd
-        .survived
-        .iter()
-        .zip(&learned.largest_pulse)
-        .filter(|(absorbed, _)| **absorbed)
-        .map(|(_, p)| *p)
-        .fold(0.0, f64::max))
+    largest_pulse_on(config, q, &absorbed_by_pd(config)?)
+}
+
+/// Which of the heights 1–40 mm (1 mm steps) PD alone overcomes on `config`'s walker.
+fn absorbed_by_pd(config: &SimConfig) -> Result<Vec<bool>, SimulationError> {
+    Ok(check_policy(config, None, &millimetre_heights(40))?.survived)
+}
+
+/// The largest pulse policy `q` gives on the heights 1–40 mm marked in `absorbed`, rad.
+fn largest_pulse_on(config: &SimConfig, q: &QTable, absorbed: &[bool]) -> Result<f64, SimulationError> {
+    let learned = check_policy(config, Some(q), &millimetre_heights(40))?;
+    Ok(absorbed.iter().zip(&learned.largest_pulse).filter(|(a, _)| **a).map(|(_, p)| *p).fold(0.0, f64::max))
 }
 
 /// A policy chosen for shipping, with why.
@@ -391,6 +393,7 @@ pub struct ShippedPolicy {
 /// None when no experiment keeps both promises.
 pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolicy>, SimulationError> {
     let curve = experiment(v, 20, 150, seed).run()?;
+    let absorbed = absorbed_by_pd(&v.config)?;
     let mut best: Option<ShippedPolicy> = None;
     let mut keeping = 0;
     for run in &curve.runs {
@@ -398,7 +401,7 @@ pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolic
             continue;
         }
         keeping += 1;
-        let pulse = pulse_after_absorbed(&v.config, &run.q)?;
+        let pulse = largest_pulse_on(&v.config, &run.q, &absorbed)?;
         if best.as_ref().is_none_or(|b| pulse < b.pulse_after_absorbed) {
             best = Some(ShippedPolicy {
                 q: run.q.clone(),
