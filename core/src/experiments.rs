@@ -171,7 +171,7 @@ impl LearningCurve {
             let m = xs.iter().sum::<f64>() / n as f64;
             let var = if n > 1 { xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64 } else { 0.0 };
             mean.push(m);
-            ci95.push(if n > 1 { t975(n - 1) * libm::sqrt(var / n as f64) } else { 0.0 });
+            ci95.push(if n > 1 { t975(n - 1) * (var / n as f64).sqrt() } else { 0.0 });
             fell.push(runs.iter().filter(|r| r.trials[k].fell()).count() as f64 / n as f64);
         }
         Self { omega_star, mean, ci95, fell_fraction: fell, runs }

@@ -354,8 +354,10 @@ impl<const N: usize> Dop853<N> {
         }
         let err = h.abs() * err * (1.0 / (n_err as f64 * deno)).sqrt();
 
-        // err^(1/8) by three square roots: exact per IEEE and far cheaper than pow.
-        let fac11 = libm::sqrt(libm::sqrt(libm::sqrt(err)));
+        // err^(1/8) by three square roots: exact per IEEE and far cheaper than pow. `f64::sqrt` is
+        // the hardware instruction, correctly rounded on every target (so the same bits as
+        // libm's), while libm's own is a software routine on wasm32.
+        let fac11 = err.sqrt().sqrt().sqrt();
         if err <= 1.0 {
             let fac = (fac11 / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_new = (h / fac).min(self.tol.max_step);

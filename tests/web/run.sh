@@ -13,18 +13,18 @@
 #   8. the benchmark (bench.mjs): size and speed figures, ratios to native measured in the same
 #      run (printed, never a failure), determinism of the shipped .wasm
 #
-# usage: tests/web/run.sh [--no-build] [--fast]
+# usage: tests/web/run.sh [--no-build] [--small]
 #   --no-build  test the existing dist/web
-#   --fast      also build the all-opt-level-3 package (dist/web-fast) and benchmark it
+#   --small     also build the size-tuned package (dist/web-small) and benchmark it
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
-build=1 fast=0
+build=1 small=0
 for a in "$@"; do
   case "$a" in
     --no-build) build=0 ;;
-    --fast) fast=1 ;;
+    --small) small=1 ;;
     -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "unknown option $a (try --help)" >&2; exit 2 ;;
   esac
@@ -63,9 +63,9 @@ step "package: manifest, publint, attw, types, size, golden, errors, snapshots" 
 step "example page through the package's exports" node --test tests/web/example.test.mjs
 step "demo end to end (headless Chromium)" node --test tests/web/e2e.mjs
 step "benchmark: size and speed figures, determinism (bench.mjs)" node tests/web/bench.mjs
-if [ "$fast" = 1 ]; then
-  step "cargo xtask wasm --fast" cargo xtask wasm --fast --no-policy --out dist/web-fast
-  step "benchmark of the all-opt-level-3 build" node tests/web/bench.mjs --pkg dist/web-fast/pkg
+if [ "$small" = 1 ]; then
+  step "cargo xtask wasm --small" cargo xtask wasm --small --no-policy --out dist/web-small
+  step "benchmark of the size-tuned build" node tests/web/bench.mjs --pkg dist/web-small/pkg
 fi
 echo
 printf '%s\n' "${results[@]}"

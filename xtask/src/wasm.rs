@@ -15,17 +15,19 @@ use std::time::Instant;
 
 /// Seed of the Fig. 9 protocol whose best experiment's policy the demo ships (learned mode).
 pub const POLICY_SEED: u64 = 1;
-/// Cargo profile and wasm-opt level of the default (size-tuned) build. `-O1` gives the smallest
-/// *gzipped* module here: `-Oz` shrinks the raw file further but it then compresses worse.
-const SIZE_BUILD: (&str, &str) = ("wasm-release", "-O1");
-/// Cargo profile and wasm-opt level of the `--fast` (speed-tuned, larger) build.
-const FAST_BUILD: (&str, &str) = ("wasm-fast", "-O2");
+/// Cargo profile and wasm-opt level of the default (speed-tuned) build; it fits the 150 KB gzip
+/// budget. `-O3` is no faster than `-O2` here.
+const SPEED_BUILD: (&str, &str) = ("wasm-release", "-O2");
+/// Cargo profile and wasm-opt level of the `--small` (size-tuned, slower) build. `-O1` gives the
+/// smallest *gzipped* module: `-Oz` shrinks the raw file further but it then compresses worse.
+const SMALL_BUILD: (&str, &str) = ("wasm-small", "-O1");
 /// Step-down heights the shipped policy is checked against for the build report, m.
 const CHECK_HEIGHTS_MM: [u32; 8] = [12, 16, 20, 24, 28, 32, 36, 40];
 
-const USAGE: &str = "usage: cargo xtask wasm [--out DIR] [--fast | --dev] [--no-opt] [--no-policy]
+const USAGE: &str = "usage: cargo xtask wasm [--out DIR] [--small | --dev] [--no-opt] [--no-policy]
   --out DIR    output directory (default: dist/web)
-  --fast       tune for speed instead of size (opt-level 3: about 1.7x faster, about 185 KB gzipped)
+  --small      tune for size instead of speed (opt-level \"z\" but for the physics: about 130 KB
+               gzipped instead of 139 KB, and slower)
   --dev        debug build, no wasm-opt (quick to build, large and slow)
   --no-opt     skip wasm-opt
   --no-policy  do not train the demo's policy (the page then learns in-page only)";
@@ -33,13 +35,13 @@ const USAGE: &str = "usage: cargo xtask wasm [--out DIR] [--fast | --dev] [--no-
 struct Options {
     out: PathBuf,
     dev: bool,
-    fast: bool,
+    small: bool,
     opt: bool,
     policy: bool,
 }
 
 fn parse(args: &[String], root: &Path) -> Result<Option<Options>, String> {
-    let mut o = Options { out: root.join("dist/web"), dev: false, fast: false, opt: true, policy: true };
+    let mut o = Options { out: root.join("dist/web"), dev: false, small: false, opt: true, policy: true };
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -51,7 +53,7 @@ fn parse(args: &[String], root: &Path) -> Result<Option<Options>, String> {
                 o.dev = true;
                 o.opt = false;
             }
-            "--fast" => o.fast = true,
+            "--small" => o.small = true,
             "--no-opt" => o.opt = false,
             "--no-policy" => o.policy = false,
             "-h" | "--help" => {
@@ -61,8 +63,8 @@ fn parse(args: &[String], root: &Path) -> Result<Option<Options>, String> {
             other => return Err(format!("unknown option `{other}`\n{USAGE}")),
         }
     }
-    if o.dev && o.fast {
-        return Err("--dev and --fast exclude each other".into());
+    if o.dev && o.small {
+        return Err("--dev and --small exclude each other".into());
     }
     Ok(Some(o))
 }
@@ -88,10 +90,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
     // 1. The wasm module.
     let (profile, opt_level) = if opts.dev {
         ("dev", "")
-    } else if opts.fast {
-        FAST_BUILD
+    } else if opts.small {
+        SMALL_BUILD
     } else {
-        SIZE_BUILD
+        SPEED_BUILD
     };
     println!("[1/5] cargo build -p biped-wasm --target wasm32-unknown-unknown --profile {profile}");
     run_cmd(

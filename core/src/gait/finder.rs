@@ -145,7 +145,7 @@ pub struct FoundGait {
 /// Rate scale of a walker relative to the calibrated default, √(g/L) / √(9.81/0.4).
 pub fn rate_scale(params: &WalkerParams) -> f64 {
     let d = WalkerParams::default();
-    libm::sqrt(params.gravity / params.leg_length) / libm::sqrt(d.gravity / d.leg_length)
+    (params.gravity / params.leg_length).sqrt() / (d.gravity / d.leg_length).sqrt()
 }
 
 /// `x` with its rates multiplied by `scale`.
@@ -171,7 +171,7 @@ pub fn small_slope_guess(params: &WalkerParams, pd: &PdParams) -> Result<Section
         return Err("needs a downhill slope");
     }
     let theta = (0.20031090 * cube_root(params.slope / 0.009)).clamp(0.05, 0.6);
-    let omega = theta * libm::sqrt(params.gravity / params.leg_length);
+    let omega = theta * (params.gravity / params.leg_length).sqrt();
     let model = Model::new(*params).map_err(|_| "invalid walker parameters")?;
     // Just before the impact both legs turn forward at about the stance rate (simplest walker).
     let pre = Joint { q1: theta, q2: -theta, q1d: omega, q2d: omega };
