@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{b8351879-45ae-83dc-a772-9ff729f8b119}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{5dc78999-64fd-89ba-94ba-943c4bd38ae9}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -38,6 +38,19 @@
       <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="Length" quantity="Length" unit="m"/>
+    <Float64Type name="Mass" quantity="Mass" unit="kg"/>
+    <Float64Type name="Time" quantity="Time" unit="s"/>
+    <Float64Type name="Angle" quantity="Angle" unit="rad"/>
+    <Float64Type name="AngularVelocity" quantity="AngularVelocity" unit="rad/s"/>
+    <Float64Type name="Torque" quantity="Torque" unit="N.m"/>
+    <Float64Type name="MomentOfInertia" quantity="MomentOfInertia" unit="kg.m2"/>
+    <Float64Type name="Acceleration" quantity="Acceleration" unit="m/s2"/>
+    <Float64Type name="RotationalStiffness" quantity="RotationalStiffness" unit="N.m/rad"/>
+    <Float64Type name="RotationalDamping" quantity="RotationalDamping" unit="N.m.s/rad"/>
+    <Float64Type name="Energy" quantity="Energy" unit="J"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Calls that return fmi3Warning (always reported unless disabled by name)"/>
     <Category name="logStatusDiscard" description="Calls that return fmi3Discard (always reported unless disabled by name)"/>
@@ -49,40 +62,40 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="20.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="999" description="Simulation time, s" causality="independent" variability="continuous" unit="s"/>
-    <Float64 name="leg_length" valueReference="0" description="Leg length from hip to sole L, m (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.4"/>
-    <Float64 name="foot_radius" valueReference="1" description="Radius of the circular foot R, m (0 &lt;= R &lt; L)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.1"/>
-    <Float64 name="leg_mass" valueReference="2" description="Mass of one leg m, kg (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="1.0"/>
-    <Float64 name="leg_inertia" valueReference="3" description="Inertia of one leg about its centre of mass I, kg.m2" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0.0" start="0.01"/>
-    <Float64 name="leg_com" valueReference="4" description="Distance from the hip to a leg&apos;s centre of mass c, m (0 &lt;= c &lt;= L)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" start="0.11"/>
-    <Float64 name="hip_mass" valueReference="5" description="Point mass at the hip M_h, kg" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0.0" start="2.75"/>
-    <Float64 name="slope" valueReference="6" description="Floor slope gamma, rad, positive downhill in the walking direction" causality="parameter" variability="fixed" initial="exact" unit="rad" min="-0.5" max="0.5" start="0.0"/>
-    <Float64 name="gravity" valueReference="7" description="Gravitational acceleration g, m/s2 (&gt; 0)" causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0.0" start="9.81"/>
-    <Float64 name="kp" valueReference="10" description="Proportional gain of the PD hip controller, N.m/rad" causality="parameter" variability="fixed" initial="exact" unit="N.m/rad" min="0.0" start="3.0"/>
-    <Float64 name="kd" valueReference="11" description="Derivative gain of the PD hip controller, N.m.s/rad" causality="parameter" variability="fixed" initial="exact" unit="N.m.s/rad" min="0.0" start="0.3"/>
-    <Float64 name="phi_d" valueReference="12" description="Desired hip angle phi_d (swing leg ahead), rad" causality="parameter" variability="fixed" initial="exact" unit="rad" min="-3.0" max="3.0" start="0.5"/>
-    <Float64 name="phi_min" valueReference="20" description="A heel strike needs the hip angle above this (guard against mid-swing scuffing), rad" causality="parameter" variability="fixed" initial="exact" unit="rad" min="0.0" max="1.5" start="0.1"/>
-    <Float64 name="fall_angle" valueReference="21" description="Stance angle beyond which the walker has fallen forward, rad" causality="parameter" variability="fixed" initial="exact" unit="rad" min="0.0" max="1.5" start="1.2"/>
-    <Float64 name="step_time_limit" valueReference="22" description="A step lasting longer than this is a fall (stalled), s" causality="parameter" variability="fixed" initial="exact" unit="s" min="0.0" start="3.0"/>
+    <Float64 name="time" valueReference="999" description="Simulation time, s" causality="independent" variability="continuous" declaredType="Time"/>
+    <Float64 name="leg_length" valueReference="0" description="Leg length from hip to sole L, m (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" start="0.4"/>
+    <Float64 name="foot_radius" valueReference="1" description="Radius of the circular foot R, m (0 &lt;= R &lt; L)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" start="0.1"/>
+    <Float64 name="leg_mass" valueReference="2" description="Mass of one leg m, kg (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="Mass" min="0.0" start="1.0"/>
+    <Float64 name="leg_inertia" valueReference="3" description="Inertia of one leg about its centre of mass I, kg.m2" causality="parameter" variability="fixed" initial="exact" declaredType="MomentOfInertia" min="0.0" start="0.01"/>
+    <Float64 name="leg_com" valueReference="4" description="Distance from the hip to a leg&apos;s centre of mass c, m (0 &lt;= c &lt;= L)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" start="0.11"/>
+    <Float64 name="hip_mass" valueReference="5" description="Point mass at the hip M_h, kg" causality="parameter" variability="fixed" initial="exact" declaredType="Mass" min="0.0" start="2.75"/>
+    <Float64 name="slope" valueReference="6" description="Floor slope gamma, rad, positive downhill in the walking direction" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="-0.5" max="0.5" start="0.0"/>
+    <Float64 name="gravity" valueReference="7" description="Gravitational acceleration g, m/s2 (&gt; 0)" causality="parameter" variability="fixed" initial="exact" declaredType="Acceleration" min="0.0" start="9.81"/>
+    <Float64 name="kp" valueReference="10" description="Proportional gain of the PD hip controller, N.m/rad" causality="parameter" variability="fixed" initial="exact" declaredType="RotationalStiffness" min="0.0" start="3.0"/>
+    <Float64 name="kd" valueReference="11" description="Derivative gain of the PD hip controller, N.m.s/rad" causality="parameter" variability="fixed" initial="exact" declaredType="RotationalDamping" min="0.0" start="0.3"/>
+    <Float64 name="phi_d" valueReference="12" description="Desired hip angle phi_d (swing leg ahead), rad" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="-3.0" max="3.0" start="0.5"/>
+    <Float64 name="phi_min" valueReference="20" description="A heel strike needs the hip angle above this (guard against mid-swing scuffing), rad" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="0.0" max="1.5" start="0.1"/>
+    <Float64 name="fall_angle" valueReference="21" description="Stance angle beyond which the walker has fallen forward, rad" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="0.0" max="1.5" start="1.2"/>
+    <Float64 name="step_time_limit" valueReference="22" description="A step lasting longer than this is a fall (stalled), s" causality="parameter" variability="fixed" initial="exact" declaredType="Time" min="0.0" start="3.0"/>
     <Float64 name="rtol" valueReference="23" description="Relative error tolerance of the DOP853 integrator (fmi3EnterInitializationMode&apos;s tolerance is not used)" causality="parameter" variability="fixed" initial="exact" min="1e-14" max="0.01" start="1e-9"/>
     <Float64 name="atol" valueReference="24" description="Absolute error tolerance of the integrator (rad and rad/s)" causality="parameter" variability="fixed" initial="exact" min="0.0" max="0.01" start="1e-11"/>
-    <Float64 name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact" unit="s" min="1e-6" max="1.0" start="0.05"/>
+    <Float64 name="max_step" valueReference="25" description="Largest integrator step, s" causality="parameter" variability="fixed" initial="exact" declaredType="Time" min="1e-6" max="1.0" start="0.05"/>
     <Float64 name="alpha" valueReference="30" description="Sarsa(lambda) learning rate alpha, in (0, 1]" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.5"/>
     <Float64 name="gamma" valueReference="31" description="Sarsa(lambda) discount factor per step" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.9"/>
     <Float64 name="lambda" valueReference="32" description="Eligibility trace decay lambda" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.5"/>
     <Float64 name="epsilon" valueReference="33" description="Probability of a Boltzmann (exploring) choice instead of the greedy one (mode 2)" causality="parameter" variability="fixed" initial="exact" min="0.0" max="1.0" start="0.3"/>
     <Float64 name="temperature" valueReference="34" description="Boltzmann temperature T (in reward units, &gt; 0)" causality="parameter" variability="fixed" initial="exact" min="0.0" start="10.0"/>
-    <Float64 name="pulse_duration" valueReference="35" description="Duration of the set-point pulse phi_act after a heel strike, s (&lt;= 0: until the next heel strike)" causality="parameter" variability="fixed" initial="exact" unit="s" max="10.0" start="0.1"/>
-    <Float64 name="trigger" valueReference="36" description="The learning controller acts only when omega_dv exceeds this, rad/s" causality="parameter" variability="fixed" initial="exact" unit="rad/s" start="0.1"/>
-    <Float64 name="duration_min" valueReference="37" description="Second state feature (extension, with duration_bins &gt; 1): upper edge of the first step-duration bin, s" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.4"/>
-    <Float64 name="duration_step" valueReference="38" description="Second state feature: width of the middle step-duration bins, s" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.05"/>
+    <Float64 name="pulse_duration" valueReference="35" description="Duration of the set-point pulse phi_act after a heel strike, s (&lt;= 0: until the next heel strike)" causality="parameter" variability="fixed" initial="exact" declaredType="Time" max="10.0" start="0.1"/>
+    <Float64 name="trigger" valueReference="36" description="The learning controller acts only when omega_dv exceeds this, rad/s" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" start="0.1"/>
+    <Float64 name="duration_min" valueReference="37" description="Second state feature (extension, with duration_bins &gt; 1): upper edge of the first step-duration bin, s" causality="parameter" variability="fixed" initial="exact" declaredType="Time" start="0.4"/>
+    <Float64 name="duration_step" valueReference="38" description="Second state feature: width of the middle step-duration bins, s" causality="parameter" variability="fixed" initial="exact" declaredType="Time" start="0.05"/>
     <Int32 name="duration_bins" valueReference="39" description="Second state feature (extension): the last step&apos;s duration in this many bins; 1 = the paper&apos;s state (omega_dv only). The Q-table has 40 x duration_bins rows" causality="parameter" variability="fixed" initial="exact" min="1" max="20" start="1"/>
     <Int32 name="steps_before_drop" valueReference="40" description="Heel strikes of a trial before trial_step_down is applied (&gt;= 1 for the first trial)" causality="parameter" variability="fixed" initial="exact" min="0" max="1000" start="2"/>
     <Int32 name="trial_max_steps" valueReference="41" description="In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)" causality="parameter" variability="fixed" initial="exact" min="1" max="100000" start="200"/>
-    <Float64 name="trial_step_down" valueReference="42" description="Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" max="0.5" start="0.0"/>
+    <Float64 name="trial_step_down" valueReference="42" description="Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
     <Int32 name="explore_trials" valueReference="43" description="In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)" causality="parameter" variability="fixed" initial="exact" min="0" max="100000" start="0"/>
     <Int32 name="converge_steps" valueReference="44" description="Consecutive heel strikes with |omega_dv| &lt; converge_threshold that end a trial as converged (back on the limit cycle)" causality="parameter" variability="fixed" initial="exact" min="1" max="1000" start="10"/>
-    <Float64 name="converge_threshold" valueReference="45" description="|omega_dv| below this counts as a converged step, rad/s" causality="parameter" variability="fixed" initial="exact" unit="rad/s" min="0.0" start="0.1"/>
+    <Float64 name="converge_threshold" valueReference="45" description="|omega_dv| below this counts as a converged step, rad/s" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" min="0.0" start="0.1"/>
     <Int32 name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
     <Int32 name="seed" valueReference="51" description="Seed of every random draw (exploration, greedy tie-breaks)" causality="parameter" variability="fixed" initial="exact" min="0" max="2147483647" start="1"/>
     <Boolean name="passive" valueReference="52" description="No hip torque at all (passive dynamic walking, e.g. down a slope)" causality="parameter" variability="fixed" initial="exact" start="false"/>
@@ -94,40 +107,40 @@
     </String>
     <Boolean name="end_trials" valueReference="57" description="Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="stop_at_heel_strike" valueReference="58" description="fmi3DoStep returns early right after the next heel strike or fall: fmi3Discard with fmi3GetFloat64Status(fmi3LastSuccessfulTime) = its exact time, the outputs hold that step&apos;s omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi3DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <Float64 name="step_down_1_position" valueReference="60" description="Terrain slot 1: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="1.0"/>
-    <Float64 name="step_down_1_height" valueReference="61" description="Terrain slot 1: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" max="0.5" start="0.0"/>
-    <Float64 name="step_down_2_position" valueReference="62" description="Terrain slot 2: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="2.0"/>
-    <Float64 name="step_down_2_height" valueReference="63" description="Terrain slot 2: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" max="0.5" start="0.0"/>
-    <Float64 name="step_down_3_position" valueReference="64" description="Terrain slot 3: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="3.0"/>
-    <Float64 name="step_down_3_height" valueReference="65" description="Terrain slot 3: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" max="0.5" start="0.0"/>
-    <Float64 name="step_down_4_position" valueReference="66" description="Terrain slot 4: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" unit="m" start="4.0"/>
-    <Float64 name="step_down_4_height" valueReference="67" description="Terrain slot 4: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0.0" max="0.5" start="0.0"/>
-    <Float64 name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous" unit="rad" min="-3.0" max="3.0" start="0.0"/>
-    <Float64 name="step_down_height" valueReference="101" description="Step-down under the next landing foot, m: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike" causality="input" variability="discrete" unit="m" min="0.0" max="0.5" start="0.0"/>
-    <Float64 name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi3DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi3DoStep that begins at a heel strike" causality="input" variability="discrete" unit="rad" min="-3.0" max="3.0" start="0.0"/>
-    <Float64 name="q1" valueReference="200" description="Stance leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" unit="rad"/>
-    <Float64 name="q2" valueReference="201" description="Swing leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" unit="rad"/>
-    <Float64 name="q1d" valueReference="202" description="Stance leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
-    <Float64 name="q2d" valueReference="203" description="Swing leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
-    <Float64 name="hip_angle" valueReference="204" description="Hip angle phi_r = q1 - q2 (swing leg ahead &gt; 0), rad" causality="output" variability="continuous" initial="calculated" unit="rad"/>
-    <Float64 name="hip_torque" valueReference="205" description="Hip torque of the PD controller, N.m" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
-    <Float64 name="hip_x" valueReference="206" description="Hip position along the walk, m" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="hip_y" valueReference="207" description="Hip height, m" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="stance_foot_x" valueReference="208" description="Stance sole point x, m" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="stance_foot_y" valueReference="209" description="Stance sole point y, m" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="swing_foot_x" valueReference="210" description="Swing sole point x, m" causality="output" variability="continuous" initial="calculated" unit="m"/>
-    <Float64 name="swing_foot_y" valueReference="211" description="Swing sole point y, m" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="step_down_1_position" valueReference="60" description="Terrain slot 1: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" declaredType="Length" start="1.0"/>
+    <Float64 name="step_down_1_height" valueReference="61" description="Terrain slot 1: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
+    <Float64 name="step_down_2_position" valueReference="62" description="Terrain slot 2: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" declaredType="Length" start="2.0"/>
+    <Float64 name="step_down_2_height" valueReference="63" description="Terrain slot 2: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
+    <Float64 name="step_down_3_position" valueReference="64" description="Terrain slot 3: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" declaredType="Length" start="3.0"/>
+    <Float64 name="step_down_3_height" valueReference="65" description="Terrain slot 3: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
+    <Float64 name="step_down_4_position" valueReference="66" description="Terrain slot 4: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact" declaredType="Length" start="4.0"/>
+    <Float64 name="step_down_4_height" valueReference="67" description="Terrain slot 4: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
+    <Float64 name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
+    <Float64 name="step_down_height" valueReference="101" description="Step-down under the next landing foot, m: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike" causality="input" variability="discrete" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
+    <Float64 name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi3DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi3DoStep that begins at a heel strike" causality="input" variability="discrete" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
+    <Float64 name="q1" valueReference="200" description="Stance leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
+    <Float64 name="q2" valueReference="201" description="Swing leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
+    <Float64 name="q1d" valueReference="202" description="Stance leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity"/>
+    <Float64 name="q2d" valueReference="203" description="Swing leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity"/>
+    <Float64 name="hip_angle" valueReference="204" description="Hip angle phi_r = q1 - q2 (swing leg ahead &gt; 0), rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
+    <Float64 name="hip_torque" valueReference="205" description="Hip torque of the PD controller, N.m" causality="output" variability="continuous" initial="calculated" declaredType="Torque"/>
+    <Float64 name="hip_x" valueReference="206" description="Hip position along the walk, m" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
+    <Float64 name="hip_y" valueReference="207" description="Hip height, m" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
+    <Float64 name="stance_foot_x" valueReference="208" description="Stance sole point x, m" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
+    <Float64 name="stance_foot_y" valueReference="209" description="Stance sole point y, m" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
+    <Float64 name="swing_foot_x" valueReference="210" description="Swing sole point x, m" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
+    <Float64 name="swing_foot_y" valueReference="211" description="Swing sole point y, m" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
     <Int32 name="step_count" valueReference="212" description="Heel strikes in the current trial" causality="output" variability="discrete" initial="calculated"/>
     <Int32 name="trial_count" valueReference="213" description="Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)" causality="output" variability="discrete" initial="calculated"/>
     <Boolean name="fallen" valueReference="214" description="The walker lies fallen (a fall is an output, not an FMI error, unless stop_on_fall)" causality="output" variability="discrete" initial="calculated"/>
-    <Float64 name="omega_dv" valueReference="215" description="omega_dv at the last heel strike: q1d after impact minus its nominal value, rad/s" causality="output" variability="continuous" initial="calculated" unit="rad/s"/>
-    <Float64 name="phi_act" valueReference="216" description="Set-point pulse of the learning controller in effect now, rad" causality="output" variability="continuous" initial="calculated" unit="rad"/>
+    <Float64 name="omega_dv" valueReference="215" description="omega_dv at the last heel strike: q1d after impact minus its nominal value, rad/s" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity"/>
+    <Float64 name="phi_act" valueReference="216" description="Set-point pulse of the learning controller in effect now, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
     <Float64 name="last_reward" valueReference="217" description="Reward of the last step (5 - phi_act(k-1) - omega_dv(k); -100 on a fall), also when that step ended a trial" causality="output" variability="continuous" initial="calculated"/>
     <Float64 name="trial_average_reward" valueReference="218" description="Average reward per step of the last finished trial (0 before)" causality="output" variability="continuous" initial="calculated"/>
-    <Float64 name="energy" valueReference="219" description="Mechanical energy (kinetic + potential), J" causality="output" variability="continuous" initial="calculated" unit="J"/>
+    <Float64 name="energy" valueReference="219" description="Mechanical energy (kinetic + potential), J" causality="output" variability="continuous" initial="calculated" declaredType="Energy"/>
     <Int32 name="stance_leg" valueReference="220" description="Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)" causality="output" variability="discrete" initial="calculated"/>
     <Int32 name="trial_end" valueReference="221" description="How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps" causality="output" variability="discrete" initial="calculated"/>
-    <Float64 name="last_heel_strike_time" valueReference="222" description="Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)" causality="output" variability="discrete" initial="calculated" unit="s"/>
+    <Float64 name="last_heel_strike_time" valueReference="222" description="Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)" causality="output" variability="discrete" initial="calculated" declaredType="Time"/>
     <Int32 name="heel_strike_count" valueReference="223" description="Heel strikes since the start, over all trials" causality="output" variability="discrete" initial="calculated"/>
     <Int32 name="trial_steps_done" valueReference="224" description="Steps (rewards, the failure included) of the last finished trial (0 before)" causality="output" variability="discrete" initial="calculated"/>
   </ModelVariables>

@@ -43,12 +43,19 @@ fn bound(v: &Variable, x: f64) -> String {
     }
 }
 
-/// The ` unit`, ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
+/// The ` unit`, ` min` and ` max` attributes of an FMI 2.0 variable.
 pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
     let mut attrs = String::new();
     if let Some(u) = v.unit {
         let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
     }
+    attrs.push_str(&range_attributes(v));
+    attrs
+}
+
+/// The ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
+pub(crate) fn range_attributes(v: &Variable) -> String {
+    let mut attrs = String::new();
     if let Some(m) = v.min {
         let _ = write!(attrs, " min=\"{}\"", bound(v, m));
     }

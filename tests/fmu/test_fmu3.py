@@ -93,7 +93,10 @@ def test_same_variable_table_in_both_descriptions(md, md3):
     kinds = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
     for name, v in two.items():
         w = three[name]
-        assert (w.valueReference, w.causality, w.variability, kinds[v.type], w.unit) == \
+        # FMI 3.0 carries the unit on the declared type (<Float64Type>), never on the variable.
+        assert w.unit is None
+        unit = w.declaredType.unit if w.declaredType else None
+        assert (w.valueReference, w.causality, w.variability, kinds[v.type], unit) == \
                (v.valueReference, v.causality, v.variability, w.type, v.unit), name
         assert (w.start, w.min, w.max) == (v.start, v.min, v.max), name
     assert three["time"].causality == "independent" and three["time"].valueReference == TIME_VR

@@ -2,7 +2,7 @@
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
 use crate::model_description::{
-    fmt_f64, guid_of, log_categories, start_attribute, unit_and_range_attributes, unit_definitions, xml_escape,
+    fmt_f64, guid_of, log_categories, range_attributes, start_attribute, unit_definitions, xml_escape,
     DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
 };
 use crate::variables::{Causality, Start, VarType, Variable, VARIABLES};
@@ -10,6 +10,44 @@ use std::fmt::Write as _;
 
 /// Value reference of FMI 3.0's independent variable `time`, s (outside the table's 0–255).
 pub const TIME_VR: u32 = 999;
+
+/// The declared type (`<Float64Type>`, named after its quantity) of each unit in
+/// [`crate::variables::UNITS`].
+///
+/// FMI 3.0 allows a unit either on the variable or on a declared type; the description uses
+/// declared types, as the Reference FMUs do, since importers such as rust-fmi 0.8 read the unit
+/// only from a type definition and refuse a `unit` attribute on a variable.
+pub const QUANTITIES: &[(&str, &str)] = &[
+    ("m", "Length"),
+    ("kg", "Mass"),
+    ("s", "Time"),
+    ("rad", "Angle"),
+    ("rad/s", "AngularVelocity"),
+    ("N.m", "Torque"),
+    ("kg.m2", "MomentOfInertia"),
+    ("m/s2", "Acceleration"),
+    ("N.m/rad", "RotationalStiffness"),
+    ("N.m.s/rad", "RotationalDamping"),
+    ("J", "Energy"),
+];
+
+/// The declared type of a unit.
+fn quantity_of(unit: &str) -> &'static str {
+    QUANTITIES.iter().find(|(u, _)| *u == unit).map(|(_, q)| *q).expect("every unit has a declared type")
+}
+
+/// `<TypeDefinitions>`: one `<Float64Type>` per unit.
+fn type_definitions(out: &mut String) {
+    out.push_str("  <TypeDefinitions>\n");
+    for (unit, quantity) in QUANTITIES {
+        let _ = writeln!(
+            out,
+            "    <Float64Type name=\"{quantity}\" quantity=\"{quantity}\" unit=\"{}\"/>",
+            xml_escape(unit)
+        );
+    }
+    out.push_str("  </TypeDefinitions>\n");
+}
 
 /// The FMI 3.0 type name of a variable type.
 pub fn type_name(t: VarType) -> &'static str {
@@ -37,7 +75,10 @@ fn variable(out: &mut String, v: &Variable) {
         v.causality.xml(),
         v.variability.xml(),
     );
-    out.push_str(&unit_and_range_attributes(v));
+    if let Some(unit) = v.unit {
+        let _ = write!(out, " declaredType=\"{}\"", quantity_of(unit));
+    }
+    out.push_str(&range_attributes(v));
     if let Some(Start::String(start)) = v.start() {
         // FMI 3.0 gives a String's start value as a child element.
         let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </{ty}>", xml_escape(&start));
@@ -73,6 +114,7 @@ fn render(token: &str) -> String {
          canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>"
     );
     unit_definitions(&mut out);
+    type_definitions(&mut out);
     log_categories(&mut out, crate::fmi3::names::fmi3_wording);
     let _ = writeln!(
         out,
@@ -85,7 +127,8 @@ fn render(token: &str) -> String {
     let _ = writeln!(
         out,
         "    <Float64 name=\"time\" valueReference=\"{TIME_VR}\" description=\"Simulation time, s\" \
-         causality=\"independent\" variability=\"continuous\" unit=\"s\"/>"
+         causality=\"independent\" variability=\"continuous\" declaredType=\"{}\"/>",
+        quantity_of("s")
     );
     for v in VARIABLES {
         variable(&mut out, v);
@@ -117,6 +160,7 @@ pub fn model_description_xml() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::variables::UNITS;
 
     #[test]
     fn token_is_the_hash_of_the_description_and_differs_from_the_fmi2_guid() {
@@ -136,6 +180,19 @@ mod tests {
             assert_eq!(xml.matches(&tag).count(), 1, "{tag}");
         }
         assert!(VARIABLES.iter().all(|v| v.vr != TIME_VR));
+    }
+
+    #[test]
+    fn every_unit_has_one_declared_type_and_no_variable_carries_a_unit() {
+        let units: Vec<&str> = UNITS.iter().map(|(u, _)| *u).collect();
+        let typed: Vec<&str> = QUANTITIES.iter().map(|(u, _)| *u).collect();
+        assert_eq!(units, typed);
+        let xml = model_description_xml();
+        let variables = &xml[xml.find("<ModelVariables>").unwrap()..];
+        assert!(!variables.contains(" unit="), "a unit on a variable instead of its declared type");
+        for (_, quantity) in QUANTITIES {
+            assert_eq!(xml.matches(&format!("<Float64Type name=\"{quantity}\"")).count(), 1, "{quantity}");
+        }
     }
 
     /// The committed copy must equal the generated one.
