@@ -8,8 +8,12 @@
 //!
 //!     cargo run --release -p biped-core --example scenario_sensitivity -- gap_max=3 seeds=1,7,13
 //!
+//! `--detail` prints, for each policy that breaks a promise, where it breaks it.
+//!
 //! Keys: trials (150: the paper's; exploration stops at the same fraction), semantics (a study semantics name), seeds, alpha, gamma, lambda, epsilon, temperature,
 //! drops_per_trial, gap_min, gap_max (s), duration_bins, duration_min, duration_step (s),
+//! state_step, state_max (rad/s), n_actions, action_step (rad), trigger (rad/s), pulse_duration (s),
+//! converge_steps,
 //! max_mm (training heights 1..=max_mm), min_height (m).
 use biped_core::experiments::{check_policy, feedback_rule_policy_from, millimetre_heights, run_scenario, Scenario};
 use biped_core::presets::Preset;
@@ -28,7 +32,8 @@ fn run() -> Result<(), String> {
     let mut v = study::shipped_variant();
     let mut seeds = vec![1u64, 7, 13];
     let mut trials = 150;
-    for a in args.iter().filter(|a| a.as_str() != "--hand-rules") {
+    let detail = args.iter().any(|a| a == "--detail");
+    for a in args.iter().filter(|a| !a.starts_with("--")) {
         let (key, text) = a.split_once('=').ok_or_else(|| format!("`{a}`: expected key=value"))?;
         if key == "semantics" {
             let s =
@@ -62,6 +67,9 @@ fn run() -> Result<(), String> {
         let mut line = String::new();
         for r in &curve.runs {
             let (h, s) = study::keeps_promises(&v.config, &r.q).map_err(|e| e.to_string())?;
+            if detail && !(h && s) {
+                print_detail(&v.config, &r.q)?;
+            }
             (heights, scenario, both, n) =
                 (heights + u32::from(h), scenario + u32::from(s), both + u32::from(h && s), n + 1);
             line.push(match (h, s) {
@@ -91,10 +99,33 @@ fn set(v: &mut StudyVariant, key: &str, x: f64) -> Result<(), String> {
         "duration_bins" => l.duration_bins = x as u32,
         "duration_min" => l.duration_min = x,
         "duration_step" => l.duration_step = x,
+        "state_step" => l.state_step = x,
+        "state_max" => l.state_max = x,
+        "n_actions" => l.n_actions = x as u32,
+        "action_step" => l.action_step = x,
+        "trigger" => l.trigger = x,
+        "pulse_duration" => l.pulse_duration = x,
+        "converge_steps" => l.converge_steps = x as u32,
         "max_mm" => v.heights = (1..=x as u32).map(|mm| f64::from(mm) * 1e-3).collect(),
         "min_height" => v.heights.retain(|h| *h >= x - 1e-12),
         _ => return Err(format!("unknown key `{key}`")),
     }
+    Ok(())
+}
+
+/// Where a policy breaks a promise: the scenario's drops met, and each height of 1–40 mm it does
+/// not overcome (fell, or walked on without returning to the cycle) with its largest pulse.
+fn print_detail(config: &SimConfig, q: &biped_core::sarsa::QTable) -> Result<(), String> {
+    let sc = run_scenario(config, Some(q), &Scenario::default()).map_err(|e| e.to_string())?;
+    let hc = check_policy(config, Some(q), &millimetre_heights(40)).map_err(|e| e.to_string())?;
+    let missed: Vec<String> = (0..hc.heights.len())
+        .filter(|&i| !hc.survived[i])
+        .map(|i| {
+            let how = if hc.walked_on[i] { "no return" } else { "fell" };
+            format!("{:.0} mm {how} (pulse {:.1})", hc.heights[i] * 1e3, hc.largest_pulse[i])
+        })
+        .collect();
+    println!("    scenario: {} of 15 drops met; missed heights: {}", sc.drops_met, missed.join(", "));
     Ok(())
 }
 
