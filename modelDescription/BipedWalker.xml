@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{fb584cbd-e805-8fc4-a24d-721d5351baf5}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{c155b2d7-8c29-886a-a7f3-bb42ece7705b}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -50,15 +50,15 @@
   <DefaultExperiment startTime="0.0" stopTime="20.0" stepSize="0.001"/>
   <ModelVariables>
     <!-- index 1 -->
-    <ScalarVariable name="leg_length" valueReference="0" description="Leg length from hip to sole L, m (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="leg_length" valueReference="0" description="Leg length from hip to sole L, m, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.4"/>
     </ScalarVariable>
     <!-- index 2 -->
-    <ScalarVariable name="foot_radius" valueReference="1" description="Radius of the circular foot R, m (0 &lt;= R &lt; L)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="foot_radius" valueReference="1" description="Radius of the circular foot R (&lt; leg_length), m" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.1"/>
     </ScalarVariable>
     <!-- index 3 -->
-    <ScalarVariable name="leg_mass" valueReference="2" description="Mass of one leg m, kg (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="leg_mass" valueReference="2" description="Mass of one leg m, kg, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" start="1.0"/>
     </ScalarVariable>
     <!-- index 4 -->
@@ -66,51 +66,51 @@
       <Real unit="kg.m2" min="0.0" start="0.01"/>
     </ScalarVariable>
     <!-- index 5 -->
-    <ScalarVariable name="leg_com" valueReference="4" description="Distance from the hip to a leg&apos;s centre of mass c, m (0 &lt;= c &lt;= L)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="leg_com" valueReference="4" description="Distance c from the hip to a leg&apos;s centre of mass (≤ leg_length), m" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" start="0.11"/>
     </ScalarVariable>
     <!-- index 6 -->
-    <ScalarVariable name="hip_mass" valueReference="5" description="Point mass at the hip M_h, kg" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hip_mass" valueReference="5" description="Point mass M_h at the hip, kg" causality="parameter" variability="fixed" initial="exact">
       <Real unit="kg" min="0.0" start="2.75"/>
     </ScalarVariable>
     <!-- index 7 -->
-    <ScalarVariable name="slope" valueReference="6" description="Floor slope gamma, rad, positive downhill in the walking direction" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="slope" valueReference="6" description="Floor slope γ, positive downhill, rad, range (−0.5, 0.5)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-0.5" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 8 -->
-    <ScalarVariable name="gravity" valueReference="7" description="Gravitational acceleration g, m/s2 (&gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="gravity" valueReference="7" description="Gravitational acceleration g, m/s2, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" min="0.0" start="9.81"/>
     </ScalarVariable>
     <!-- index 9 -->
-    <ScalarVariable name="kp" valueReference="10" description="Proportional gain of the PD hip controller, N.m/rad" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kp" valueReference="10" description="Proportional gain kp of the PD hip controller, N.m/rad" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m/rad" min="0.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 10 -->
-    <ScalarVariable name="kd" valueReference="11" description="Derivative gain of the PD hip controller, N.m.s/rad" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="kd" valueReference="11" description="Derivative gain kd of the PD hip controller, N.m.s/rad" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m.s/rad" min="0.0" start="0.3"/>
     </ScalarVariable>
     <!-- index 11 -->
-    <ScalarVariable name="phi_d" valueReference="12" description="Desired hip angle phi_d (swing leg ahead), rad" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="phi_d" valueReference="12" description="Desired hip angle φ_d (swing leg ahead), rad" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="-3.0" max="3.0" start="0.5"/>
     </ScalarVariable>
     <!-- index 12 -->
-    <ScalarVariable name="phi_min" valueReference="20" description="A heel strike needs the hip angle above this (guard against mid-swing scuffing), rad" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="phi_min" valueReference="20" description="A heel strike needs the hip angle above this, rad, range [0, 1.5)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="0.0" max="1.5" start="0.1"/>
     </ScalarVariable>
     <!-- index 13 -->
-    <ScalarVariable name="fall_angle" valueReference="21" description="Stance angle beyond which the walker has fallen forward, rad" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="fall_angle" valueReference="21" description="Stance angle beyond which the walker has fallen forward, rad, range (0, 1.5)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad" min="0.0" max="1.5" start="1.2"/>
     </ScalarVariable>
     <!-- index 14 -->
-    <ScalarVariable name="step_time_limit" valueReference="22" description="A step lasting longer than this is a fall (stalled), s" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_time_limit" valueReference="22" description="A step lasting longer than this has failed, s, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" min="0.0" start="3.0"/>
     </ScalarVariable>
     <!-- index 15 -->
-    <ScalarVariable name="rtol" valueReference="23" description="Relative error tolerance of the DOP853 integrator (fmi2SetupExperiment&apos;s tolerance is not used)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rtol" valueReference="23" description="Relative tolerance of the DOP853 integrator; fmi2SetupExperiment&apos;s tolerance is not used" causality="parameter" variability="fixed" initial="exact">
       <Real min="1e-14" max="0.01" start="1e-9"/>
     </ScalarVariable>
     <!-- index 16 -->
-    <ScalarVariable name="atol" valueReference="24" description="Absolute error tolerance of the integrator (rad and rad/s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="atol" valueReference="24" description="Absolute tolerance of the integrator (rad and rad/s), range (0, 0.01]" causality="parameter" variability="fixed" initial="exact">
       <Real min="0.0" max="0.01" start="1e-11"/>
     </ScalarVariable>
     <!-- index 17 -->
@@ -118,31 +118,31 @@
       <Real unit="s" min="1e-6" max="1.0" start="0.05"/>
     </ScalarVariable>
     <!-- index 18 -->
-    <ScalarVariable name="alpha" valueReference="30" description="Sarsa(lambda) learning rate alpha, in (0, 1]" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="alpha" valueReference="30" description="Sarsa(λ) learning rate α, range (0, 1]" causality="parameter" variability="fixed" initial="exact">
       <Real min="0.0" max="1.0" start="0.5"/>
     </ScalarVariable>
     <!-- index 19 -->
-    <ScalarVariable name="gamma" valueReference="31" description="Sarsa(lambda) discount factor per step" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="gamma" valueReference="31" description="Sarsa(λ) discount factor γ per step" causality="parameter" variability="fixed" initial="exact">
       <Real min="0.0" max="1.0" start="0.9"/>
     </ScalarVariable>
     <!-- index 20 -->
-    <ScalarVariable name="lambda" valueReference="32" description="Eligibility trace decay lambda" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="lambda" valueReference="32" description="Eligibility trace decay λ" causality="parameter" variability="fixed" initial="exact">
       <Real min="0.0" max="1.0" start="0.5"/>
     </ScalarVariable>
     <!-- index 21 -->
-    <ScalarVariable name="epsilon" valueReference="33" description="Probability of a Boltzmann (exploring) choice instead of the greedy one (mode 2)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="epsilon" valueReference="33" description="Exploration probability ε (Max-Boltzmann); used in controller_mode 2" causality="parameter" variability="fixed" initial="exact">
       <Real min="0.0" max="1.0" start="0.3"/>
     </ScalarVariable>
     <!-- index 22 -->
-    <ScalarVariable name="temperature" valueReference="34" description="Boltzmann temperature T (in reward units, &gt; 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="temperature" valueReference="34" description="Boltzmann temperature T, in reward units, range &gt; 0; used in controller_mode 2" causality="parameter" variability="fixed" initial="exact">
       <Real min="0.0" start="10.0"/>
     </ScalarVariable>
     <!-- index 23 -->
-    <ScalarVariable name="pulse_duration" valueReference="35" description="Duration of the set-point pulse phi_act after a heel strike, s (&lt;= 0: until the next heel strike)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="pulse_duration" valueReference="35" description="Duration of the learning controller&apos;s set-point pulse (≤ 0: until the next heel strike), s" causality="parameter" variability="fixed" initial="exact">
       <Real unit="s" max="10.0" start="0.1"/>
     </ScalarVariable>
     <!-- index 24 -->
-    <ScalarVariable name="trigger" valueReference="36" description="The learning controller acts only when omega_dv exceeds this, rad/s" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="trigger" valueReference="36" description="The agent acts only when ω_dv exceeds this, rad/s" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" start="0.1"/>
     </ScalarVariable>
     <!-- index 25 -->
@@ -178,7 +178,7 @@
       <Integer min="1" max="1000" start="10"/>
     </ScalarVariable>
     <!-- index 33 -->
-    <ScalarVariable name="converge_threshold" valueReference="45" description="|omega_dv| below this counts as a converged step, rad/s" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="converge_threshold" valueReference="45" description="A trial converges after consecutive steps with |ω_dv| below this, rad/s, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s" min="0.0" start="0.1"/>
     </ScalarVariable>
     <!-- index 34 -->

@@ -1,7 +1,7 @@
 //! `documentation/index.html` of the FMU, generated from the same tables as the model description.
 
 use crate::logging::CATEGORIES;
-use crate::machine::{state_names, CALL_TABLE};
+use crate::machine::{table_rows, CallRule, CallTable, CALL_TABLE};
 use crate::model_description::{
     fmt_f64, guid, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
 };
@@ -32,7 +32,7 @@ pub(crate) fn variables_table(out: &mut String, causality: Causality) {
         "<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>\n",
     );
     for v in VARIABLES.iter().filter(|v| v.causality == causality) {
-        let range = if v.min.is_some() || v.max.is_some() { v.range_text() } else { String::new() };
+        let range = if v.min().is_some() || v.max().is_some() { v.range_text() } else { String::new() };
         let _ = writeln!(
             out,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
@@ -40,10 +40,10 @@ pub(crate) fn variables_table(out: &mut String, causality: Causality) {
             v.vr,
             v.var_type().xml(),
             v.variability.xml(),
-            v.unit.unwrap_or(""),
+            v.unit().unwrap_or(""),
             xml_escape(&start_text(v.start())),
             range,
-            xml_escape(v.description)
+            xml_escape(&v.description())
         );
     }
     out.push_str("</table>\n");
@@ -187,12 +187,14 @@ Many instances can live in one process and in several threads (there is no globa
 <table><tr><th>function</th><th>allowed in</th><th>note</th></tr>
 "#,
     );
-    for r in &CALL_TABLE {
-        let states = state_names(r.allowed);
-        let states = if states.is_empty() { "never".to_string() } else { states.join(", ") };
-        let _ =
-            writeln!(o, "<tr><td><code>{}</code></td><td>{states}</td><td>{}</td></tr>", r.name, xml_escape(r.note));
+    call_table(&mut o, &CALL_TABLE);
+    o
+}
+
+/// The rows of a call table and the end of the page (shared by both versions' documentation).
+pub(crate) fn call_table<C: CallTable>(o: &mut String, table: &[CallRule<C>]) {
+    for (name, states, note) in table_rows(table) {
+        let _ = writeln!(o, "<tr><td><code>{name}</code></td><td>{states}</td><td>{}</td></tr>", xml_escape(note));
     }
     o.push_str("</table>\n</body></html>\n");
-    o
 }

@@ -124,39 +124,6 @@ fn describe_sim_error(e: &SimulationError) -> String {
     }
 }
 
-/// A simulation stopped right after an event, with the events up to it.
-struct Stopped {
-    sim: Simulation,
-    events: Vec<SimEvent>,
-}
-
-/// Replays a step from `replay` (the simulation at `core_t0`, s) up to the first heel strike or
-/// fall of `events` that lies strictly before `core_end`, s. `None` when there is none, or when
-/// no representable interval lands exactly on it (then the full step stands).
-fn replay_to_first_event(replay: Simulation, core_t0: f64, core_end: f64, events: &[SimEvent]) -> Option<Stopped> {
-    let first = events.iter().find_map(|e| match e {
-        SimEvent::HeelStrike { strike, .. } => Some(strike.time),
-        SimEvent::Fall(f) => Some(f.time),
-        SimEvent::TrialEnded(_) => None,
-    })?;
-    if first >= core_end {
-        return None;
-    }
-    // The core ends an advance at `time + dt`; pick the dt whose sum is exactly the event time.
-    let dt = first - core_t0;
-    let candidates = [dt, f64::from_bits(dt.to_bits().wrapping_sub(1)), f64::from_bits(dt.to_bits() + 1)];
-    let dt = candidates.into_iter().find(|d| *d > 0.0 && core_t0 + d == first)?;
-    let mut sim = replay;
-    let mut out = Vec::new();
-    sim.advance_into(dt, &mut out).ok()?;
-    let reached = out.iter().any(|e| match e {
-        SimEvent::HeelStrike { strike, .. } => strike.time == first,
-        SimEvent::Fall(f) => f.time == first,
-        SimEvent::TrialEnded(_) => false,
-    });
-    (reached && sim.time() == first).then_some(Stopped { sim, events: out })
-}
-
 impl Instance {
     /// A new instance (after fmi2Instantiate's argument checks).
     pub fn new(
@@ -671,11 +638,10 @@ impl Instance {
             self.obs = None;
         }
         let core_t0 = sim.time();
-        // The core integrates independently of the communication points, so the same walk
-        // replayed up to the first event ends there exactly as the full step passed it.
-        let replay = return_early.then(|| sim.clone());
         self.events.clear();
-        let advanced = if stop_at_step {
+        // The core integrates independently of the communication points, so a step that stops
+        // at an event passes it exactly as a step through it would.
+        let advanced = if stop_at_step || return_early {
             sim.advance_to_next_step(h, &mut self.events)
         } else {
             sim.advance_into(h, &mut self.events).map(|()| false)
@@ -687,16 +653,11 @@ impl Instance {
                 return Err(error(format!("fmi2DoStep: the simulation failed in [{t}, {}] s: {e}", t + h)));
             }
         };
+        // FMI 3.0's early return is a stop strictly inside the step (`core_t0 + h` is where the
+        // core ends the full step): an event on the step's end completes it.
+        let stopped = stopped && (stop_at_step || sim.time() < core_t0 + h);
         // The FMU time of a stop is the core's elapsed time added to t, as for the events.
-        let mut ended_early = stopped.then(|| t + (sim.time() - core_t0));
-        if let (Some(replay), false) = (replay, stopped) {
-            if let Some(early) = replay_to_first_event(replay, core_t0, sim.time(), &self.events) {
-                let dt = early.sim.time() - core_t0;
-                *sim = early.sim;
-                self.events = early.events;
-                ended_early = Some(t + dt);
-            }
-        }
+        let ended_early = stopped.then(|| t + (sim.time() - core_t0));
         self.obs = None;
         self.time = ended_early.unwrap_or(t + h);
         self.log_events(t, core_t0);
@@ -971,6 +932,48 @@ mod tests {
         assert_eq!(i.do_step(t + 0.01, 10.0).unwrap_err().status, fmi2Status_fmi2Discard);
         i.get_real(&outputs, &mut out).unwrap();
         assert_eq!(out[1], 5.0 - out[2], "no pulse was charged: the step had begun");
+    }
+
+    /// FMI 3.0 early return ends a step at a fall of any cause, a step that outlasts
+    /// `step_time_limit` included, exactly at its time; the walk at the communication points is
+    /// the one of full steps.
+    #[test]
+    fn early_return_stops_at_a_step_time_limit_fall() {
+        let vr = |n| crate::variables::by_name(n).unwrap().vr;
+        let start = || {
+            let mut i = Instance::new("t", cb(), false, None);
+            i.setup_experiment(None, 0.0, None).unwrap();
+            i.enter_initialization_mode().unwrap();
+            // PD alone stalls in the step after a 30 mm step-down: that step lasts over 0.5 s.
+            i.set_real(&[vr("step_time_limit"), vr("trial_step_down")], &[0.5, 0.03]).unwrap();
+            i.exit_initialization_mode().unwrap();
+            i
+        };
+        let (mut early, mut full) = (start(), start());
+        let mut t = 0.0;
+        let stop = loop {
+            let stop = early.step(t, 1.0, true).unwrap();
+            if let Some(SimEvent::Fall(f)) = early.events.iter().find(|e| matches!(e, SimEvent::Fall(_))) {
+                break (stop, *f);
+            }
+            t = early.time();
+            assert!(t < 10.0, "no fall");
+        };
+        let (at, fall) = stop;
+        assert_eq!(fall.cause, biped_core::walker::FailureCause::StepTimeLimit);
+        assert_eq!((at, early.time()), (Some(fall.time), fall.time), "the step ended at the fall");
+        assert!(fall.time < t + 1.0);
+        // The same walk in full steps of 1 s reaches the next grid point with the same state.
+        let next = fall.time.floor() + 1.0;
+        for k in 0..next as u32 {
+            full.step(f64::from(k), 1.0, false).unwrap();
+        }
+        early.step(early.time(), next - early.time(), true).unwrap();
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        let q = [vr("q1"), vr("q2"), vr("q1d"), vr("q2d")];
+        early.get_real(&q, &mut a).unwrap();
+        full.get_real(&q, &mut b).unwrap();
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
     }
 
     #[test]

@@ -6,12 +6,14 @@
 //!
 //! * [`variables`]: the one table of variables (drives the XML, the docs and get/set).
 //! * [`machine`]: the state machine's table of allowed states per function.
-//! * [`instance`]: one instance in safe Rust; [`ffi`]: the C functions.
+//! * [`instance`]: one instance in safe Rust; [`ffi`]: the C functions, written by the shapes
+//!   both versions share (`c_api`: the guard, host arrays, typed get/set, FMU-state bodies).
 //! * [`state`]: the serialized FMU state; [`model_description`], [`docs`]: generated files.
 //! * [`fmi3`]: the FMI 3.0 adapter (its own model description, call table and C functions).
 //!
 //! [`Simulation`]: biped_core::Simulation
 
+mod c_api;
 pub mod docs;
 pub mod ffi;
 pub mod fmi3;

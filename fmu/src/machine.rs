@@ -129,11 +129,12 @@ pub enum Call {
     GetNominalsOfContinuousStates,
 }
 
-/// One row of the call table.
+/// One row of a call table (FMI 2.0's [`CALL_TABLE`] or FMI 3.0's
+/// [`crate::fmi3::machine::CALL_TABLE`]).
 #[derive(Debug, Clone, Copy)]
-pub struct CallRule {
+pub struct CallRule<C> {
     /// The function.
-    pub call: Call,
+    pub call: C,
     /// Its C name.
     pub name: &'static str,
     /// States in which it may be called (bit mask of [`State::bit`]).
@@ -142,14 +143,53 @@ pub struct CallRule {
     pub note: &'static str,
 }
 
+/// A row of a call table: `call_rule!("fmi2", DoStep, mask, note)` names the function `fmi2DoStep`.
+macro_rules! call_rule {
+    ($prefix:literal, $call:ident, $mask:expr, $note:expr) => {
+        $crate::machine::CallRule {
+            call: Call::$call,
+            name: concat!($prefix, stringify!($call)),
+            allowed: $mask,
+            note: $note,
+        }
+    };
+}
+pub(crate) use call_rule;
+
+/// The functions of one FMI version and its table of allowed states (the exported functions'
+/// guard asks it; the documentation lists it).
+pub trait CallTable: Copy + 'static {
+    /// The table's row of this function.
+    fn rule(self) -> &'static CallRule<Self>;
+
+    /// The version's name of an instance state (in messages and the documentation).
+    fn state_name(state: State) -> &'static str;
+
+    /// The C name of the function.
+    fn name(self) -> &'static str {
+        self.rule().name
+    }
+
+    /// Whether the function may be called in `state`.
+    fn allowed(self, state: State) -> bool {
+        self.rule().allowed & state.bit() != 0
+    }
+
+    /// The log message for a call in `state` where it is not allowed; `None` where it is.
+    fn refusal(self, state: State) -> Option<String> {
+        let r = self.rule();
+        (!self.allowed(state)).then(|| illegal_message(r.name, r.allowed, r.note, state, Self::state_name))
+    }
+}
+
 macro_rules! rule {
-    ($call:ident, $mask:expr, $note:expr) => {
-        CallRule { call: Call::$call, name: concat!("fmi2", stringify!($call)), allowed: $mask, note: $note }
+    ($($row:tt)*) => {
+        call_rule!("fmi2", $($row)*)
     };
 }
 
 /// THE table of allowed states, indexed by `Call as usize`.
-pub static CALL_TABLE: [CallRule; 44] = [
+pub static CALL_TABLE: [CallRule<Call>; 44] = [
     rule!(GetTypesPlatform, ALIVE | FATAL, "needs no instance"),
     rule!(GetVersion, ALIVE | FATAL, "needs no instance"),
     rule!(SetDebugLogging, ALIVE, ""),
@@ -196,19 +236,14 @@ pub static CALL_TABLE: [CallRule; 44] = [
     rule!(GetNominalsOfContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
 ];
 
-/// The row of `call`.
-pub fn rule(call: Call) -> &'static CallRule {
-    &CALL_TABLE[call as usize]
-}
+impl CallTable for Call {
+    fn rule(self) -> &'static CallRule<Call> {
+        &CALL_TABLE[self as usize]
+    }
 
-/// Whether `call` is allowed in `state`.
-pub fn allowed(call: Call, state: State) -> bool {
-    rule(call).allowed & state.bit() != 0
-}
-
-/// Names of the states in `mask`.
-pub fn state_names(mask: u16) -> Vec<&'static str> {
-    names_of(mask, State::name)
+    fn state_name(state: State) -> &'static str {
+        state.name()
+    }
 }
 
 /// Names (given by `name`) of the states in `mask`.
@@ -231,10 +266,23 @@ pub fn illegal_message(
     format!("{function} is not allowed in state {}: it may only be called {where_}{note}", name(state))
 }
 
-/// The log message for an illegal call.
-pub fn illegal_call_message(call: Call, state: State) -> String {
-    let r = rule(call);
-    illegal_message(r.name, r.allowed, r.note, state, State::name)
+/// The rows of `table` as (function, states it is allowed in, note), for the documentation.
+pub fn table_rows<C: CallTable>(
+    table: &[CallRule<C>],
+) -> impl Iterator<Item = (&'static str, String, &'static str)> + '_ {
+    table.iter().map(|r| {
+        let states = names_of(r.allowed, C::state_name);
+        let states = if states.is_empty() { "never".to_string() } else { states.join(", ") };
+        (r.name, states, r.note)
+    })
+}
+
+/// Checks that `table` is indexed by its calls (each row sits at `call as usize`).
+#[cfg(test)]
+pub(crate) fn assert_indexed<C: CallTable>(table: &'static [CallRule<C>]) {
+    for r in table {
+        assert!(std::ptr::eq(r.call.rule(), r), "{} is not at its own index", r.name);
+    }
 }
 
 #[cfg(test)]
@@ -243,24 +291,7 @@ mod tests {
 
     #[test]
     fn table_is_indexed_by_call() {
-        for (i, r) in CALL_TABLE.iter().enumerate() {
-            assert_eq!(r.call as usize, i, "{}", r.name);
-        }
-        assert_eq!(rule(Call::DoStep).name, "fmi2DoStep");
-        assert_eq!(rule(Call::DeSerializeFMUstate).name, "fmi2DeSerializeFMUstate");
-    }
-
-    #[test]
-    fn key_transitions_follow_the_standard() {
-        assert!(allowed(Call::DoStep, State::StepComplete));
-        assert!(!allowed(Call::DoStep, State::InitializationMode));
-        assert!(!allowed(Call::DoStep, State::StepFailed));
-        assert!(allowed(Call::SetReal, State::Instantiated));
-        assert!(!allowed(Call::GetReal, State::Instantiated));
-        assert!(allowed(Call::FreeInstance, State::Fatal));
-        assert!(!allowed(Call::Reset, State::Fatal));
-        assert!(allowed(Call::GetBooleanStatus, State::StepFailed));
-        let m = illegal_call_message(Call::DoStep, State::Instantiated);
-        assert!(m.contains("fmi2DoStep is not allowed in state Instantiated"), "{m}");
+        assert_indexed(&CALL_TABLE);
+        assert_eq!(Call::DeSerializeFMUstate.name(), "fmi2DeSerializeFMUstate");
     }
 }

@@ -2,8 +2,9 @@
 //! GUID derived from it.
 
 use crate::logging::CATEGORIES;
-use crate::variables::{index_of, Causality, Start, Variable, UNITS, VARIABLES};
+use crate::variables::{index_of, Causality, Start, Values, Variable, UNITS, VARIABLES};
 use biped_core::golden::fnv1a64;
+use biped_core::SimConfig;
 use std::fmt::Write as _;
 
 /// The FMI model identifier (name of the shared library and of the C symbols' FMU).
@@ -15,10 +16,7 @@ pub const DEFAULT_STOP_TIME: f64 = 20.0;
 /// Default experiment: communication step size, s.
 pub const DEFAULT_STEP_SIZE: f64 = 0.001;
 
-/// Shortest round-trip text of `x` (`1e-10`, `0.4`, `3.0`), valid as `xs:double`.
-pub fn fmt_f64(x: f64) -> String {
-    format!("{x:?}")
-}
+pub use crate::variables::fmt_f64;
 
 /// Escapes text for an XML attribute value.
 pub fn xml_escape(s: &str) -> String {
@@ -46,22 +44,22 @@ fn bound(v: &Variable, x: f64) -> String {
 /// The ` unit`, ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
 pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
     let mut attrs = String::new();
-    if let Some(u) = v.unit {
+    if let Some(u) = v.unit() {
         let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
     }
-    if let Some(m) = v.min {
+    if let Some(m) = v.min() {
         let _ = write!(attrs, " min=\"{}\"", bound(v, m));
     }
-    if let Some(m) = v.max {
+    if let Some(m) = v.max() {
         let _ = write!(attrs, " max=\"{}\"", bound(v, m));
     }
     attrs
 }
 
-/// The ` start` attribute of a Real, Integer or Boolean parameter or input (String start
-/// values differ between the versions; outputs have none).
-pub(crate) fn start_attribute(v: &Variable) -> Option<String> {
-    match v.start()? {
+/// The ` start` attribute of a Real, Integer or Boolean parameter or input when the FMU starts
+/// from `values` (String start values differ between the versions; outputs have none).
+pub(crate) fn start_attribute(v: &Variable, values: &Values) -> Option<String> {
+    match v.start_in(values)? {
         Start::Real(x) => Some(format!(" start=\"{}\"", fmt_f64(x))),
         Start::Integer(x) => Some(format!(" start=\"{x}\"")),
         Start::Boolean(x) => Some(format!(" start=\"{x}\"")),
@@ -98,7 +96,7 @@ pub(crate) fn log_categories(out: &mut String, describe: impl Fn(&str) -> String
     out.push_str("  </LogCategories>\n");
 }
 
-fn scalar_variable(out: &mut String, v: &Variable) {
+fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
     let initial = match v.causality {
         Causality::Parameter => " initial=\"exact\"",
         Causality::Input => "",
@@ -109,23 +107,24 @@ fn scalar_variable(out: &mut String, v: &Variable) {
         "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>",
         xml_escape(v.name),
         v.vr,
-        xml_escape(v.description),
+        xml_escape(&v.description()),
         v.causality.xml(),
         v.variability.xml(),
     );
     let mut attrs = unit_and_range_attributes(v);
-    match v.start() {
+    match v.start_in(values) {
         Some(Start::String(s)) => {
             let _ = write!(attrs, " start=\"{}\"", xml_escape(&s));
         }
-        _ => attrs.push_str(&start_attribute(v).unwrap_or_default()),
+        _ => attrs.push_str(&start_attribute(v, values).unwrap_or_default()),
     }
     let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
     let _ = writeln!(out, "    </ScalarVariable>");
 }
 
-/// The model description with a given GUID text.
-fn render(guid: &str) -> String {
+/// The model description with a given GUID text, the FMU starting from `defaults`.
+fn render(guid: &str, defaults: &SimConfig) -> String {
+    let values = Values { config: defaults.clone(), ..Values::default() };
     let mut out = String::with_capacity(24 * 1024);
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     // No double hyphen may appear inside an XML comment.
@@ -162,7 +161,7 @@ fn render(guid: &str) -> String {
     out.push_str("  <ModelVariables>\n");
     for (i, v) in VARIABLES.iter().enumerate() {
         let _ = writeln!(out, "    <!-- index {} -->", i + 1);
-        scalar_variable(&mut out, v);
+        scalar_variable(&mut out, v, &values);
     }
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n    <Outputs>\n");
@@ -181,7 +180,7 @@ fn render(guid: &str) -> String {
 /// The GUID: a 128-bit hash of the model description (with an empty GUID) shaped as a UUID,
 /// so any change to the interface (variables, units, capabilities) changes it.
 pub fn guid() -> String {
-    guid_of(&render(""))
+    guid_of(&render("", &SimConfig::default()))
 }
 
 /// The GUID of a model description body (rendered with an empty GUID): two FNV-1a hashes.
@@ -198,7 +197,13 @@ pub(crate) fn guid_of(body: &str) -> String {
 
 /// The complete `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    render(&guid())
+    model_description_xml_for(&SimConfig::default())
+}
+
+/// The `modelDescription.xml` of an FMU whose core defaults were `defaults` (start values are
+/// the core's defaults: one changed there changes the description, and so its GUID).
+pub fn model_description_xml_for(defaults: &SimConfig) -> String {
+    render(&guid_of(&render("", defaults)), defaults)
 }
 
 #[cfg(test)]
@@ -235,6 +240,25 @@ mod tests {
         for x in [0.4, 1e-10, 3.0, 0.001, -0.5, 2_147_483_647.0] {
             assert_eq!(fmt_f64(x).parse::<f64>().unwrap(), x);
         }
+    }
+
+    /// The start values are the core's defaults and the parameters' descriptions its table's:
+    /// a default changed in the configuration changes the description (and so the GUID).
+    #[test]
+    fn a_changed_default_changes_the_model_description() {
+        let d = SimConfig::default();
+        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        let (before, after) = (model_description_xml_for(&d), model_description_xml_for(&changed));
+        let kp_line = |xml: &str| {
+            let at = xml.find("<ScalarVariable name=\"kp\"").expect("kp");
+            xml[at..].lines().nth(1).unwrap_or_default().to_string()
+        };
+        assert_eq!(kp_line(&before), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.0\"/>");
+        assert_eq!(kp_line(&after), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.5\"/>");
+        assert_eq!(before, model_description_xml());
+        assert!(!after.contains(&guid()), "another interface, another GUID");
+        let doc = biped_core::spec::find("kp").unwrap().doc;
+        assert!(before.contains(&format!("name=\"kp\" valueReference=\"10\" description=\"{doc}, N.m/rad\"")));
     }
 
     /// The committed copy must equal the generated one.

@@ -6,6 +6,7 @@
 //! cannot drift from the core. Outputs are read from the core's [`Observation`].
 
 use biped_core::simulation::ControllerMode;
+use biped_core::spec::{Bound, ParamSpec, PARAMETERS};
 use biped_core::terrain::StepDown;
 use biped_core::{Observation, SimConfig};
 
@@ -176,16 +177,70 @@ pub struct Variable {
     pub causality: Causality,
     /// Variability.
     pub variability: Variability,
-    /// Unit (one of [`UNITS`]), if the quantity has one.
-    pub unit: Option<&'static str>,
-    /// Smallest allowed value (Real, Integer).
-    pub min: Option<f64>,
-    /// Largest allowed value (Real, Integer).
-    pub max: Option<f64>,
-    /// Human-readable description.
-    pub description: &'static str,
+    /// Where its unit, range and description come from.
+    pub meta: Meta,
     /// Accessors.
     pub access: Access,
+}
+
+/// A variable's unit, range and description.
+#[derive(Debug, Clone, Copy)]
+pub enum Meta {
+    /// A parameter of the core's table ([`biped_core::spec`]): name, unit, range, description
+    /// and default (the start value) are the table's, with what the FMU adds in `note`.
+    Spec {
+        /// The table's entry.
+        spec: &'static ParamSpec,
+        /// What the FMU adds to the description (empty: nothing).
+        note: &'static str,
+    },
+    /// A variable only the FMU has.
+    Own {
+        /// Unit (one of [`UNITS`]), if the quantity has one.
+        unit: Option<&'static str>,
+        /// Smallest allowed value (Real, Integer).
+        min: Option<f64>,
+        /// Largest allowed value (Real, Integer).
+        max: Option<f64>,
+        /// Human-readable description.
+        description: &'static str,
+    },
+}
+
+/// The [`Meta`] of a variable only the FMU has.
+const fn own(unit: Option<&'static str>, min: Option<f64>, max: Option<f64>, description: &'static str) -> Meta {
+    Meta::Own { unit, min, max, description }
+}
+
+/// The core table's entry with the dotted `key` (white space in `key` is ignored, so that a
+/// stringified field path matches); a compile error when there is none.
+const fn spec_of(key: &str) -> &'static ParamSpec {
+    let mut i = 0;
+    while i < PARAMETERS.len() {
+        if same_key(PARAMETERS[i].key.as_bytes(), key.as_bytes()) {
+            return &PARAMETERS[i];
+        }
+        i += 1;
+    }
+    panic!("no parameter with this key in biped_core::spec::PARAMETERS")
+}
+
+/// `a == b` with the spaces of `b` skipped.
+const fn same_key(a: &[u8], b: &[u8]) -> bool {
+    let (mut i, mut j) = (0, 0);
+    loop {
+        while j < b.len() && b[j] == b' ' {
+            j += 1;
+        }
+        match (i < a.len(), j < b.len()) {
+            (false, false) => return true,
+            (true, true) if a[i] == b[j] => {
+                i += 1;
+                j += 1;
+            }
+            _ => return false,
+        }
+    }
 }
 
 /// A start value of a variable.
@@ -214,35 +269,93 @@ impl Variable {
 
     /// Start value (from the core defaults), or `None` for outputs (initial = calculated).
     pub fn start(&self) -> Option<Start> {
-        let v = Values::default();
+        self.start_in(&Values::default())
+    }
+
+    /// Start value when the FMU starts from `values` (a parameter of the core's table: its value
+    /// in `values.config`, read through the table's key), or `None` for outputs.
+    pub fn start_in(&self, values: &Values) -> Option<Start> {
+        if let Meta::Spec { spec, .. } = self.meta {
+            return biped_core::spec::value(&values.config, spec.key).map(Start::Real);
+        }
         match self.access {
-            Access::Real(get, _) => Some(Start::Real(get(&v))),
-            Access::Integer(get, _) => Some(Start::Integer(get(&v))),
-            Access::Boolean(get, _) => Some(Start::Boolean(get(&v))),
-            Access::String(get, _) => Some(Start::String(get(&v).to_string())),
+            Access::Real(get, _) => Some(Start::Real(get(values))),
+            Access::Integer(get, _) => Some(Start::Integer(get(values))),
+            Access::Boolean(get, _) => Some(Start::Boolean(get(values))),
+            Access::String(get, _) => Some(Start::String(get(values).to_string())),
             _ => None,
         }
     }
 
+    /// Unit (one of [`UNITS`]), if the quantity has one.
+    pub fn unit(&self) -> Option<&'static str> {
+        match self.meta {
+            Meta::Spec { spec, .. } if spec.unit.is_empty() => None,
+            Meta::Spec { spec, .. } => {
+                let ascii = spec.unit_ascii();
+                UNITS.iter().map(|(name, _)| *name).find(|name| *name == ascii)
+            }
+            Meta::Own { unit, .. } => unit,
+        }
+    }
+
+    /// Smallest allowed value (Real, Integer); FMI's bound is inclusive, so a parameter the
+    /// core refuses at its bound (e.g. `> 0`) says so in its description.
+    pub fn min(&self) -> Option<f64> {
+        match self.meta {
+            Meta::Spec { spec, .. } => spec.min.map(Bound::value),
+            Meta::Own { min, .. } => min,
+        }
+    }
+
+    /// Largest allowed value (Real, Integer), as [`Variable::min`].
+    pub fn max(&self) -> Option<f64> {
+        match self.meta {
+            Meta::Spec { spec, .. } => spec.max.map(Bound::value),
+            Meta::Own { max, .. } => max,
+        }
+    }
+
+    /// Human-readable description. For a parameter of the core's table: the table's line, its
+    /// unit, its range in words where a bound is exclusive (FMI's min and max are inclusive), and the
+    /// FMU's note.
+    pub fn description(&self) -> std::borrow::Cow<'static, str> {
+        let (spec, note) = match self.meta {
+            Meta::Own { description, .. } => return description.into(),
+            Meta::Spec { spec, note } => (spec, note),
+        };
+        let mut text = spec.doc.to_string();
+        if let Some(u) = self.unit() {
+            text = format!("{text}, {u}");
+        }
+        if matches!(spec.min, Some(Bound::Exclusive(_))) || matches!(spec.max, Some(Bound::Exclusive(_))) {
+            text = format!("{text}, range {}", spec.range_text());
+        }
+        if !note.is_empty() {
+            text = format!("{text}; {note}");
+        }
+        text.into()
+    }
+
     /// Whether `x` lies within `[min, max]` (and is finite).
     pub fn in_range(&self, x: f64) -> bool {
-        x.is_finite() && self.min.is_none_or(|m| x >= m) && self.max.is_none_or(|m| x <= m)
+        x.is_finite() && self.min().is_none_or(|m| x >= m) && self.max().is_none_or(|m| x <= m)
     }
 
     /// The allowed range as text, e.g. `[0, 0.5]`.
     pub fn range_text(&self) -> String {
         let integer = self.var_type() == VarType::Integer;
         let f = |b: Option<f64>, inf: &str| {
-            b.map_or(inf.to_string(), |x| {
-                if integer {
-                    format!("{}", x as i64)
-                } else {
-                    crate::model_description::fmt_f64(x)
-                }
-            })
+            b.map_or(inf.to_string(), |x| if integer { format!("{}", x as i64) } else { fmt_f64(x) })
         };
-        format!("[{}, {}]", f(self.min, "-inf"), f(self.max, "inf"))
+        format!("[{}, {}]", f(self.min(), "-inf"), f(self.max(), "inf"))
     }
+}
+
+/// Shortest round-trip text of `x` (`1e-10`, `0.4`, `3.0`): how the table's numbers are written
+/// in messages, the model description (valid as `xs:double`) and the documentation.
+pub fn fmt_f64(x: f64) -> String {
+    format!("{x:?}")
 }
 
 /// Units used by the variables: (name, exponents of kg, m, s, rad).
@@ -270,11 +383,24 @@ macro_rules! real_param {
             vr: $vr,
             causality: P,
             variability: FIXED,
-            unit: $unit,
-            min: $min,
-            max: $max,
-            description: $desc,
+            meta: own($unit, $min, $max, $desc),
             access: Access::Real(|v| v.$($field)+, |v, x| v.$($field)+ = x),
+        }
+    };
+}
+
+/// A parameter of the core's table, by its field path in the configuration (= its dotted key):
+/// name, unit, range, description and start value come from [`biped_core::spec`]; an optional
+/// note is what the FMU adds to the description.
+macro_rules! spec_param {
+    ($vr:expr, $($field:ident).+ $(, $note:literal)?) => {
+        Variable {
+            name: spec_of(stringify!($($field).+)).name,
+            vr: $vr,
+            causality: P,
+            variability: FIXED,
+            meta: Meta::Spec { spec: spec_of(stringify!($($field).+)), note: concat!($($note)?) },
+            access: Access::Real(|v| v.config.$($field).+, |v, x| v.config.$($field).+ = x),
         }
     };
 }
@@ -286,10 +412,7 @@ macro_rules! real_out {
             vr: $vr,
             causality: Causality::Output,
             variability: Variability::Continuous,
-            unit: $unit,
-            min: None,
-            max: None,
-            description: $desc,
+            meta: own($unit, None, None, $desc),
             access: Access::RealOut($get),
         }
     };
@@ -303,14 +426,11 @@ macro_rules! slot {
                 vr: $vr,
                 causality: P,
                 variability: FIXED,
-                unit: Some("m"),
-                min: None,
-                max: None,
-                description: concat!(
+                meta: own(Some("m"), None, None, concat!(
                     "Terrain slot ",
                     $k,
                     ": position of the edge along the walk (x of the landing foot), m; unused while its height is 0"
-                ),
+                )),
                 access: Access::Real(|v| v.step_downs[$k - 1].position, |v, x| v.step_downs[$k - 1].position = x),
             },
             Variable {
@@ -318,14 +438,11 @@ macro_rules! slot {
                 vr: $vr + 1,
                 causality: P,
                 variability: FIXED,
-                unit: Some("m"),
-                min: Some(0.0),
-                max: Some(0.5),
-                description: concat!(
+                meta: own(Some("m"), Some(0.0), Some(0.5), concat!(
                     "Terrain slot ",
                     $k,
                     ": how much lower the floor is beyond the edge, m (0 = slot unused)"
-                ),
+                )),
                 access: Access::Real(|v| v.step_downs[$k - 1].height, |v, x| v.step_downs[$k - 1].height = x),
             },
         ]
@@ -369,137 +486,33 @@ const VR_INDEX: [u8; MAX_VR as usize] = {
 
 const TABLE: &[Variable] = &[
     // --- plant (core WalkerParams) ---
-    real_param!("leg_length", 0, M, ZERO, None, "Leg length from hip to sole L, m (> 0)", config.walker.leg_length),
-    real_param!("foot_radius", 1, M, ZERO, None, "Radius of the circular foot R, m (0 <= R < L)", config.walker.foot_radius),
-    real_param!("leg_mass", 2, Some("kg"), ZERO, None, "Mass of one leg m, kg (> 0)", config.walker.leg_mass),
-    real_param!(
-        "leg_inertia",
-        3,
-        Some("kg.m2"),
-        ZERO,
-        None,
-        "Inertia of one leg about its centre of mass I, kg.m2",
-        config.walker.leg_inertia
-    ),
-    real_param!(
-        "leg_com",
-        4,
-        M,
-        ZERO,
-        None,
-        "Distance from the hip to a leg's centre of mass c, m (0 <= c <= L)",
-        config.walker.leg_com
-    ),
-    real_param!("hip_mass", 5, Some("kg"), ZERO, None, "Point mass at the hip M_h, kg", config.walker.hip_mass),
-    real_param!(
-        "slope",
-        6,
-        RAD,
-        Some(-0.5),
-        Some(0.5),
-        "Floor slope gamma, rad, positive downhill in the walking direction",
-        config.walker.slope
-    ),
-    real_param!("gravity", 7, Some("m/s2"), ZERO, None, "Gravitational acceleration g, m/s2 (> 0)", config.walker.gravity),
+    spec_param!(0, walker.leg_length),
+    spec_param!(1, walker.foot_radius),
+    spec_param!(2, walker.leg_mass),
+    spec_param!(3, walker.leg_inertia),
+    spec_param!(4, walker.leg_com),
+    spec_param!(5, walker.hip_mass),
+    spec_param!(6, walker.slope),
+    spec_param!(7, walker.gravity),
     // --- PD hip controller ---
-    real_param!("kp", 10, Some("N.m/rad"), ZERO, None, "Proportional gain of the PD hip controller, N.m/rad", config.pd.kp),
-    real_param!("kd", 11, Some("N.m.s/rad"), ZERO, None, "Derivative gain of the PD hip controller, N.m.s/rad", config.pd.kd),
-    real_param!(
-        "phi_d",
-        12,
-        RAD,
-        Some(-3.0),
-        Some(3.0),
-        "Desired hip angle phi_d (swing leg ahead), rad",
-        config.pd.phi_d
-    ),
+    spec_param!(10, pd.kp),
+    spec_param!(11, pd.kd),
+    spec_param!(12, pd.phi_d),
     // --- contact, failure and integrator options ---
-    real_param!(
-        "phi_min",
-        20,
-        RAD,
-        ZERO,
-        Some(1.5),
-        "A heel strike needs the hip angle above this (guard against mid-swing scuffing), rad",
-        config.options.phi_min
-    ),
-    real_param!(
-        "fall_angle",
-        21,
-        RAD,
-        ZERO,
-        Some(1.5),
-        "Stance angle beyond which the walker has fallen forward, rad",
-        config.options.fall_angle
-    ),
-    real_param!(
-        "step_time_limit",
-        22,
-        S,
-        ZERO,
-        None,
-        "A step lasting longer than this is a fall (stalled), s",
-        config.options.step_time_limit
-    ),
-    real_param!(
-        "rtol",
-        23,
-        NONE,
-        Some(1e-14),
-        Some(1e-2),
-        "Relative error tolerance of the DOP853 integrator (fmi2SetupExperiment's tolerance is not used)",
-        config.options.rtol
-    ),
-    real_param!(
-        "atol",
-        24,
-        NONE,
-        ZERO,
-        Some(1e-2),
-        "Absolute error tolerance of the integrator (rad and rad/s)",
-        config.options.atol
-    ),
-    real_param!("max_step", 25, S, Some(1e-6), ONE, "Largest integrator step, s", config.options.max_step),
+    spec_param!(20, options.phi_min),
+    spec_param!(21, options.fall_angle),
+    spec_param!(22, options.step_time_limit),
+    spec_param!(23, options.rtol, "fmi2SetupExperiment's tolerance is not used"),
+    spec_param!(24, options.atol),
+    spec_param!(25, options.max_step),
     // --- learning controller ---
-    real_param!("alpha", 30, NONE, ZERO, ONE, "Sarsa(lambda) learning rate alpha, in (0, 1]", config.learning.sarsa.alpha),
-    real_param!("gamma", 31, NONE, ZERO, ONE, "Sarsa(lambda) discount factor per step", config.learning.sarsa.gamma),
-    real_param!("lambda", 32, NONE, ZERO, ONE, "Eligibility trace decay lambda", config.learning.sarsa.lambda),
-    real_param!(
-        "epsilon",
-        33,
-        NONE,
-        ZERO,
-        ONE,
-        "Probability of a Boltzmann (exploring) choice instead of the greedy one (mode 2)",
-        config.learning.sarsa.epsilon
-    ),
-    real_param!(
-        "temperature",
-        34,
-        NONE,
-        ZERO,
-        None,
-        "Boltzmann temperature T (in reward units, > 0)",
-        config.learning.sarsa.temperature
-    ),
-    real_param!(
-        "pulse_duration",
-        35,
-        S,
-        None,
-        Some(10.0),
-        "Duration of the set-point pulse phi_act after a heel strike, s (<= 0: until the next heel strike)",
-        config.learning.pulse_duration
-    ),
-    real_param!(
-        "trigger",
-        36,
-        RADS,
-        None,
-        None,
-        "The learning controller acts only when omega_dv exceeds this, rad/s",
-        config.learning.trigger
-    ),
+    spec_param!(30, learning.sarsa.alpha),
+    spec_param!(31, learning.sarsa.gamma),
+    spec_param!(32, learning.sarsa.lambda),
+    spec_param!(33, learning.sarsa.epsilon, "used in controller_mode 2"),
+    spec_param!(34, learning.sarsa.temperature, "used in controller_mode 2"),
+    spec_param!(35, learning.pulse_duration),
+    spec_param!(36, learning.trigger),
     real_param!(
         "duration_min",
         37,
@@ -523,10 +536,7 @@ const TABLE: &[Variable] = &[
         vr: 39,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ONE,
-        max: Some(20.0),
-        description: "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has 40 x duration_bins rows",
+        meta: own(None, ONE, Some(20.0), "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has 40 x duration_bins rows"),
         access: Access::Integer(|v| v.config.learning.duration_bins as i32, |v, x| v.config.learning.duration_bins = x as u32),
     },
     // --- trials ---
@@ -535,10 +545,7 @@ const TABLE: &[Variable] = &[
         vr: 40,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ZERO,
-        max: Some(1000.0),
-        description: "Heel strikes of a trial before trial_step_down is applied (>= 1 for the first trial)",
+        meta: own(None, ZERO, Some(1000.0), "Heel strikes of a trial before trial_step_down is applied (>= 1 for the first trial)"),
         access: Access::Integer(|v| v.config.trial.steps_before_drop as i32, |v, x| v.config.trial.steps_before_drop = x as u32),
     },
     Variable {
@@ -546,10 +553,7 @@ const TABLE: &[Variable] = &[
         vr: 41,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ONE,
-        max: Some(100_000.0),
-        description: "In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)",
+        meta: own(None, ONE, Some(100_000.0), "In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)"),
         access: Access::Integer(|v| v.config.trial.max_steps as i32, |v, x| v.config.trial.max_steps = x as u32),
     },
     real_param!(
@@ -566,10 +570,7 @@ const TABLE: &[Variable] = &[
         vr: 43,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ZERO,
-        max: Some(100_000.0),
-        description: "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)",
+        meta: own(None, ZERO, Some(100_000.0), "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)"),
         access: Access::Integer(|v| v.config.trial.explore_trials as i32, |v, x| v.config.trial.explore_trials = x as u32),
     },
     Variable {
@@ -577,31 +578,17 @@ const TABLE: &[Variable] = &[
         vr: 44,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ONE,
-        max: Some(1000.0),
-        description: "Consecutive heel strikes with |omega_dv| < converge_threshold that end a trial as converged (back on the limit cycle)",
+        meta: own(None, ONE, Some(1000.0), "Consecutive heel strikes with |omega_dv| < converge_threshold that end a trial as converged (back on the limit cycle)"),
         access: Access::Integer(|v| v.config.learning.converge_steps as i32, |v, x| v.config.learning.converge_steps = x as u32),
     },
-    real_param!(
-        "converge_threshold",
-        45,
-        RADS,
-        ZERO,
-        None,
-        "|omega_dv| below this counts as a converged step, rad/s",
-        config.learning.converge_threshold
-    ),
+    spec_param!(45, learning.converge_threshold),
     // --- controller mode, seed, flags, policy ---
     Variable {
         name: "controller_mode",
         vr: 50,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ZERO,
-        max: Some(3.0),
-        description: "0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)",
+        meta: own(None, ZERO, Some(3.0), "0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)"),
         access: Access::Integer(|v| v.config.mode.code(), |v, x| {
             v.config.mode = ControllerMode::from_code(i64::from(x)).unwrap_or_default()
         }),
@@ -611,10 +598,7 @@ const TABLE: &[Variable] = &[
         vr: 51,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: ZERO,
-        max: Some(2_147_483_647.0),
-        description: "Seed of every random draw (exploration, greedy tie-breaks)",
+        meta: own(None, ZERO, Some(2_147_483_647.0), "Seed of every random draw (exploration, greedy tie-breaks)"),
         access: Access::Integer(|v| v.config.seed as i32, |v, x| v.config.seed = x as u64),
     },
     Variable {
@@ -622,10 +606,7 @@ const TABLE: &[Variable] = &[
         vr: 52,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "No hip torque at all (passive dynamic walking, e.g. down a slope)",
+        meta: own(None, None, None, "No hip torque at all (passive dynamic walking, e.g. down a slope)"),
         access: Access::Boolean(|v| v.config.pd.passive, |v, x| v.config.pd.passive = x),
     },
     Variable {
@@ -633,10 +614,7 @@ const TABLE: &[Variable] = &[
         vr: 53,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Count the swing sole passing below the floor mid-swing (scuffing) as a fall",
+        meta: own(None, None, None, "Count the swing sole passing below the floor mid-swing (scuffing) as a fall"),
         access: Access::Boolean(|v| v.config.options.scuff_is_failure, |v, x| v.config.options.scuff_is_failure = x),
     },
     Variable {
@@ -644,10 +622,7 @@ const TABLE: &[Variable] = &[
         vr: 54,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall",
+        meta: own(None, None, None, "After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall"),
         access: Access::Boolean(|v| v.config.restart_after_fall, |v, x| v.config.restart_after_fall = x),
     },
     Variable {
@@ -655,10 +630,7 @@ const TABLE: &[Variable] = &[
         vr: 55,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true",
+        meta: own(None, None, None, "A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true"),
         access: Access::Boolean(|v| v.stop_on_fall, |v, x| v.stop_on_fall = x),
     },
     Variable {
@@ -666,10 +638,7 @@ const TABLE: &[Variable] = &[
         vr: 56,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2",
+        meta: own(None, None, None, "Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2"),
         access: Access::String(|v| v.policy_file.as_str(), |v, x| v.policy_file = x),
     },
     Variable {
@@ -677,10 +646,7 @@ const TABLE: &[Variable] = &[
         vr: 57,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle",
+        meta: own(None, None, None, "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle"),
         access: Access::Boolean(|v| v.config.end_trials, |v, x| v.config.end_trials = x),
     },
     Variable {
@@ -688,10 +654,7 @@ const TABLE: &[Variable] = &[
         vr: 58,
         causality: P,
         variability: FIXED,
-        unit: None,
-        min: None,
-        max: None,
-        description: "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step",
+        meta: own(None, None, None, "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step"),
         access: Access::Boolean(|v| v.stop_at_heel_strike, |v, x| v.stop_at_heel_strike = x),
     },
     // --- terrain slots ---
@@ -709,10 +672,7 @@ const TABLE: &[Variable] = &[
         vr: 100,
         causality: Causality::Input,
         variability: Variability::Continuous,
-        unit: RAD,
-        min: Some(-3.0),
-        max: Some(3.0),
-        description: "Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only",
+        meta: own(RAD, Some(-3.0), Some(3.0), "Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only"),
         access: Access::Real(|v| v.set_point_offset, |v, x| v.set_point_offset = x),
     },
     Variable {
@@ -720,10 +680,7 @@ const TABLE: &[Variable] = &[
         vr: 101,
         causality: Causality::Input,
         variability: Variability::Discrete,
-        unit: M,
-        min: ZERO,
-        max: Some(0.5),
-        description: "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike",
+        meta: own(M, ZERO, Some(0.5), "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike"),
         access: Access::Real(|v| v.step_down_height, |v, x| v.step_down_height = x),
     },
     Variable {
@@ -731,10 +688,7 @@ const TABLE: &[Variable] = &[
         vr: 102,
         causality: Causality::Input,
         variability: Variability::Discrete,
-        unit: RAD,
-        min: Some(-3.0),
-        max: Some(3.0),
-        description: "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike",
+        meta: own(RAD, Some(-3.0), Some(3.0), "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike"),
         access: Access::Real(|v| v.step_action, |v, x| v.step_action = x),
     },
     // --- outputs ---
@@ -755,10 +709,7 @@ const TABLE: &[Variable] = &[
         vr: 212,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Heel strikes in the current trial",
+        meta: own(None, None, None, "Heel strikes in the current trial"),
         access: Access::IntegerOut(|o| i32::try_from(o.steps).unwrap_or(i32::MAX)),
     },
     Variable {
@@ -766,10 +717,7 @@ const TABLE: &[Variable] = &[
         vr: 213,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)",
+        meta: own(None, None, None, "Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)"),
         access: Access::IntegerOut(|o| i32::try_from(o.trials).unwrap_or(i32::MAX)),
     },
     Variable {
@@ -777,10 +725,7 @@ const TABLE: &[Variable] = &[
         vr: 214,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "The walker lies fallen (a fall is an output, not an FMI error, unless stop_on_fall)",
+        meta: own(None, None, None, "The walker lies fallen (a fall is an output, not an FMI error, unless stop_on_fall)"),
         access: Access::BooleanOut(|o| o.fallen),
     },
     real_out!("omega_dv", 215, RADS, "omega_dv at the last heel strike: q1d after impact minus its nominal value, rad/s", |o| {
@@ -799,10 +744,7 @@ const TABLE: &[Variable] = &[
         vr: 220,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)",
+        meta: own(None, None, None, "Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)"),
         access: Access::IntegerOut(|o| i32::from(o.stance_leg)),
     },
     Variable {
@@ -810,10 +752,7 @@ const TABLE: &[Variable] = &[
         vr: 221,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps",
+        meta: own(None, None, None, "How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps"),
         access: Access::IntegerOut(|o| o.last_trial_end),
     },
     Variable {
@@ -821,10 +760,7 @@ const TABLE: &[Variable] = &[
         vr: 222,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: S,
-        min: None,
-        max: None,
-        description: "Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)",
+        meta: own(S, None, None, "Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)"),
         access: Access::RealOut(|o| o.last_heel_strike_time),
     },
     Variable {
@@ -832,10 +768,7 @@ const TABLE: &[Variable] = &[
         vr: 223,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Heel strikes since the start, over all trials",
+        meta: own(None, None, None, "Heel strikes since the start, over all trials"),
         access: Access::IntegerOut(|o| i32::try_from(o.heel_strikes).unwrap_or(i32::MAX)),
     },
     Variable {
@@ -843,10 +776,7 @@ const TABLE: &[Variable] = &[
         vr: 224,
         causality: Causality::Output,
         variability: Variability::Discrete,
-        unit: None,
-        min: None,
-        max: None,
-        description: "Steps (rewards, the failure included) of the last finished trial (0 before)",
+        meta: own(None, None, None, "Steps (rewards, the failure included) of the last finished trial (0 before)"),
         access: Access::IntegerOut(|o| i32::try_from(o.last_trial_steps).unwrap_or(i32::MAX)),
     },
 ];
@@ -910,29 +840,53 @@ mod tests {
                 Some(Start::Integer(x)) => assert!(v.in_range(f64::from(x)), "{}", v.name),
                 _ => {}
             }
-            if let Some(u) = v.unit {
+            if let Meta::Own { unit: Some(u), .. } = v.meta {
                 assert!(UNITS.iter().any(|(n, _)| *n == u), "unit {u} of {} is not defined", v.name);
+            }
+            if let Meta::Spec { spec, .. } = v.meta {
+                assert_eq!(
+                    v.unit().is_some(),
+                    !spec.unit.is_empty(),
+                    "unit {} of {} is not defined",
+                    spec.unit,
+                    v.name
+                );
             }
         }
     }
 
-    /// The FMU's parameters are checked against the core's parameter table: each variable
-    /// named in it has the table's unit, the table's bounds as min/max (FMI bounds are inclusive,
-    /// so an exclusive bound appears as its value), and the core's default as start.
+    /// Every parameter of the core's table is one FMU variable, named, ranged and started as
+    /// the table says, and its accessors read and write the configuration field of the table's
+    /// key (set through the key, read through the variable, and back).
     #[test]
-    fn parameters_agree_with_the_core_table() {
-        let d = SimConfig::default();
-        let mut checked = 0;
+    fn the_core_table_parameters_are_variables_with_its_keys() {
         for spec in biped_core::spec::PARAMETERS {
-            let Some(v) = by_name(spec.name) else { continue };
-            let unit = (!spec.unit.is_empty()).then(|| spec.unit_ascii());
-            assert_eq!(v.unit.map(str::to_string), unit, "{}: unit", v.name);
-            assert_eq!(v.min, spec.min.map(biped_core::spec::Bound::value), "{}: min", v.name);
-            assert_eq!(v.max, spec.max.map(biped_core::spec::Bound::value), "{}: max", v.name);
-            assert_eq!(v.start(), biped_core::spec::value(&d, spec.key).map(Start::Real), "{}: start", v.name);
-            checked += 1;
+            let found: Vec<_> =
+                VARIABLES.iter().filter(|v| matches!(v.meta, Meta::Spec { spec: s, .. } if s == spec)).collect();
+            assert_eq!(found.len(), 1, "{} is {} FMU variables", spec.name, found.len());
+            let v = found[0];
+            assert_eq!(v.name, spec.name);
+            assert_eq!(v.unit().map(str::to_string), (!spec.unit.is_empty()).then(|| spec.unit_ascii()), "{}", v.name);
+            assert_eq!((v.min(), v.max()), (spec.min.map(Bound::value), spec.max.map(Bound::value)), "{}", v.name);
+            let Access::Real(get, set) = v.access else { panic!("{} is not a Real", v.name) };
+            let d = SimConfig::default();
+            assert_eq!(v.start(), biped_core::spec::value(&d, spec.key).map(Start::Real), "{}", v.name);
+            let x = biped_core::spec::value(&d, spec.key).unwrap() + 0.125;
+            let config = biped_core::spec::with_value(&d, spec.key, x).unwrap();
+            let mut values = Values { config, ..Values::default() };
+            assert_eq!(get(&values), x, "{}: the getter reads {}", v.name, spec.key);
+            set(&mut values, x + 1.0);
+            assert_eq!(biped_core::spec::value(&values.config, spec.key), Some(x + 1.0), "{}: the setter", v.name);
         }
-        assert!(checked >= 20, "only {checked} of the table's parameters are FMU variables");
+    }
+
+    #[test]
+    fn descriptions_of_table_parameters_come_from_the_table() {
+        let kp = by_name("kp").unwrap();
+        assert_eq!(kp.description(), "Proportional gain kp of the PD hip controller, N.m/rad");
+        let leg = by_name("leg_length").unwrap();
+        assert_eq!(leg.description(), "Leg length from hip to sole L, m, range > 0", "an exclusive bound is named");
+        assert!(by_name("rtol").unwrap().description().ends_with("; fmi2SetupExperiment's tolerance is not used"));
     }
 
     #[test]

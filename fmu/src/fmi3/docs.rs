@@ -1,7 +1,7 @@
 //! `documentation/index.html` of the FMI 3.0 FMU, generated from the same tables as its model
 //! description (variables, log categories, the FMI 3.0 call table).
 
-use super::machine::{state_names, CALL_TABLE};
+use super::machine::CALL_TABLE;
 use super::model_description::{instantiation_token, TIME_VR};
 use super::names::fmi3_wording;
 use crate::docs::{variables_table, STYLE};
@@ -80,12 +80,6 @@ FMI 2.0 FMU, another token), garbage or truncated bytes make <code>fmi3Deseriali
         "</table>\n<h2>Calling sequence (state machine)</h2>\n<p>A call in a state not listed returns \
          <code>fmi3Error</code>, logs why, and changes nothing.</p>\n<table><tr><th>function</th><th>allowed in</th><th>note</th></tr>\n",
     );
-    for r in &CALL_TABLE {
-        let states = state_names(r.allowed);
-        let states = if states.is_empty() { "never".to_string() } else { states.join(", ") };
-        let _ =
-            writeln!(o, "<tr><td><code>{}</code></td><td>{states}</td><td>{}</td></tr>", r.name, xml_escape(r.note));
-    }
-    o.push_str("</table>\n</body></html>\n");
+    crate::docs::call_table(&mut o, &CALL_TABLE);
     o
 }

@@ -5,7 +5,7 @@
 //! ([`state_name`]): `StepComplete` is FMI 3.0's Step Mode, `StepFailed` is Step Mode after a
 //! step that asked the importer to terminate (`terminateSimulation`).
 
-use crate::machine::State;
+use crate::machine::{call_rule, CallRule, CallTable, State};
 
 const INST: u16 = State::Instantiated.bit();
 const INIT: u16 = State::InitializationMode.bit();
@@ -103,22 +103,9 @@ pub enum Call {
     ActivateModelPartition,
 }
 
-/// One row of the call table.
-#[derive(Debug, Clone, Copy)]
-pub struct CallRule {
-    /// The function.
-    pub call: Call,
-    /// Its C name.
-    pub name: &'static str,
-    /// States in which it may be called (bit mask of [`State::bit`]).
-    pub allowed: u16,
-    /// Why a call in another state is illegal (shown in the log).
-    pub note: &'static str,
-}
-
 macro_rules! rule {
-    ($call:ident, $mask:expr, $note:expr) => {
-        CallRule { call: Call::$call, name: concat!("fmi3", stringify!($call)), allowed: $mask, note: $note }
+    ($($row:tt)*) => {
+        call_rule!("fmi3", $($row)*)
     };
 }
 
@@ -128,7 +115,7 @@ const NO_CLOCKS: &str = "this FMU has no clocks";
 const NO_ME: &str = "Model Exchange is not supported by this Co-Simulation FMU";
 
 /// THE table of allowed states, indexed by `Call as usize`.
-pub static CALL_TABLE: [CallRule; 75] = [
+pub static CALL_TABLE: [CallRule<Call>; 75] = [
     rule!(GetVersion, ALIVE | FATAL, "needs no instance"),
     rule!(SetDebugLogging, ALIVE, ""),
     rule!(InstantiateModelExchange, 0, NO_ME),
@@ -206,14 +193,14 @@ pub static CALL_TABLE: [CallRule; 75] = [
     rule!(ActivateModelPartition, 0, "Scheduled Execution is not supported by this Co-Simulation FMU"),
 ];
 
-/// The row of `call`.
-pub fn rule(call: Call) -> &'static CallRule {
-    &CALL_TABLE[call as usize]
-}
+impl CallTable for Call {
+    fn rule(self) -> &'static CallRule<Call> {
+        &CALL_TABLE[self as usize]
+    }
 
-/// Whether `call` is allowed in `state`.
-pub fn allowed(call: Call, state: State) -> bool {
-    rule(call).allowed & state.bit() != 0
+    fn state_name(state: State) -> &'static str {
+        state_name(state)
+    }
 }
 
 /// FMI 3.0's name of an instance state.
@@ -230,42 +217,47 @@ pub fn state_name(state: State) -> &'static str {
     }
 }
 
-/// FMI 3.0 names of the states in `mask`.
-pub fn state_names(mask: u16) -> Vec<&'static str> {
-    crate::machine::names_of(mask, state_name)
-}
-
-/// The log message for an illegal call.
-pub fn illegal_call_message(call: Call, state: State) -> String {
-    let r = rule(call);
-    crate::machine::illegal_message(r.name, r.allowed, r.note, state, state_name)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::machine::{assert_indexed, Call as Call2};
 
     #[test]
     fn table_is_indexed_by_call() {
-        for (i, r) in CALL_TABLE.iter().enumerate() {
-            assert_eq!(r.call as usize, i, "{}", r.name);
-        }
-        assert_eq!(rule(Call::DeserializeFMUState).name, "fmi3DeserializeFMUState");
-        assert_eq!(rule(Call::ActivateModelPartition).name, "fmi3ActivateModelPartition");
+        assert_indexed(&CALL_TABLE);
+        assert_eq!(Call::DeserializeFMUState.name(), "fmi3DeserializeFMUState");
+        assert_eq!(Call::ActivateModelPartition.name(), "fmi3ActivateModelPartition");
     }
 
+    /// The key transitions of both standards' state machines, in both tables: (FMI 2.0 function,
+    /// FMI 3.0 function, state, allowed).
     #[test]
-    fn key_transitions_follow_the_standard() {
-        assert!(allowed(Call::DoStep, State::StepComplete));
-        assert!(!allowed(Call::DoStep, State::InitializationMode));
-        assert!(!allowed(Call::DoStep, State::StepFailed));
-        assert!(allowed(Call::Terminate, State::StepFailed));
-        assert!(allowed(Call::SetFloat64, State::Instantiated));
-        assert!(!allowed(Call::GetFloat64, State::Instantiated));
-        assert!(allowed(Call::FreeInstance, State::Fatal));
-        assert!(!allowed(Call::Reset, State::Fatal));
-        assert!(!allowed(Call::EnterStepMode, State::InitializationMode));
-        let m = illegal_call_message(Call::DoStep, State::Instantiated);
-        assert!(m.contains("fmi3DoStep is not allowed in state Instantiated"), "{m}");
+    fn key_transitions_follow_the_standards() {
+        use State::*;
+        let rows = [
+            (Some(Call2::DoStep), Some(Call::DoStep), StepComplete, true),
+            (Some(Call2::DoStep), Some(Call::DoStep), InitializationMode, false),
+            (Some(Call2::DoStep), Some(Call::DoStep), StepFailed, false),
+            (Some(Call2::Terminate), Some(Call::Terminate), StepFailed, true),
+            (Some(Call2::SetReal), Some(Call::SetFloat64), Instantiated, true),
+            (Some(Call2::GetReal), Some(Call::GetFloat64), Instantiated, false),
+            (Some(Call2::FreeInstance), Some(Call::FreeInstance), Fatal, true),
+            (Some(Call2::Reset), Some(Call::Reset), Fatal, false),
+            (Some(Call2::GetBooleanStatus), None, StepFailed, true),
+            (None, Some(Call::EnterStepMode), InitializationMode, false),
+        ];
+        for (two, three, state, ok) in rows {
+            if let Some(c) = two {
+                assert_eq!(c.allowed(state), ok, "{} in {state:?}", c.name());
+            }
+            if let Some(c) = three {
+                assert_eq!(c.allowed(state), ok, "{} in {state:?}", c.name());
+            }
+        }
+        let m = Call2::DoStep.refusal(Instantiated).unwrap_or_default();
+        assert!(m.contains("fmi2DoStep is not allowed in state Instantiated"), "{m}");
+        let m = Call::DoStep.refusal(StepFailed).unwrap_or_default();
+        assert!(m.contains("fmi3DoStep is not allowed in state StepMode after terminateSimulation"), "{m}");
+        assert_eq!(Call::DoStep.refusal(StepComplete), None);
     }
 }

@@ -5,7 +5,8 @@ use crate::model_description::{
     fmt_f64, guid_of, log_categories, start_attribute, unit_and_range_attributes, unit_definitions, xml_escape,
     DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
 };
-use crate::variables::{Causality, Start, VarType, Variable, VARIABLES};
+use crate::variables::{Causality, Start, Values, VarType, Variable, VARIABLES};
+use biped_core::SimConfig;
 use std::fmt::Write as _;
 
 /// Value reference of FMI 3.0's independent variable `time`, s (outside the table's 0–255).
@@ -21,7 +22,7 @@ pub fn type_name(t: VarType) -> &'static str {
     }
 }
 
-fn variable(out: &mut String, v: &Variable) {
+fn variable(out: &mut String, v: &Variable, values: &Values) {
     let initial = match v.causality {
         Causality::Parameter => " initial=\"exact\"",
         Causality::Input => "",
@@ -33,21 +34,22 @@ fn variable(out: &mut String, v: &Variable) {
         "    <{ty} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}",
         xml_escape(v.name),
         v.vr,
-        xml_escape(&crate::fmi3::names::fmi3_wording(v.description)),
+        xml_escape(&crate::fmi3::names::fmi3_wording(&v.description())),
         v.causality.xml(),
         v.variability.xml(),
     );
     out.push_str(&unit_and_range_attributes(v));
-    if let Some(Start::String(start)) = v.start() {
+    if let Some(Start::String(start)) = v.start_in(values) {
         // FMI 3.0 gives a String's start value as a child element.
         let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </{ty}>", xml_escape(&start));
         return;
     }
-    out.push_str(&start_attribute(v).unwrap_or_default());
+    out.push_str(&start_attribute(v, values).unwrap_or_default());
     out.push_str("/>\n");
 }
 
-fn render(token: &str) -> String {
+fn render(token: &str, defaults: &SimConfig) -> String {
+    let values = Values { config: defaults.clone(), ..Values::default() };
     let mut out = String::with_capacity(24 * 1024);
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
@@ -88,7 +90,7 @@ fn render(token: &str) -> String {
          causality=\"independent\" variability=\"continuous\" unit=\"s\"/>"
     );
     for v in VARIABLES {
-        variable(&mut out, v);
+        variable(&mut out, v, &values);
     }
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n");
@@ -106,12 +108,17 @@ fn render(token: &str) -> String {
 /// The instantiation token: a 128-bit hash of the FMI 3.0 description (rendered with an empty
 /// token) shaped as a UUID, so any change to the interface changes it.
 pub fn instantiation_token() -> String {
-    guid_of(&render(""))
+    guid_of(&render("", &SimConfig::default()))
 }
 
 /// The complete FMI 3.0 `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    render(&instantiation_token())
+    model_description_xml_for(&SimConfig::default())
+}
+
+/// The FMI 3.0 `modelDescription.xml` of an FMU whose core defaults were `defaults`.
+pub fn model_description_xml_for(defaults: &SimConfig) -> String {
+    render(&guid_of(&render("", defaults)), defaults)
 }
 
 #[cfg(test)]
@@ -136,6 +143,22 @@ mod tests {
             assert_eq!(xml.matches(&tag).count(), 1, "{tag}");
         }
         assert!(VARIABLES.iter().all(|v| v.vr != TIME_VR));
+    }
+
+    #[test]
+    fn a_changed_default_changes_the_model_description() {
+        let d = SimConfig::default();
+        let changed = biped_core::spec::with_value(&d, "options.rtol", 1e-8).unwrap();
+        let rtol = |xml: &str| {
+            let at = xml.find("<Float64 name=\"rtol\"").expect("rtol");
+            xml[at..].lines().next().unwrap_or_default().to_string()
+        };
+        assert!(
+            rtol(&model_description_xml_for(&d)).ends_with(" start=\"1e-9\"/>"),
+            "{}",
+            rtol(&model_description_xml())
+        );
+        assert!(rtol(&model_description_xml_for(&changed)).ends_with(" start=\"1e-8\"/>"));
     }
 
     /// The committed copy must equal the generated one.
