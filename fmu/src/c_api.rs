@@ -607,3 +607,105 @@ macro_rules! fmu_state_functions {
     };
 }
 pub(crate) use fmu_state_functions;
+
+/// The functions both versions write alike: exit initialization mode, terminate, reset.
+macro_rules! lifecycle_functions {
+    ($exit:ident: $exit_ty:ident, $terminate:ident: $terminate_ty:ident, $reset:ident: $reset_ty:ident $(,)?) => {
+        $crate::c_api::export! {
+            /// Builds the simulation from the parameters and starts stepping; an invalid
+            /// combination gives an error naming the parameter (the instance stays in
+            /// initialization mode, so it can be fixed and retried).
+            fn $exit() -> ExitInitializationMode: $exit_ty;
+            |i| i.exit_initialization_mode()
+        }
+        $crate::c_api::export! {
+            /// Terminates the simulation (values stay readable).
+            fn $terminate() -> Terminate: $terminate_ty;
+            |i| i.terminate()
+        }
+        $crate::c_api::export! {
+            /// Back to the state after instantiation (start values; the logging settings and the
+            /// FMU states the host holds are kept).
+            fn $reset() -> Reset: $reset_ty;
+            |i| i.reset()
+        }
+    };
+}
+pub(crate) use lifecycle_functions;
+
+/// The function that sets up the experiment: start time, optional stop time (checked by the
+/// step function) and tolerance (not used: see the parameter rtol), then `then` (FMI 3.0 enters
+/// initialization mode in the same call). `$boolean` is the version's Boolean type.
+macro_rules! experiment_function {
+    ($(#[$meta:meta])* $name:ident -> $call:ident: $ty:ident, $boolean:ty, |$i:ident| $then:expr) => {
+        $crate::c_api::export! {
+            $(#[$meta])*
+            fn $name(tolerance_defined: $boolean, tolerance: f64, start_time: f64, stop_time_defined: $boolean, stop_time: f64)
+                -> $call: $ty;
+            log format!(
+                "toleranceDefined={tolerance_defined}, tolerance={tolerance}, startTime={start_time}, \
+                 stopTimeDefined={stop_time_defined}, stopTime={stop_time}"
+            );
+            |$i| {
+                let defined = |flag: $boolean| flag != <$boolean>::default();
+                $i.setup_experiment(
+                    defined(tolerance_defined).then_some(tolerance),
+                    start_time,
+                    defined(stop_time_defined).then_some(stop_time),
+                )?;
+                $then
+            }
+        }
+    };
+}
+pub(crate) use experiment_function;
+
+/// fmiSetDebugLogging (`$boolean`: the version's Boolean type).
+macro_rules! debug_logging_function {
+    ($name:ident: $ty:ident, $boolean:ty) => {
+        $crate::c_api::export! {
+            /// Switches debug logging and log categories (see the documentation for the exact rule).
+            fn $name(logging_on: $boolean, n_categories: usize, categories: *const *const std::ffi::c_char)
+                -> SetDebugLogging: $ty;
+            log format!("loggingOn={logging_on}, nCategories={n_categories}");
+            |i| $crate::c_api::set_debug_logging(
+                i,
+                logging_on != <$boolean>::default(),
+                categories,
+                n_categories,
+                stringify!($name),
+            )
+        }
+    };
+}
+pub(crate) use debug_logging_function;
+
+/// The instantiate functions of the interface types this FMU does not offer: each logs why
+/// (`$why`) and returns NULL. `$($arg: $argty),*` are the arguments after the common seven.
+macro_rules! refused_instantiation {
+    ($name:ident: $ty:ident, $why:literal $(, $arg:ident: $argty:ty)*) => {
+        #[doc = concat!("Not offered: ", $why, "; logs why and returns NULL.")]
+        ///
+        /// # Safety
+        /// Pointers as the standard requires (strings NUL-terminated or NULL).
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            instance_name: fmi3String,
+            _instantiation_token: fmi3String,
+            _resource_path: fmi3String,
+            _visible: fmi3Boolean,
+            _logging_on: fmi3Boolean,
+            environment: fmi3InstanceEnvironment,
+            log_message: fmi3LogMessageCallback
+            $(, $arg: $argty)*
+        ) -> fmi3Instance {
+            // SAFETY: NULL or NUL-terminated per the contract.
+            let name = unsafe { $crate::c_api::c_str(instance_name) }.unwrap_or("BipedWalker");
+            $crate::logging::Logger::new_fmi3(environment, log_message, name, false)
+                .status(fmi3Status_fmi3Error, concat!(stringify!($name), ": ", $why));
+            std::ptr::null_mut()
+        }
+        const _: $ty = Some($name);
+    };
+}
+pub(crate) use refused_instantiation;

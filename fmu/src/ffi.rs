@@ -9,8 +9,8 @@
 #![allow(non_snake_case)] // parameter names as in the standard's headers
 
 use crate::c_api::{
-    c_str, export, fmu_state_functions, get_strings, getter, instantiate, set_debug_logging, set_strings, setter,
-    write_out,
+    c_str, debug_logging_function, experiment_function, export, fmu_state_functions, get_strings, getter, instantiate,
+    lifecycle_functions, set_strings, setter, write_out,
 };
 use crate::instance::{error, Fail, Instance, Res};
 use crate::logging::{Category, Logger};
@@ -105,29 +105,12 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 }
 const _: fmi2FreeInstanceTYPE = Some(fmi2FreeInstance);
 
-export! {
-    /// Switches debug logging and log categories (see the documentation for the exact rule).
-    fn fmi2SetDebugLogging(loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String)
-        -> SetDebugLogging: fmi2SetDebugLoggingTYPE;
-    log format!("loggingOn={loggingOn}, nCategories={nCategories}");
-    |i| set_debug_logging(i, loggingOn != 0, categories, nCategories, "fmi2SetDebugLogging")
-}
+debug_logging_function!(fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE, fmi2Boolean);
 
 // ---------------------------------------------------------------------------------------------
 // Initialisation, termination, reset
 
-export! {
-    /// Sets start time, optional stop time (checked by fmi2DoStep) and tolerance (not used: see rtol).
-    fn fmi2SetupExperiment(
-        toleranceDefined: fmi2Boolean,
-        tolerance: fmi2Real,
-        startTime: fmi2Real,
-        stopTimeDefined: fmi2Boolean,
-        stopTime: fmi2Real,
-    ) -> SetupExperiment: fmi2SetupExperimentTYPE;
-    log format!("toleranceDefined={toleranceDefined}, tolerance={tolerance}, startTime={startTime}, stopTimeDefined={stopTimeDefined}, stopTime={stopTime}");
-    |i| i.setup_experiment((toleranceDefined != 0).then_some(tolerance), startTime, (stopTimeDefined != 0).then_some(stopTime))
-}
+experiment_function!(fmi2SetupExperiment -> SetupExperiment: fmi2SetupExperimentTYPE, fmi2Boolean, |i| Ok(()));
 
 export! {
     /// Enters initialization mode.
@@ -135,24 +118,11 @@ export! {
     |i| i.enter_initialization_mode()
 }
 
-export! {
-    /// Builds the simulation from the parameters; an invalid combination gives fmi2Error naming the
-    /// parameter (the instance stays in initialization mode, so it can be fixed and retried).
-    fn fmi2ExitInitializationMode() -> ExitInitializationMode: fmi2ExitInitializationModeTYPE;
-    |i| i.exit_initialization_mode()
-}
-
-export! {
-    /// Terminates the simulation (values stay readable).
-    fn fmi2Terminate() -> Terminate: fmi2TerminateTYPE;
-    |i| i.terminate()
-}
-
-export! {
-    /// Back to the state after fmi2Instantiate (start values).
-    fn fmi2Reset() -> Reset: fmi2ResetTYPE;
-    |i| i.reset()
-}
+lifecycle_functions!(
+    fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE,
+    fmi2Terminate: fmi2TerminateTYPE,
+    fmi2Reset: fmi2ResetTYPE,
+);
 
 // ---------------------------------------------------------------------------------------------
 // Getting and setting variables (the strings a get returns stay valid until the next fmi2GetString)

@@ -68,7 +68,7 @@ pub(crate) fn start_attribute(v: &Variable, values: &Values) -> Option<String> {
 }
 
 /// `<UnitDefinitions>` of [`UNITS`] (the same in FMI 2.0 and 3.0).
-pub(crate) fn unit_definitions(out: &mut String) {
+fn unit_definitions(out: &mut String) {
     out.push_str("  <UnitDefinitions>\n");
     for (name, [kg, m, s, rad]) in UNITS {
         let mut base = String::new();
@@ -83,7 +83,7 @@ pub(crate) fn unit_definitions(out: &mut String) {
 }
 
 /// `<LogCategories>`, each description worded by `describe` (FMI 3.0 names its functions).
-pub(crate) fn log_categories(out: &mut String, describe: impl Fn(&str) -> String) {
+fn log_categories(out: &mut String, describe: impl Fn(&str) -> String) {
     out.push_str("  <LogCategories>\n");
     for c in CATEGORIES {
         let _ = writeln!(
@@ -122,35 +122,46 @@ fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
     let _ = writeln!(out, "    </ScalarVariable>");
 }
 
-/// The model description with a given GUID text, the FMU starting from `defaults`.
-fn render(guid: &str, defaults: &SimConfig) -> String {
-    let values = Values { config: defaults.clone(), ..Values::default() };
+/// The opening both versions' descriptions share: the XML declaration, the do-not-edit comment,
+/// `<fmiModelDescription>`, `<CoSimulation>`, the unit definitions, the log categories (their
+/// descriptions worded by `describe`) and the default experiment. `file` is the committed copy's
+/// name, `attributes` are `fmiVersion`, `modelName` and the identity (`guid` or
+/// `instantiationToken`), `trailing` the attributes after the shared ones (with a leading space),
+/// `cosimulation` the capabilities.
+pub(crate) fn opening(
+    file: &str,
+    attributes: &str,
+    trailing: &str,
+    cosimulation: &str,
+    describe: impl Fn(&str) -> String,
+) -> String {
     let mut out = String::with_capacity(24 * 1024);
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     // No double hyphen may appear inside an XML comment.
     out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
-    out.push_str(
-        "     Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->\n",
+    let _ = writeln!(
+        out,
+        "     Regenerate modelDescription/{} with: cargo xtask fmu, option write-model-description -->",
+        file
     );
     let _ = writeln!(
         out,
-        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\" \
+        "<fmiModelDescription {} \
          description=\"Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller \
          that recovers from step-downs (biped-rl)\" author=\"biped-rl\" version=\"{}\" \
-         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
+         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\"{}>",
+        attributes,
         env!("CARGO_PKG_VERSION"),
         env!("CARGO_PKG_VERSION"),
+        trailing,
     );
     let _ = writeln!(
         out,
-        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
-         canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
-         maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
-         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
+        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" {}/>",
+        cosimulation
     );
     unit_definitions(&mut out);
-    log_categories(&mut out, str::to_string);
+    log_categories(&mut out, describe);
     let _ = writeln!(
         out,
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
@@ -158,6 +169,21 @@ fn render(guid: &str, defaults: &SimConfig) -> String {
         fmt_f64(DEFAULT_STOP_TIME),
         fmt_f64(DEFAULT_STEP_SIZE)
     );
+    out
+}
+
+/// FMI 2.0 Co-Simulation capabilities.
+const COSIMULATION: &str = "canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
+     maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" \
+     canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" \
+     providesDirectionalDerivative=\"false\"";
+
+/// The model description with a given GUID text, the FMU starting from `defaults`.
+fn render(guid: &str, defaults: &SimConfig) -> String {
+    let values = Values { config: defaults.clone(), ..Values::default() };
+    let attributes = format!("fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\"");
+    let mut out =
+        opening("BipedWalker.xml", &attributes, " numberOfEventIndicators=\"0\"", COSIMULATION, str::to_string);
     out.push_str("  <ModelVariables>\n");
     for (i, v) in VARIABLES.iter().enumerate() {
         let _ = writeln!(out, "    <!-- index {} -->", i + 1);
@@ -203,7 +229,13 @@ pub fn model_description_xml() -> String {
 /// The `modelDescription.xml` of an FMU whose core defaults were `defaults` (start values are
 /// the core's defaults: one changed there changes the description, and so its GUID).
 pub fn model_description_xml_for(defaults: &SimConfig) -> String {
-    render(&guid_of(&render("", defaults)), defaults)
+    with_own_hash(|id| render(id, defaults))
+}
+
+/// A description whose identity (GUID or instantiation token) is the hash of the description
+/// rendered with an empty one (`render` takes the identity text).
+pub(crate) fn with_own_hash(render: impl Fn(&str) -> String) -> String {
+    render(&guid_of(&render("")))
 }
 
 #[cfg(test)]
@@ -264,12 +296,18 @@ mod tests {
     /// The committed copy must equal the generated one.
     #[test]
     fn committed_model_description_is_up_to_date() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BipedWalker.xml");
-        let committed = std::fs::read_to_string(path).unwrap_or_default();
-        assert!(
-            committed == model_description_xml(),
-            "modelDescription/BipedWalker.xml is missing or out of date with fmu/src/variables.rs; \
-             regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
-        );
+        assert_committed("BipedWalker.xml", &model_description_xml());
     }
+}
+
+/// The committed copy `modelDescription/<file>` must equal `generated`.
+#[cfg(test)]
+pub(crate) fn assert_committed(file: &str, generated: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription").join(file);
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "modelDescription/{file} is missing or out of date with fmu/src/variables.rs; \
+         regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
+    );
 }

@@ -405,6 +405,62 @@ macro_rules! spec_param {
     };
 }
 
+/// A whole-number parameter stored as `u32` in the configuration (FMI Integer).
+macro_rules! count_param {
+    ($name:literal, $vr:expr, $min:expr, $max:expr, $desc:literal, $($field:ident).+) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: P,
+            variability: FIXED,
+            meta: own(None, $min, $max, $desc),
+            access: Access::Integer(|v| v.$($field).+ as i32, |v, x| v.$($field).+ = x as u32),
+        }
+    };
+}
+
+/// A Boolean parameter.
+macro_rules! flag_param {
+    ($name:literal, $vr:expr, $desc:literal, $($field:ident).+) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: P,
+            variability: FIXED,
+            meta: own(None, None, None, $desc),
+            access: Access::Boolean(|v| v.$($field).+, |v, x| v.$($field).+ = x),
+        }
+    };
+}
+
+/// An Integer output (a count or a code), changing at events.
+macro_rules! count_out {
+    ($name:literal, $vr:expr, $desc:literal, $get:expr) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            meta: own(None, None, None, $desc),
+            access: Access::IntegerOut($get),
+        }
+    };
+}
+
+/// A Real input the host sets between communication steps (a field of [`Values`]).
+macro_rules! real_input {
+    ($name:literal, $vr:expr, $variability:ident, $unit:expr, $min:expr, $max:expr, $desc:literal, $field:ident) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Causality::Input,
+            variability: Variability::$variability,
+            meta: own($unit, $min, $max, $desc),
+            access: Access::Real(|v| v.$field, |v, x| v.$field = x),
+        }
+    };
+}
+
 macro_rules! real_out {
     ($name:literal, $vr:expr, $unit:expr, $desc:literal, $get:expr) => {
         Variable {
@@ -531,31 +587,10 @@ const TABLE: &[Variable] = &[
         "Second state feature: width of the middle step-duration bins, s",
         config.learning.duration_step
     ),
-    Variable {
-        name: "duration_bins",
-        vr: 39,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, ONE, Some(20.0), "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has 40 x duration_bins rows"),
-        access: Access::Integer(|v| v.config.learning.duration_bins as i32, |v, x| v.config.learning.duration_bins = x as u32),
-    },
+    count_param!("duration_bins", 39, ONE, Some(20.0), "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has 40 x duration_bins rows", config.learning.duration_bins),
     // --- trials ---
-    Variable {
-        name: "steps_before_drop",
-        vr: 40,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, ZERO, Some(1000.0), "Heel strikes of a trial before trial_step_down is applied (>= 1 for the first trial)"),
-        access: Access::Integer(|v| v.config.trial.steps_before_drop as i32, |v, x| v.config.trial.steps_before_drop = x as u32),
-    },
-    Variable {
-        name: "trial_max_steps",
-        vr: 41,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, ONE, Some(100_000.0), "In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)"),
-        access: Access::Integer(|v| v.config.trial.max_steps as i32, |v, x| v.config.trial.max_steps = x as u32),
-    },
+    count_param!("steps_before_drop", 40, ZERO, Some(1000.0), "Heel strikes of a trial before trial_step_down is applied (>= 1 for the first trial)", config.trial.steps_before_drop),
+    count_param!("trial_max_steps", 41, ONE, Some(100_000.0), "In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)", config.trial.max_steps),
     real_param!(
         "trial_step_down",
         42,
@@ -565,22 +600,8 @@ const TABLE: &[Variable] = &[
         "Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)",
         trial_step_down
     ),
-    Variable {
-        name: "explore_trials",
-        vr: 43,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, ZERO, Some(100_000.0), "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)"),
-        access: Access::Integer(|v| v.config.trial.explore_trials as i32, |v, x| v.config.trial.explore_trials = x as u32),
-    },
-    Variable {
-        name: "converge_steps",
-        vr: 44,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, ONE, Some(1000.0), "Consecutive heel strikes with |omega_dv| < converge_threshold that end a trial as converged (back on the limit cycle)"),
-        access: Access::Integer(|v| v.config.learning.converge_steps as i32, |v, x| v.config.learning.converge_steps = x as u32),
-    },
+    count_param!("explore_trials", 43, ZERO, Some(100_000.0), "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)", config.trial.explore_trials),
+    count_param!("converge_steps", 44, ONE, Some(1000.0), "Consecutive heel strikes with |omega_dv| < converge_threshold that end a trial as converged (back on the limit cycle)", config.learning.converge_steps),
     spec_param!(45, learning.converge_threshold),
     // --- controller mode, seed, flags, policy ---
     Variable {
@@ -601,38 +622,10 @@ const TABLE: &[Variable] = &[
         meta: own(None, ZERO, Some(2_147_483_647.0), "Seed of every random draw (exploration, greedy tie-breaks)"),
         access: Access::Integer(|v| v.config.seed as i32, |v, x| v.config.seed = x as u64),
     },
-    Variable {
-        name: "passive",
-        vr: 52,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, None, None, "No hip torque at all (passive dynamic walking, e.g. down a slope)"),
-        access: Access::Boolean(|v| v.config.pd.passive, |v, x| v.config.pd.passive = x),
-    },
-    Variable {
-        name: "scuff_is_failure",
-        vr: 53,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, None, None, "Count the swing sole passing below the floor mid-swing (scuffing) as a fall"),
-        access: Access::Boolean(|v| v.config.options.scuff_is_failure, |v, x| v.config.options.scuff_is_failure = x),
-    },
-    Variable {
-        name: "restart_after_fall",
-        vr: 54,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, None, None, "After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall"),
-        access: Access::Boolean(|v| v.config.restart_after_fall, |v, x| v.config.restart_after_fall = x),
-    },
-    Variable {
-        name: "stop_on_fall",
-        vr: 55,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, None, None, "A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true"),
-        access: Access::Boolean(|v| v.stop_on_fall, |v, x| v.stop_on_fall = x),
-    },
+    flag_param!("passive", 52, "No hip torque at all (passive dynamic walking, e.g. down a slope)", config.pd.passive),
+    flag_param!("scuff_is_failure", 53, "Count the swing sole passing below the floor mid-swing (scuffing) as a fall", config.options.scuff_is_failure),
+    flag_param!("restart_after_fall", 54, "After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall", config.restart_after_fall),
+    flag_param!("stop_on_fall", 55, "A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true", stop_on_fall),
     Variable {
         name: "policy_file",
         vr: 56,
@@ -641,22 +634,8 @@ const TABLE: &[Variable] = &[
         meta: own(None, None, None, "Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2"),
         access: Access::String(|v| v.policy_file.as_str(), |v, x| v.policy_file = x),
     },
-    Variable {
-        name: "end_trials",
-        vr: 57,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, None, None, "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle"),
-        access: Access::Boolean(|v| v.config.end_trials, |v, x| v.config.end_trials = x),
-    },
-    Variable {
-        name: "stop_at_heel_strike",
-        vr: 58,
-        causality: P,
-        variability: FIXED,
-        meta: own(None, None, None, "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step"),
-        access: Access::Boolean(|v| v.stop_at_heel_strike, |v, x| v.stop_at_heel_strike = x),
-    },
+    flag_param!("end_trials", 57, "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle", config.end_trials),
+    flag_param!("stop_at_heel_strike", 58, "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step", stop_at_heel_strike),
     // --- terrain slots ---
     SLOT1[0],
     SLOT1[1],
@@ -667,30 +646,9 @@ const TABLE: &[Variable] = &[
     SLOT4[0],
     SLOT4[1],
     // --- inputs ---
-    Variable {
-        name: "set_point_offset",
-        vr: 100,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        meta: own(RAD, Some(-3.0), Some(3.0), "Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only"),
-        access: Access::Real(|v| v.set_point_offset, |v, x| v.set_point_offset = x),
-    },
-    Variable {
-        name: "step_down_height",
-        vr: 101,
-        causality: Causality::Input,
-        variability: Variability::Discrete,
-        meta: own(M, ZERO, Some(0.5), "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike"),
-        access: Access::Real(|v| v.step_down_height, |v, x| v.step_down_height = x),
-    },
-    Variable {
-        name: "step_action",
-        vr: 102,
-        causality: Causality::Input,
-        variability: Variability::Discrete,
-        meta: own(RAD, Some(-3.0), Some(3.0), "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike"),
-        access: Access::Real(|v| v.step_action, |v, x| v.step_action = x),
-    },
+    real_input!("set_point_offset", 100, Continuous, RAD, Some(-3.0), Some(3.0), "Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only", set_point_offset),
+    real_input!("step_down_height", 101, Discrete, M, ZERO, Some(0.5), "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike", step_down_height),
+    real_input!("step_action", 102, Discrete, RAD, Some(-3.0), Some(3.0), "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike", step_action),
     // --- outputs ---
     real_out!("q1", 200, RAD, "Stance leg angle from the floor normal, rad", |o| o.q1),
     real_out!("q2", 201, RAD, "Swing leg angle from the floor normal, rad", |o| o.q2),
@@ -704,22 +662,8 @@ const TABLE: &[Variable] = &[
     real_out!("stance_foot_y", 209, M, "Stance sole point y, m", |o| o.stance_foot[1]),
     real_out!("swing_foot_x", 210, M, "Swing sole point x, m", |o| o.swing_foot[0]),
     real_out!("swing_foot_y", 211, M, "Swing sole point y, m", |o| o.swing_foot[1]),
-    Variable {
-        name: "step_count",
-        vr: 212,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        meta: own(None, None, None, "Heel strikes in the current trial"),
-        access: Access::IntegerOut(|o| i32::try_from(o.steps).unwrap_or(i32::MAX)),
-    },
-    Variable {
-        name: "trial_count",
-        vr: 213,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        meta: own(None, None, None, "Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)"),
-        access: Access::IntegerOut(|o| i32::try_from(o.trials).unwrap_or(i32::MAX)),
-    },
+    count_out!("step_count", 212, "Heel strikes in the current trial", |o| i32::try_from(o.steps).unwrap_or(i32::MAX)),
+    count_out!("trial_count", 213, "Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)", |o| i32::try_from(o.trials).unwrap_or(i32::MAX)),
     Variable {
         name: "fallen",
         vr: 214,
@@ -739,22 +683,8 @@ const TABLE: &[Variable] = &[
         o.last_trial_average_reward
     }),
     real_out!("energy", 219, Some("J"), "Mechanical energy (kinetic + potential), J", |o| o.energy),
-    Variable {
-        name: "stance_leg",
-        vr: 220,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        meta: own(None, None, None, "Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)"),
-        access: Access::IntegerOut(|o| i32::from(o.stance_leg)),
-    },
-    Variable {
-        name: "trial_end",
-        vr: 221,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        meta: own(None, None, None, "How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps"),
-        access: Access::IntegerOut(|o| o.last_trial_end),
-    },
+    count_out!("stance_leg", 220, "Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)", |o| i32::from(o.stance_leg)),
+    count_out!("trial_end", 221, "How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps", |o| o.last_trial_end),
     Variable {
         name: "last_heel_strike_time",
         vr: 222,
@@ -763,22 +693,8 @@ const TABLE: &[Variable] = &[
         meta: own(S, None, None, "Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)"),
         access: Access::RealOut(|o| o.last_heel_strike_time),
     },
-    Variable {
-        name: "heel_strike_count",
-        vr: 223,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        meta: own(None, None, None, "Heel strikes since the start, over all trials"),
-        access: Access::IntegerOut(|o| i32::try_from(o.heel_strikes).unwrap_or(i32::MAX)),
-    },
-    Variable {
-        name: "trial_steps_done",
-        vr: 224,
-        causality: Causality::Output,
-        variability: Variability::Discrete,
-        meta: own(None, None, None, "Steps (rewards, the failure included) of the last finished trial (0 before)"),
-        access: Access::IntegerOut(|o| i32::try_from(o.last_trial_steps).unwrap_or(i32::MAX)),
-    },
+    count_out!("heel_strike_count", 223, "Heel strikes since the start, over all trials", |o| i32::try_from(o.heel_strikes).unwrap_or(i32::MAX)),
+    count_out!("trial_steps_done", 224, "Steps (rewards, the failure included) of the last finished trial (0 before)", |o| i32::try_from(o.last_trial_steps).unwrap_or(i32::MAX)),
 ];
 
 /// The variable with value reference `vr`.

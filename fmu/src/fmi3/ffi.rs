@@ -10,8 +10,9 @@
 use super::machine::Call;
 use super::model_description::{instantiation_token, type_name, TIME_VR};
 use crate::c_api::{
-    c_str, check_counts, export, fmu_state_functions, get_strings, getter, guarded, instantiate, log_refs, lookup,
-    not_offered, set_arrays, set_debug_logging, set_strings, setter, slice, write_out,
+    c_str, check_counts, debug_logging_function, experiment_function, export, fmu_state_functions, get_strings, getter,
+    guarded, instantiate, lifecycle_functions, log_refs, lookup, not_offered, refused_instantiation, set_arrays,
+    set_strings, setter, slice, write_out,
 };
 use crate::instance::{error, Instance, Res};
 use crate::logging::{Category, Logger};
@@ -97,67 +98,22 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
 }
 const _: fmi3GetVersionTYPE = Some(fmi3GetVersion);
 
-export! {
-    /// Switches debug logging and log categories (the same rule as FMI 2.0, see the documentation).
-    fn fmi3SetDebugLogging(loggingOn: fmi3Boolean, nCategories: usize, categories: *const fmi3String)
-        -> SetDebugLogging: fmi3SetDebugLoggingTYPE;
-    log format!("loggingOn={loggingOn}, nCategories={nCategories}");
-    |i| set_debug_logging(i, loggingOn, categories, nCategories, "fmi3SetDebugLogging")
-}
+debug_logging_function!(fmi3SetDebugLogging: fmi3SetDebugLoggingTYPE, fmi3Boolean);
 
 // ---------------------------------------------------------------------------------------------
 // Creation and destruction
 
-/// Model Exchange is not supported: logs why and returns NULL.
-///
-/// # Safety
-/// Pointers as the standard requires (strings NUL-terminated or NULL).
-#[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    instanceName: fmi3String,
-    _instantiationToken: fmi3String,
-    _resourcePath: fmi3String,
-    _visible: fmi3Boolean,
-    _loggingOn: fmi3Boolean,
-    instanceEnvironment: fmi3InstanceEnvironment,
-    logMessage: fmi3LogMessageCallback,
-) -> fmi3Instance {
-    // SAFETY: NULL or NUL-terminated per the contract.
-    let name = unsafe { c_str(instanceName) }.unwrap_or("BipedWalker");
-    Logger::new_fmi3(instanceEnvironment, logMessage, name, false).status(
-        ERROR,
-        "fmi3InstantiateModelExchange: this FMU supports Co-Simulation only (use fmi3InstantiateCoSimulation)",
-    );
-    ptr::null_mut()
-}
-const _: fmi3InstantiateModelExchangeTYPE = Some(fmi3InstantiateModelExchange);
-
-/// Scheduled Execution is not supported: logs why and returns NULL.
-///
-/// # Safety
-/// Pointers as the standard requires (strings NUL-terminated or NULL).
-#[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
-    instanceName: fmi3String,
-    _instantiationToken: fmi3String,
-    _resourcePath: fmi3String,
-    _visible: fmi3Boolean,
-    _loggingOn: fmi3Boolean,
-    instanceEnvironment: fmi3InstanceEnvironment,
-    logMessage: fmi3LogMessageCallback,
-    _clockUpdate: fmi3ClockUpdateCallback,
-    _lockPreemption: fmi3LockPreemptionCallback,
-    _unlockPreemption: fmi3UnlockPreemptionCallback,
-) -> fmi3Instance {
-    // SAFETY: NULL or NUL-terminated per the contract.
-    let name = unsafe { c_str(instanceName) }.unwrap_or("BipedWalker");
-    Logger::new_fmi3(instanceEnvironment, logMessage, name, false).status(
-        ERROR,
-        "fmi3InstantiateScheduledExecution: this FMU supports Co-Simulation only (use fmi3InstantiateCoSimulation)",
-    );
-    ptr::null_mut()
-}
-const _: fmi3InstantiateScheduledExecutionTYPE = Some(fmi3InstantiateScheduledExecution);
+refused_instantiation!(
+    fmi3InstantiateModelExchange: fmi3InstantiateModelExchangeTYPE,
+    "this FMU supports Co-Simulation only (use fmi3InstantiateCoSimulation)"
+);
+refused_instantiation!(
+    fmi3InstantiateScheduledExecution: fmi3InstantiateScheduledExecutionTYPE,
+    "this FMU supports Co-Simulation only (use fmi3InstantiateCoSimulation)",
+    _clock_update: fmi3ClockUpdateCallback,
+    _lock_preemption: fmi3LockPreemptionCallback,
+    _unlock_preemption: fmi3UnlockPreemptionCallback
+);
 
 /// Creates a Co-Simulation instance: the instantiation token must match, `resourcePath` is the
 /// FMU's resources directory (or NULL), Event Mode and intermediate variables are not offered.
@@ -242,41 +198,18 @@ const _: fmi3FreeInstanceTYPE = Some(fmi3FreeInstance);
 // ---------------------------------------------------------------------------------------------
 // Initialisation, termination, reset
 
-export! {
-    /// Enters initialization mode with the start time, optional stop time (checked by fmi3DoStep)
-    /// and tolerance (not used: see the parameter rtol).
-    fn fmi3EnterInitializationMode(
-        toleranceDefined: fmi3Boolean,
-        tolerance: fmi3Float64,
-        startTime: fmi3Float64,
-        stopTimeDefined: fmi3Boolean,
-        stopTime: fmi3Float64,
-    ) -> EnterInitializationMode: fmi3EnterInitializationModeTYPE;
-    log format!("toleranceDefined={toleranceDefined}, tolerance={tolerance}, startTime={startTime}, stopTimeDefined={stopTimeDefined}, stopTime={stopTime}");
-    |i| {
-        i.setup_experiment(toleranceDefined.then_some(tolerance), startTime, stopTimeDefined.then_some(stopTime))?;
-        i.enter_initialization_mode()
-    }
-}
+experiment_function!(
+    /// Enters initialization mode with the experiment's times.
+    fmi3EnterInitializationMode -> EnterInitializationMode: fmi3EnterInitializationModeTYPE,
+    fmi3Boolean,
+    |i| i.enter_initialization_mode()
+);
 
-export! {
-    /// Builds the simulation and enters Step Mode; an invalid combination gives fmi3Error naming
-    /// the parameter (the instance stays in initialization mode, so it can be fixed and retried).
-    fn fmi3ExitInitializationMode() -> ExitInitializationMode: fmi3ExitInitializationModeTYPE;
-    |i| i.exit_initialization_mode()
-}
-
-export! {
-    /// Terminates the simulation (values stay readable).
-    fn fmi3Terminate() -> Terminate: fmi3TerminateTYPE;
-    |i| i.terminate()
-}
-
-export! {
-    /// Back to the state after instantiation (start values; the instantiation choices are kept).
-    fn fmi3Reset() -> Reset: fmi3ResetTYPE;
-    |i| i.reset()
-}
+lifecycle_functions!(
+    fmi3ExitInitializationMode: fmi3ExitInitializationModeTYPE,
+    fmi3Terminate: fmi3TerminateTYPE,
+    fmi3Reset: fmi3ResetTYPE,
+);
 
 // ---------------------------------------------------------------------------------------------
 // Getting and setting the types this FMU has: Float64 (with `time`), Int32, Boolean, String
@@ -467,125 +400,53 @@ not_offered!(fmi3EnterEventMode -> EnterEventMode: fmi3EnterEventModeTYPE);
 not_offered!(fmi3GetClock -> GetClock: fmi3GetClockTYPE, vr: *const fmi3ValueReference, n: usize, v: *mut fmi3Clock);
 not_offered!(fmi3SetClock -> SetClock: fmi3SetClockTYPE, vr: *const fmi3ValueReference, n: usize, v: *const fmi3Clock);
 not_offered!(fmi3GetNumberOfVariableDependencies -> GetNumberOfVariableDependencies: fmi3GetNumberOfVariableDependenciesTYPE,
-    vr: fmi3ValueReference,
-    n: *mut usize
-);
+    vr: fmi3ValueReference, n: *mut usize);
 not_offered!(fmi3GetVariableDependencies -> GetVariableDependencies: fmi3GetVariableDependenciesTYPE,
-    dependent: fmi3ValueReference,
-    element_of_dependent: *mut usize,
-    independents: *mut fmi3ValueReference,
-    element_of_independents: *mut usize,
-    kinds: *mut fmi3DependencyKind,
-    n: usize
-);
+    dependent: fmi3ValueReference, element_of_dependent: *mut usize, independents: *mut fmi3ValueReference, element_of_independents: *mut usize, kinds: *mut fmi3DependencyKind, n: usize);
 not_offered!(fmi3GetDirectionalDerivative -> GetDirectionalDerivative: fmi3GetDirectionalDerivativeTYPE,
-    unknowns: *const fmi3ValueReference,
-    n_unknowns: usize,
-    knowns: *const fmi3ValueReference,
-    n_knowns: usize,
-    seed: *const fmi3Float64,
-    n_seed: usize,
-    sensitivity: *mut fmi3Float64,
-    n_sensitivity: usize
-);
+    unknowns: *const fmi3ValueReference, n_unknowns: usize, knowns: *const fmi3ValueReference, n_knowns: usize, seed: *const fmi3Float64, n_seed: usize, sensitivity: *mut fmi3Float64, n_sensitivity: usize);
 not_offered!(fmi3GetAdjointDerivative -> GetAdjointDerivative: fmi3GetAdjointDerivativeTYPE,
-    unknowns: *const fmi3ValueReference,
-    n_unknowns: usize,
-    knowns: *const fmi3ValueReference,
-    n_knowns: usize,
-    seed: *const fmi3Float64,
-    n_seed: usize,
-    sensitivity: *mut fmi3Float64,
-    n_sensitivity: usize
-);
+    unknowns: *const fmi3ValueReference, n_unknowns: usize, knowns: *const fmi3ValueReference, n_knowns: usize, seed: *const fmi3Float64, n_seed: usize, sensitivity: *mut fmi3Float64, n_sensitivity: usize);
 not_offered!(fmi3EnterConfigurationMode -> EnterConfigurationMode: fmi3EnterConfigurationModeTYPE);
 not_offered!(fmi3ExitConfigurationMode -> ExitConfigurationMode: fmi3ExitConfigurationModeTYPE);
 not_offered!(fmi3GetIntervalDecimal -> GetIntervalDecimal: fmi3GetIntervalDecimalTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    intervals: *mut fmi3Float64,
-    qualifiers: *mut fmi3IntervalQualifier
-);
+    vr: *const fmi3ValueReference, n: usize, intervals: *mut fmi3Float64, qualifiers: *mut fmi3IntervalQualifier);
 not_offered!(fmi3GetIntervalFraction -> GetIntervalFraction: fmi3GetIntervalFractionTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    counters: *mut fmi3UInt64,
-    resolutions: *mut fmi3UInt64,
-    qualifiers: *mut fmi3IntervalQualifier
-);
+    vr: *const fmi3ValueReference, n: usize, counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64, qualifiers: *mut fmi3IntervalQualifier);
 not_offered!(fmi3GetShiftDecimal -> GetShiftDecimal: fmi3GetShiftDecimalTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    shifts: *mut fmi3Float64
-);
+    vr: *const fmi3ValueReference, n: usize, shifts: *mut fmi3Float64);
 not_offered!(fmi3GetShiftFraction -> GetShiftFraction: fmi3GetShiftFractionTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    counters: *mut fmi3UInt64,
-    resolutions: *mut fmi3UInt64
-);
+    vr: *const fmi3ValueReference, n: usize, counters: *mut fmi3UInt64, resolutions: *mut fmi3UInt64);
 not_offered!(fmi3SetIntervalDecimal -> SetIntervalDecimal: fmi3SetIntervalDecimalTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    intervals: *const fmi3Float64
-);
+    vr: *const fmi3ValueReference, n: usize, intervals: *const fmi3Float64);
 not_offered!(fmi3SetIntervalFraction -> SetIntervalFraction: fmi3SetIntervalFractionTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    counters: *const fmi3UInt64,
-    resolutions: *const fmi3UInt64
-);
+    vr: *const fmi3ValueReference, n: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64);
 not_offered!(fmi3SetShiftDecimal -> SetShiftDecimal: fmi3SetShiftDecimalTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    shifts: *const fmi3Float64
-);
+    vr: *const fmi3ValueReference, n: usize, shifts: *const fmi3Float64);
 not_offered!(fmi3SetShiftFraction -> SetShiftFraction: fmi3SetShiftFractionTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    counters: *const fmi3UInt64,
-    resolutions: *const fmi3UInt64
-);
+    vr: *const fmi3ValueReference, n: usize, counters: *const fmi3UInt64, resolutions: *const fmi3UInt64);
 not_offered!(fmi3EvaluateDiscreteStates -> EvaluateDiscreteStates: fmi3EvaluateDiscreteStatesTYPE);
 not_offered!(fmi3UpdateDiscreteStates -> UpdateDiscreteStates: fmi3UpdateDiscreteStatesTYPE,
-    need_update: *mut fmi3Boolean,
-    terminate: *mut fmi3Boolean,
-    nominals_changed: *mut fmi3Boolean,
-    values_changed: *mut fmi3Boolean,
-    next_defined: *mut fmi3Boolean,
-    next_time: *mut fmi3Float64
-);
+    need_update: *mut fmi3Boolean, terminate: *mut fmi3Boolean, nominals_changed: *mut fmi3Boolean, values_changed: *mut fmi3Boolean, next_defined: *mut fmi3Boolean, next_time: *mut fmi3Float64);
 not_offered!(fmi3EnterContinuousTimeMode -> EnterContinuousTimeMode: fmi3EnterContinuousTimeModeTYPE);
 not_offered!(fmi3CompletedIntegratorStep -> CompletedIntegratorStep: fmi3CompletedIntegratorStepTYPE,
-    no_set_prior: fmi3Boolean,
-    enter_event_mode: *mut fmi3Boolean,
-    terminate: *mut fmi3Boolean
-);
+    no_set_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean, terminate: *mut fmi3Boolean);
 not_offered!(fmi3SetTime -> SetTime: fmi3SetTimeTYPE, time: fmi3Float64);
-not_offered!(fmi3SetContinuousStates -> SetContinuousStates: fmi3SetContinuousStatesTYPE, x: *const fmi3Float64, n: usize);
+not_offered!(fmi3SetContinuousStates -> SetContinuousStates: fmi3SetContinuousStatesTYPE,
+    x: *const fmi3Float64, n: usize);
 not_offered!(fmi3GetContinuousStateDerivatives -> GetContinuousStateDerivatives: fmi3GetContinuousStateDerivativesTYPE,
-    dx: *mut fmi3Float64,
-    n: usize
-);
+    dx: *mut fmi3Float64, n: usize);
 not_offered!(fmi3GetEventIndicators -> GetEventIndicators: fmi3GetEventIndicatorsTYPE, z: *mut fmi3Float64, n: usize);
-not_offered!(fmi3GetContinuousStates -> GetContinuousStates: fmi3GetContinuousStatesTYPE, x: *mut fmi3Float64, n: usize);
+not_offered!(fmi3GetContinuousStates -> GetContinuousStates: fmi3GetContinuousStatesTYPE,
+    x: *mut fmi3Float64, n: usize);
 not_offered!(fmi3GetNominalsOfContinuousStates -> GetNominalsOfContinuousStates: fmi3GetNominalsOfContinuousStatesTYPE,
-    nominals: *mut fmi3Float64,
-    n: usize
-);
-not_offered!(fmi3GetNumberOfEventIndicators -> GetNumberOfEventIndicators: fmi3GetNumberOfEventIndicatorsTYPE, n: *mut usize);
+    nominals: *mut fmi3Float64, n: usize);
+not_offered!(fmi3GetNumberOfEventIndicators -> GetNumberOfEventIndicators: fmi3GetNumberOfEventIndicatorsTYPE,
+    n: *mut usize);
 not_offered!(fmi3GetNumberOfContinuousStates -> GetNumberOfContinuousStates: fmi3GetNumberOfContinuousStatesTYPE,
-    n: *mut usize
-);
+    n: *mut usize);
 not_offered!(fmi3EnterStepMode -> EnterStepMode: fmi3EnterStepModeTYPE);
 not_offered!(fmi3GetOutputDerivatives -> GetOutputDerivatives: fmi3GetOutputDerivativesTYPE,
-    vr: *const fmi3ValueReference,
-    n: usize,
-    orders: *const fmi3Int32,
-    values: *mut fmi3Float64,
-    n_values: usize
-);
+    vr: *const fmi3ValueReference, n: usize, orders: *const fmi3Int32, values: *mut fmi3Float64, n_values: usize);
 not_offered!(fmi3ActivateModelPartition -> ActivateModelPartition: fmi3ActivateModelPartitionTYPE,
-    clock: fmi3ValueReference,
-    activation_time: fmi3Float64
-);
+    clock: fmi3ValueReference, activation_time: fmi3Float64);

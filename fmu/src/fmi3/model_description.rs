@@ -2,8 +2,7 @@
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
 use crate::model_description::{
-    fmt_f64, guid_of, log_categories, start_attribute, unit_and_range_attributes, unit_definitions, xml_escape,
-    DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
+    guid_of, opening, start_attribute, unit_and_range_attributes, xml_escape, MODEL_IDENTIFIER,
 };
 use crate::variables::{Causality, Start, Values, VarType, Variable, VARIABLES};
 use biped_core::SimConfig;
@@ -48,41 +47,17 @@ fn variable(out: &mut String, v: &Variable, values: &Values) {
     out.push_str("/>\n");
 }
 
+/// FMI 3.0 Co-Simulation capabilities (early return at heel strikes and falls, no Event Mode).
+const COSIMULATION: &str = "canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"true\" \
+     canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" \
+     providesPerElementDependencies=\"false\" canHandleVariableCommunicationStepSize=\"true\" \
+     maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"true\" \
+     canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"";
+
 fn render(token: &str, defaults: &SimConfig) -> String {
     let values = Values { config: defaults.clone(), ..Values::default() };
-    let mut out = String::with_capacity(24 * 1024);
-    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
-    out.push_str(
-        "     Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->\n",
-    );
-    let _ = writeln!(
-        out,
-        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{MODEL_IDENTIFIER}\" instantiationToken=\"{token}\" \
-         description=\"Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller \
-         that recovers from step-downs (biped-rl)\" author=\"biped-rl\" version=\"{}\" \
-         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\">",
-        env!("CARGO_PKG_VERSION"),
-        env!("CARGO_PKG_VERSION"),
-    );
-    let _ = writeln!(
-        out,
-        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
-         canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" \
-         providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" \
-         providesPerElementDependencies=\"false\" canHandleVariableCommunicationStepSize=\"true\" \
-         maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"true\" \
-         canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>"
-    );
-    unit_definitions(&mut out);
-    log_categories(&mut out, crate::fmi3::names::fmi3_wording);
-    let _ = writeln!(
-        out,
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
-        fmt_f64(DEFAULT_START_TIME),
-        fmt_f64(DEFAULT_STOP_TIME),
-        fmt_f64(DEFAULT_STEP_SIZE)
-    );
+    let attributes = format!("fmiVersion=\"3.0\" modelName=\"{MODEL_IDENTIFIER}\" instantiationToken=\"{token}\"");
+    let mut out = opening("BipedWalker3.xml", &attributes, "", COSIMULATION, crate::fmi3::names::fmi3_wording);
     out.push_str("  <ModelVariables>\n");
     let _ = writeln!(
         out,
@@ -118,7 +93,7 @@ pub fn model_description_xml() -> String {
 
 /// The FMI 3.0 `modelDescription.xml` of an FMU whose core defaults were `defaults`.
 pub fn model_description_xml_for(defaults: &SimConfig) -> String {
-    render(&guid_of(&render("", defaults)), defaults)
+    crate::model_description::with_own_hash(|id| render(id, defaults))
 }
 
 #[cfg(test)]
@@ -164,12 +139,6 @@ mod tests {
     /// The committed copy must equal the generated one.
     #[test]
     fn committed_model_description_is_up_to_date() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BipedWalker3.xml");
-        let committed = std::fs::read_to_string(path).unwrap_or_default();
-        assert!(
-            committed == model_description_xml(),
-            "modelDescription/BipedWalker3.xml is missing or out of date with fmu/src/variables.rs; \
-             regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
-        );
+        crate::model_description::assert_committed("BipedWalker3.xml", &model_description_xml());
     }
 }
