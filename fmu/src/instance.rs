@@ -856,12 +856,22 @@ mod tests {
         assert_eq!(path_from_file_uri("file:///C:/a%20b/res"), Some(PathBuf::from("C:/a b/res")));
     }
 
-    fn initialised() -> Instance {
+    /// An instance initialised after `set` gave its parameters in initialization mode.
+    fn initialised_with(set: impl FnOnce(&mut Instance)) -> Instance {
         let mut i = Instance::new("t", cb(), false, None);
         i.setup_experiment(None, 0.0, None).unwrap();
         i.enter_initialization_mode().unwrap();
+        set(&mut i);
         i.exit_initialization_mode().unwrap();
         i
+    }
+
+    fn initialised() -> Instance {
+        initialised_with(|_| {})
+    }
+
+    fn vr(name: &str) -> u32 {
+        crate::variables::by_name(name).unwrap().vr
     }
 
     #[test]
@@ -897,13 +907,10 @@ mod tests {
 
     #[test]
     fn stop_at_heel_strike_returns_at_each_step_and_keeps_stepping() {
-        let mut i = Instance::new("t", cb(), false, None);
-        i.setup_experiment(None, 0.0, None).unwrap();
-        i.enter_initialization_mode().unwrap();
-        let vr = |n| crate::variables::by_name(n).unwrap().vr;
-        i.set_boolean(&[vr("stop_at_heel_strike"), vr("end_trials")], &[1, 1]).unwrap();
-        i.set_integer(&[vr("controller_mode")], &[3]).unwrap();
-        i.exit_initialization_mode().unwrap();
+        let mut i = initialised_with(|i| {
+            i.set_boolean(&[vr("stop_at_heel_strike"), vr("end_trials")], &[1, 1]).unwrap();
+            i.set_integer(&[vr("controller_mode")], &[3]).unwrap();
+        });
         let outputs = [vr("last_heel_strike_time"), vr("last_reward"), vr("omega_dv")];
         let mut out = [0.0; 3];
         let mut t = 0.0;
@@ -939,16 +946,9 @@ mod tests {
     /// the one of full steps.
     #[test]
     fn early_return_stops_at_a_step_time_limit_fall() {
-        let vr = |n| crate::variables::by_name(n).unwrap().vr;
-        let start = || {
-            let mut i = Instance::new("t", cb(), false, None);
-            i.setup_experiment(None, 0.0, None).unwrap();
-            i.enter_initialization_mode().unwrap();
-            // PD alone stalls in the step after a 30 mm step-down: that step lasts over 0.5 s.
-            i.set_real(&[vr("step_time_limit"), vr("trial_step_down")], &[0.5, 0.03]).unwrap();
-            i.exit_initialization_mode().unwrap();
-            i
-        };
+        // PD alone stalls in the step after a 30 mm step-down: that step lasts over 0.5 s.
+        let start =
+            || initialised_with(|i| i.set_real(&[vr("step_time_limit"), vr("trial_step_down")], &[0.5, 0.03]).unwrap());
         let (mut early, mut full) = (start(), start());
         let mut t = 0.0;
         let stop = loop {
@@ -978,13 +978,10 @@ mod tests {
 
     #[test]
     fn with_stop_on_fall_a_fall_still_ends_the_simulation() {
-        let mut i = Instance::new("t", cb(), false, None);
-        i.setup_experiment(None, 0.0, None).unwrap();
-        i.enter_initialization_mode().unwrap();
-        let vr = |n| crate::variables::by_name(n).unwrap().vr;
-        i.set_boolean(&[vr("stop_at_heel_strike"), vr("stop_on_fall")], &[1, 1]).unwrap();
-        i.set_real(&[vr("trial_step_down")], &[0.036]).unwrap();
-        i.exit_initialization_mode().unwrap();
+        let mut i = initialised_with(|i| {
+            i.set_boolean(&[vr("stop_at_heel_strike"), vr("stop_on_fall")], &[1, 1]).unwrap();
+            i.set_real(&[vr("trial_step_down")], &[0.036]).unwrap();
+        });
         let mut t = 0.0;
         for _ in 0..3 {
             assert!(i.do_step(t, 10.0).unwrap_err().message.is_empty());
