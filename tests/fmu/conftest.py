@@ -67,27 +67,6 @@ def fmu3_path(fmu_path):
     return str(FMU3)
 
 
-@pytest.fixture(scope="session")
-def unzipped3(fmu3_path):
-    yield from _unzip(fmu3_path, "biped-fmu3-test-")
-
-
-@pytest.fixture(scope="session")
-def md3(fmu3_path):
-    from fmpy import read_model_description
-    return read_model_description(fmu3_path)
-
-
-@pytest.fixture(scope="session")
-def vr3(md3):
-    return {v.name: v.valueReference for v in md3.modelVariables}
-
-
-@pytest.fixture(scope="session")
-def so3_path(unzipped3):
-    return str(unzipped3 / "binaries" / "x86_64-linux" / "BipedWalker.so")
-
-
 def _unzip(path, prefix):
     d = tempfile.mkdtemp(prefix=prefix)
     with zipfile.ZipFile(path) as z:
@@ -96,25 +75,32 @@ def _unzip(path, prefix):
     shutil.rmtree(d, ignore_errors=True)
 
 
-@pytest.fixture(scope="session")
-def unzipped(fmu_path):
-    yield from _unzip(fmu_path, "biped-fmu-test-")
+def _package_fixtures(suffix, fmu_fixture, binary):
+    """The session fixtures of one package: unzipped<suffix> (its directory), md<suffix> (fmpy's
+    model description), vr<suffix> ({name: value reference}), so<suffix>_path (the Linux binary)."""
+
+    @pytest.fixture(scope="session", name=f"unzipped{suffix}")
+    def unzipped(request):
+        yield from _unzip(request.getfixturevalue(fmu_fixture), f"biped-fmu{suffix}-test-")
+
+    @pytest.fixture(scope="session", name=f"md{suffix}")
+    def md(request):
+        from fmpy import read_model_description
+        return read_model_description(request.getfixturevalue(fmu_fixture))
+
+    @pytest.fixture(scope="session", name=f"vr{suffix}")
+    def vr(request):
+        return {v.name: v.valueReference for v in request.getfixturevalue(f"md{suffix}").modelVariables}
+
+    @pytest.fixture(scope="session", name=f"so{suffix}_path")
+    def so_path(request):
+        return str(request.getfixturevalue(f"unzipped{suffix}") / binary)
+
+    return unzipped, md, vr, so_path
 
 
-@pytest.fixture(scope="session")
-def md(fmu_path):
-    from fmpy import read_model_description
-    return read_model_description(fmu_path)
-
-
-@pytest.fixture(scope="session")
-def vr(md):
-    return {v.name: v.valueReference for v in md.modelVariables}
-
-
-@pytest.fixture(scope="session")
-def so_path(unzipped):
-    return str(unzipped / "binaries" / "linux64" / "BipedWalker.so")
+unzipped, md, vr, so_path = _package_fixtures("", "fmu_path", "binaries/linux64/BipedWalker.so")
+unzipped3, md3, vr3, so3_path = _package_fixtures("3", "fmu3_path", "binaries/x86_64-linux/BipedWalker.so")
 
 
 @pytest.fixture(scope="session")
@@ -225,18 +211,13 @@ def fmi3_log_callback():
     return _LOGGER3
 
 
-@pytest.fixture
-def slave3(md3, unzipped3, logs):
-    """Factory: slave3(name, logging_on=False, early_return=False) -> an instantiated FMU3Slave."""
-    from fmpy.fmi3 import FMU3Slave
+def _instances(create):
+    """Yields make(name, ...) -> create(name, ...), freeing every instance made at teardown."""
     made = []
 
-    def make(name="biped3", logging_on=False, early_return=False):
-        s = FMU3Slave(guid=md3.guid, unzipDirectory=str(unzipped3),
-                      modelIdentifier=md3.coSimulation.modelIdentifier, instanceName=name)
-        s.instantiate(visible=False, loggingOn=logging_on, earlyReturnAllowed=early_return, logMessage=log_message3)
-        made.append(s)
-        return s
+    def make(*args, **kw):
+        made.append(create(*args, **kw))
+        return made[-1]
 
     yield make
     for s in made:
@@ -244,24 +225,42 @@ def slave3(md3, unzipped3, logs):
             s.freeInstance()
         except Exception:
             pass
+
+
+@pytest.fixture
+def slave3(md3, unzipped3, logs):
+    """Factory: slave3(name, logging_on=False, early_return=False) -> an instantiated FMU3Slave."""
+    from fmpy.fmi3 import FMU3Slave
+
+    def create(name="biped3", logging_on=False, early_return=False):
+        s = FMU3Slave(guid=md3.guid, unzipDirectory=str(unzipped3),
+                      modelIdentifier=md3.coSimulation.modelIdentifier, instanceName=name)
+        s.instantiate(visible=False, loggingOn=logging_on, earlyReturnAllowed=early_return, logMessage=log_message3)
+        return s
+
+    yield from _instances(create)
 
 
 @pytest.fixture
 def slave(md, unzipped, logs):
     """Factory: slave(name, logging_on=False) -> an instantiated FMU2Slave with captured logs."""
     from fmpy.fmi2 import FMU2Slave
-    made = []
 
-    def make(name="biped", logging_on=False):
+    def create(name="biped", logging_on=False):
         s = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         s.instantiate(visible=False, callbacks=logs.callbacks(), loggingOn=logging_on)
-        made.append(s)
         return s
 
-    yield make
-    for s in made:
-        try:
-            s.freeInstance()
-        except Exception:
-            pass
+    yield from _instances(create)
+
+
+@pytest.fixture(params=[2, 3], ids=["fmi2", "fmi3"])
+def fmi(request):
+    """One FMI version (the tests that hold for both run once per version): a versions.Version
+    whose make(name, logging_on=False) gives instances of this test."""
+    from versions import Fmi2, Fmi3
+    suffix = "" if request.param == 2 else "3"
+    kind = Fmi2 if request.param == 2 else Fmi3
+    return kind(request.getfixturevalue(f"md{suffix}"), request.getfixturevalue(f"slave{suffix}"),
+                request.getfixturevalue(f"so{suffix}_path"))

@@ -1,7 +1,8 @@
 """The FMI 3.0 FMU dist/BipedWalker3.fmu through fmpy's FMI 3.0 API (and raw ctypes): validity,
-bit-identity with the FMI 2.0 FMU, early return at heel strikes, FMU states, and the FMI 3.0
-counterpart of every bad-input test of test_fmu.py. Also: every FMI 2.0 log message conforms
-to FMI 2.0 §2.1.5 (a literal '#' is written '##')."""
+bit-identity with the FMI 2.0 FMU, early return at heel strikes and falls, stop_on_fall as
+terminateSimulation, what only FMI 3.0 has (the call order, NULL arguments, types it has no
+variables of). The tests that hold for both versions are in test_fmu_both.py. Also: every
+FMI 2.0 log message conforms to FMI 2.0 §2.1.5 (a literal '#' is written '##')."""
 
 import ctypes
 import math
@@ -17,7 +18,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 from conftest import ROOT, fmi3_log_callback
-from test_fmu import DROP, H, _rss_kib, assert_identical, drop_input, init, outputs, run
+from versions import DROP, H, LEARNING, Fmi2, Fmi3, assert_identical, drop_input, outputs
 
 TIME_VR = 999
 
@@ -25,35 +26,6 @@ TIME_VR = 999
 def getter3(s, md3):
     kinds = {v.name: v.type for v in md3.modelVariables}
     return lambda name, vr: {"Float64": s.getFloat64, "Int32": s.getInt32, "Boolean": s.getBoolean}[kinds[name]]([vr])[0]
-
-
-def init3(s, vr3, reals=(), ints=(), bools=(), strings=(), start=0.0, stop=None):
-    s.enterInitializationMode(startTime=start, stopTime=stop)
-    for n, x in reals:
-        s.setFloat64([vr3[n]], [x])
-    for n, x in ints:
-        s.setInt32([vr3[n]], [x])
-    for n, x in bools:
-        s.setBoolean([vr3[n]], [x])
-    for n, x in strings:
-        s.setString([vr3[n]], [x])
-    s.exitInitializationMode()
-
-
-def run3(s, vr3, md3, t0, n, h=H, names=None):
-    """Steps n times on the grid t0 + k*h; returns ({name: array} after each step, end time)."""
-    names = names or outputs(md3)
-    get = getter3(s, md3)
-    rec = {n_: [] for n_ in names}
-    t = t0
-    for k in range(n):
-        nxt = t0 + (k + 1) * h
-        _, terminate, early, reached = s.doStep(currentCommunicationPoint=t, communicationStepSize=nxt - t)
-        assert not terminate and not early and reached == nxt
-        t = nxt
-        for name in names:
-            rec[name].append(get(name, vr3[name]))
-    return {k: np.array(v, dtype=float) for k, v in rec.items()}, t
 
 
 # --------------------------------------------------------------------------------------------
@@ -139,7 +111,7 @@ def test_learned_policy_over_a_step_down_input_fmi3_equals_fmi2(fmu_path, fmu3_p
 def test_early_return_stops_at_every_heel_strike(slave3, vr3, md3, fmu3_path):
     h = 0.05
     s = slave3("early", early_return=True)
-    init3(s, vr3)
+    Fmi3(md3).init(s)
     get = getter3(s, md3)
     t, grid, strikes = 0.0, [], []
     while t < 6.0 - 1e-12:
@@ -161,7 +133,7 @@ def test_early_return_stops_at_every_heel_strike(slave3, vr3, md3, fmu3_path):
 
     # Without early return: the same heel strikes (times, ω_dv) and, at the grid points, the same bits.
     plain = slave3("plain")
-    init3(plain, vr3)
+    Fmi3(md3).init(plain)
     getp = getter3(plain, md3)
     seen, plain_grid, t = [], [], 0.0
     for k in range(int(round(6.0 / h))):
@@ -191,7 +163,7 @@ def test_stop_on_fall_requests_termination(slave3, vr3, md3, fmu3_path, logs):
 
     for early in (False, True):
         s = slave3(f"stop{early}", early_return=early)
-        init3(s, vr3, bools=[("stop_on_fall", True)])
+        Fmi3(md3).init(s, bools=[("stop_on_fall", True)])
         t, h = 0.0, 0.01
         for k in range(1000):
             if k == 200:
@@ -215,56 +187,22 @@ def test_stop_on_fall_requests_termination(slave3, vr3, md3, fmu3_path, logs):
 # FMU state
 
 
-def test_state_get_set_serialize_deserialize_continue_identically(slave3, slave, vr3, vr, md3, md):
+def test_fmi3_states_walk_as_fmi2_and_refuse_fmi2_bytes(slave3, slave, md3, md):
+    """The FMI 3.0 FMU in learning mode walks as the FMI 2.0 one does (with the same settings
+    and steps), and an FMI 2.0 state is not an FMI 3.0 state (another interface)."""
+    three, two = Fmi3(md3), Fmi2(md)
     s = slave3("state")
-    init3(s, vr3, reals=[("trial_step_down", 0.02), ("epsilon", 0.5)],
-          ints=[("controller_mode", 2), ("seed", 7), ("steps_before_drop", 1)], bools=[("restart_after_fall", True)])
-    _, t = run3(s, vr3, md3, 0.0, 3000)
-    state = s.getFMUState()
-    blob = s.serializeFMUState(state)
-    a, _ = run3(s, vr3, md3, t, 3000)
-    s.setFMUState(state)
-    b, _ = run3(s, vr3, md3, t, 3000)
-    assert_identical(a, b, outputs(md3), "set: ")
-    restored = s.deserializeFMUState(blob)
-    s.setFMUState(restored)
-    c, _ = run3(s, vr3, md3, t, 3000)
-    assert_identical(a, c, outputs(md3), "deserialized: ")
-    s.freeFMUState(state)
-    s.freeFMUState(restored)
-    other = slave3("state2")
-    st = other.deserializeFMUState(blob)
-    other.setFMUState(st)
-    other.freeFMUState(st)
-    d, _ = run3(other, vr3, md3, t, 3000)
-    assert_identical(a, d, outputs(md3), "other instance: ")
-
-    # The FMI 2.0 FMU, same settings and steps: the same walk.
-    two = slave("state-fmi2")
-    init(two, vr, reals=[("trial_step_down", 0.02), ("epsilon", 0.5)],
-         ints=[("controller_mode", 2), ("seed", 7), ("steps_before_drop", 1)], bools=[("restart_after_fall", True)])
-    run(two, vr, md, 0.0, 3000)
-    e, _ = run(two, vr, md, t, 3000)
+    three.init(s, **LEARNING)
+    _, t = three.run(s, 0.0, 3000)
+    a, _ = three.run(s, t, 3000)
+    o = slave("state-fmi2")
+    two.init(o, **LEARNING)
+    two.run(o, 0.0, 3000)
+    e, _ = two.run(o, t, 3000)
     assert_identical(a, e, outputs(md), "FMI 2.0: ")
-    # An FMI 2.0 state is not an FMI 3.0 state (another interface).
-    blob2 = two.serializeFMUstate(two.getFMUstate())
+    blob2 = o.serializeFMUstate(o.getFMUstate())
     with pytest.raises(FMICallException):
         s.deserializeFMUState(blob2)
-
-
-def test_reset_returns_to_a_fresh_start(slave3, vr3, md3):
-    s = slave3("reset")
-    init3(s, vr3, reals=[("kp", 3.6)], ints=[("controller_mode", 2)])
-    run3(s, vr3, md3, 0.0, 1500)
-    s.reset()
-    s.enterInitializationMode(startTime=0.0)
-    assert s.getFloat64([vr3["kp"]]) == [3.0]
-    s.exitInitializationMode()
-    after, _ = run3(s, vr3, md3, 0.0, 1500)
-    f = slave3("fresh")
-    init3(f, vr3)
-    fresh, _ = run3(f, vr3, md3, 0.0, 1500)
-    assert_identical(after, fresh, outputs(md3))
 
 
 # --------------------------------------------------------------------------------------------
@@ -303,111 +241,25 @@ def test_wrong_call_order_is_an_error_with_a_log_message(slave3, vr3, logs):
     assert "fmi2" not in logs.text(), "FMI 3.0 messages name FMI 3.0 functions"
 
 
-def test_nan_inf_and_out_of_range_values_change_nothing(slave3, vr3, logs):
-    s = slave3("nan")
-    s.enterInitializationMode(startTime=0.0)
-    for bad in (math.nan, math.inf, -math.inf):
-        with pytest.raises(FMICallException):
-            s.setFloat64([vr3["kp"], vr3["kd"]], [4.0, bad])
-    assert "is not finite" in logs.text() and "no value was changed" in logs.text()
-    assert s.getFloat64([vr3["kp"], vr3["kd"]]) == [3.0, 0.3]
-    with pytest.raises(FMICallException):
-        s.setInt32([vr3["controller_mode"]], [7])
-    assert "outside its range [0, 3]" in logs.text()
-    with pytest.raises(FMICallException):
-        s.setFloat64([vr3["q1"]], [0.1])
-    assert "`q1` is an output" in logs.text()
-    with pytest.raises(FMICallException):
-        s.setFloat64([TIME_VR], [1.0])
-    assert "`time` is the independent variable" in logs.text()
-    s.exitInitializationMode()
-    with pytest.raises(FMICallException):
-        s.setFloat64([vr3["kp"]], [4.0])
-    assert "`kp` is a fixed parameter" in logs.text()
-    with pytest.raises(FMICallException):
-        s.setFloat64([vr3["set_point_offset"]], [math.nan])
-    s.setFloat64([vr3["set_point_offset"]], [0.1])
-
-
-def test_unknown_value_references_and_wrong_types(slave3, vr3, logs):
-    s = slave3("vr")
-    init3(s, vr3)
-    for call in (lambda: s.getFloat64([9999]), lambda: s.setFloat64([vr3["set_point_offset"], 9999], [0.1, 1.0]),
-                 lambda: s.getInt32([9999]), lambda: s.getBoolean([100000]), lambda: s.getString([4294967295]),
-                 lambda: s.getFloat32([vr3["q1"]]), lambda: s.getInt64([vr3["step_count"]]),
-                 lambda: s.setUInt8([vr3["passive"]], [1])):
-        with pytest.raises(FMICallException):
-            call()
-    text = logs.text()
-    assert "unknown value reference 9999" in text
-    assert "is the Float64 variable `q1`, not a Float32 variable" in text
-    assert s.getFloat64([vr3["set_point_offset"]]) == [0.0]
-    with pytest.raises(FMICallException):
-        s.getFloat64([vr3["fallen"]])
-    assert "is the Boolean variable `fallen`, not a Float64 variable" in logs.text()
-    assert s.getFloat32([]) == [] and s.getInt64([]) == []  # empty batches are fine
-
-
-def test_invalid_parameter_combinations_name_the_parameter(slave3, vr3, logs):
-    s = slave3("combo")
-    s.enterInitializationMode(startTime=0.0)
-    s.setFloat64([vr3["leg_com"]], [0.45])
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    assert "invalid parameter `leg_com` = 0.45" in logs.text()
-    s.setFloat64([vr3["leg_com"]], [0.11])
-    s.setBoolean([vr3["stop_on_fall"], vr3["restart_after_fall"]], [True, True])
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    assert "`stop_on_fall` and `restart_after_fall`" in logs.text()
-    s.setBoolean([vr3["restart_after_fall"]], [False])
-    s.setString([vr3["policy_file"]], ["/nonexistent/policy.json"])
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    assert "cannot read policy_file `/nonexistent/policy.json`" in logs.text()
-    s.setString([vr3["policy_file"]], [""])
-    s.exitInitializationMode()
-
-
-def test_communication_point_checks(slave3, vr3, logs):
-    s = slave3("time")
-    init3(s, vr3, stop=0.01)
-    for t, h in [(0.5, H), (0.0, -H), (0.0, 0.0), (0.0, math.nan), (math.inf, H)]:
-        with pytest.raises(FMICallException):
-            s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-    assert "does not match the FMU time" in logs.text()
-    assert "communicationStepSize must be finite and > 0" in logs.text()
-    for k in range(10):
-        s.doStep(currentCommunicationPoint=(k * 0.001) * (1 + 1e-13), communicationStepSize=H)
-    with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=0.01, communicationStepSize=H)
-    assert "beyond the stopTime" in logs.text()
-
-
-def test_garbage_and_truncated_state_bytes_are_rejected(slave3, vr3, md3, logs):
-    s = slave3("garbage")
-    init3(s, vr3)
-    run3(s, vr3, md3, 0.0, 100)
-    q1 = s.getFloat64([vr3["q1"]])
-    st = s.getFMUState()
-    blob = s.serializeFMUState(st)
-    for bad in (b"garbage" * 100, blob[: len(blob) // 2], blob[:-1], blob + b"\0",
-                blob[:40] + bytes([blob[40] ^ 0xFF]) + blob[41:], b"\0"):
-        with pytest.raises(FMICallException):
-            s.deserializeFMUState(bad)
-    text = logs.text()
-    assert "bad magic bytes" in text and "checksum mismatch" in text and "fmi3DeserializeFMUState" in text
-    with pytest.raises(FMICallException):
-        s.setFMUState(c_void_p(12345))
-    assert "is not an FMU state of this instance" in logs.text()
-    assert s.getFloat64([vr3["q1"]]) == q1
-    s.freeFMUState(st)
-    with pytest.raises(FMICallException):
-        s.setFMUState(st)
-
-
 INSTANTIATE_ARGS = [c_char_p, c_char_p, c_char_p, c_bool, c_bool, c_bool, c_bool, c_void_p, c_size_t, c_void_p,
                     c_void_p, c_void_p]
+
+
+def test_types_without_variables_and_time(slave3, md3, logs):
+    """Types this FMU has no variables of refuse every reference and accept an empty batch;
+    `time` reads but cannot be set."""
+    three = Fmi3(md3)
+    s = slave3("types")
+    three.init(s)
+    vr3 = three.vr
+    for call in (lambda: s.getFloat32([vr3["q1"]]), lambda: s.getInt64([vr3["step_count"]]),
+                 lambda: s.setUInt8([vr3["passive"]], [1]), lambda: s.setFloat64([TIME_VR], [1.0])):
+        with pytest.raises(FMICallException):
+            call()
+    assert "is the Float64 variable `q1`, not a Float32 variable" in logs.text()
+    assert "`time` is the independent variable" in logs.text()
+    assert s.getFloat32([]) == [] and s.getInt64([]) == []
+    assert s.getFloat64([TIME_VR]) == [0.0]
 
 
 @pytest.fixture
@@ -499,111 +351,8 @@ def test_null_arguments_via_ctypes(raw3, md3, vr3, logs):
     assert "fmi2" not in logs.text()
 
 
-def test_debug_logging_categories(slave3, vr3, md3, logs):
-    s = slave3("log", logging_on=True)
-    s.setDebugLogging(True, ["logEvents"])
-    logs.clear()
-    init3(s, vr3)
-    run3(s, vr3, md3, 0.0, 1000, names=["q1"])
-    cats = {c for (_, _, c, _) in logs.records}
-    assert "logEvents" in cats and "logCalls" not in cats
-    assert any("heel strike 1 (step length" in m for m in logs.messages())
-    logs.clear()
-    s.setDebugLogging(False, [])
-    run3(s, vr3, md3, 1.0, 500, names=["q1"])
-    assert logs.records == []
-    with pytest.raises(FMICallException):
-        s.getFloat64([9999])
-    assert [c for (_, _, c, _) in logs.records] == ["logStatusError"]
-    s.setDebugLogging(True, [])
-    logs.clear()
-    s.doStep(currentCommunicationPoint=1.5, communicationStepSize=H)
-    assert any(c == "logCalls" and "fmi3DoStep(currentCommunicationPoint=1.5" in m for (_, _, c, m) in logs.records)
-
-
 # --------------------------------------------------------------------------------------------
 # Lifecycle: many instances, memory, unloading, threads
-
-
-def test_1000_instantiate_free_cycles_keep_memory_flat(raw3, md3):
-    lib, _, _ = raw3
-    token = md3.guid.encode()
-
-    def cycle():
-        c = c_void_p(lib.fmi3InstantiateCoSimulation(b"cycle", token, None, False, False, False, True, None, 0,
-                                                     None, None, None))
-        assert c.value
-        assert lib.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0) == 0
-        assert lib.fmi3ExitInitializationMode(c) == 0
-        for k in range(5):
-            assert _step(lib, c, k * H, H)[0] == 0
-        st = c_void_p()
-        assert lib.fmi3GetFMUState(c, byref(st)) == 0  # left for fmi3FreeInstance to free
-        lib.fmi3FreeInstance(c)
-
-    for _ in range(50):
-        cycle()
-    before = _rss_kib()
-    for _ in range(1000):
-        cycle()
-    after = _rss_kib()
-    print(f"VmRSS before {before} KiB, after 1000 cycles {after} KiB")
-    assert after - before < 1024, (before, after)
-
-
-def test_load_and_unload_the_library_many_times(md3, unzipped3):
-    from fmpy.fmi3 import FMU3Slave
-    q1 = next(v.valueReference for v in md3.modelVariables if v.name == "q1")
-    values = []
-    for i in range(20):
-        s = FMU3Slave(guid=md3.guid, unzipDirectory=str(unzipped3), modelIdentifier="BipedWalker",
-                      instanceName=f"load{i}")
-        s.instantiate(logMessage=lambda *a: None)
-        s.enterInitializationMode(startTime=0.0)
-        s.exitInitializationMode()
-        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-        values.append(s.getFloat64([q1])[0])
-        s.terminate()
-        s.freeInstance()
-    assert len(values) == 20 and len(set(values)) == 1 and math.isfinite(values[0])
-
-
-def test_instances_in_several_threads(raw3, md3, vr3):
-    lib, _, _ = raw3
-    token = md3.guid.encode()
-    q1 = (c_uint * 1)(vr3["q1"])
-
-    def walk(kp, out):
-        c = c_void_p(lib.fmi3InstantiateCoSimulation(b"thread", token, None, False, False, False, False, None, 0,
-                                                     None, None, None))
-        out.append(("instantiate", bool(c.value)))
-        out.append(("init", lib.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0)))
-        out.append(("kp", lib.fmi3SetFloat64(c, (c_uint * 1)(vr3["kp"]), 1, (c_double * 1)(kp), 1)))
-        out.append(("exit", lib.fmi3ExitInitializationMode(c)))
-        v = (c_double * 1)()
-        for k in range(3000):
-            status, _ = _step(lib, c, k * H, H)
-            lib.fmi3GetFloat64(c, q1, 1, v, 1)
-            out.append((status, v[0]))
-        lib.fmi3FreeInstance(c)
-
-    kps = [3.0, 3.2, 3.0, 3.2]
-    serial = []
-    for kp in kps:
-        out = []
-        walk(kp, out)
-        serial.append(out)
-    outs = [[] for _ in kps]
-    threads = [threading.Thread(target=walk, args=(kp, o)) for kp, o in zip(kps, outs)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    for r in serial:
-        assert r[0] == ("instantiate", True) and all(x[1] == 0 for x in r[1:4]), r[:4]
-        assert len(r) == 3004 and all(status == 0 for status, _ in r[4:])
-    assert outs == serial
-    assert serial[0] == serial[2] and serial[0] != serial[1]
 
 
 # --------------------------------------------------------------------------------------------
@@ -622,7 +371,7 @@ def test_every_fmi2_log_message_conforms(slave, vr, md, logs):
     # stop_on_fall, and every kind of error the suite provokes elsewhere.
     s = slave("every#message", logging_on=True)
     s.setDebugLogging(True, [])
-    init(s, vr, reals=[("trial_step_down", 0.03)], ints=[("controller_mode", 2), ("steps_before_drop", 2)],
+    Fmi2(md).init(s, reals=[("trial_step_down", 0.03)], ints=[("controller_mode", 2), ("steps_before_drop", 2)],
          bools=[("stop_on_fall", True)], strings=[("policy_file", "")])
     t = 0.0
     try:

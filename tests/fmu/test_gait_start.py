@@ -9,7 +9,7 @@ import subprocess
 import pytest
 
 from conftest import ROOT, _cargo, _target_dir
-from test_fmu import init, run
+from versions import Fmi2
 
 COMPASS = {"passive": True, "foot_radius": 0.0, "leg_length": 1.0, "leg_com": 0.5, "leg_mass": 5.0,
            "hip_mass": 10.0, "leg_inertia": 0.0, "slope": 0.0525}
@@ -67,7 +67,7 @@ def test_the_fmu_starts_on_the_gait_of_the_finder(case, slave, vr, md, cycle):
     s = slave(case)
     reals = [(k, float(v)) for k, v in params.items() if not isinstance(v, bool)]
     bools = [(k, v) for k, v in params.items() if isinstance(v, bool)]
-    init(s, vr, reals=reals, bools=bools)
+    Fmi2(md).init(s, reals=reals, bools=bools)
     q = s.getReal([vr["q1"], vr["q2"], vr["q1d"], vr["q2d"]])
     # Just after a heel strike at t = 0, on the fixed point of the Poincaré map.
     assert q[0] == pytest.approx(c["stance_angle"], abs=1e-9)
@@ -75,7 +75,7 @@ def test_the_fmu_starts_on_the_gait_of_the_finder(case, slave, vr, md, cycle):
     assert q[2] == pytest.approx(c["stance_rate"], abs=1e-9)
     assert q[3] == pytest.approx(c["swing_rate"], abs=1e-9)
     h = 0.01
-    out, _ = run(s, vr, md, 0.0, int(round(seconds / h)), h=h, names=["step_count", "fallen", "omega_dv"])
+    out, _ = Fmi2(md).run(s, 0.0, int(round(seconds / h)), h=h, names=["step_count", "fallen", "omega_dv"])
     assert out["fallen"].max() == 0, f"{case}: fell"
     steps = int(out["step_count"][-1])
     assert steps >= int(seconds / c["period"]) - 1, f"{case}: {steps} steps in {seconds} s"
