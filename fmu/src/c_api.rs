@@ -1,8 +1,8 @@
 //! What the exported C functions of both FMI versions share: the guard every call passes
 //! (instance lookup, the version's table of allowed states, `catch_unwind`, logging), host-array
 //! access, the bodies of the typed get/set and FMU-state functions, and the macros that write
-//! the functions themselves, so that each exported function of [`crate::ffi`] (FMI 2.0) and
-//! [`crate::fmi3::ffi`] (FMI 3.0) is one line of its own.
+//! the functions themselves, so that each exported function of `ffi` (FMI 2.0) and
+//! `fmi3::ffi` (FMI 3.0) is one line of its own (the dependency points from them to here only).
 //!
 //! A module that invokes the macros names four things: `Handle` (the instance pointer type),
 //! `Status` (the status type), `Boxed` (the type behind the handle, see [`Boxed`]) and `Call`
@@ -15,7 +15,7 @@ use fmi_sys::fmi2::{fmi2Status, fmi2Status_fmi2Error, fmi2Status_fmi2Fatal, fmi2
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// FMI 2.0 and 3.0 share the status codes (checked in [`crate::fmi3::ffi`]).
+/// FMI 2.0 and 3.0 share the status codes (checked in `fmi3::ffi`).
 const OK: fmi2Status = fmi2Status_fmi2OK;
 const ERROR: fmi2Status = fmi2Status_fmi2Error;
 const FATAL: fmi2Status = fmi2Status_fmi2Fatal;

@@ -1,5 +1,5 @@
 //! One FMU instance in safe Rust: variables, initialisation, communication steps, FMU states.
-//! The C functions in [`crate::ffi`] check pointers and the state machine, then call these.
+//! The C functions (`ffi`, `fmi3::ffi`) check pointers and the state machine, then call these.
 
 use crate::logging::{Category, Logger};
 use crate::machine::State;

@@ -130,7 +130,7 @@ pub enum Call {
 }
 
 /// One row of a call table (FMI 2.0's [`CALL_TABLE`] or FMI 3.0's
-/// [`crate::fmi3::machine::CALL_TABLE`]).
+/// `fmi3::machine::CALL_TABLE`, which depends on this module, not the other way round).
 #[derive(Debug, Clone, Copy)]
 pub struct CallRule<C> {
     /// The function.

@@ -238,6 +238,18 @@ pub(crate) fn with_own_hash(render: impl Fn(&str) -> String) -> String {
     render(&guid_of(&render("")))
 }
 
+/// The committed copy `modelDescription/<file>` must equal `generated`.
+#[cfg(test)]
+pub(crate) fn assert_committed(file: &str, generated: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription").join(file);
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "modelDescription/{file} is missing or out of date with fmu/src/variables.rs; \
+         regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
+    );
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -298,16 +310,4 @@ mod tests {
     fn committed_model_description_is_up_to_date() {
         assert_committed("BipedWalker.xml", &model_description_xml());
     }
-}
-
-/// The committed copy `modelDescription/<file>` must equal `generated`.
-#[cfg(test)]
-pub(crate) fn assert_committed(file: &str, generated: &str) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription").join(file);
-    let committed = std::fs::read_to_string(path).unwrap_or_default();
-    assert!(
-        committed == generated,
-        "modelDescription/{file} is missing or out of date with fmu/src/variables.rs; \
-         regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
-    );
 }

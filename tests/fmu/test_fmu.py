@@ -213,36 +213,7 @@ def test_variable_communication_steps_and_start_time(slave, vr, md):
 
 
 # --------------------------------------------------------------------------------------------
-# Bad input: errors with a log message, nothing changed, no crash
-
-
-def test_wrong_call_order_is_an_error_with_a_log_message(slave, vr, logs):
-    s = slave("order")
-    with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
-    assert "fmi2DoStep is not allowed in state Instantiated" in logs.text()
-    with pytest.raises(FMICallException):
-        s.getReal([vr["q1"]])
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    with pytest.raises(FMICallException):
-        s.enterInitializationMode()
-    with pytest.raises(FMICallException):
-        s.setupExperiment(startTime=0.0)
-    # Outputs are computed from the current parameters in initialization mode.
-    assert s.getReal([vr["q1"]])[0] < 0
-    s.exitInitializationMode()
-    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
-    with pytest.raises(FMICallException):
-        s.cancelStep()
-    assert "never a step in progress" in logs.text()
-    s.terminate()
-    with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
-    assert "fmi2DoStep is not allowed in state Terminated" in logs.text()
-    assert s.getReal([vr["q1"]])[0] != 0  # values stay readable
+# Bad input: NULL arguments and the status functions (FMI 2.0)
 
 
 @pytest.fixture

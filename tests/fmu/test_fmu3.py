@@ -206,39 +206,7 @@ def test_fmi3_states_walk_as_fmi2_and_refuse_fmi2_bytes(slave3, slave, md3, md):
 
 
 # --------------------------------------------------------------------------------------------
-# Bad input: the FMI 3.0 counterparts of test_fmu.py's tests
-
-
-def test_wrong_call_order_is_an_error_with_a_log_message(slave3, vr3, logs):
-    s = slave3("order")
-    with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
-    assert "fmi3DoStep is not allowed in state Instantiated" in logs.text()
-    with pytest.raises(FMICallException):
-        s.getFloat64([vr3["q1"]])
-    with pytest.raises(FMICallException):
-        s.exitInitializationMode()
-    s.enterInitializationMode(startTime=0.0)
-    with pytest.raises(FMICallException):
-        s.enterInitializationMode(startTime=0.0)
-    assert s.getFloat64([vr3["q1"]])[0] < 0
-    s.exitInitializationMode()
-    with pytest.raises(FMICallException):
-        s.enterStepMode()
-    assert "fmi3ExitInitializationMode enters Step Mode" in logs.text()
-    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
-    assert s.getFloat64([TIME_VR]) == [H]
-    with pytest.raises(FMICallException):
-        s.enterEventMode()
-    with pytest.raises(FMICallException):
-        s.updateDiscreteStates()
-    assert "no Event Mode" in logs.text()
-    s.terminate()
-    with pytest.raises(FMICallException):
-        s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
-    assert "fmi3DoStep is not allowed in state Terminated" in logs.text()
-    assert s.getFloat64([vr3["q1"]])[0] != 0
-    assert "fmi2" not in logs.text(), "FMI 3.0 messages name FMI 3.0 functions"
+# Bad input that only FMI 3.0 has (NULL arguments, types without variables, time)
 
 
 INSTANTIATE_ARGS = [c_char_p, c_char_p, c_char_p, c_bool, c_bool, c_bool, c_bool, c_void_p, c_size_t, c_void_p,

@@ -62,6 +62,36 @@ def test_reset_returns_to_a_fresh_start(fmi):
 # Bad input: errors with a log message, nothing changed, no crash
 
 
+def test_wrong_call_order_is_an_error_with_a_log_message(fmi, logs):
+    s = fmi.make("order")
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)
+    assert f"{fmi.fn('DoStep')} is not allowed in state Instantiated" in logs.text()
+    with pytest.raises(FMICallException):
+        fmi.values(s, "real", ["q1"])
+    with pytest.raises(FMICallException):
+        s.exitInitializationMode()
+    fmi.enter_initialization(s)
+    for call in fmi.REFUSED_IN_INITIALIZATION:
+        with pytest.raises(FMICallException):
+            call(s)
+    # Outputs are computed from the current parameters in initialization mode.
+    assert fmi.values(s, "real", ["q1"])[0] < 0
+    s.exitInitializationMode()
+    for call, why in fmi.REFUSED_IN_STEPPING:
+        with pytest.raises(FMICallException):
+            call(s)
+        assert why in logs.text()
+    fmi.step(s, 0.0, H)
+    s.terminate()
+    with pytest.raises(FMICallException):
+        s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
+    assert f"{fmi.fn('DoStep')} is not allowed in state Terminated" in logs.text()
+    assert fmi.values(s, "real", ["q1"])[0] != 0  # values stay readable
+    other = {2: "fmi3", 3: "fmi2"}[fmi.version]
+    assert other not in logs.text(), "the messages name the version's own functions"
+
+
 def test_nan_inf_and_out_of_range_values_change_nothing(fmi, logs):
     s = fmi.make("nan")
     fmi.enter_initialization(s)

@@ -130,6 +130,9 @@ class Fmi2(Version):
                    "serializeFMUState": "serializeFMUstate", "deserializeFMUState": "deSerializeFMUstate"}
     # Bytes no state can be: fmpy passes b"" as a zero-length array.
     EMPTY_STATE = b""
+    # Calls refused in initialization mode, and in stepping (with what the log says why).
+    REFUSED_IN_INITIALIZATION = (lambda s: s.enterInitializationMode(), lambda s: s.setupExperiment(startTime=0.0))
+    REFUSED_IN_STEPPING = ((lambda s: s.cancelStep(), "never a step in progress"),)
 
     def enter_initialization(self, s, start=0.0, stop=None):
         s.setupExperiment(startTime=start, stopTime=stop)
@@ -184,6 +187,10 @@ class Fmi3(Version):
     STATE_NAMES = {}
     # fmpy's FMI 3.0 API cannot pass a zero-length array; one zero byte is no state either.
     EMPTY_STATE = b"\0"
+    REFUSED_IN_INITIALIZATION = (lambda s: s.enterInitializationMode(startTime=0.0),)
+    REFUSED_IN_STEPPING = ((lambda s: s.enterStepMode(), "fmi3ExitInitializationMode enters Step Mode"),
+                           (lambda s: s.enterEventMode(), "no Event Mode"),
+                           (lambda s: s.updateDiscreteStates(), "no Event Mode"))
 
     def __init__(self, md, make=None, so_path=None):
         super().__init__(md, make, so_path)

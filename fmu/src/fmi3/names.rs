@@ -1,6 +1,6 @@
 //! FMI 3.0 wording of the shared instance's messages.
 //!
-//! [`crate::instance::Instance`] serves both FMI versions and names FMI 2.0 functions in its
+//! The shared `Instance` serves both FMI versions and names FMI 2.0 functions in its
 //! messages; the FMI 3.0 logger passes every message through [`fmi3_wording`], so an FMI 3.0
 //! importer reads the names of the functions it called.
 
