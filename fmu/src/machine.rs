@@ -79,56 +79,6 @@ const WRITABLE: u16 = INST | INIT | DONE;
 /// States in which the status functions answer.
 const STATUS: u16 = DONE | FAIL | CANC | TERM;
 
-/// An FMI 2.0 function.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(missing_docs)]
-pub enum Call {
-    GetTypesPlatform,
-    GetVersion,
-    SetDebugLogging,
-    Instantiate,
-    FreeInstance,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFMUstate,
-    SetFMUstate,
-    FreeFMUstate,
-    SerializedFMUstateSize,
-    SerializeFMUstate,
-    DeSerializeFMUstate,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
-    EnterEventMode,
-    NewDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominalsOfContinuousStates,
-}
-
 /// One row of a call table (FMI 2.0's [`CALL_TABLE`] or FMI 3.0's
 /// `fmi3::machine::CALL_TABLE`, which depends on this module, not the other way round).
 #[derive(Debug, Clone, Copy)]
@@ -156,6 +106,25 @@ macro_rules! call_rule {
 }
 pub(crate) use call_rule;
 
+/// A version's functions and THE table of their allowed states, written as groups
+/// `mask, note => Function, ...;`: it declares the enum `Call` in the table's order and
+/// `CALL_TABLE`, so that `CALL_TABLE[call as usize]` is the row of `call` by construction.
+macro_rules! call_table {
+    ($(#[$meta:meta])* $prefix:literal; $($mask:expr, $note:expr => $($call:ident),+;)+) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[allow(missing_docs)]
+        pub enum Call {
+            $($($call,)+)+
+        }
+
+        /// THE table of allowed states, one row per function in the order of [`Call`].
+        pub static CALL_TABLE: [$crate::machine::CallRule<Call>; [$($(stringify!($call)),+),+].len()] =
+            [$($($crate::machine::call_rule!($prefix, $call, $mask, $note)),+),+];
+    };
+}
+pub(crate) use call_table;
+
 /// The functions of one FMI version and its table of allowed states (the exported functions'
 /// guard asks it; the documentation lists it).
 pub trait CallTable: Copy + 'static {
@@ -182,59 +151,32 @@ pub trait CallTable: Copy + 'static {
     }
 }
 
-macro_rules! rule {
-    ($($row:tt)*) => {
-        call_rule!("fmi2", $($row)*)
-    };
+call_table! {
+    /// An FMI 2.0 function.
+    "fmi2";
+    ALIVE | FATAL, "needs no instance" => GetTypesPlatform, GetVersion;
+    ALIVE, "" => SetDebugLogging;
+    0, "creates an instance" => Instantiate;
+    ALIVE | FATAL, "always allowed (also after fmi2Fatal, so memory is not leaked)" => FreeInstance;
+    INST, "only before fmi2EnterInitializationMode" => SetupExperiment;
+    INST, "only once after fmi2Instantiate or fmi2Reset" => EnterInitializationMode;
+    INIT, "only in initialization mode" => ExitInitializationMode;
+    DONE | FAIL | CANC, "only after initialization" => Terminate;
+    ALIVE, "" => Reset;
+    READABLE, "values exist from fmi2EnterInitializationMode on" => GetReal, GetInteger, GetBoolean, GetString;
+    WRITABLE, "parameters before fmi2ExitInitializationMode, inputs until the end" => SetReal;
+    WRITABLE, "parameters before fmi2ExitInitializationMode" => SetInteger, SetBoolean, SetString;
+    ALIVE, "" => GetFMUstate, SetFMUstate, FreeFMUstate, SerializedFMUstateSize, SerializeFMUstate, DeSerializeFMUstate;
+    READABLE, "not provided (providesDirectionalDerivative=false)" => GetDirectionalDerivative;
+    INST | INIT | DONE, "not supported (canInterpolateInputs=false)" => SetRealInputDerivatives;
+    DONE | FAIL | CANC | TERM | ERR, "not supported (maxOutputDerivativeOrder=0)" => GetRealOutputDerivatives;
+    DONE, "only in StepComplete (after fmi2ExitInitializationMode, before fmi2Terminate)" => DoStep;
+    0, "there is never a step in progress: fmi2DoStep is synchronous (canRunAsynchronuously=false)" => CancelStep;
+    STATUS, "only after fmi2DoStep" => GetStatus, GetRealStatus, GetIntegerStatus, GetBooleanStatus, GetStringStatus;
+    0, "Model Exchange is not supported by this Co-Simulation FMU" =>
+        EnterEventMode, NewDiscreteStates, EnterContinuousTimeMode, CompletedIntegratorStep, SetTime,
+        SetContinuousStates, GetDerivatives, GetEventIndicators, GetContinuousStates, GetNominalsOfContinuousStates;
 }
-
-/// THE table of allowed states, indexed by `Call as usize`.
-pub static CALL_TABLE: [CallRule<Call>; 44] = [
-    rule!(GetTypesPlatform, ALIVE | FATAL, "needs no instance"),
-    rule!(GetVersion, ALIVE | FATAL, "needs no instance"),
-    rule!(SetDebugLogging, ALIVE, ""),
-    rule!(Instantiate, 0, "creates an instance"),
-    rule!(FreeInstance, ALIVE | FATAL, "always allowed (also after fmi2Fatal, so memory is not leaked)"),
-    rule!(SetupExperiment, INST, "only before fmi2EnterInitializationMode"),
-    rule!(EnterInitializationMode, INST, "only once after fmi2Instantiate or fmi2Reset"),
-    rule!(ExitInitializationMode, INIT, "only in initialization mode"),
-    rule!(Terminate, DONE | FAIL | CANC, "only after initialization"),
-    rule!(Reset, ALIVE, ""),
-    rule!(GetReal, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(GetInteger, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(GetBoolean, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(GetString, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(SetReal, WRITABLE, "parameters before fmi2ExitInitializationMode, inputs until the end"),
-    rule!(SetInteger, WRITABLE, "parameters before fmi2ExitInitializationMode"),
-    rule!(SetBoolean, WRITABLE, "parameters before fmi2ExitInitializationMode"),
-    rule!(SetString, WRITABLE, "parameters before fmi2ExitInitializationMode"),
-    rule!(GetFMUstate, ALIVE, ""),
-    rule!(SetFMUstate, ALIVE, ""),
-    rule!(FreeFMUstate, ALIVE, ""),
-    rule!(SerializedFMUstateSize, ALIVE, ""),
-    rule!(SerializeFMUstate, ALIVE, ""),
-    rule!(DeSerializeFMUstate, ALIVE, ""),
-    rule!(GetDirectionalDerivative, READABLE, "not provided (providesDirectionalDerivative=false)"),
-    rule!(SetRealInputDerivatives, INST | INIT | DONE, "not supported (canInterpolateInputs=false)"),
-    rule!(GetRealOutputDerivatives, DONE | FAIL | CANC | TERM | ERR, "not supported (maxOutputDerivativeOrder=0)"),
-    rule!(DoStep, DONE, "only in StepComplete (after fmi2ExitInitializationMode, before fmi2Terminate)"),
-    rule!(CancelStep, 0, "there is never a step in progress: fmi2DoStep is synchronous (canRunAsynchronuously=false)"),
-    rule!(GetStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetRealStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetIntegerStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetBooleanStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetStringStatus, STATUS, "only after fmi2DoStep"),
-    rule!(EnterEventMode, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(NewDiscreteStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(EnterContinuousTimeMode, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(CompletedIntegratorStep, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(SetTime, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(SetContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetDerivatives, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetEventIndicators, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetNominalsOfContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-];
 
 impl CallTable for Call {
     fn rule(self) -> &'static CallRule<Call> {

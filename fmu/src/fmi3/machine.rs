@@ -5,7 +5,7 @@
 //! ([`state_name`]): `StepComplete` is FMI 3.0's Step Mode, `StepFailed` is Step Mode after a
 //! step that asked the importer to terminate (`terminateSimulation`).
 
-use crate::machine::{call_rule, CallRule, CallTable, State};
+use crate::machine::{call_table, CallRule, CallTable, State};
 
 const INST: u16 = State::Instantiated.bit();
 const INIT: u16 = State::InitializationMode.bit();
@@ -22,176 +22,53 @@ const READABLE: u16 = INIT | STEP | STOP | TERM | ERR;
 /// States in which values can be written (which variables: see `Instance::set_*`).
 const WRITABLE: u16 = INST | INIT | STEP;
 
-/// An FMI 3.0 function.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(missing_docs)]
-pub enum Call {
-    GetVersion,
-    SetDebugLogging,
-    InstantiateModelExchange,
-    InstantiateCoSimulation,
-    InstantiateScheduledExecution,
-    FreeInstance,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    EnterEventMode,
-    Terminate,
-    Reset,
-    GetFloat32,
-    GetFloat64,
-    GetInt8,
-    GetUInt8,
-    GetInt16,
-    GetUInt16,
-    GetInt32,
-    GetUInt32,
-    GetInt64,
-    GetUInt64,
-    GetBoolean,
-    GetString,
-    GetBinary,
-    GetClock,
-    SetFloat32,
-    SetFloat64,
-    SetInt8,
-    SetUInt8,
-    SetInt16,
-    SetUInt16,
-    SetInt32,
-    SetUInt32,
-    SetInt64,
-    SetUInt64,
-    SetBoolean,
-    SetString,
-    SetBinary,
-    SetClock,
-    GetNumberOfVariableDependencies,
-    GetVariableDependencies,
-    GetFMUState,
-    SetFMUState,
-    FreeFMUState,
-    SerializedFMUStateSize,
-    SerializeFMUState,
-    DeserializeFMUState,
-    GetDirectionalDerivative,
-    GetAdjointDerivative,
-    EnterConfigurationMode,
-    ExitConfigurationMode,
-    GetIntervalDecimal,
-    GetIntervalFraction,
-    GetShiftDecimal,
-    GetShiftFraction,
-    SetIntervalDecimal,
-    SetIntervalFraction,
-    SetShiftDecimal,
-    SetShiftFraction,
-    EvaluateDiscreteStates,
-    UpdateDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetContinuousStateDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominalsOfContinuousStates,
-    GetNumberOfEventIndicators,
-    GetNumberOfContinuousStates,
-    EnterStepMode,
-    GetOutputDerivatives,
-    DoStep,
-    ActivateModelPartition,
-}
-
-macro_rules! rule {
-    ($($row:tt)*) => {
-        call_rule!("fmi3", $($row)*)
-    };
-}
-
 const NO_TYPE: &str = "";
 const NO_EVENT_MODE: &str = "this FMU has no Event Mode (hasEventMode=false)";
 const NO_CLOCKS: &str = "this FMU has no clocks";
 const NO_ME: &str = "Model Exchange is not supported by this Co-Simulation FMU";
 
-/// THE table of allowed states, indexed by `Call as usize`.
-pub static CALL_TABLE: [CallRule<Call>; 75] = [
-    rule!(GetVersion, ALIVE | FATAL, "needs no instance"),
-    rule!(SetDebugLogging, ALIVE, ""),
-    rule!(InstantiateModelExchange, 0, NO_ME),
-    rule!(InstantiateCoSimulation, 0, "creates an instance"),
-    rule!(InstantiateScheduledExecution, 0, "Scheduled Execution is not supported by this Co-Simulation FMU"),
-    rule!(FreeInstance, ALIVE | FATAL, "always allowed (also after fmi3Fatal, so memory is not leaked)"),
-    rule!(EnterInitializationMode, INST, "only once after fmi3InstantiateCoSimulation or fmi3Reset"),
-    rule!(ExitInitializationMode, INIT, "only in initialization mode"),
-    rule!(EnterEventMode, 0, NO_EVENT_MODE),
-    rule!(Terminate, STEP | STOP, "only in Step Mode (after fmi3ExitInitializationMode)"),
-    rule!(Reset, ALIVE, ""),
-    rule!(GetFloat32, READABLE, NO_TYPE),
-    rule!(GetFloat64, READABLE, "values exist from fmi3EnterInitializationMode on"),
-    rule!(GetInt8, READABLE, NO_TYPE),
-    rule!(GetUInt8, READABLE, NO_TYPE),
-    rule!(GetInt16, READABLE, NO_TYPE),
-    rule!(GetUInt16, READABLE, NO_TYPE),
-    rule!(GetInt32, READABLE, "values exist from fmi3EnterInitializationMode on"),
-    rule!(GetUInt32, READABLE, NO_TYPE),
-    rule!(GetInt64, READABLE, NO_TYPE),
-    rule!(GetUInt64, READABLE, NO_TYPE),
-    rule!(GetBoolean, READABLE, "values exist from fmi3EnterInitializationMode on"),
-    rule!(GetString, READABLE, "values exist from fmi3EnterInitializationMode on"),
-    rule!(GetBinary, READABLE, NO_TYPE),
-    rule!(GetClock, 0, NO_CLOCKS),
-    rule!(SetFloat32, WRITABLE, NO_TYPE),
-    rule!(SetFloat64, WRITABLE, "parameters before fmi3ExitInitializationMode, inputs until the end"),
-    rule!(SetInt8, WRITABLE, NO_TYPE),
-    rule!(SetUInt8, WRITABLE, NO_TYPE),
-    rule!(SetInt16, WRITABLE, NO_TYPE),
-    rule!(SetUInt16, WRITABLE, NO_TYPE),
-    rule!(SetInt32, WRITABLE, "parameters before fmi3ExitInitializationMode"),
-    rule!(SetUInt32, WRITABLE, NO_TYPE),
-    rule!(SetInt64, WRITABLE, NO_TYPE),
-    rule!(SetUInt64, WRITABLE, NO_TYPE),
-    rule!(SetBoolean, WRITABLE, "parameters before fmi3ExitInitializationMode"),
-    rule!(SetString, WRITABLE, "parameters before fmi3ExitInitializationMode"),
-    rule!(SetBinary, WRITABLE, NO_TYPE),
-    rule!(SetClock, 0, NO_CLOCKS),
-    rule!(GetNumberOfVariableDependencies, 0, "not provided (providesPerElementDependencies=false)"),
-    rule!(GetVariableDependencies, 0, "not provided (providesPerElementDependencies=false)"),
-    rule!(GetFMUState, ALIVE, ""),
-    rule!(SetFMUState, ALIVE, ""),
-    rule!(FreeFMUState, ALIVE, ""),
-    rule!(SerializedFMUStateSize, ALIVE, ""),
-    rule!(SerializeFMUState, ALIVE, ""),
-    rule!(DeserializeFMUState, ALIVE, ""),
-    rule!(GetDirectionalDerivative, 0, "not provided (providesDirectionalDerivatives=false)"),
-    rule!(GetAdjointDerivative, 0, "not provided (providesAdjointDerivatives=false)"),
-    rule!(EnterConfigurationMode, 0, "this FMU has no structural parameters"),
-    rule!(ExitConfigurationMode, 0, "this FMU has no structural parameters"),
-    rule!(GetIntervalDecimal, 0, NO_CLOCKS),
-    rule!(GetIntervalFraction, 0, NO_CLOCKS),
-    rule!(GetShiftDecimal, 0, NO_CLOCKS),
-    rule!(GetShiftFraction, 0, NO_CLOCKS),
-    rule!(SetIntervalDecimal, 0, NO_CLOCKS),
-    rule!(SetIntervalFraction, 0, NO_CLOCKS),
-    rule!(SetShiftDecimal, 0, NO_CLOCKS),
-    rule!(SetShiftFraction, 0, NO_CLOCKS),
-    rule!(EvaluateDiscreteStates, 0, NO_EVENT_MODE),
-    rule!(UpdateDiscreteStates, 0, NO_EVENT_MODE),
-    rule!(EnterContinuousTimeMode, 0, NO_ME),
-    rule!(CompletedIntegratorStep, 0, NO_ME),
-    rule!(SetTime, 0, NO_ME),
-    rule!(SetContinuousStates, 0, NO_ME),
-    rule!(GetContinuousStateDerivatives, 0, NO_ME),
-    rule!(GetEventIndicators, 0, NO_ME),
-    rule!(GetContinuousStates, 0, NO_ME),
-    rule!(GetNominalsOfContinuousStates, 0, NO_ME),
-    rule!(GetNumberOfEventIndicators, 0, NO_ME),
-    rule!(GetNumberOfContinuousStates, 0, NO_ME),
-    rule!(EnterStepMode, 0, "only from Event Mode, which this FMU does not have (hasEventMode=false): fmi3ExitInitializationMode enters Step Mode"),
-    rule!(GetOutputDerivatives, 0, "not supported (maxOutputDerivativeOrder=0)"),
-    rule!(DoStep, STEP, "only in Step Mode (after fmi3ExitInitializationMode, before fmi3Terminate, not after terminateSimulation)"),
-    rule!(ActivateModelPartition, 0, "Scheduled Execution is not supported by this Co-Simulation FMU"),
-];
+const VALUES: &str = "values exist from fmi3EnterInitializationMode on";
+const PARAMETERS: &str = "parameters before fmi3ExitInitializationMode";
+
+call_table! {
+    /// An FMI 3.0 function.
+    "fmi3";
+    ALIVE | FATAL, "needs no instance" => GetVersion;
+    ALIVE, "" => SetDebugLogging;
+    0, NO_ME => InstantiateModelExchange;
+    0, "creates an instance" => InstantiateCoSimulation;
+    0, "Scheduled Execution is not supported by this Co-Simulation FMU" => InstantiateScheduledExecution;
+    ALIVE | FATAL, "always allowed (also after fmi3Fatal, so memory is not leaked)" => FreeInstance;
+    INST, "only once after fmi3InstantiateCoSimulation or fmi3Reset" => EnterInitializationMode;
+    INIT, "only in initialization mode" => ExitInitializationMode;
+    0, NO_EVENT_MODE => EnterEventMode;
+    STEP | STOP, "only in Step Mode (after fmi3ExitInitializationMode)" => Terminate;
+    ALIVE, "" => Reset;
+    READABLE, VALUES => GetFloat64, GetInt32, GetBoolean, GetString;
+    READABLE, NO_TYPE => GetFloat32, GetInt8, GetUInt8, GetInt16, GetUInt16, GetUInt32, GetInt64, GetUInt64, GetBinary;
+    WRITABLE, "parameters before fmi3ExitInitializationMode, inputs until the end" => SetFloat64;
+    WRITABLE, PARAMETERS => SetInt32, SetBoolean, SetString;
+    WRITABLE, NO_TYPE => SetFloat32, SetInt8, SetUInt8, SetInt16, SetUInt16, SetUInt32, SetInt64, SetUInt64, SetBinary;
+    0, "not provided (providesPerElementDependencies=false)" => GetNumberOfVariableDependencies, GetVariableDependencies;
+    ALIVE, "" => GetFMUState, SetFMUState, FreeFMUState, SerializedFMUStateSize, SerializeFMUState, DeserializeFMUState;
+    0, "not provided (providesDirectionalDerivatives=false)" => GetDirectionalDerivative;
+    0, "not provided (providesAdjointDerivatives=false)" => GetAdjointDerivative;
+    0, "this FMU has no structural parameters" => EnterConfigurationMode, ExitConfigurationMode;
+    0, NO_CLOCKS =>
+        GetClock, SetClock, GetIntervalDecimal, GetIntervalFraction, GetShiftDecimal, GetShiftFraction,
+        SetIntervalDecimal, SetIntervalFraction, SetShiftDecimal, SetShiftFraction;
+    0, NO_EVENT_MODE => EvaluateDiscreteStates, UpdateDiscreteStates;
+    0, NO_ME =>
+        EnterContinuousTimeMode, CompletedIntegratorStep, SetTime, SetContinuousStates,
+        GetContinuousStateDerivatives, GetEventIndicators, GetContinuousStates, GetNominalsOfContinuousStates,
+        GetNumberOfEventIndicators, GetNumberOfContinuousStates;
+    0, "only from Event Mode, which this FMU does not have (hasEventMode=false): fmi3ExitInitializationMode enters Step Mode" =>
+        EnterStepMode;
+    0, "not supported (maxOutputDerivativeOrder=0)" => GetOutputDerivatives;
+    STEP, "only in Step Mode (after fmi3ExitInitializationMode, before fmi3Terminate, not after terminateSimulation)" =>
+        DoStep;
+    0, "Scheduled Execution is not supported by this Co-Simulation FMU" => ActivateModelPartition;
+}
 
 impl CallTable for Call {
     fn rule(self) -> &'static CallRule<Call> {
