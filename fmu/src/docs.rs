@@ -8,6 +8,16 @@ use crate::model_description::{
 use crate::variables::{Causality, Start, VARIABLES};
 use std::fmt::Write as _;
 
+/// "Default experiment: start 0.0 s, stop 20.0 s, step 0.001 s" (both documentation pages).
+pub(crate) fn default_experiment() -> String {
+    format!(
+        "Default experiment: start {} s, stop {} s, step {} s",
+        fmt_f64(DEFAULT_START_TIME),
+        fmt_f64(DEFAULT_STOP_TIME),
+        fmt_f64(DEFAULT_STEP_SIZE)
+    )
+}
+
 /// The style sheet of both documentation pages.
 pub(crate) const STYLE: &str = "<style>
 body { font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }
@@ -71,7 +81,7 @@ from a step-down instead of falling. Swing phases are integrated by DOP853 (tole
 heel strikes and falls are located on the dense output and impacts are plastic. The FMU is a thin adapter over
 <code>biped_core::Simulation</code>: what it computes is bit-identical to the native library for the same parameters
 and communication steps.</p>
-<p>Default experiment: start {start} s, stop {stop} s, step {step} s. The walker starts on its nominal limit
+<p>{experiment}. The walker starts on its nominal limit
 cycle just after a heel strike at the start time. Communication steps may vary
 (<code>canHandleVariableCommunicationStepSize</code>); each <code>fmi2DoStep</code> must start at the FMU's time within
 1e-9·max(1, |t|) s and have a step &gt; 0 (and end before the stop time if one was set).</p>
@@ -142,9 +152,7 @@ parameters.</p>
 "#,
         guid = guid(),
         version = env!("CARGO_PKG_VERSION"),
-        start = fmt_f64(DEFAULT_START_TIME),
-        stop = fmt_f64(DEFAULT_STOP_TIME),
-        step = fmt_f64(DEFAULT_STEP_SIZE),
+        experiment = default_experiment(),
     );
     variables_table(&mut o, Causality::Parameter);
     o.push_str("<h2>Inputs</h2>\n");

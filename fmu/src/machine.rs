@@ -61,21 +61,27 @@ impl State {
     }
 }
 
-const INST: u16 = State::Instantiated.bit();
-const INIT: u16 = State::InitializationMode.bit();
-const DONE: u16 = State::StepComplete.bit();
-const FAIL: u16 = State::StepFailed.bit();
-const CANC: u16 = State::StepCanceled.bit();
-const TERM: u16 = State::Terminated.bit();
-const ERR: u16 = State::Error.bit();
-const FATAL: u16 = State::Fatal.bit();
+/// The states' bits, for both versions' tables.
+pub(crate) mod bits {
+    use super::State;
+
+    pub const INST: u16 = State::Instantiated.bit();
+    pub const INIT: u16 = State::InitializationMode.bit();
+    pub const DONE: u16 = State::StepComplete.bit();
+    pub const FAIL: u16 = State::StepFailed.bit();
+    pub const CANC: u16 = State::StepCanceled.bit();
+    pub const TERM: u16 = State::Terminated.bit();
+    pub const ERR: u16 = State::Error.bit();
+    pub const FATAL: u16 = State::Fatal.bit();
+    /// States in which values can be written (which variables: see `Instance::set_*`).
+    pub const WRITABLE: u16 = INST | INIT | DONE;
+}
+use bits::*;
 
 /// Every state but Fatal.
 const ALIVE: u16 = INST | INIT | DONE | FAIL | CANC | TERM | ERR;
 /// States in which values can be read.
 const READABLE: u16 = INIT | DONE | FAIL | CANC | TERM | ERR;
-/// States in which values can be written (which variables: see `Instance::set_*`).
-const WRITABLE: u16 = INST | INIT | DONE;
 /// States in which the status functions answer.
 const STATUS: u16 = DONE | FAIL | CANC | TERM;
 

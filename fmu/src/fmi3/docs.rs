@@ -6,9 +6,7 @@ use super::model_description::{instantiation_token, TIME_VR};
 use super::names::fmi3_wording;
 use crate::docs::{variables_table, STYLE};
 use crate::logging::CATEGORIES;
-use crate::model_description::{
-    fmt_f64, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
-};
+use crate::model_description::{xml_escape, MODEL_IDENTIFIER};
 use crate::variables::Causality;
 use std::fmt::Write as _;
 
@@ -29,7 +27,7 @@ pub fn documentation_html() -> String {
 hip controller and a tabular Sarsa(λ) learning controller that adds a set-point pulse after each heel strike.
 The FMI 2.0 and FMI 3.0 interfaces are generated from one variable table and share one implementation over
 <code>biped_core::Simulation</code>: for the same parameters and communication points both give bit-identical values.
-Default experiment: start {start} s, stop {stop} s, step {step} s.</p>
+{experiment}.</p>
 
 <h2>FMI 3.0 specifics</h2>
 <ul>
@@ -55,9 +53,7 @@ FMI 2.0 FMU, another token), garbage or truncated bytes make <code>fmi3Deseriali
 "#,
         token = instantiation_token(),
         version = env!("CARGO_PKG_VERSION"),
-        start = fmt_f64(DEFAULT_START_TIME),
-        stop = fmt_f64(DEFAULT_STOP_TIME),
-        step = fmt_f64(DEFAULT_STEP_SIZE),
+        experiment = crate::docs::default_experiment(),
     );
     o.push_str(
         "<h2>Parameters</h2>\n<p>Types in the tables are the FMI 2.0 names: Real is Float64, Integer is Int32.</p>\n",

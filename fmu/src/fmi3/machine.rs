@@ -7,20 +7,13 @@
 
 use crate::machine::{call_table, CallRule, CallTable, State};
 
-const INST: u16 = State::Instantiated.bit();
-const INIT: u16 = State::InitializationMode.bit();
-const STEP: u16 = State::StepComplete.bit();
-const STOP: u16 = State::StepFailed.bit();
-const TERM: u16 = State::Terminated.bit();
-const ERR: u16 = State::Error.bit();
-const FATAL: u16 = State::Fatal.bit();
+// FMI 3.0's Step Mode is the shared StepComplete; StepFailed is Step Mode after terminateSimulation.
+use crate::machine::bits::{DONE as STEP, ERR, FAIL as STOP, FATAL, INIT, INST, TERM, WRITABLE};
 
 /// Every state but Fatal (StepCanceled is never reached: FMI 3.0 has no asynchronous steps).
 const ALIVE: u16 = INST | INIT | STEP | STOP | TERM | ERR;
 /// States in which values can be read.
 const READABLE: u16 = INIT | STEP | STOP | TERM | ERR;
-/// States in which values can be written (which variables: see `Instance::set_*`).
-const WRITABLE: u16 = INST | INIT | STEP;
 
 const NO_TYPE: &str = "";
 const NO_EVENT_MODE: &str = "this FMU has no Event Mode (hasEventMode=false)";
