@@ -41,12 +41,19 @@ fn bound(v: &Variable, x: f64) -> String {
     }
 }
 
-/// The ` unit`, ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
+/// The ` unit`, ` min` and ` max` attributes of an FMI 2.0 variable.
 pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
     let mut attrs = String::new();
     if let Some(u) = v.unit() {
         let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
     }
+    attrs.push_str(&range_attributes(v));
+    attrs
+}
+
+/// The ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
+pub(crate) fn range_attributes(v: &Variable) -> String {
+    let mut attrs = String::new();
     if let Some(m) = v.min() {
         let _ = write!(attrs, " min=\"{}\"", bound(v, m));
     }
@@ -127,12 +134,14 @@ fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
 /// descriptions worded by `describe`) and the default experiment. `file` is the committed copy's
 /// name, `attributes` are `fmiVersion`, `modelName` and the identity (`guid` or
 /// `instantiationToken`), `trailing` the attributes after the shared ones (with a leading space),
-/// `cosimulation` the capabilities.
+/// `cosimulation` the capabilities, `type_definitions` what follows the unit definitions (FMI 3.0's
+/// declared types; empty for FMI 2.0).
 pub(crate) fn opening(
     file: &str,
     attributes: &str,
     trailing: &str,
     cosimulation: &str,
+    type_definitions: &str,
     describe: impl Fn(&str) -> String,
 ) -> String {
     let mut out = String::with_capacity(24 * 1024);
@@ -161,6 +170,7 @@ pub(crate) fn opening(
         cosimulation
     );
     unit_definitions(&mut out);
+    out.push_str(type_definitions);
     log_categories(&mut out, describe);
     let _ = writeln!(
         out,
@@ -183,7 +193,7 @@ fn render(guid: &str, defaults: &SimConfig) -> String {
     let values = Values { config: defaults.clone(), ..Values::default() };
     let attributes = format!("fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\"");
     let mut out =
-        opening("BipedWalker.xml", &attributes, " numberOfEventIndicators=\"0\"", COSIMULATION, str::to_string);
+        opening("BipedWalker.xml", &attributes, " numberOfEventIndicators=\"0\"", COSIMULATION, "", str::to_string);
     out.push_str("  <ModelVariables>\n");
     for (i, v) in VARIABLES.iter().enumerate() {
         let _ = writeln!(out, "    <!-- index {} -->", i + 1);
