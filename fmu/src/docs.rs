@@ -1,12 +1,22 @@
 //! `documentation/index.html` of the FMU, generated from the same tables as the model description.
 
 use crate::logging::CATEGORIES;
-use crate::machine::{state_names, CALL_TABLE};
+use crate::machine::{table_rows, CallRule, CallTable, CALL_TABLE};
 use crate::model_description::{
     fmt_f64, guid, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
 };
 use crate::variables::{Causality, Start, VARIABLES};
 use std::fmt::Write as _;
+
+/// "Default experiment: start 0.0 s, stop 20.0 s, step 0.001 s" (both documentation pages).
+pub(crate) fn default_experiment() -> String {
+    format!(
+        "Default experiment: start {} s, stop {} s, step {} s",
+        fmt_f64(DEFAULT_START_TIME),
+        fmt_f64(DEFAULT_STOP_TIME),
+        fmt_f64(DEFAULT_STEP_SIZE)
+    )
+}
 
 /// The style sheet of both documentation pages.
 pub(crate) const STYLE: &str = "<style>
@@ -32,7 +42,7 @@ pub(crate) fn variables_table(out: &mut String, causality: Causality) {
         "<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>\n",
     );
     for v in VARIABLES.iter().filter(|v| v.causality == causality) {
-        let range = if v.min.is_some() || v.max.is_some() { v.range_text() } else { String::new() };
+        let range = if v.min().is_some() || v.max().is_some() { v.range_text() } else { String::new() };
         let _ = writeln!(
             out,
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
@@ -40,10 +50,10 @@ pub(crate) fn variables_table(out: &mut String, causality: Causality) {
             v.vr,
             v.var_type().xml(),
             v.variability.xml(),
-            v.unit.unwrap_or(""),
+            v.unit().unwrap_or(""),
             xml_escape(&start_text(v.start())),
             range,
-            xml_escape(v.description)
+            xml_escape(&v.description())
         );
     }
     out.push_str("</table>\n");
@@ -71,7 +81,7 @@ from a step-down instead of falling. Swing phases are integrated by DOP853 (tole
 heel strikes and falls are located on the dense output and impacts are plastic. The FMU is a thin adapter over
 <code>biped_core::Simulation</code>: what it computes is bit-identical to the native library for the same parameters
 and communication steps.</p>
-<p>Default experiment: start {start} s, stop {stop} s, step {step} s. The walker starts on its nominal limit
+<p>{experiment}. The walker starts on its nominal limit
 cycle just after a heel strike at the start time. Communication steps may vary
 (<code>canHandleVariableCommunicationStepSize</code>); each <code>fmi2DoStep</code> must start at the FMU's time within
 1e-9·max(1, |t|) s and have a step &gt; 0 (and end before the stop time if one was set).</p>
@@ -142,9 +152,7 @@ parameters.</p>
 "#,
         guid = guid(),
         version = env!("CARGO_PKG_VERSION"),
-        start = fmt_f64(DEFAULT_START_TIME),
-        stop = fmt_f64(DEFAULT_STOP_TIME),
-        step = fmt_f64(DEFAULT_STEP_SIZE),
+        experiment = default_experiment(),
     );
     variables_table(&mut o, Causality::Parameter);
     o.push_str("<h2>Inputs</h2>\n");
@@ -187,12 +195,14 @@ Many instances can live in one process and in several threads (there is no globa
 <table><tr><th>function</th><th>allowed in</th><th>note</th></tr>
 "#,
     );
-    for r in &CALL_TABLE {
-        let states = state_names(r.allowed);
-        let states = if states.is_empty() { "never".to_string() } else { states.join(", ") };
-        let _ =
-            writeln!(o, "<tr><td><code>{}</code></td><td>{states}</td><td>{}</td></tr>", r.name, xml_escape(r.note));
+    call_table(&mut o, &CALL_TABLE);
+    o
+}
+
+/// The rows of a call table and the end of the page (shared by both versions' documentation).
+pub(crate) fn call_table<C: CallTable>(o: &mut String, table: &[CallRule<C>]) {
+    for (name, states, note) in table_rows(table) {
+        let _ = writeln!(o, "<tr><td><code>{name}</code></td><td>{states}</td><td>{}</td></tr>", xml_escape(note));
     }
     o.push_str("</table>\n</body></html>\n");
-    o
 }

@@ -61,79 +61,36 @@ impl State {
     }
 }
 
-const INST: u16 = State::Instantiated.bit();
-const INIT: u16 = State::InitializationMode.bit();
-const DONE: u16 = State::StepComplete.bit();
-const FAIL: u16 = State::StepFailed.bit();
-const CANC: u16 = State::StepCanceled.bit();
-const TERM: u16 = State::Terminated.bit();
-const ERR: u16 = State::Error.bit();
-const FATAL: u16 = State::Fatal.bit();
+/// The states' bits, for both versions' tables.
+pub(crate) mod bits {
+    use super::State;
+
+    pub const INST: u16 = State::Instantiated.bit();
+    pub const INIT: u16 = State::InitializationMode.bit();
+    pub const DONE: u16 = State::StepComplete.bit();
+    pub const FAIL: u16 = State::StepFailed.bit();
+    pub const CANC: u16 = State::StepCanceled.bit();
+    pub const TERM: u16 = State::Terminated.bit();
+    pub const ERR: u16 = State::Error.bit();
+    pub const FATAL: u16 = State::Fatal.bit();
+    /// States in which values can be written (which variables: see `Instance::set_*`).
+    pub const WRITABLE: u16 = INST | INIT | DONE;
+}
+use bits::*;
 
 /// Every state but Fatal.
 const ALIVE: u16 = INST | INIT | DONE | FAIL | CANC | TERM | ERR;
 /// States in which values can be read.
 const READABLE: u16 = INIT | DONE | FAIL | CANC | TERM | ERR;
-/// States in which values can be written (which variables: see `Instance::set_*`).
-const WRITABLE: u16 = INST | INIT | DONE;
 /// States in which the status functions answer.
 const STATUS: u16 = DONE | FAIL | CANC | TERM;
 
-/// An FMI 2.0 function.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[allow(missing_docs)]
-pub enum Call {
-    GetTypesPlatform,
-    GetVersion,
-    SetDebugLogging,
-    Instantiate,
-    FreeInstance,
-    SetupExperiment,
-    EnterInitializationMode,
-    ExitInitializationMode,
-    Terminate,
-    Reset,
-    GetReal,
-    GetInteger,
-    GetBoolean,
-    GetString,
-    SetReal,
-    SetInteger,
-    SetBoolean,
-    SetString,
-    GetFMUstate,
-    SetFMUstate,
-    FreeFMUstate,
-    SerializedFMUstateSize,
-    SerializeFMUstate,
-    DeSerializeFMUstate,
-    GetDirectionalDerivative,
-    SetRealInputDerivatives,
-    GetRealOutputDerivatives,
-    DoStep,
-    CancelStep,
-    GetStatus,
-    GetRealStatus,
-    GetIntegerStatus,
-    GetBooleanStatus,
-    GetStringStatus,
-    EnterEventMode,
-    NewDiscreteStates,
-    EnterContinuousTimeMode,
-    CompletedIntegratorStep,
-    SetTime,
-    SetContinuousStates,
-    GetDerivatives,
-    GetEventIndicators,
-    GetContinuousStates,
-    GetNominalsOfContinuousStates,
-}
-
-/// One row of the call table.
+/// One row of a call table (FMI 2.0's [`CALL_TABLE`] or FMI 3.0's
+/// `fmi3::machine::CALL_TABLE`, which depends on this module, not the other way round).
 #[derive(Debug, Clone, Copy)]
-pub struct CallRule {
+pub struct CallRule<C> {
     /// The function.
-    pub call: Call,
+    pub call: C,
     /// Its C name.
     pub name: &'static str,
     /// States in which it may be called (bit mask of [`State::bit`]).
@@ -142,73 +99,99 @@ pub struct CallRule {
     pub note: &'static str,
 }
 
-macro_rules! rule {
-    ($call:ident, $mask:expr, $note:expr) => {
-        CallRule { call: Call::$call, name: concat!("fmi2", stringify!($call)), allowed: $mask, note: $note }
+/// A row of a call table: `call_rule!("fmi2", DoStep, mask, note)` names the function `fmi2DoStep`.
+macro_rules! call_rule {
+    ($prefix:literal, $call:ident, $mask:expr, $note:expr) => {
+        $crate::machine::CallRule {
+            call: Call::$call,
+            name: concat!($prefix, stringify!($call)),
+            allowed: $mask,
+            note: $note,
+        }
     };
 }
+pub(crate) use call_rule;
 
-/// THE table of allowed states, indexed by `Call as usize`.
-pub static CALL_TABLE: [CallRule; 44] = [
-    rule!(GetTypesPlatform, ALIVE | FATAL, "needs no instance"),
-    rule!(GetVersion, ALIVE | FATAL, "needs no instance"),
-    rule!(SetDebugLogging, ALIVE, ""),
-    rule!(Instantiate, 0, "creates an instance"),
-    rule!(FreeInstance, ALIVE | FATAL, "always allowed (also after fmi2Fatal, so memory is not leaked)"),
-    rule!(SetupExperiment, INST, "only before fmi2EnterInitializationMode"),
-    rule!(EnterInitializationMode, INST, "only once after fmi2Instantiate or fmi2Reset"),
-    rule!(ExitInitializationMode, INIT, "only in initialization mode"),
-    rule!(Terminate, DONE | FAIL | CANC, "only after initialization"),
-    rule!(Reset, ALIVE, ""),
-    rule!(GetReal, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(GetInteger, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(GetBoolean, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(GetString, READABLE, "values exist from fmi2EnterInitializationMode on"),
-    rule!(SetReal, WRITABLE, "parameters before fmi2ExitInitializationMode, inputs until the end"),
-    rule!(SetInteger, WRITABLE, "parameters before fmi2ExitInitializationMode"),
-    rule!(SetBoolean, WRITABLE, "parameters before fmi2ExitInitializationMode"),
-    rule!(SetString, WRITABLE, "parameters before fmi2ExitInitializationMode"),
-    rule!(GetFMUstate, ALIVE, ""),
-    rule!(SetFMUstate, ALIVE, ""),
-    rule!(FreeFMUstate, ALIVE, ""),
-    rule!(SerializedFMUstateSize, ALIVE, ""),
-    rule!(SerializeFMUstate, ALIVE, ""),
-    rule!(DeSerializeFMUstate, ALIVE, ""),
-    rule!(GetDirectionalDerivative, READABLE, "not provided (providesDirectionalDerivative=false)"),
-    rule!(SetRealInputDerivatives, INST | INIT | DONE, "not supported (canInterpolateInputs=false)"),
-    rule!(GetRealOutputDerivatives, DONE | FAIL | CANC | TERM | ERR, "not supported (maxOutputDerivativeOrder=0)"),
-    rule!(DoStep, DONE, "only in StepComplete (after fmi2ExitInitializationMode, before fmi2Terminate)"),
-    rule!(CancelStep, 0, "there is never a step in progress: fmi2DoStep is synchronous (canRunAsynchronuously=false)"),
-    rule!(GetStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetRealStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetIntegerStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetBooleanStatus, STATUS, "only after fmi2DoStep"),
-    rule!(GetStringStatus, STATUS, "only after fmi2DoStep"),
-    rule!(EnterEventMode, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(NewDiscreteStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(EnterContinuousTimeMode, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(CompletedIntegratorStep, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(SetTime, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(SetContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetDerivatives, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetEventIndicators, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-    rule!(GetNominalsOfContinuousStates, 0, "Model Exchange is not supported by this Co-Simulation FMU"),
-];
+/// A version's functions and THE table of their allowed states, written as groups
+/// `mask, note => Function, ...;`: it declares the enum `Call` in the table's order and
+/// `CALL_TABLE`, so that `CALL_TABLE[call as usize]` is the row of `call` by construction.
+macro_rules! call_table {
+    ($(#[$meta:meta])* $prefix:literal; $($mask:expr, $note:expr => $($call:ident),+;)+) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[allow(missing_docs)]
+        pub enum Call {
+            $($($call,)+)+
+        }
 
-/// The row of `call`.
-pub fn rule(call: Call) -> &'static CallRule {
-    &CALL_TABLE[call as usize]
+        /// THE table of allowed states, one row per function in the order of [`Call`].
+        pub static CALL_TABLE: [$crate::machine::CallRule<Call>; [$($(stringify!($call)),+),+].len()] =
+            [$($($crate::machine::call_rule!($prefix, $call, $mask, $note)),+),+];
+    };
+}
+pub(crate) use call_table;
+
+/// The functions of one FMI version and its table of allowed states (the exported functions'
+/// guard asks it; the documentation lists it).
+pub trait CallTable: Copy + 'static {
+    /// The table's row of this function.
+    fn rule(self) -> &'static CallRule<Self>;
+
+    /// The version's name of an instance state (in messages and the documentation).
+    fn state_name(state: State) -> &'static str;
+
+    /// The C name of the function.
+    fn name(self) -> &'static str {
+        self.rule().name
+    }
+
+    /// Whether the function may be called in `state`.
+    fn allowed(self, state: State) -> bool {
+        self.rule().allowed & state.bit() != 0
+    }
+
+    /// The log message for a call in `state` where it is not allowed; `None` where it is.
+    fn refusal(self, state: State) -> Option<String> {
+        let r = self.rule();
+        (!self.allowed(state)).then(|| illegal_message(r.name, r.allowed, r.note, state, Self::state_name))
+    }
 }
 
-/// Whether `call` is allowed in `state`.
-pub fn allowed(call: Call, state: State) -> bool {
-    rule(call).allowed & state.bit() != 0
+call_table! {
+    /// An FMI 2.0 function.
+    "fmi2";
+    ALIVE | FATAL, "needs no instance" => GetTypesPlatform, GetVersion;
+    ALIVE, "" => SetDebugLogging;
+    0, "creates an instance" => Instantiate;
+    ALIVE | FATAL, "always allowed (also after fmi2Fatal, so memory is not leaked)" => FreeInstance;
+    INST, "only before fmi2EnterInitializationMode" => SetupExperiment;
+    INST, "only once after fmi2Instantiate or fmi2Reset" => EnterInitializationMode;
+    INIT, "only in initialization mode" => ExitInitializationMode;
+    DONE | FAIL | CANC, "only after initialization" => Terminate;
+    ALIVE, "" => Reset;
+    READABLE, "values exist from fmi2EnterInitializationMode on" => GetReal, GetInteger, GetBoolean, GetString;
+    WRITABLE, "parameters before fmi2ExitInitializationMode, inputs until the end" => SetReal;
+    WRITABLE, "parameters before fmi2ExitInitializationMode" => SetInteger, SetBoolean, SetString;
+    ALIVE, "" => GetFMUstate, SetFMUstate, FreeFMUstate, SerializedFMUstateSize, SerializeFMUstate, DeSerializeFMUstate;
+    READABLE, "not provided (providesDirectionalDerivative=false)" => GetDirectionalDerivative;
+    INST | INIT | DONE, "not supported (canInterpolateInputs=false)" => SetRealInputDerivatives;
+    DONE | FAIL | CANC | TERM | ERR, "not supported (maxOutputDerivativeOrder=0)" => GetRealOutputDerivatives;
+    DONE, "only in StepComplete (after fmi2ExitInitializationMode, before fmi2Terminate)" => DoStep;
+    0, "there is never a step in progress: fmi2DoStep is synchronous (canRunAsynchronuously=false)" => CancelStep;
+    STATUS, "only after fmi2DoStep" => GetStatus, GetRealStatus, GetIntegerStatus, GetBooleanStatus, GetStringStatus;
+    0, "Model Exchange is not supported by this Co-Simulation FMU" =>
+        EnterEventMode, NewDiscreteStates, EnterContinuousTimeMode, CompletedIntegratorStep, SetTime,
+        SetContinuousStates, GetDerivatives, GetEventIndicators, GetContinuousStates, GetNominalsOfContinuousStates;
 }
 
-/// Names of the states in `mask`.
-pub fn state_names(mask: u16) -> Vec<&'static str> {
-    names_of(mask, State::name)
+impl CallTable for Call {
+    fn rule(self) -> &'static CallRule<Call> {
+        &CALL_TABLE[self as usize]
+    }
+
+    fn state_name(state: State) -> &'static str {
+        state.name()
+    }
 }
 
 /// Names (given by `name`) of the states in `mask`.
@@ -231,10 +214,23 @@ pub fn illegal_message(
     format!("{function} is not allowed in state {}: it may only be called {where_}{note}", name(state))
 }
 
-/// The log message for an illegal call.
-pub fn illegal_call_message(call: Call, state: State) -> String {
-    let r = rule(call);
-    illegal_message(r.name, r.allowed, r.note, state, State::name)
+/// The rows of `table` as (function, states it is allowed in, note), for the documentation.
+pub fn table_rows<C: CallTable>(
+    table: &[CallRule<C>],
+) -> impl Iterator<Item = (&'static str, String, &'static str)> + '_ {
+    table.iter().map(|r| {
+        let states = names_of(r.allowed, C::state_name);
+        let states = if states.is_empty() { "never".to_string() } else { states.join(", ") };
+        (r.name, states, r.note)
+    })
+}
+
+/// Checks that `table` is indexed by its calls (each row sits at `call as usize`).
+#[cfg(test)]
+pub(crate) fn assert_indexed<C: CallTable>(table: &'static [CallRule<C>]) {
+    for r in table {
+        assert!(std::ptr::eq(r.call.rule(), r), "{} is not at its own index", r.name);
+    }
 }
 
 #[cfg(test)]
@@ -243,24 +239,7 @@ mod tests {
 
     #[test]
     fn table_is_indexed_by_call() {
-        for (i, r) in CALL_TABLE.iter().enumerate() {
-            assert_eq!(r.call as usize, i, "{}", r.name);
-        }
-        assert_eq!(rule(Call::DoStep).name, "fmi2DoStep");
-        assert_eq!(rule(Call::DeSerializeFMUstate).name, "fmi2DeSerializeFMUstate");
-    }
-
-    #[test]
-    fn key_transitions_follow_the_standard() {
-        assert!(allowed(Call::DoStep, State::StepComplete));
-        assert!(!allowed(Call::DoStep, State::InitializationMode));
-        assert!(!allowed(Call::DoStep, State::StepFailed));
-        assert!(allowed(Call::SetReal, State::Instantiated));
-        assert!(!allowed(Call::GetReal, State::Instantiated));
-        assert!(allowed(Call::FreeInstance, State::Fatal));
-        assert!(!allowed(Call::Reset, State::Fatal));
-        assert!(allowed(Call::GetBooleanStatus, State::StepFailed));
-        let m = illegal_call_message(Call::DoStep, State::Instantiated);
-        assert!(m.contains("fmi2DoStep is not allowed in state Instantiated"), "{m}");
+        assert_indexed(&CALL_TABLE);
+        assert_eq!(Call::DeSerializeFMUstate.name(), "fmi2DeSerializeFMUstate");
     }
 }

@@ -2,8 +2,9 @@
 //! GUID derived from it.
 
 use crate::logging::CATEGORIES;
-use crate::variables::{index_of, Causality, Start, Variable, UNITS, VARIABLES};
+use crate::variables::{index_of, Causality, Start, Values, Variable, UNITS, VARIABLES};
 use biped_core::golden::fnv1a64;
+use biped_core::SimConfig;
 use std::fmt::Write as _;
 
 /// The FMI model identifier (name of the shared library and of the C symbols' FMU).
@@ -15,10 +16,7 @@ pub const DEFAULT_STOP_TIME: f64 = 20.0;
 /// Default experiment: communication step size, s.
 pub const DEFAULT_STEP_SIZE: f64 = 0.001;
 
-/// Shortest round-trip text of `x` (`1e-10`, `0.4`, `3.0`), valid as `xs:double`.
-pub fn fmt_f64(x: f64) -> String {
-    format!("{x:?}")
-}
+pub use crate::variables::fmt_f64;
 
 /// Escapes text for an XML attribute value.
 pub fn xml_escape(s: &str) -> String {
@@ -46,7 +44,7 @@ fn bound(v: &Variable, x: f64) -> String {
 /// The ` unit`, ` min` and ` max` attributes of an FMI 2.0 variable.
 pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
     let mut attrs = String::new();
-    if let Some(u) = v.unit {
+    if let Some(u) = v.unit() {
         let _ = write!(attrs, " unit=\"{}\"", xml_escape(u));
     }
     attrs.push_str(&range_attributes(v));
@@ -56,19 +54,19 @@ pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
 /// The ` min` and ` max` attributes of a variable (the same in FMI 2.0 and 3.0).
 pub(crate) fn range_attributes(v: &Variable) -> String {
     let mut attrs = String::new();
-    if let Some(m) = v.min {
+    if let Some(m) = v.min() {
         let _ = write!(attrs, " min=\"{}\"", bound(v, m));
     }
-    if let Some(m) = v.max {
+    if let Some(m) = v.max() {
         let _ = write!(attrs, " max=\"{}\"", bound(v, m));
     }
     attrs
 }
 
-/// The ` start` attribute of a Real, Integer or Boolean parameter or input (String start
-/// values differ between the versions; outputs have none).
-pub(crate) fn start_attribute(v: &Variable) -> Option<String> {
-    match v.start()? {
+/// The ` start` attribute of a Real, Integer or Boolean parameter or input when the FMU starts
+/// from `values` (String start values differ between the versions; outputs have none).
+pub(crate) fn start_attribute(v: &Variable, values: &Values) -> Option<String> {
+    match v.start_in(values)? {
         Start::Real(x) => Some(format!(" start=\"{}\"", fmt_f64(x))),
         Start::Integer(x) => Some(format!(" start=\"{x}\"")),
         Start::Boolean(x) => Some(format!(" start=\"{x}\"")),
@@ -77,7 +75,7 @@ pub(crate) fn start_attribute(v: &Variable) -> Option<String> {
 }
 
 /// `<UnitDefinitions>` of [`UNITS`] (the same in FMI 2.0 and 3.0).
-pub(crate) fn unit_definitions(out: &mut String) {
+fn unit_definitions(out: &mut String) {
     out.push_str("  <UnitDefinitions>\n");
     for (name, [kg, m, s, rad]) in UNITS {
         let mut base = String::new();
@@ -92,7 +90,7 @@ pub(crate) fn unit_definitions(out: &mut String) {
 }
 
 /// `<LogCategories>`, each description worded by `describe` (FMI 3.0 names its functions).
-pub(crate) fn log_categories(out: &mut String, describe: impl Fn(&str) -> String) {
+fn log_categories(out: &mut String, describe: impl Fn(&str) -> String) {
     out.push_str("  <LogCategories>\n");
     for c in CATEGORIES {
         let _ = writeln!(
@@ -105,7 +103,7 @@ pub(crate) fn log_categories(out: &mut String, describe: impl Fn(&str) -> String
     out.push_str("  </LogCategories>\n");
 }
 
-fn scalar_variable(out: &mut String, v: &Variable) {
+fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
     let initial = match v.causality {
         Causality::Parameter => " initial=\"exact\"",
         Causality::Input => "",
@@ -116,49 +114,64 @@ fn scalar_variable(out: &mut String, v: &Variable) {
         "    <ScalarVariable name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}>",
         xml_escape(v.name),
         v.vr,
-        xml_escape(v.description),
+        xml_escape(&v.description()),
         v.causality.xml(),
         v.variability.xml(),
     );
     let mut attrs = unit_and_range_attributes(v);
-    match v.start() {
+    match v.start_in(values) {
         Some(Start::String(s)) => {
             let _ = write!(attrs, " start=\"{}\"", xml_escape(&s));
         }
-        _ => attrs.push_str(&start_attribute(v).unwrap_or_default()),
+        _ => attrs.push_str(&start_attribute(v, values).unwrap_or_default()),
     }
     let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
     let _ = writeln!(out, "    </ScalarVariable>");
 }
 
-/// The model description with a given GUID text.
-fn render(guid: &str) -> String {
+/// The opening both versions' descriptions share: the XML declaration, the do-not-edit comment,
+/// `<fmiModelDescription>`, `<CoSimulation>`, the unit definitions, the log categories (their
+/// descriptions worded by `describe`) and the default experiment. `file` is the committed copy's
+/// name, `attributes` are `fmiVersion`, `modelName` and the identity (`guid` or
+/// `instantiationToken`), `trailing` the attributes after the shared ones (with a leading space),
+/// `cosimulation` the capabilities, `type_definitions` what follows the unit definitions (FMI 3.0's
+/// declared types; empty for FMI 2.0).
+pub(crate) fn opening(
+    file: &str,
+    attributes: &str,
+    trailing: &str,
+    cosimulation: &str,
+    type_definitions: &str,
+    describe: impl Fn(&str) -> String,
+) -> String {
     let mut out = String::with_capacity(24 * 1024);
     out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     // No double hyphen may appear inside an XML comment.
     out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
-    out.push_str(
-        "     Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->\n",
+    let _ = writeln!(
+        out,
+        "     Regenerate modelDescription/{} with: cargo xtask fmu, option write-model-description -->",
+        file
     );
     let _ = writeln!(
         out,
-        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\" \
+        "<fmiModelDescription {} \
          description=\"Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller \
          that recovers from step-downs (biped-rl)\" author=\"biped-rl\" version=\"{}\" \
-         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
+         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\"{}>",
+        attributes,
         env!("CARGO_PKG_VERSION"),
         env!("CARGO_PKG_VERSION"),
+        trailing,
     );
     let _ = writeln!(
         out,
-        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
-         canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
-         maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" \
-         canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\" \
-         canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"false\"/>"
+        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" {}/>",
+        cosimulation
     );
     unit_definitions(&mut out);
-    log_categories(&mut out, str::to_string);
+    out.push_str(type_definitions);
+    log_categories(&mut out, describe);
     let _ = writeln!(
         out,
         "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
@@ -166,10 +179,25 @@ fn render(guid: &str) -> String {
         fmt_f64(DEFAULT_STOP_TIME),
         fmt_f64(DEFAULT_STEP_SIZE)
     );
+    out
+}
+
+/// FMI 2.0 Co-Simulation capabilities.
+const COSIMULATION: &str = "canHandleVariableCommunicationStepSize=\"true\" canInterpolateInputs=\"false\" \
+     maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\" \
+     canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" \
+     providesDirectionalDerivative=\"false\"";
+
+/// The model description with a given GUID text, the FMU starting from `defaults`.
+fn render(guid: &str, defaults: &SimConfig) -> String {
+    let values = Values { config: defaults.clone(), ..Values::default() };
+    let attributes = format!("fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\"");
+    let mut out =
+        opening("BipedWalker.xml", &attributes, " numberOfEventIndicators=\"0\"", COSIMULATION, "", str::to_string);
     out.push_str("  <ModelVariables>\n");
     for (i, v) in VARIABLES.iter().enumerate() {
         let _ = writeln!(out, "    <!-- index {} -->", i + 1);
-        scalar_variable(&mut out, v);
+        scalar_variable(&mut out, v, &values);
     }
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n    <Outputs>\n");
@@ -188,7 +216,7 @@ fn render(guid: &str) -> String {
 /// The GUID: a 128-bit hash of the model description (with an empty GUID) shaped as a UUID,
 /// so any change to the interface (variables, units, capabilities) changes it.
 pub fn guid() -> String {
-    guid_of(&render(""))
+    guid_of(&render("", &SimConfig::default()))
 }
 
 /// The GUID of a model description body (rendered with an empty GUID): two FNV-1a hashes.
@@ -205,7 +233,31 @@ pub(crate) fn guid_of(body: &str) -> String {
 
 /// The complete `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    render(&guid())
+    model_description_xml_for(&SimConfig::default())
+}
+
+/// The `modelDescription.xml` of an FMU whose core defaults were `defaults` (start values are
+/// the core's defaults: one changed there changes the description, and so its GUID).
+pub fn model_description_xml_for(defaults: &SimConfig) -> String {
+    with_own_hash(|id| render(id, defaults))
+}
+
+/// A description whose identity (GUID or instantiation token) is the hash of the description
+/// rendered with an empty one (`render` takes the identity text).
+pub(crate) fn with_own_hash(render: impl Fn(&str) -> String) -> String {
+    render(&guid_of(&render("")))
+}
+
+/// The committed copy `modelDescription/<file>` must equal `generated`.
+#[cfg(test)]
+pub(crate) fn assert_committed(file: &str, generated: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription").join(file);
+    let committed = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "modelDescription/{file} is missing or out of date with fmu/src/variables.rs; \
+         regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
+    );
 }
 
 #[cfg(test)]
@@ -244,15 +296,28 @@ mod tests {
         }
     }
 
+    /// The start values are the core's defaults and the parameters' descriptions its table's:
+    /// a default changed in the configuration changes the description (and so the GUID).
+    #[test]
+    fn a_changed_default_changes_the_model_description() {
+        let d = SimConfig::default();
+        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        let (before, after) = (model_description_xml_for(&d), model_description_xml_for(&changed));
+        let kp_line = |xml: &str| {
+            let at = xml.find("<ScalarVariable name=\"kp\"").expect("kp");
+            xml[at..].lines().nth(1).unwrap_or_default().to_string()
+        };
+        assert_eq!(kp_line(&before), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.0\"/>");
+        assert_eq!(kp_line(&after), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.5\"/>");
+        assert_eq!(before, model_description_xml());
+        assert!(!after.contains(&guid()), "another interface, another GUID");
+        let doc = biped_core::spec::find("kp").unwrap().doc;
+        assert!(before.contains(&format!("name=\"kp\" valueReference=\"10\" description=\"{doc}, N.m/rad\"")));
+    }
+
     /// The committed copy must equal the generated one.
     #[test]
     fn committed_model_description_is_up_to_date() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BipedWalker.xml");
-        let committed = std::fs::read_to_string(path).unwrap_or_default();
-        assert!(
-            committed == model_description_xml(),
-            "modelDescription/BipedWalker.xml is missing or out of date with fmu/src/variables.rs; \
-             regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
-        );
+        assert_committed("BipedWalker.xml", &model_description_xml());
     }
 }

@@ -1,11 +1,9 @@
 //! The FMI 3.0 `modelDescription.xml`, generated from the same variable table as the FMI 2.0
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
-use crate::model_description::{
-    fmt_f64, guid_of, log_categories, range_attributes, start_attribute, unit_definitions, xml_escape,
-    DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
-};
-use crate::variables::{Causality, Start, VarType, Variable, VARIABLES};
+use crate::model_description::{guid_of, opening, range_attributes, start_attribute, xml_escape, MODEL_IDENTIFIER};
+use crate::variables::{Causality, Start, Values, VarType, Variable, VARIABLES};
+use biped_core::SimConfig;
 use std::fmt::Write as _;
 
 /// Value reference of FMI 3.0's independent variable `time`, s (outside the table's 0–255).
@@ -59,7 +57,7 @@ pub fn type_name(t: VarType) -> &'static str {
     }
 }
 
-fn variable(out: &mut String, v: &Variable) {
+fn variable(out: &mut String, v: &Variable, values: &Values) {
     let initial = match v.causality {
         Causality::Parameter => " initial=\"exact\"",
         Causality::Input => "",
@@ -71,58 +69,36 @@ fn variable(out: &mut String, v: &Variable) {
         "    <{ty} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}",
         xml_escape(v.name),
         v.vr,
-        xml_escape(&crate::fmi3::names::fmi3_wording(v.description)),
+        xml_escape(&crate::fmi3::names::fmi3_wording(&v.description())),
         v.causality.xml(),
         v.variability.xml(),
     );
-    if let Some(unit) = v.unit {
+    if let Some(unit) = v.unit() {
         let _ = write!(out, " declaredType=\"{}\"", quantity_of(unit));
     }
     out.push_str(&range_attributes(v));
-    if let Some(Start::String(start)) = v.start() {
+    if let Some(Start::String(start)) = v.start_in(values) {
         // FMI 3.0 gives a String's start value as a child element.
         let _ = writeln!(out, ">\n      <Start value=\"{}\"/>\n    </{ty}>", xml_escape(&start));
         return;
     }
-    out.push_str(&start_attribute(v).unwrap_or_default());
+    out.push_str(&start_attribute(v, values).unwrap_or_default());
     out.push_str("/>\n");
 }
 
-fn render(token: &str) -> String {
-    let mut out = String::with_capacity(24 * 1024);
-    out.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    out.push_str("<!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.\n");
-    out.push_str(
-        "     Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->\n",
-    );
-    let _ = writeln!(
-        out,
-        "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"{MODEL_IDENTIFIER}\" instantiationToken=\"{token}\" \
-         description=\"Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller \
-         that recovers from step-downs (biped-rl)\" author=\"biped-rl\" version=\"{}\" \
-         generationTool=\"biped-fmu {}\" variableNamingConvention=\"flat\">",
-        env!("CARGO_PKG_VERSION"),
-        env!("CARGO_PKG_VERSION"),
-    );
-    let _ = writeln!(
-        out,
-        "  <CoSimulation modelIdentifier=\"{MODEL_IDENTIFIER}\" needsExecutionTool=\"false\" \
-         canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" \
-         providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" \
-         providesPerElementDependencies=\"false\" canHandleVariableCommunicationStepSize=\"true\" \
-         maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"true\" \
-         canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>"
-    );
-    unit_definitions(&mut out);
-    type_definitions(&mut out);
-    log_categories(&mut out, crate::fmi3::names::fmi3_wording);
-    let _ = writeln!(
-        out,
-        "  <DefaultExperiment startTime=\"{}\" stopTime=\"{}\" stepSize=\"{}\"/>",
-        fmt_f64(DEFAULT_START_TIME),
-        fmt_f64(DEFAULT_STOP_TIME),
-        fmt_f64(DEFAULT_STEP_SIZE)
-    );
+/// FMI 3.0 Co-Simulation capabilities (early return at heel strikes and falls, no Event Mode).
+const COSIMULATION: &str = "canBeInstantiatedOnlyOncePerProcess=\"false\" canGetAndSetFMUState=\"true\" \
+     canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\" providesAdjointDerivatives=\"false\" \
+     providesPerElementDependencies=\"false\" canHandleVariableCommunicationStepSize=\"true\" \
+     maxOutputDerivativeOrder=\"0\" providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"true\" \
+     canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"";
+
+fn render(token: &str, defaults: &SimConfig) -> String {
+    let values = Values { config: defaults.clone(), ..Values::default() };
+    let attributes = format!("fmiVersion=\"3.0\" modelName=\"{MODEL_IDENTIFIER}\" instantiationToken=\"{token}\"");
+    let mut types = String::new();
+    type_definitions(&mut types);
+    let mut out = opening("BipedWalker3.xml", &attributes, "", COSIMULATION, &types, crate::fmi3::names::fmi3_wording);
     out.push_str("  <ModelVariables>\n");
     let _ = writeln!(
         out,
@@ -131,7 +107,7 @@ fn render(token: &str) -> String {
         quantity_of("s")
     );
     for v in VARIABLES {
-        variable(&mut out, v);
+        variable(&mut out, v, &values);
     }
     out.push_str("  </ModelVariables>\n");
     out.push_str("  <ModelStructure>\n");
@@ -149,12 +125,17 @@ fn render(token: &str) -> String {
 /// The instantiation token: a 128-bit hash of the FMI 3.0 description (rendered with an empty
 /// token) shaped as a UUID, so any change to the interface changes it.
 pub fn instantiation_token() -> String {
-    guid_of(&render(""))
+    guid_of(&render("", &SimConfig::default()))
 }
 
 /// The complete FMI 3.0 `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    render(&instantiation_token())
+    model_description_xml_for(&SimConfig::default())
+}
+
+/// The FMI 3.0 `modelDescription.xml` of an FMU whose core defaults were `defaults`.
+pub fn model_description_xml_for(defaults: &SimConfig) -> String {
+    crate::model_description::with_own_hash(|id| render(id, defaults))
 }
 
 #[cfg(test)]
@@ -183,6 +164,22 @@ mod tests {
     }
 
     #[test]
+    fn a_changed_default_changes_the_model_description() {
+        let d = SimConfig::default();
+        let changed = biped_core::spec::with_value(&d, "options.rtol", 1e-8).unwrap();
+        let rtol = |xml: &str| {
+            let at = xml.find("<Float64 name=\"rtol\"").expect("rtol");
+            xml[at..].lines().next().unwrap_or_default().to_string()
+        };
+        assert!(
+            rtol(&model_description_xml_for(&d)).ends_with(" start=\"1e-9\"/>"),
+            "{}",
+            rtol(&model_description_xml())
+        );
+        assert!(rtol(&model_description_xml_for(&changed)).ends_with(" start=\"1e-8\"/>"));
+    }
+
+    #[test]
     fn every_unit_has_one_declared_type_and_no_variable_carries_a_unit() {
         let units: Vec<&str> = UNITS.iter().map(|(u, _)| *u).collect();
         let typed: Vec<&str> = QUANTITIES.iter().map(|(u, _)| *u).collect();
@@ -198,12 +195,6 @@ mod tests {
     /// The committed copy must equal the generated one.
     #[test]
     fn committed_model_description_is_up_to_date() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../modelDescription/BipedWalker3.xml");
-        let committed = std::fs::read_to_string(path).unwrap_or_default();
-        assert!(
-            committed == model_description_xml(),
-            "modelDescription/BipedWalker3.xml is missing or out of date with fmu/src/variables.rs; \
-             regenerate it with `cargo xtask fmu --write-model-description` and commit the result"
-        );
+        crate::model_description::assert_committed("BipedWalker3.xml", &model_description_xml());
     }
 }
