@@ -161,6 +161,11 @@ fn median_and_max(xs: &[f64]) -> (f64, f64) {
     (sorted.get(sorted.len() / 2).copied().unwrap_or(0.0), sorted.last().copied().unwrap_or(0.0))
 }
 
+/// Width of the ω_dv bins of [`Semantics::WalkOnChainedCoarse`], rad/s.
+pub const COARSE_STATE_STEP: f64 = 0.25;
+/// Learning rate α of [`Semantics::WalkOnChainedCoarse`].
+pub const COARSE_ALPHA: f64 = 0.3;
+
 /// Learning semantics of the study, from the faithful reading to the full set of corrections.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -178,12 +183,24 @@ pub enum Semantics {
     WalkOnDuration,
     /// Full with the step-duration feature.
     FullDuration,
+    /// Walk-on chained with a coarser state: ω_dv in bins of 0.25 rad/s (16 over ±2 rad/s; the
+    /// paper's are 0.1 rad/s, 40 bins) and learning rate α = 0.3 (the paper's 0.5) — a named
+    /// extension: each state is visited 2.5 times as often in the same trials, so the greedy
+    /// policy settles.
+    WalkOnChainedCoarse,
 }
 
 impl Semantics {
     /// Every semantics, faithful first.
-    pub const ALL: [Semantics; 6] =
-        [Self::Faithful, Self::WalkOn, Self::WalkOnChained, Self::Full, Self::WalkOnDuration, Self::FullDuration];
+    pub const ALL: [Semantics; 7] = [
+        Self::Faithful,
+        Self::WalkOn,
+        Self::WalkOnChained,
+        Self::Full,
+        Self::WalkOnDuration,
+        Self::FullDuration,
+        Self::WalkOnChainedCoarse,
+    ];
 
     /// Short name.
     pub fn name(self) -> &'static str {
@@ -194,6 +211,7 @@ impl Semantics {
             Self::Full => "full",
             Self::WalkOnDuration => "walk-on-duration",
             Self::FullDuration => "full-duration",
+            Self::WalkOnChainedCoarse => "walk-on-chained-coarse",
         }
     }
 
@@ -204,12 +222,16 @@ impl Semantics {
         l.converged_value = if walk_on { ConvergedValue::WalkOn } else { ConvergedValue::Terminal };
         l.truncation = if walk_on { Truncation::Bootstrap } else { Truncation::Terminal };
         let full = matches!(self, Self::Full | Self::FullDuration);
-        l.untriggered = if full || self == Self::WalkOnChained { Untriggered::Chain } else { Untriggered::Skip };
+        let chained = matches!(self, Self::WalkOnChained | Self::WalkOnChainedCoarse);
+        l.untriggered = if full || chained { Untriggered::Chain } else { Untriggered::Skip };
         l.reward_deviation = if full { RewardDeviation::Absolute } else { RewardDeviation::Signed };
         l.sarsa.tie_break = if full { TieBreak::UnvisitedZero } else { TieBreak::Random };
         l.chained_episode = if walk_on { ChainedEpisode::Drop } else { ChainedEpisode::Trial };
         if matches!(self, Self::WalkOnDuration | Self::FullDuration) {
             (l.duration_bins, l.duration_min, l.duration_step) = (3, 0.40, 0.07);
+        }
+        if self == Self::WalkOnChainedCoarse {
+            (l.state_step, l.sarsa.alpha) = (COARSE_STATE_STEP, COARSE_ALPHA);
         }
     }
 
@@ -221,6 +243,7 @@ impl Semantics {
             Self::Full => "walk-on chained, |ω_dv| in the reward, unvisited rows leave PD alone",
             Self::WalkOnDuration => "walk-on, the step duration as a second state feature (3 bins)",
             Self::FullDuration => "full, the step duration as a second state feature (3 bins)",
+            Self::WalkOnChainedCoarse => "walk-on chained, ω_dv in 0.25 rad/s bins (16, not 40), α = 0.3",
         }
     }
 }
@@ -341,11 +364,12 @@ pub fn experiment(v: &StudyVariant, experiments: u32, trials: u32, seed: u64) ->
 }
 
 /// The variant whose policy the FMU and the web demo ship besides the faithful one
-/// (`policy_recommended.json`): preset C, convergence valued as walking on with the step-duration
-/// feature, five chained drops of 1–40 mm per trial 2–6 s apart. It is the one `reproduce`'s
-/// study recommended when it was fixed here; the report says whether it still does.
+/// (`policy_recommended.json`): preset C, convergence valued as walking on, untriggered steps
+/// chained, ω_dv in 0.25 rad/s bins with α = 0.3, five chained drops of 1–40 mm per trial 2–6 s
+/// apart. It is the one `reproduce`'s study recommended when it was fixed here; the report says
+/// whether it still does.
 pub fn shipped_variant() -> StudyVariant {
-    variant(&SimConfig::default(), Preset::C, Semantics::WalkOnDuration, Protocol::ChainedLongFrom1)
+    variant(&SimConfig::default(), Preset::C, Semantics::WalkOnChainedCoarse, Protocol::ChainedLongFrom1)
 }
 
 /// The two promises a greedy policy `q` keeps on `config`'s walker: (every step-down 1–40 mm

@@ -587,7 +587,7 @@ const TABLE: &[Variable] = &[
         "Second state feature: width of the middle step-duration bins, s",
         config.learning.duration_step
     ),
-    count_param!("duration_bins", 39, ONE, Some(20.0), "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has 40 x duration_bins rows", config.learning.duration_bins),
+    count_param!("duration_bins", 39, ONE, Some(20.0), "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has (4 rad/s / state_step) x duration_bins rows", config.learning.duration_bins),
     // --- trials ---
     count_param!("steps_before_drop", 40, ZERO, Some(1000.0), "Heel strikes of a trial before trial_step_down is applied (>= 1 for the first trial)", config.trial.steps_before_drop),
     count_param!("trial_max_steps", 41, ONE, Some(100_000.0), "In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)", config.trial.max_steps),
@@ -603,6 +603,15 @@ const TABLE: &[Variable] = &[
     count_param!("explore_trials", 43, ZERO, Some(100_000.0), "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)", config.trial.explore_trials),
     count_param!("converge_steps", 44, ONE, Some(1000.0), "Consecutive heel strikes with |omega_dv| < converge_threshold that end a trial as converged (back on the limit cycle)", config.learning.converge_steps),
     spec_param!(45, learning.converge_threshold),
+    real_param!(
+        "state_step",
+        46,
+        RADS,
+        None,
+        None,
+        "Width of the omega_dv intervals of the agent's state over [-2, 2] rad/s (the paper: 0.1, 40 intervals; the recommended policy: 0.25, 16); a policy file must have as many rows",
+        config.learning.state_step
+    ),
     // --- controller mode, seed, flags, policy ---
     Variable {
         name: "controller_mode",

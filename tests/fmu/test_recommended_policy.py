@@ -30,12 +30,13 @@ def recommended_start_values(fmu_path):
         "leg_com": w["leg_com"], "hip_mass": w["hip_mass"], "kp": pd["kp"], "kd": pd["kd"], "phi_d": pd["phi_d"],
         "pulse_duration": lp["pulse_duration"], "duration_bins": lp["duration_bins"],
         "duration_min": lp["duration_min"], "duration_step": lp["duration_step"],
+        "state_step": lp["state_step"],
     }
 
 
 def test_the_recommended_policy_walks_the_scenario_and_pd_alone_does_not(fmu_path):
     start = recommended_start_values(fmu_path)
-    assert start["duration_bins"] > 1 and start["hip_mass"] == 0.0  # preset C with the duration feature
+    assert start["state_step"] == 0.25 and start["hip_mass"] == 0.0  # preset C with coarse omega_dv bins
     runs = {}
     for mode, extra in [("learned", {"controller_mode": 1, "policy_file": "policy_recommended.json"}),
                         ("pd", {"controller_mode": 0})]:

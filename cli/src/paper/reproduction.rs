@@ -173,14 +173,14 @@ fn scaled(paper: LearningExperiment, experiments: u32, trials: u32) -> LearningE
     LearningExperiment { experiments, trials, explore_trials, ..paper }
 }
 
-/// The study run by `reproduce`: presets A/B/C × {faithful, walk-on, walk-on with the duration
-/// feature} × {the paper's heights, every mm of 1–40, five chained drops of 1–40 mm 2–6 s apart}.
-/// The full grid (also the full semantics, with and without the duration feature) is
+/// The study run by `reproduce`: presets A/B/C × {faithful, walk-on, walk-on chained with coarse
+/// ω_dv bins} × {the paper's heights, every mm of 1–40, five chained drops of 1–40 mm 2–6 s
+/// apart}. The full grid (also the full semantics, and the step-duration feature) is
 /// `biped learning-study`.
 pub fn reproduce_study_variants(base: &SimConfig) -> Vec<StudyVariant> {
     let mut out = Vec::new();
     for preset in [Preset::Paper, Preset::B, Preset::C] {
-        for semantics in [Semantics::Faithful, Semantics::WalkOn, Semantics::WalkOnDuration] {
+        for semantics in [Semantics::Faithful, Semantics::WalkOn, Semantics::WalkOnChainedCoarse] {
             for protocol in [Protocol::PaperHeights, Protocol::MillimetresFrom1, Protocol::ChainedLongFrom1] {
                 out.push(variant(base, preset, semantics, protocol));
             }
