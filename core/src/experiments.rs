@@ -82,6 +82,20 @@ impl LearningExperiment {
 
     /// Runs experiment number `e` alone.
     pub fn run_one(&self, nominal: &LimitCycle, e: u32) -> Result<ExperimentRun, SimulationError> {
+        let mut trials = Vec::with_capacity(self.trials as usize);
+        let (seed, q) = self.for_each_trial(nominal, e, |summary, _| trials.push(summary))?;
+        Ok(ExperimentRun { index: e, seed, trials, q })
+    }
+
+    /// Runs experiment number `e` trial by trial, handing each trial's summary and the
+    /// controller after it to `each` (so a long run keeps only what it needs); returns the
+    /// experiment's seed and its final Q-table.
+    pub fn for_each_trial(
+        &self,
+        nominal: &LimitCycle,
+        e: u32,
+        mut each: impl FnMut(TrialSummary, &LearningController),
+    ) -> Result<(u64, QTable), SimulationError> {
         let seed = derive_seed(self.seed, e);
         let mut controller = LearningController::new(self.config.learning, nominal.omega_st, self.mode, seed)?;
         let mut heights_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x6865_6967_6874);
@@ -93,15 +107,15 @@ impl LearningExperiment {
             nominal: nominal.section,
             setup,
         });
-        let mut trials = Vec::with_capacity(self.trials as usize);
         for k in 0..self.trials {
             if k == self.explore_trials {
                 controller.set_epsilon(0.0).map_err(|e| SimulationError::Policy(e.to_string()))?;
             }
             let plan = setup.plan(&self.heights, &mut heights_rng);
-            trials.push(runner.run(&mut controller, plan, k)?);
+            let summary = runner.run(&mut controller, plan, k)?;
+            each(summary, &controller);
         }
-        Ok(ExperimentRun { index: e, seed, trials, q: controller.agent().q().clone() })
+        Ok((seed, controller.agent().q().clone()))
     }
 }
 

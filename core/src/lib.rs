@@ -7,6 +7,7 @@
 
 pub mod analysis;
 pub mod draw;
+pub mod endurance;
 pub mod dynamics;
 pub mod envelope;
 pub mod experiments;
@@ -19,6 +20,8 @@ pub mod params;
 pub mod presets;
 pub mod sarsa;
 pub mod simulation;
+#[cfg(feature = "postcard")]
+pub mod snapshot_postcard;
 pub mod spec;
 pub mod study;
 pub mod terrain;

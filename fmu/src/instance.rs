@@ -56,7 +56,7 @@ pub struct Instance {
     /// State-machine state.
     pub state: State,
     guid: String,
-    resource_dir: Option<PathBuf>,
+    resources: Resources,
     values: Values,
     start_time: f64,
     stop_time: Option<f64>,
@@ -72,6 +72,48 @@ pub struct Instance {
     events: Vec<SimEvent>,
     strings: Vec<CString>,
     states: Vec<*mut FmuState>,
+}
+
+/// The FMU's resources directory, and why there is none when the host gave nothing usable
+/// (messages name the host's argument: `fmuResourceLocation` in FMI 2.0, `resourcePath` in FMI 3.0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resources {
+    /// The directory (None: not given, or not usable).
+    pub dir: Option<PathBuf>,
+    /// Why there is no directory, naming the argument (None when there is one).
+    pub problem: Option<String>,
+    /// The host gave a location that is unusable (logged as a warning at instantiation; a
+    /// missing one is legal and only matters when a resource is needed).
+    pub unusable: bool,
+}
+
+impl Resources {
+    fn checked(field: &str, given: Option<&str>, dir: Option<PathBuf>, what: &str) -> Self {
+        let Some(given) = given.filter(|g| !g.is_empty()) else {
+            let problem = format!("{field} is NULL, empty or not valid UTF-8");
+            return Self { dir: None, problem: Some(problem), unusable: false };
+        };
+        match dir {
+            Some(d) if d.is_dir() => Self { dir: Some(d), problem: None, unusable: false },
+            Some(_) => Self { dir: None, problem: Some(format!("{field} `{given}` is not a directory")), unusable: true },
+            None => Self { dir: None, problem: Some(format!("{field} `{given}` {what}")), unusable: true },
+        }
+    }
+
+    /// FMI 2.0's `fmuResourceLocation`: a `file:` URI of a local directory.
+    pub fn from_fmi2_uri(location: Option<&str>) -> Self {
+        let dir = location.and_then(path_from_file_uri);
+        Self::checked("fmuResourceLocation", location, dir, "is not a local file: URI")
+    }
+
+    /// FMI 3.0's `resourcePath`: the absolute path of a local directory.
+    pub fn from_fmi3_path(path: Option<&str>) -> Self {
+        Self::checked("resourcePath", path, path.map(PathBuf::from), "is not a directory")
+    }
+
+    fn problem(&self) -> &str {
+        self.problem.as_deref().unwrap_or("there is no resource directory")
+    }
 }
 
 /// The directory of a `file:` URI (`file:///a/b`, `file://localhost/a/b`, `file:/a/b`), percent-decoded.
@@ -166,27 +208,27 @@ impl Instance {
         resource_location: Option<&str>,
     ) -> Self {
         let logger = Logger::new(callbacks, name, logging_on);
-        let resource_dir = resource_location.and_then(path_from_file_uri);
-        if let (Some(loc), None) = (resource_location, &resource_dir) {
+        Self::with_logger(logger, Resources::from_fmi2_uri(resource_location), guid())
+    }
+
+    /// A new instance over any logger (the FMI 3.0 adapter passes its own), its resources
+    /// (an unusable location is logged as a warning: only the shipped policy needs it) and the
+    /// interface identity written into and checked in FMU states (the FMI 2.0 GUID or the FMI
+    /// 3.0 instantiation token).
+    pub fn with_logger(logger: Logger, resources: Resources, interface_id: String) -> Self {
+        if let (true, Some(problem)) = (resources.unusable, &resources.problem) {
             logger.log(
                 fmi2Status_fmi2Warning,
                 Category::StatusWarning,
-                &format!("fmuResourceLocation `{loc}` is not a local file: URI; the shipped policy is unavailable"),
+                &format!("{problem}; ignored (the shipped policy is unavailable, an absolute policy_file works)"),
             );
         }
-        Self::with_logger(logger, resource_dir, guid())
-    }
-
-    /// A new instance over any logger (the FMI 3.0 adapter passes its own), its resource
-    /// directory and the interface identity written into and checked in FMU states (the FMI 2.0
-    /// GUID or the FMI 3.0 instantiation token).
-    pub fn with_logger(logger: Logger, resource_dir: Option<PathBuf>, interface_id: String) -> Self {
         Self {
             magic: INSTANCE_MAGIC,
             logger,
             state: State::Instantiated,
             guid: interface_id,
-            resource_dir,
+            resources,
             values: Values::default(),
             start_time: 0.0,
             stop_time: None,
@@ -260,10 +302,11 @@ impl Instance {
         if p.is_absolute() {
             return Ok(p);
         }
-        match &self.resource_dir {
+        match &self.resources.dir {
             Some(dir) => Ok(dir.join(p)),
             None => Err(error(format!(
-                "policy_file `{file}` is relative but the FMU has no resource directory (fmuResourceLocation)"
+                "policy_file `{file}` is relative but the FMU has no resource directory ({})",
+                self.resources.problem()
             ))),
         }
     }
@@ -294,8 +337,11 @@ impl Instance {
             let path = self.policy_path(&v.policy_file.clone())?;
             self.load_policy(&mut sim, &path, "policy_file")?;
         } else if v.config.mode == ControllerMode::Learned {
-            let dir = self.resource_dir.as_ref().ok_or_else(|| {
-                error("controller_mode 1 needs the shipped policy but fmuResourceLocation is missing; set policy_file")
+            let dir = self.resources.dir.as_ref().ok_or_else(|| {
+                error(format!(
+                    "controller_mode 1 needs the shipped policy but {}; set policy_file to a Q-table file",
+                    self.resources.problem()
+                ))
             })?;
             let path = dir.join(POLICY_RESOURCE);
             self.load_policy(&mut sim, &path, "the shipped policy")?;

@@ -9,12 +9,14 @@
 //! * [`instance`]: one instance in safe Rust; [`ffi`]: the C functions.
 //! * [`state`]: the serialized FMU state; [`model_description`], [`docs`]: generated files.
 //! * [`fmi3`]: the FMI 3.0 adapter (its own model description, call table and C functions).
+//! * [`host`]: an in-process FMI 2.0 host over the C functions (tests, fuzzing, endurance).
 //!
 //! [`Simulation`]: biped_core::Simulation
 
 pub mod docs;
 pub mod ffi;
 pub mod fmi3;
+pub mod host;
 pub mod instance;
 pub mod logging;
 pub mod machine;

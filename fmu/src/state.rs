@@ -78,10 +78,21 @@ pub fn encode(guid: &str, header: &Header, values: &Values, core: Option<&[u8]>,
     let core = core.unwrap_or(&[]);
     out.extend_from_slice(&(core.len() as u64).to_le_bytes());
     out.extend_from_slice(core);
-    let total = (out.len() + 8) as u64;
-    out[12..20].copy_from_slice(&total.to_le_bytes());
-    let sum = fnv1a64(CHECKSUM_BASIS, out);
-    out.extend_from_slice(&sum.to_le_bytes());
+    out.extend_from_slice(&[0; 8]); // checksum, written by `reseal`
+    reseal(out);
+}
+
+/// Writes the total length and the checksum of a state (bytes 12..20 and the last 8) for its
+/// current contents; shorter input is left alone. `encode` ends with it, and the fuzz target
+/// uses it so that altered states get past the checksum into the field checks.
+pub fn reseal(bytes: &mut [u8]) {
+    let n = bytes.len();
+    if n < 28 {
+        return;
+    }
+    bytes[12..20].copy_from_slice(&(n as u64).to_le_bytes());
+    let sum = fnv1a64(CHECKSUM_BASIS, &bytes[..n - 8]);
+    bytes[n - 8..].copy_from_slice(&sum.to_le_bytes());
 }
 
 fn put_bytes32(out: &mut Vec<u8>, b: &[u8]) {
@@ -166,9 +177,11 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
     }
     let g = r.bytes32("the GUID")?;
     if g != guid.as_bytes() {
+        // A foreign GUID is shown up to 80 bytes: the bytes may be anything, of any length.
         return Err(format!(
-            "the state belongs to an FMU with GUID {} but this FMU is {guid}",
-            String::from_utf8_lossy(g)
+            "the state belongs to an FMU with GUID {}{} but this FMU is {guid}",
+            String::from_utf8_lossy(&g[..g.len().min(80)]),
+            if g.len() > 80 { "…" } else { "" }
         ));
     }
     let state = State::from_code(r.u8("the state")?).ok_or("invalid state-machine state")?;

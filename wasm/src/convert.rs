@@ -3,7 +3,7 @@
 
 use biped_core::envelope::EnvelopeError;
 use biped_core::sarsa::{QTable, Q_TABLE_FORMAT, Q_TABLE_VERSION};
-use biped_core::simulation::{SimConfig, SimEvent, SimulationError, Snapshot, SNAPSHOT_FORMAT, SNAPSHOT_VERSION};
+use biped_core::simulation::{SimConfig, SimEvent, SimulationError, Snapshot};
 use biped_core::trial::TrialSummary;
 use biped_core::walker::{FailureCause, FailureKind, SimError};
 use biped_core::ParamError;
@@ -328,16 +328,11 @@ pub fn q_table_from_json(json: &str) -> Result<QTable, js_sys::Error> {
     from_js::<QTable>(value).map_err(|(path, message)| fail(&format_args!("{path}: {message}")))
 }
 
-/// The core's snapshot from `Simulation.snapshot()` bytes: the format tag and version first (so
-/// that foreign bytes are named as such), then the whole postcard message, with no bytes left.
+/// The core's snapshot from `Simulation.snapshot()` bytes ([`Snapshot::from_postcard`]: foreign,
+/// corrupt or padded bytes are named as such).
 pub fn snapshot_from_bytes(bytes: &[u8]) -> Result<Snapshot, js_sys::Error> {
-    let fail = |m: &dyn std::fmt::Display| error(&format!("restore: not a biped-rl snapshot: {m}"), Some("bytes"));
-    let ((format, version), _) = postcard::take_from_bytes::<(String, u32)>(bytes).map_err(|e| fail(&e))?;
-    biped_core::envelope::check_tags(&format, version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION).map_err(|e| fail(&e))?;
-    let (snapshot, rest) = postcard::take_from_bytes::<Snapshot>(bytes)
-        .map_err(|e| error(&format!("restore: corrupt snapshot: {e}"), Some("bytes")))?;
-    if !rest.is_empty() {
-        return Err(error(&format!("restore: corrupt snapshot: {} bytes after its end", rest.len()), Some("bytes")));
-    }
-    Ok(snapshot)
+    Snapshot::from_postcard(bytes).map_err(|e| match e {
+        SimulationError::Snapshot(m) => error(&format!("restore: {m}"), Some("bytes")),
+        other => error(&format!("restore: {other}"), Some("bytes")),
+    })
 }

@@ -411,7 +411,7 @@ impl Simulation {
     /// The whole state (plant, controllers, Q-table, traces, random generators, trials) as bytes:
     /// the core's snapshot (format `biped-rl/simulation`) in postcard encoding.
     pub fn snapshot(&self) -> Result<Vec<u8>, js_sys::Error> {
-        postcard::to_allocvec(&self.inner.to_snapshot()).map_err(|e| error(&format!("snapshot: {e}"), None))
+        self.inner.to_snapshot().to_postcard().map_err(|e| error(&format!("snapshot: {e}"), None))
     }
 
     /// A simulation restored from `snapshot()` bytes; it continues bit-identically. Throws on

@@ -10,13 +10,12 @@
 use super::machine::{self, illegal_call_message, Call};
 use super::model_description::{instantiation_token, type_name, TIME_VR};
 use crate::ffi::{c_str, fmu_state, guarded, panic_text, slice, slice_mut, vr_list, write_out};
-use crate::instance::{error, Instance, Res};
+use crate::instance::{error, Instance, Res, Resources};
 use crate::logging::{Category, Logger};
 use crate::variables::by_vr;
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
 use std::ptr;
 
 const OK: fmi3Status = fmi3Status_fmi3OK;
@@ -269,11 +268,10 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         if !resourcePath.is_null() && res.is_none() {
             log.log(fmi3Status_fmi3Warning, Category::StatusWarning, "resourcePath is not valid UTF-8; ignored");
         }
-        let resource_dir = res.filter(|r| !r.is_empty()).map(PathBuf::from);
         let logger = Logger::new_fmi3(instanceEnvironment, logMessage, name, loggingOn);
         let inst = Box::new(Instance3 {
             magic: INSTANCE3_MAGIC,
-            inner: Instance::with_logger(logger, resource_dir, ours),
+            inner: Instance::with_logger(logger, Resources::from_fmi3_path(res), ours),
             early_return_allowed: earlyReturnAllowed,
         });
         inst.inner.logger.debug(Category::Calls, || {
