@@ -25,6 +25,8 @@ pub struct WalkFigures {
     pub max_energy_change_per_step: f64,
     /// Largest minus smallest energy at a heel strike over the whole walk, J.
     pub energy_span: f64,
+    /// Mechanical energy just after the last heel strike, J.
+    pub energy: f64,
     /// Falls (none expected).
     pub falls: u64,
 }
@@ -69,6 +71,7 @@ pub fn walk_flat(config: &SimConfig, seconds: f64) -> Result<WalkFigures, Simula
         phase_drift: last_time - strikes as f64 * period,
         max_energy_change_per_step: max_change,
         energy_span: if hi >= lo { hi - lo } else { 0.0 },
+        energy: previous.unwrap_or(f64::NAN),
         falls,
     })
 }
@@ -129,14 +132,17 @@ mod tests {
 
     #[test]
     fn a_2000_s_flat_walk_counts_every_heel_strike_and_keeps_its_energy() {
-        let w = walk_flat(&SimConfig::default(), 2000.0).unwrap();
+        let config = SimConfig::default();
+        let w = walk_flat(&config, 2000.0).unwrap();
         assert_eq!(w.falls, 0);
         // The count is exact only when the end does not fall within the phase drift of a strike.
         let margin = (w.seconds / w.period).fract() * w.period;
         assert!(margin > w.phase_drift.abs() + 1e-6 && w.period - margin > w.phase_drift.abs() + 1e-6);
         assert_eq!(w.heel_strikes, w.expected_heel_strikes, "{w:?}");
-        assert!(w.max_energy_change_per_step < 1e-6, "{w:?}");
-        assert!(w.energy_span < 1e-6, "{w:?}");
+        // On the limit cycle the energy after a heel strike is a fixed point: what is left is the
+        // integrator's error, within ten times its relative tolerance of the energy.
+        let bound = 10.0 * config.options.rtol * w.energy.abs();
+        assert!(w.max_energy_change_per_step < bound && w.energy_span < bound, "{w:?} (bound {bound:e} J)");
     }
 
     #[test]

@@ -20,7 +20,6 @@ pub mod params;
 pub mod presets;
 pub mod sarsa;
 pub mod simulation;
-#[cfg(feature = "postcard")]
 pub mod snapshot_postcard;
 pub mod spec;
 pub mod study;

@@ -1,4 +1,4 @@
-//! The [`Snapshot`] in postcard encoding (feature `postcard`): the wasm package's
+//! The [`Snapshot`] in postcard encoding: the wasm package's
 //! `Simulation.snapshot()` bytes, decoded here so that the native fuzz target and the wasm
 //! binding run the same checks.
 

@@ -245,3 +245,22 @@ impl Drop for Fmu2 {
         unsafe { fmi2FreeInstance(self.c) };
     }
 }
+
+/// One lifecycle as a master runs it: instantiate, initialise, five 1 ms steps, take an FMU
+/// state and leave it for fmi2FreeInstance to free, free the instance.
+pub fn instantiate_step_free() {
+    let mut fmu = Fmu2::new("cycle");
+    assert_eq!(fmu.initialise(), OK);
+    for _ in 0..5 {
+        assert_eq!(fmu.step(1e-3), OK);
+    }
+    let (s, _left_for_free_instance) = fmu.get_state();
+    assert_eq!(s, OK);
+}
+
+/// The resident memory of this process, KiB (`VmRSS` of /proc/self/status; None where there is none).
+pub fn resident_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}

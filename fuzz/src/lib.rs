@@ -97,29 +97,15 @@ pub fn run_one(target: &mut dyn Target, input: &[u8]) -> Result<Verdict, String>
     }
 }
 
-/// The kind of a message (a proxy for "a new code path"): quoted parts blanked, and every
-/// word with a character other than letters and punctuation (numbers, hex, foreign bytes) is
-/// `#`; the first 16 words.
+/// The kind of a message (a proxy for "a new code path"): the text before its first quote
+/// (what follows quotes the input back), its first 12 words, each word with a character other
+/// than letters and punctuation (numbers, hex, foreign bytes) written `#`.
 pub fn kind_of(message: &str) -> String {
-    let mut unquoted = String::with_capacity(message.len());
-    let mut quote: Option<char> = None;
-    for c in message.chars() {
-        match quote {
-            Some(q) if c == q => {
-                quote = None;
-                unquoted.push(c);
-            }
-            Some(_) => {}
-            None => {
-                if c == '`' || c == '"' {
-                    quote = Some(c);
-                }
-                unquoted.push(c);
-            }
-        }
-    }
-    let words = unquoted.split_whitespace().take(16).map(|w| {
-        if w.chars().any(|c| !(c.is_ascii_alphabetic() || "`\"'.,:;()=_-".contains(c))) {
+    let head = message.split(['`', '"']).next().unwrap_or_default();
+    // A foreign GUID is quoted back unquoted.
+    let head = head.split(" GUID ").next().unwrap_or_default();
+    let words = head.split_whitespace().take(12).map(|w| {
+        if w.chars().any(|c| !(c.is_ascii_alphabetic() || ".,:;()=_-".contains(c))) {
             "#"
         } else {
             w

@@ -85,7 +85,15 @@ impl Target for Params {
         }
         let as_toml = toml::to_string(&config).map_err(|e| format!("an accepted configuration is no TOML: {e}"))?;
         let as_json = serde_json::to_string(&config).map_err(|e| format!("no JSON: {e}"))?;
-        for (written, f) in [(as_toml, Format::Toml), (as_json, Format::Json)] {
+        // TOML integers are signed 64-bit (TOML 1.0): a seed above i64::MAX, which JSON and
+        // `--seed` accept, has no TOML spelling. Finding 1 of this target; left so (the CLI
+        // writes configurations as JSON), and such a configuration round-trips through JSON.
+        let formats = if config.seed > i64::MAX as u64 {
+            vec![(as_json, Format::Json)]
+        } else {
+            vec![(as_toml, Format::Toml), (as_json, Format::Json)]
+        };
+        for (written, f) in formats {
             match read(&written, f) {
                 Ok(back) if back == config => {}
                 Ok(_) => return Err(format!("{f:?} round trip changed the configuration:\n{written}")),
