@@ -7,8 +7,8 @@
 
 pub mod analysis;
 pub mod draw;
-pub mod endurance;
 pub mod dynamics;
+pub mod endurance;
 pub mod envelope;
 pub mod experiments;
 pub mod gait;

@@ -2,7 +2,7 @@
 //! `Simulation.snapshot()` bytes, decoded here so that the native fuzz target and the wasm
 //! binding run the same checks.
 
-use crate::simulation::{Snapshot, SimulationError, SNAPSHOT_FORMAT, SNAPSHOT_VERSION};
+use crate::simulation::{SimulationError, Snapshot, SNAPSHOT_FORMAT, SNAPSHOT_VERSION};
 
 impl Snapshot {
     /// The snapshot as postcard bytes (the format tag and version come first).

@@ -49,6 +49,9 @@ pub struct Fmu2 {
 // at once (which `&mut self` on every call ensures); it holds no thread-bound data.
 unsafe impl Send for Fmu2 {}
 
+// A state handle is never dereferenced unchecked: the FMU looks it up in its own list of
+// states first and refuses any other pointer (tested), so passing one is safe.
+#[allow(clippy::not_unsafe_ptr_arg_deref)]
 impl Fmu2 {
     /// Instantiates without resources (errors are logged; debug logging off).
     pub fn new(name: &str) -> Self {

@@ -95,7 +95,9 @@ impl Resources {
         };
         match dir {
             Some(d) if d.is_dir() => Self { dir: Some(d), problem: None, unusable: false },
-            Some(_) => Self { dir: None, problem: Some(format!("{field} `{given}` is not a directory")), unusable: true },
+            Some(_) => {
+                Self { dir: None, problem: Some(format!("{field} `{given}` is not a directory")), unusable: true }
+            }
             None => Self { dir: None, problem: Some(format!("{field} `{given}` {what}")), unusable: true },
         }
     }

@@ -89,7 +89,10 @@ impl Job {
     }
 }
 
-fn serial() -> Vec<(Vec<u64>, Vec<Vec<u8>>)> {
+/// Per instance: the bits of its outputs after every step, and its serialized states.
+type Results = Vec<(Vec<u64>, Vec<Vec<u8>>)>;
+
+fn serial() -> Results {
     (0..INSTANCES)
         .map(|i| {
             let mut j = Job::new(i);
@@ -99,7 +102,7 @@ fn serial() -> Vec<(Vec<u64>, Vec<Vec<u8>>)> {
         .collect()
 }
 
-fn concurrent() -> (Vec<(Vec<u64>, Vec<Vec<u8>>)>, usize) {
+fn concurrent() -> (Results, usize) {
     let jobs: Arc<Vec<Mutex<Job>>> = Arc::new((0..INSTANCES).map(|i| Mutex::new(Job::new(i))).collect());
     let queue = Arc::new(Mutex::new((0..INSTANCES).collect::<VecDeque<usize>>()));
     let moves = Arc::new(Mutex::new(vec![Vec::new(); INSTANCES]));

@@ -22,15 +22,15 @@ def write_variants(tmp_path, shipped_policy):
     good = json.loads(open(shipped_policy).read())
     rows = good["values"]
     variants = {
-        "not JSON": ("{ this is not json", "policy_file"),
-        "empty": ("", "policy_file"),
-        "another format": (json.dumps({**good, "format": "biped-rl/simulation"}), "format"),
-        "a future version": (json.dumps({**good, "version": 99}), "version"),
-        "too few states": (json.dumps({**good, "n_states": good["n_states"] - 1, "values": rows[:-1]}), "states"),
-        "rows do not match n_actions": (json.dumps({**good, "values": [r[:-1] for r in rows]}), "n_actions"),
-        "a null value": (json.dumps({**good, "values": [[None] + r[1:] for r in rows]}), "finite"),
-        "an unknown key": (json.dumps({**good, "extra": 1}), "extra"),
-        "values of the wrong type": (json.dumps({**good, "values": "lots"}), "values"),
+        "not JSON": ("{ this is not json", "JSON error: key must be a string"),
+        "empty": ("", "EOF while parsing"),
+        "another format": (json.dumps({**good, "format": "biped-rl/simulation"}), "wrong format tag"),
+        "a future version": (json.dumps({**good, "version": 99}), "version 99 (supported: 1)"),
+        "too few states": (json.dumps({**good, "n_states": good["n_states"] - 1, "values": rows[:-1]}), "the learning parameters need"),
+        "rows do not match n_actions": (json.dumps({**good, "values": [r[:-1] for r in rows]}), "row 0 has 20 entries, expected 21"),
+        "a null value": (json.dumps({**good, "values": [[None] + r[1:] for r in rows]}), "non-finite Q value NaN at state 0, action 0"),
+        "an unknown key": (json.dumps({**good, "extra": 1}), "unknown field `extra`"),
+        "values of the wrong type": (json.dumps({**good, "values": "lots"}), "expected a sequence"),
     }
     out = {}
     for i, (label, (text, needle)) in enumerate(variants.items()):
@@ -38,13 +38,6 @@ def write_variants(tmp_path, shipped_policy):
         p.write_text(text)
         out[label] = (str(p), needle)
     return out
-
-
-def reference_walk(make, set_real, init_fn, steps=300):
-    """Outputs of `steps` steps of a fresh, untouched instance (PD, flat floor)."""
-    s = make("reference")
-    init_fn(s)
-    return s
 
 
 # --------------------------------------------------------------------------------------------
@@ -142,6 +135,8 @@ def test_non_utf8_strings_are_refused_by_name(raw, vr, logs):
         assert lib.fmi2GetString(c, sv, 1, out) == 0
         return out[0]
 
+    assert lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == 0
+    assert lib.fmi2EnterInitializationMode(c) == 0  # values are readable from here on
     assert lib.fmi2SetString(c, sv, 1, (c_char_p * 1)(b"kept.json")) == 0
     for bad in (b"\xff\xfe", b"policy\xc3.json", b"\xed\xa0\x80"):  # invalid byte, cut sequence, surrogate
         logs.clear()
@@ -161,7 +156,7 @@ def test_a_resource_location_that_is_not_a_local_file_uri(raw, md, vr, logs, shi
     c = c_void_p(lib.fmi2Instantiate(b"uri", 1, md.guid.encode(), location, ctypes.addressof(cb), 0, 0))
     assert c.value, "the FMU needs its resources only for the shipped policy: instantiation succeeds"
     try:
-        assert "fmuResourceLocation" in logs.text() and "ignored" in logs.text() or "not a local file" in logs.text()
+        assert "fmuResourceLocation" in logs.text() and "ignored" in logs.text(), logs.text()
         assert lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0) == 0
         assert lib.fmi2EnterInitializationMode(c) == 0
         mode = (c_uint * 1)(vr["controller_mode"])
@@ -287,6 +282,7 @@ def test_fmi3_non_utf8_strings_are_refused_by_name(lib3, md3, vr3, logs):
     c = _new3(lib3, md3, None)
     try:
         sv = (c_uint * 1)(vr3["policy_file"])
+        assert lib3.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0) == 0
         assert lib3.fmi3SetString(c, sv, 1, (c_char_p * 1)(b"kept.json"), 1) == 0
         for bad in (b"\xff", b"x\xc3", b"\xed\xa0\x80"):
             logs.clear()

@@ -3,9 +3,9 @@
 //! to the same bytes, can be set, stepped (never fmi2Fatal), and the state then taken
 //! round-trips (get, serialize, deserialize, set, get: the same bytes).
 
-use biped_fmu::host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use crate::mutate::{self, Rng, EDGE_F64};
 use crate::{Target, Verdict};
+use biped_fmu::host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use biped_fmu::machine::State;
 use biped_fmu::state::{decode, encode, reseal};
 use biped_fmu::variables::{Access, VARIABLES};

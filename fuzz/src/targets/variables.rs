@@ -5,9 +5,9 @@
 //! reads back as set, nothing else changed) or refused whole with fmi2Error and a message that
 //! names its element (nothing changed); no call is ever fmi2Fatal.
 
-use biped_fmu::host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use crate::mutate::{Rng, EDGE_F64};
 use crate::{Target, Verdict};
+use biped_fmu::host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use biped_fmu::state::decode;
 use biped_fmu::variables::{Access, VarType, Variable, VARIABLES};
 use std::ffi::CString;
