@@ -974,47 +974,22 @@ me_stub!(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::sync::Mutex;
-
-    static LOGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
-    struct Capture;
-    impl log::Log for Capture {
-        fn enabled(&self, _: &log::Metadata) -> bool {
-            true
-        }
-        fn log(&self, r: &log::Record) {
-            LOGS.lock().unwrap().push(r.args().to_string());
-        }
-        fn flush(&self) {}
-    }
-    static CAPTURE: Capture = Capture;
+    use crate::host::{take_logs, Fmu2};
 
     #[test]
     fn a_panic_becomes_fatal_is_logged_and_only_free_instance_remains() {
-        let _ = log::set_logger(&CAPTURE).map(|()| log::set_max_level(log::LevelFilter::Trace));
-        let cb = fmi2CallbackFunctions {
-            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: ptr::null_mut(),
-        };
-        let g = std::ffi::CString::new(guid()).unwrap();
-        // SAFETY: valid NUL-terminated strings and callbacks that outlive the instance.
-        let c =
-            unsafe { fmi2Instantiate(c"p".as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), ptr::null(), &cb, 0, 0) };
-        assert!(!c.is_null());
+        let fmu = Fmu2::new("p");
+        let c = fmu.c;
         // SAFETY: `c` is the live instance just created.
         let status = run(unsafe { instance(c) }, Call::Reset, String::new, |_| panic!("boom"));
         assert_eq!(status, FATAL);
-        assert!(LOGS.lock().unwrap().iter().any(|m| m.contains("fmi2Reset: internal error (panic: boom)")));
-        // SAFETY: `c` is still a live instance (in state Fatal).
+        assert!(take_logs().iter().any(|m| m.contains("fmi2Reset: internal error (panic: boom)")));
+        // SAFETY: `c` is still a live instance (in state Fatal); dropping `fmu` frees it.
         unsafe {
             assert_eq!(fmi2Reset(c), ERROR);
             assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), ERROR);
-            fmi2FreeInstance(c);
         }
-        assert!(LOGS.lock().unwrap().iter().any(|m| m.contains("not allowed in state Fatal")));
+        assert!(take_logs().iter().any(|m| m.contains("not allowed in state Fatal")));
     }
 
     #[test]
