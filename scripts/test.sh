@@ -34,7 +34,6 @@ cargo test --release -p biped-fmu
 python3 -m pytest -q tests/fmu
 
 step "fuzzing: committed findings replayed, then every target for 3 s (scripts/fuzz.sh)"
-cargo test --release -p biped-fuzz
 scripts/fuzz.sh --seconds 3
 
 step "FMU on win64 (wine) and aarch64 (qemu-user): golden digest, Rust hosts, 20 s bit for bit"
@@ -59,7 +58,9 @@ python3 examples/fmu_step_down_study.py --heights 12 36 --stop 4
 python3 examples/train_sarsa_gym.py --episodes 3 --explore-episodes 2
 python3 -m biped_studies bench --kind gym --steps 2000
 cargo run --release -q -p biped-fmu --example bench_do_step -- --stop 1 --repeat 1
-cargo run --release -q -p biped-fmu --example endurance -- --cycles 200 --seconds 100 --trials 100
+# Endurance shortened (full size: no arguments): fails on lost memory, a fall, a miscounted heel
+# strike, energy drift beyond 10 rtol, or a non-finite Q-table.
+cargo run --release -q -p biped-fmu --example endurance -- --cycles 2000 --seconds 20000 --trials 2000 --check
 
 step "wasm package and demo: Node, headless Chromium, build, end-to-end, size and speed"
 tests/web/run.sh

@@ -31,6 +31,42 @@ pub struct WalkFigures {
     pub falls: u64,
 }
 
+impl WalkFigures {
+    /// What the walk lost, in words (empty: nothing): a fall, a heel strike more or fewer than
+    /// the limit cycle predicts, or energy that drifts beyond ten times the integrator's
+    /// relative tolerance `rtol` of the energy (on the limit cycle the energy after a heel
+    /// strike is a fixed point; what is left is the integrator's error).
+    pub fn problems(&self, rtol: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.falls > 0 {
+            out.push(format!("{} falls on a flat floor", self.falls));
+        }
+        // The count is decidable only when the end is further from a heel strike than the drift.
+        let margin = (self.seconds / self.period).fract() * self.period;
+        let decidable = margin.min(self.period - margin) > self.phase_drift.abs() + 1e-6;
+        if decidable && self.heel_strikes != self.expected_heel_strikes {
+            out.push(format!(
+                "{} heel strikes, the limit cycle predicts {}",
+                self.heel_strikes, self.expected_heel_strikes
+            ));
+        }
+        if !decidable {
+            out.push(format!(
+                "the walk ends within the phase drift of a heel strike: choose another length than {} s",
+                self.seconds
+            ));
+        }
+        let bound = 10.0 * rtol * self.energy.abs();
+        if !(self.max_energy_change_per_step < bound && self.energy_span < bound) {
+            out.push(format!(
+                "energy changes by up to {:e} J per step and spans {:e} J (bound {bound:e} J)",
+                self.max_energy_change_per_step, self.energy_span
+            ));
+        }
+        out
+    }
+}
+
 /// Walks `config` (its terrain emptied: a flat floor) for `seconds` of simulated time, s,
 /// stopping at every heel strike to read the energy.
 pub fn walk_flat(config: &SimConfig, seconds: f64) -> Result<WalkFigures, SimulationError> {
@@ -134,15 +170,11 @@ mod tests {
     fn a_2000_s_flat_walk_counts_every_heel_strike_and_keeps_its_energy() {
         let config = SimConfig::default();
         let w = walk_flat(&config, 2000.0).unwrap();
-        assert_eq!(w.falls, 0);
-        // The count is exact only when the end does not fall within the phase drift of a strike.
-        let margin = (w.seconds / w.period).fract() * w.period;
-        assert!(margin > w.phase_drift.abs() + 1e-6 && w.period - margin > w.phase_drift.abs() + 1e-6);
-        assert_eq!(w.heel_strikes, w.expected_heel_strikes, "{w:?}");
-        // On the limit cycle the energy after a heel strike is a fixed point: what is left is the
-        // integrator's error, within ten times its relative tolerance of the energy.
-        let bound = 10.0 * config.options.rtol * w.energy.abs();
-        assert!(w.max_energy_change_per_step < bound && w.energy_span < bound, "{w:?} (bound {bound:e} J)");
+        assert_eq!(w.problems(config.options.rtol), Vec::<String>::new(), "{w:?}");
+        assert!(w.heel_strikes > 4000 && w.energy > 0.0, "{w:?}");
+        // The check can fail: a walk that lost a step or drifted is reported.
+        let lost = WalkFigures { heel_strikes: w.heel_strikes - 1, energy_span: 1.0, falls: 1, ..w };
+        assert_eq!(lost.problems(config.options.rtol).len(), 3);
     }
 
     #[test]

@@ -8,8 +8,8 @@
 //! the loop walks deeper into the parsers than blind mutation does.
 //!
 //! A violated property or a panic is a finding: it is written to `fuzz/findings/<target>/`, and
-//! once fixed it is copied to `fuzz/regressions/<target>/`, which `cargo test -p biped-fuzz`
-//! replays.
+//! once fixed it is copied to `fuzz/regressions/<target>/`, which every run replays first
+//! (with the seeds) and fails on.
 
 pub mod mutate;
 pub mod targets;
@@ -112,6 +112,23 @@ pub fn kind_of(message: &str) -> String {
         }
     });
     words.collect::<Vec<_>>().join(" ")
+}
+
+/// Replays a target's seeds and every committed finding in `dir` (`fuzz/regressions/<target>/`):
+/// each must satisfy the property now. Returns how many inputs were replayed.
+pub fn replay(target: &mut dyn Target, dir: &std::path::Path) -> Result<usize, String> {
+    let mut inputs: Vec<(String, Vec<u8>)> =
+        target.seeds().into_iter().enumerate().map(|(i, s)| (format!("seed {i}"), s)).collect();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let bytes = std::fs::read(e.path()).map_err(|err| format!("{}: {err}", e.path().display()))?;
+            inputs.push((e.path().display().to_string(), bytes));
+        }
+    }
+    for (what, input) in &inputs {
+        run_one(target, input).map_err(|m| format!("{} {what}: {m}", target.name()))?;
+    }
+    Ok(inputs.len())
 }
 
 /// Largest corpus kept per target.

@@ -1,8 +1,9 @@
-//! `biped-fuzz`: runs the fuzz targets for a time budget each and prints their figures
-//! (executions, refusals, acceptances, findings). Findings go to `fuzz/findings/<target>/`;
-//! the exit status is 1 when there is one.
+//! `biped-fuzz`: replays the committed findings (`fuzz/regressions/<target>/`) and the seeds,
+//! then runs the fuzz targets for a time budget each and prints their figures (executions,
+//! refusals, acceptances, findings). Findings go to `fuzz/findings/<target>/`; the exit status
+//! is 1 when a replayed input or a new one violates its property.
 
-use biped_fuzz::{all_targets, fuzz, Stats};
+use biped_fuzz::{all_targets, fuzz, replay, Stats};
 use clap::Parser;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -28,6 +29,9 @@ struct Args {
     /// Where findings are written.
     #[arg(long, default_value = "fuzz/findings")]
     findings: PathBuf,
+    /// The committed findings, replayed before fuzzing.
+    #[arg(long, default_value = "fuzz/regressions")]
+    regressions: PathBuf,
 }
 
 fn fnv(bytes: &[u8]) -> u64 {
@@ -49,6 +53,18 @@ fn main() {
         }
         targets.retain(|t| args.target.iter().any(|n| n == t.name()));
     }
+    let mut replayed = 0;
+    for t in &mut targets {
+        let dir = args.regressions.join(t.name());
+        match replay(t.as_mut(), &dir) {
+            Ok(n) => replayed += n,
+            Err(m) => {
+                eprintln!("regression: {m}");
+                std::process::exit(1);
+            }
+        }
+    }
+    println!("replayed {replayed} seeds and committed findings: every property holds");
     println!(
         "{:<12} {:>12} {:>10} {:>10} {:>10} {:>8} {:>7} {:>9}",
         "target", "executions", "exec/s", "refused", "accepted", "kinds", "corpus", "findings"
