@@ -8,6 +8,7 @@
 pub mod analysis;
 pub mod draw;
 pub mod dynamics;
+pub mod endurance;
 pub mod envelope;
 pub mod experiments;
 pub mod gait;
@@ -19,6 +20,7 @@ pub mod params;
 pub mod presets;
 pub mod sarsa;
 pub mod simulation;
+pub mod snapshot_postcard;
 pub mod spec;
 pub mod study;
 pub mod terrain;

@@ -14,12 +14,11 @@ use crate::c_api::{
     guarded, instantiate, lifecycle_functions, log_refs, lookup, not_offered, refused_instantiation, set_arrays,
     set_strings, setter, slice, write_out,
 };
-use crate::instance::{error, Instance, Res};
+use crate::instance::{error, Instance, Res, Resources};
 use crate::logging::{Category, Logger};
 use crate::variables::by_vr;
 use fmi_sys::fmi3::*;
 use std::ffi::c_char;
-use std::path::PathBuf;
 use std::ptr;
 
 const OK: fmi3Status = fmi3Status_fmi3OK;
@@ -163,11 +162,10 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
         if !resourcePath.is_null() && res.is_none() {
             log.log(fmi3Status_fmi3Warning, Category::StatusWarning, "resourcePath is not valid UTF-8; ignored");
         }
-        let resource_dir = res.filter(|r| !r.is_empty()).map(PathBuf::from);
         let logger = Logger::new_fmi3(instanceEnvironment, logMessage, name, loggingOn);
         let inst = Box::new(Instance3 {
             magic: INSTANCE3_MAGIC,
-            inner: Instance::with_logger(logger, resource_dir, ours),
+            inner: Instance::with_logger(logger, Resources::from_fmi3_path(res), ours),
             early_return_allowed: earlyReturnAllowed,
         });
         inst.inner.logger.debug(Category::Calls, || {
