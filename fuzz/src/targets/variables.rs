@@ -122,7 +122,7 @@ fn pick_var(c: &mut Cursor, ty: VarType) -> (u32, Option<&'static Variable>) {
 }
 
 fn in_range(c: &mut Cursor, v: Option<&Variable>) -> f64 {
-    let (lo, hi) = v.map_or((-10.0, 10.0), |v| (v.min.unwrap_or(-10.0), v.max.unwrap_or(10.0).min(1e3)));
+    let (lo, hi) = v.map_or((-10.0, 10.0), |v| (v.min().unwrap_or(-10.0), v.max().unwrap_or(10.0).min(1e3)));
     lo + (hi - lo) * f64::from(c.u8()) / 255.0
 }
 
