@@ -412,20 +412,24 @@ pub struct ShippedPolicy {
 }
 
 /// The policy shipped for a variant: of the 20 experiments of its Fig. 9 protocol (base seed
-/// `seed`), among those whose greedy policy keeps both promises ([`keeps_promises`]), the one
-/// that pulses least after the step-downs PD alone overcomes (ties to the earlier experiment);
-/// None when no experiment keeps both promises.
+/// `seed`), the one [`ship_from`] chooses; None when no experiment keeps both promises.
 pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolicy>, SimulationError> {
-    let curve = experiment(v, 20, 150, seed).run()?;
-    let absorbed = absorbed_by_pd(&v.config)?;
+    ship_from(&v.config, &experiment(v, 20, 150, seed).run()?)
+}
+
+/// Of a learning curve's experiments, among those whose greedy policy keeps both promises
+/// ([`keeps_promises`]), the one that pulses least after the step-downs PD alone overcomes (ties
+/// to the earlier experiment); None when none keeps both promises.
+pub fn ship_from(config: &SimConfig, curve: &LearningCurve) -> Result<Option<ShippedPolicy>, SimulationError> {
+    let absorbed = absorbed_by_pd(config)?;
     let mut best: Option<ShippedPolicy> = None;
     let mut keeping = 0;
     for run in &curve.runs {
-        if keeps_promises(&v.config, &run.q)? != (true, true) {
+        if keeps_promises(config, &run.q)? != (true, true) {
             continue;
         }
         keeping += 1;
-        let pulse = largest_pulse_on(&v.config, &run.q, &absorbed)?;
+        let pulse = largest_pulse_on(config, &run.q, &absorbed)?;
         if best.as_ref().is_none_or(|b| pulse < b.pulse_after_absorbed) {
             best = Some(ShippedPolicy {
                 q: run.q.clone(),

@@ -14,7 +14,8 @@ import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import ROOT, fmi3_log_callback
-from test_fmu import H, init, outputs, raw, run  # noqa: F401 (raw: the ctypes fixture)
+from test_fmu import raw  # noqa: F401 (the ctypes fixture)
+from versions import H, Fmi2, outputs
 
 
 def write_variants(tmp_path, shipped_policy):
@@ -61,18 +62,18 @@ def test_malformed_or_wrong_shape_policy_file_is_refused_by_name(slave, vr, md, 
         assert s.getString([vr["policy_file"]]) == [path.encode()]
     s.setString([vr["policy_file"]], [shipped_policy])
     s.exitInitializationMode()
-    got, _ = run(s, vr, md, 0.0, 300)
+    got, _ = Fmi2(md).run(s, 0.0, 300)
     ref = slave("reference")
-    init(ref, vr, ints=[("controller_mode", 1)], strings=[("policy_file", shipped_policy)])
-    want, _ = run(ref, vr, md, 0.0, 300)
+    Fmi2(md).init(ref, ints=[("controller_mode", 1)], strings=[("policy_file", shipped_policy)])
+    want, _ = Fmi2(md).run(ref, 0.0, 300)
     for n in outputs(md):
         assert np.array_equal(got[n], want[n]), n
 
 
 def test_negative_or_nan_step_down_height_is_refused_and_changes_nothing(slave, vr, md, logs):
     s = slave("height")
-    init(s, vr)
-    run(s, vr, md, 0.0, 200)
+    Fmi2(md).init(s)
+    Fmi2(md).run(s, 0.0, 200)
     for bad in (-0.01, -1e-300, math.nan, math.inf, -math.inf, 0.51):
         logs.clear()
         with pytest.raises(FMICallException):
@@ -83,11 +84,11 @@ def test_negative_or_nan_step_down_height_is_refused_and_changes_nothing(slave, 
         with pytest.raises(FMICallException):
             s.setReal([vr["set_point_offset"], vr["step_down_height"]], [0.1, bad])
         assert s.getReal([vr["step_down_height"], vr["set_point_offset"]]) == [0.0, 0.0]
-    got, t = run(s, vr, md, 0.2, 300)
+    got, t = Fmi2(md).run(s, 0.2, 300)
     ref = slave("reference")
-    init(ref, vr)
-    run(ref, vr, md, 0.0, 200)
-    want, _ = run(ref, vr, md, 0.2, 300)
+    Fmi2(md).init(ref)
+    Fmi2(md).run(ref, 0.0, 200)
+    want, _ = Fmi2(md).run(ref, 0.2, 300)
     for n in outputs(md):
         assert np.array_equal(got[n], want[n]), n
     s.setReal([vr["step_down_height"]], [0.036])  # the next valid call works

@@ -296,6 +296,14 @@ pub fn report_markdown(r: &Reproduction, compute: f64, total: f64) -> String {
         s,
         "*Faithful*: the paper's open choices read literally (model notes defaults). *Recommended*: the variant of the learning study below chosen by its rule — it keeps every promise (≤ 2 % greedy falls, ≥ 90 % of the policies overcome 1–40 mm and walk the scenario) with the most policies doing both, ties to fewer greedy falls; when no variant keeps every promise, the one closest by the same order. The same table is in `summary.json`.\n"
     );
+    let _ = writeln!(
+        s,
+        "The scenario, flat-floor and energy rows use one policy per column. Faithful: {} (experiment {}). Recommended: {} (experiment {}).\n",
+        r.faithful.selection,
+        r.faithful.scenario_policy_index + 1,
+        rec.selection,
+        rec.scenario_policy_index + 1
+    );
 
     let _ = writeln!(s, "## Phase times\n\n| phase | seconds |\n|---|---|");
     for p in &r.timings {

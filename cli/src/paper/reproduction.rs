@@ -116,6 +116,19 @@ pub struct Column {
     /// Energy on disturbed walks: heights (m) that PD alone and the scenario policy both
     /// overcome, and their mean hip work per metre, J/m (learned, PD).
     pub disturbed_energy: (Vec<f64>, f64, f64),
+    /// How the scenario policy (the one behind the scenario, flat-floor and energy rows) was
+    /// chosen among the Fig. 9 experiments, in words.
+    pub selection: String,
+}
+
+/// How a column chooses the policy of its scenario, flat-floor and energy rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Selection {
+    /// The paper's "one of the experiments": the most robust on the paper's heights.
+    MostRobust,
+    /// The policy the FMU and the demo ship (`study::ship_from`): keeps both promises and
+    /// pulses least after step-downs PD alone overcomes; the most robust when none keeps both.
+    Shipped,
 }
 
 /// All results of a reproduction.
@@ -195,6 +208,7 @@ fn column(
     config: &SimConfig,
     heights: &[f64],
     options: &ReproduceOptions,
+    selection: Selection,
 ) -> Result<Column, SimulationError> {
     let cycle = nominal_cycle(config)?;
     let pdw = PdWalker { walker: config.walker, pd: config.pd, options: config.options, cycle: cycle.clone() };
@@ -216,8 +230,33 @@ fn column(
         )
     };
     let (random, random_baseline) = (random_exp.run()?, random_exp.baseline().run()?);
-    let (scenario_policy, scenario_policy_index, scenario_policy_check) =
-        biped_core::experiments::select_best_policy(config, &random)?;
+    let shipped = match selection {
+        Selection::Shipped => biped_core::study::ship_from(config, &random)?,
+        Selection::MostRobust => None,
+    };
+    let (scenario_policy, scenario_policy_index, scenario_policy_check, selection) = match shipped {
+        Some(s) => {
+            let check = check_policy(config, Some(&s.q), &PAPER_HEIGHTS)?;
+            let why = format!(
+                "the shipped one: of the {} of {} policies that keep both promises, the one that pulses least \
+                 (at most {:.1} rad) after the step-downs PD alone overcomes",
+                s.keeping,
+                random.runs.len(),
+                s.pulse_after_absorbed
+            );
+            (s.q, s.experiment, check, why)
+        }
+        None => {
+            let (q, i, check) = biped_core::experiments::select_best_policy(config, &random)?;
+            let why = match selection {
+                Selection::MostRobust => "the most robust on the paper's heights".to_string(),
+                Selection::Shipped => {
+                    "no policy keeps both promises: the most robust on the paper's heights".to_string()
+                }
+            };
+            (q, i, check, why)
+        }
+    };
     let sc = Scenario::default();
     let scenario = run_scenario(config, Some(&scenario_policy), &sc)?;
     let scenario_pd = run_scenario(config, None, &sc)?;
@@ -253,6 +292,7 @@ fn column(
         flat_learned,
         flat_pd,
         disturbed_energy,
+        selection,
     })
 }
 
@@ -303,7 +343,7 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
     lap("fig4", &mut timings, &mut clock);
 
     phase("faithful column: PD tolerance, Figs. 8-12");
-    let faithful = column("faithful", &config, &PAPER_HEIGHTS, options)?;
+    let faithful = column("faithful", &config, &PAPER_HEIGHTS, options, Selection::MostRobust)?;
     let rule_ceiling =
         check_policy(&config, Some(&feedback_rule_policy(&config, 1.25)), &millimetre_heights(60))?.ceiling;
     lap("faithful", &mut timings, &mut clock);
@@ -327,7 +367,7 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
 
     phase("recommended column: Figs. 8-12");
     let rv = &variants[recommended_index];
-    let recommended = column(&rv.name, &rv.config, &rv.heights, options)?;
+    let recommended = column(&rv.name, &rv.config, &rv.heights, options, Selection::Shipped)?;
     let rule = feedback_rule_policy(&rv.config, 1.5);
     let recommended_rule = RuleCheck {
         gain: 1.5,
