@@ -39,7 +39,7 @@ scripts/fuzz.sh --seconds 3
 step "FMU on win64 (wine) and aarch64 (qemu-user): golden digest, Rust hosts, 20 s bit for bit"
 # The core without its rayon feature: the same build the FMU links, compiled once per target.
 cargo test --release --target x86_64-pc-windows-gnu -p biped-core --no-default-features --test golden
-cargo test --release --target x86_64-pc-windows-gnu -p biped-fmu
+cargo test --release --target x86_64-pc-windows-gnu -p biped-fmu --tests
 cargo test --release --target aarch64-unknown-linux-gnu -p biped-core --no-default-features --test golden
 cargo test --release --target aarch64-unknown-linux-gnu -p biped-fmu --test host3
 for platform in x86_64-windows aarch64-linux; do

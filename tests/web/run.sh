@@ -50,7 +50,7 @@ step() {
   fi
 }
 
-step "native: golden digest (core/tests/golden.rs)" cargo test -q -p biped-core --test golden -- --nocapture
+step "native: golden digest (core/tests/golden.rs)" cargo test -q --release -p biped-core --test golden -- --nocapture
 step "native: generated TypeScript declarations are current (biped-wasm)" cargo test -q -p biped-wasm --lib
 step "wasm-bindgen-test under Node" cargo test -p biped-wasm --target wasm32-unknown-unknown
 step "wasm-bindgen-test in headless Chromium" env WASM_BINDGEN_USE_BROWSER=1 CHROMEDRIVER=/usr/bin/chromedriver \
