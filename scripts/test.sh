@@ -31,7 +31,11 @@ TRAJECTORIES="$ROOT/target/trajectories"
 rm -rf "$TRAJECTORIES"
 export BIPED_TRAJECTORY_DIR="$TRAJECTORIES"
 cargo test --release -p biped-fmu
-python3 -m pytest -q tests/fmu
+# The fmpy and libcosimpy tests (one thread) run beside the fuzzing and the cross-platform steps
+# below; their result is collected after those.
+FMU_PYTEST_LOG="$ROOT/target/pytest-fmu.log"
+python3 -m pytest -q tests/fmu >"$FMU_PYTEST_LOG" 2>&1 &
+FMU_PYTEST=$!
 
 step "fuzzing: committed findings replayed, then every target for 3 s (scripts/fuzz.sh)"
 scripts/fuzz.sh --seconds 3
@@ -48,6 +52,15 @@ for platform in x86_64-windows aarch64-linux; do
 done
 echo "20 s trajectories through the x86_64-linux, x86_64-windows and aarch64-linux binaries: identical bits"
 unset BIPED_TRAJECTORY_DIR
+
+step "FMU: fmpy and libcosimpy (pytest, run beside the two steps above)"
+if wait "$FMU_PYTEST"; then
+  tail -n 3 "$FMU_PYTEST_LOG"
+else
+  cat "$FMU_PYTEST_LOG"
+  echo "[test] the FMU pytest suite (tests/fmu) failed" >&2
+  exit 1
+fi
 
 step "Python studies and Gymnasium environment"
 python3 -m pip install --disable-pip-version-check --root-user-action=ignore -q --no-deps -e python
