@@ -10,8 +10,26 @@ export CARGO_TERM_COLOR=never
 # Tests that need a built artefact (the FMU, the CLI) fail when it is missing instead of skipping.
 export BIPED_REQUIRE_ARTEFACTS=1
 
-step() { printf '\n==> %s\n' "$*"; }
 START=$(date +%s)
+STEP_START=$START
+STEP_NAME=""
+STEP_TIMES=""
+# Each step's wall time is printed when the next one starts, and all of them at the end, so the
+# CI time budget (20 minutes on a fresh clone) can be spent where it is measured.
+step_done() {
+  local now
+  now=$(date +%s)
+  if [ -n "$STEP_NAME" ]; then
+    printf '[test] %4ds  %s\n' "$((now - STEP_START))" "$STEP_NAME"
+    STEP_TIMES+="$(printf '%5ds  %s' "$((now - STEP_START))" "$STEP_NAME")"$'\n'
+  fi
+  STEP_START=$now
+}
+step() {
+  step_done
+  STEP_NAME="$*"
+  printf '\n==> %s\n' "$*"
+}
 
 step "set-up"
 scripts/setup.sh
@@ -78,4 +96,6 @@ cargo run --release -q -p biped-fmu --example endurance -- --cycles 2000 --secon
 step "wasm package and demo: Node, headless Chromium, build, end-to-end, size and speed"
 tests/web/run.sh
 
+step_done
+printf '\n[test] wall time per step:\n%s' "$STEP_TIMES"
 printf '\n[test] all passed in %ds\n' "$(( $(date +%s) - START ))"
