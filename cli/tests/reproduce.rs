@@ -62,7 +62,19 @@ fn claim_verdicts_follow_from_the_numbers_in_both_columns() {
         // Natural gait: no action on a flat floor.
         let expected = num(&c["flat_learned"]["actions"]) == 0.0;
         assert_eq!(find("the learning controller keeps")[holds_key].as_bool(), Some(expected), "{col}: gait");
+        // Pulses after step-downs PD absorbs: only absorbed heights are listed, and the
+        // unavoidable ones are absorbed heights too.
+        let b = &c["pulse_bound"];
+        let flags = |key: &str| b[key].as_array().unwrap().iter().map(|f| f.as_bool().unwrap()).collect::<Vec<_>>();
+        let (absorbed, unavoidable) = (flags("absorbed"), flags("unavoidable"));
+        let heights: Vec<f64> = b["heights"].as_array().unwrap().iter().map(num).collect();
+        assert!(unavoidable.iter().zip(&absorbed).all(|(u, a)| !u || *a), "{col}: unavoidable but not absorbed");
+        for h in c["pulsed_after_absorbed"].as_array().unwrap().iter().map(num) {
+            let i = heights.iter().position(|x| (x - h).abs() < 1e-12).expect("a tried height");
+            assert!(absorbed[i], "{col}: {h} m is listed but PD alone does not overcome it");
+        }
     }
+    assert!(report.contains("* **Pulses after step-downs PD alone overcomes.**"));
     // The PD claim is labelled as calibrated, and the report has no fixed discussion prose.
     assert!(find("PD alone overcomes only")["claim"].as_str().unwrap().contains("calibrated"));
     assert!(!report.contains("Non-convergence is rewarded"));

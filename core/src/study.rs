@@ -398,6 +398,112 @@ fn largest_pulse_on(config: &SimConfig, q: &QTable, absorbed: &[bool]) -> Result
     Ok(absorbed.iter().zip(&learned.largest_pulse).filter(|(a, _)| **a).map(|(_, p)| *p).fold(0.0, f64::max))
 }
 
+/// What the step-downs of 1–40 mm (1 mm steps) force on any greedy policy over `config`'s
+/// learning state that overcomes them all, read off PD alone's heel strikes.
+///
+/// Where PD alone falls right after the first heel strike that triggers the agent, the policy
+/// must pulse in that strike's state: until its first pulse the walk is PD's, so without one it
+/// falls too. Such *forced* states are then also met after some step-downs PD alone overcomes,
+/// and there every such policy pulses as well: those pulses are *unavoidable* for this state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PulseBound {
+    /// Heights tried, m (1–40 mm).
+    pub heights: Vec<f64>,
+    /// Whether PD alone overcomes each (back on the cycle without falling).
+    pub absorbed: Vec<bool>,
+    /// States in which such a policy must pulse, ascending.
+    pub forced_states: Vec<u32>,
+    /// Whether each height is absorbed by PD yet meets a forced state at a triggered heel strike.
+    pub unavoidable: Vec<bool>,
+    /// ω_dv at the first triggering heel strike after the highest absorbed height and after the
+    /// lowest height PD alone does not overcome, rad/s: a policy over ω_dv that pulses after
+    /// the one and not after the other needs a bin edge between them.
+    pub closest_pair: Option<(f64, f64)>,
+}
+
+impl PulseBound {
+    /// Absorbed heights at which a pulse is unavoidable, m.
+    pub fn unavoidable_heights(&self) -> Vec<f64> {
+        self.pick(&self.unavoidable)
+    }
+
+    /// Absorbed heights, m.
+    pub fn absorbed_heights(&self) -> Vec<f64> {
+        self.pick(&self.absorbed)
+    }
+
+    fn pick(&self, flags: &[bool]) -> Vec<f64> {
+        self.heights.iter().zip(flags).filter(|(_, f)| **f).map(|(h, _)| *h).collect()
+    }
+}
+
+/// Heights as millimetre ranges, e.g. "7–13 mm" or "3, 5–6 mm" ("no height" when empty).
+pub fn millimetre_list(heights: &[f64]) -> String {
+    let mm: Vec<i64> = heights.iter().map(|h| libm::round(h * 1e3) as i64).collect();
+    let mut parts: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < mm.len() {
+        let mut j = i;
+        while j + 1 < mm.len() && mm[j + 1] == mm[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j > i { format!("{}–{}", mm[i], mm[j]) } else { mm[i].to_string() });
+        i = j + 1;
+    }
+    if parts.is_empty() {
+        "no height".to_string()
+    } else {
+        format!("{} mm", parts.join(", "))
+    }
+}
+
+/// The states of the heel strikes that trigger the agent in a PD-alone trial after a step-down
+/// of `height` m, and whether the trial ended in a fall.
+fn pd_triggered_states(config: &SimConfig, height: f64) -> Result<(Vec<(u32, f64)>, bool), SimulationError> {
+    // Action 0 everywhere is PD alone, and the records then carry the triggered states.
+    let never = crate::experiments::feedback_rule_policy_from(config, 0.0, 0.0);
+    let (summary, records) = crate::experiments::policy_trial(config, Some(&never), height)?;
+    let states = records.iter().filter_map(|r| r.state.map(|s| (s, r.omega_dv))).collect();
+    Ok((states, summary.end() == crate::trial::TrialEnd::Fell))
+}
+
+/// The [`PulseBound`] of `config`'s walker and learning state.
+pub fn pulse_bound(config: &SimConfig) -> Result<PulseBound, SimulationError> {
+    let heights = millimetre_heights(40);
+    let absorbed = absorbed_by_pd(config)?;
+    let traces = crate::analysis::par_map(&heights, |h| pd_triggered_states(config, *h));
+    let traces = traces.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let mut forced_states: Vec<u32> = Vec::new();
+    for ((states, fell), absorbed) in traces.iter().zip(&absorbed) {
+        if let ([(s, _)], true, false) = (states.as_slice(), *fell, *absorbed) {
+            if !forced_states.contains(s) {
+                forced_states.push(*s);
+            }
+        }
+    }
+    forced_states.sort_unstable();
+    let unavoidable = traces
+        .iter()
+        .zip(&absorbed)
+        .map(|((states, _), a)| *a && states.iter().any(|(s, _)| forced_states.contains(s)))
+        .collect();
+    let first_omega = |i: usize| traces[i].0.first().map(|(_, w)| *w);
+    let last_absorbed = absorbed.iter().rposition(|a| *a);
+    let first_not = absorbed.iter().position(|a| !*a);
+    let closest_pair = match (last_absorbed.and_then(first_omega), first_not.and_then(first_omega)) {
+        (Some(a), Some(b)) => Some((a, b)),
+        _ => None,
+    };
+    Ok(PulseBound { heights, absorbed, forced_states, unavoidable, closest_pair })
+}
+
+/// The largest pulse policy `q` gives after the step-downs PD alone overcomes where `bound`
+/// shows a pulse is avoidable, rad (0: it pulses only where every such policy must).
+pub fn avoidable_pulse(config: &SimConfig, q: &QTable, bound: &PulseBound) -> Result<f64, SimulationError> {
+    let avoidable: Vec<bool> = bound.absorbed.iter().zip(&bound.unavoidable).map(|(a, u)| *a && !*u).collect();
+    largest_pulse_on(config, q, &avoidable)
+}
+
 /// A policy chosen for shipping, with why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShippedPolicy {
@@ -409,6 +515,10 @@ pub struct ShippedPolicy {
     pub keeping: u32,
     /// Its largest pulse after step-downs PD alone overcomes ([`pulse_after_absorbed`]), rad.
     pub pulse_after_absorbed: f64,
+    /// Its largest pulse after those where [`PulseBound`] shows a pulse is avoidable, rad.
+    pub avoidable_pulse: f64,
+    /// The bound on the walker and state it was judged by.
+    pub bound: PulseBound,
 }
 
 /// The policy shipped for a variant: of the 20 experiments of its Fig. 9 protocol (base seed
@@ -418,10 +528,11 @@ pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolic
 }
 
 /// Of a learning curve's experiments, among those whose greedy policy keeps both promises
-/// ([`keeps_promises`]), the one that pulses least after the step-downs PD alone overcomes (ties
-/// to the earlier experiment); None when none keeps both promises.
+/// ([`keeps_promises`]), the one that pulses least after the step-downs PD alone overcomes where a
+/// pulse is avoidable ([`PulseBound`]), then least after any of them (ties to the earlier
+/// experiment); None when none keeps both promises.
 pub fn ship_from(config: &SimConfig, curve: &LearningCurve) -> Result<Option<ShippedPolicy>, SimulationError> {
-    let absorbed = absorbed_by_pd(config)?;
+    let bound = pulse_bound(config)?;
     let mut best: Option<ShippedPolicy> = None;
     let mut keeping = 0;
     for run in &curve.runs {
@@ -429,13 +540,17 @@ pub fn ship_from(config: &SimConfig, curve: &LearningCurve) -> Result<Option<Shi
             continue;
         }
         keeping += 1;
-        let pulse = largest_pulse_on(config, &run.q, &absorbed)?;
-        if best.as_ref().is_none_or(|b| pulse < b.pulse_after_absorbed) {
+        let pulse = largest_pulse_on(config, &run.q, &bound.absorbed)?;
+        let avoidable = avoidable_pulse(config, &run.q, &bound)?;
+        let better = |b: &ShippedPolicy| (avoidable, pulse) < (b.avoidable_pulse, b.pulse_after_absorbed);
+        if best.as_ref().is_none_or(better) {
             best = Some(ShippedPolicy {
                 q: run.q.clone(),
                 experiment: run.index,
                 keeping: 0,
                 pulse_after_absorbed: pulse,
+                avoidable_pulse: avoidable,
+                bound: bound.clone(),
             });
         }
     }
@@ -499,6 +614,46 @@ mod tests {
         }
         let f = learning(Semantics::Faithful);
         assert_eq!((f.untriggered, f.converged_value), (Untriggered::Skip, ConvergedValue::Terminal));
+    }
+
+    /// A policy that pulses in the forced states and nowhere else pulses after exactly the
+    /// absorbed heights the bound calls unavoidable (the bound's PD traces and the checks' walks
+    /// agree), and one that overcomes every height pulses after each of them (it is a bound).
+    #[test]
+    fn the_pulse_bound_is_met_exactly_by_pulsing_only_in_forced_states() {
+        let v = shipped_variant();
+        let b = pulse_bound(&v.config).unwrap();
+        assert!(!b.forced_states.is_empty());
+        assert!(b.unavoidable.iter().zip(&b.absorbed).all(|(u, a)| !u || *a));
+        let (ns, na) = (v.config.learning.n_states(), v.config.learning.n_actions);
+        let values = (0..ns * na)
+            .map(|i| {
+                let pulse = if b.forced_states.contains(&(i / na)) { 4 } else { 0 };
+                if i % na == pulse {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let forced_only = QTable::from_values(ns, na, values).unwrap();
+        let check = check_policy(&v.config, Some(&forced_only), &b.heights).unwrap();
+        for i in 0..b.heights.len() {
+            if b.absorbed[i] {
+                assert_eq!(check.largest_pulse[i] > 0.0, b.unavoidable[i], "{} m", b.heights[i]);
+            }
+        }
+        assert_eq!(avoidable_pulse(&v.config, &forced_only, &b).unwrap(), 0.0);
+        let rule = crate::experiments::feedback_rule_policy_from(&v.config, 1.5, 0.1);
+        let rule_check = check_policy(&v.config, Some(&rule), &b.heights).unwrap();
+        assert!(rule_check.survived.iter().all(|s| *s), "the hand rule overcomes 1–40 mm on this walker");
+        for (i, u) in b.unavoidable.iter().enumerate() {
+            assert!(!u || rule_check.largest_pulse[i] > 0.0, "{} m", b.heights[i]);
+        }
+        assert_eq!(millimetre_list(&[0.003, 0.005, 0.006, 0.007]), "3, 5–7 mm");
+        assert_eq!(millimetre_list(&[]), "no height");
+        let (lo, hi) = b.closest_pair.unwrap();
+        assert!(lo < hi, "a higher step-down lands faster");
     }
 
     /// A policy that never pulses leaves every absorbed step-down to PD; one that always pulses

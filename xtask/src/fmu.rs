@@ -34,16 +34,26 @@ pub(crate) fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String>
                 v.name
             )
         })?;
+    // Ship no policy that pulses after a step-down PD alone overcomes where some policy over the
+    // same state need not (`PulseBound`): "after disturbances PD absorbs, it does not pulse",
+    // as far as the state allows.
+    if shipped.avoidable_pulse > 0.0 {
+        return Err(format!(
+            "the recommended policy of `{}` (seed {seed}) pulses {:.1} rad after a step-down PD alone overcomes where no pulse is needed: nothing fit to ship",
+            v.name, shipped.avoidable_pulse
+        ));
+    }
     let q = shipped.q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
     let config = serde_json::to_string_pretty(&v.config).map_err(|e| e.to_string())?;
     std::fs::write(res_dir.join("policy_recommended.json"), q).map_err(|e| format!("cannot write: {e}"))?;
     std::fs::write(res_dir.join("recommended.json"), config + "\n").map_err(|e| format!("cannot write: {e}"))?;
     println!(
-        "policy_recommended: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad ({:.1} s)",
+        "policy_recommended: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
         v.name,
         shipped.experiment + 1,
         shipped.keeping,
         shipped.pulse_after_absorbed,
+        biped_core::study::millimetre_list(&shipped.bound.unavoidable_heights()),
         t0.elapsed().as_secs_f64()
     );
     Ok(())

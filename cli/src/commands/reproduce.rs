@@ -468,6 +468,7 @@ fn study_reading(r: &Reproduction) -> String {
         r.study[r.recommended_index].scenario_passes,
         r.study[r.recommended_index].experiments
     );
+    let _ = writeln!(s, "{}", pulses_after_absorbed(r));
     let shipped = biped_core::study::shipped_variant().name;
     let _ = writeln!(
         s,
@@ -491,6 +492,46 @@ fn study_reading(r: &Reproduction) -> String {
         if rec.keeps_promise() { "; it keeps every promise" } else { "; no variant keeps every promise, so the targets of the claim table are missed where it says **no**, and the measured ceilings above are the result" }
     );
     s
+}
+
+/// The bullet on pulses after step-downs PD alone overcomes: where each column's policy pulses,
+/// and where any policy over its state must ([`biped_core::study::PulseBound`]).
+fn pulses_after_absorbed(r: &Reproduction) -> String {
+    use biped_core::study::millimetre_list;
+    let column = |c: &Column| {
+        let b = &c.pulse_bound;
+        let avoidable: Vec<f64> = c
+            .pulsed_after_absorbed
+            .iter()
+            .copied()
+            .filter(|h| !b.unavoidable_heights().iter().any(|u| (u - h).abs() < 1e-9))
+            .collect();
+        let verdict = if avoidable.is_empty() {
+            "so none of its pulses there is avoidable".to_string()
+        } else {
+            format!("so its pulses after {} are avoidable", millimetre_list(&avoidable))
+        };
+        format!(
+            "{}: PD alone overcomes {}; the policy pulses after {} (at most {:.1} rad); every policy over its state that overcomes 1–40 mm pulses after {}, {verdict}",
+            c.name,
+            millimetre_list(&b.absorbed_heights()),
+            millimetre_list(&c.pulsed_after_absorbed),
+            c.largest_pulse_after_absorbed,
+            millimetre_list(&b.unavoidable_heights()),
+        )
+    };
+    let pair = match r.recommended.pulse_bound.closest_pair {
+        Some((lo, hi)) => format!(
+            " The tightest case: at the first heel strike that triggers the agent, ω_dv is {lo:.3} rad/s after the highest step-down PD absorbs and {hi:.3} rad/s after the lowest it does not, where PD falls within the next step unless the agent pulses; only a state edge inside those {:.3} rad/s could tell them apart.",
+            hi - lo
+        ),
+        None => String::new(),
+    };
+    format!(
+        "* **Pulses after step-downs PD alone overcomes.** Where PD alone falls right after the first heel strike that triggers the agent, any policy that overcomes that height must pulse in that strike's state; the walk after some step-downs PD absorbs meets the same states, so there a pulse is unavoidable for a policy over ω_dv (`study::PulseBound`). {}. {}.{pair} \"Does not pulse after disturbances PD already absorbs\" therefore holds only where the state allows it.",
+        column(&r.recommended),
+        column(&r.faithful),
+    )
 }
 
 const ASSUMPTIONS: &str = "\
