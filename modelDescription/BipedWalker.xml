@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{bbac7d6a-4608-8be0-bf0d-9b128f4f95c1}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{f55641ae-7723-8f8c-8802-a2ada9f779a7}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -67,11 +67,11 @@
     </ScalarVariable>
     <!-- index 5 -->
     <ScalarVariable name="leg_com" valueReference="4" description="Distance c from the hip to a leg&apos;s centre of mass (≤ leg_length), m" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0.0" start="0.11"/>
+      <Real unit="m" min="0.0" start="0.05"/>
     </ScalarVariable>
     <!-- index 6 -->
     <ScalarVariable name="hip_mass" valueReference="5" description="Point mass M_h at the hip, kg" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0.0" start="2.75"/>
+      <Real unit="kg" min="0.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 7 -->
     <ScalarVariable name="slope" valueReference="6" description="Floor slope γ, positive downhill, rad, range (−0.5, 0.5)" causality="parameter" variability="fixed" initial="exact">
@@ -83,11 +83,11 @@
     </ScalarVariable>
     <!-- index 9 -->
     <ScalarVariable name="kp" valueReference="10" description="Proportional gain kp of the PD hip controller, N.m/rad" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m/rad" min="0.0" start="3.0"/>
+      <Real unit="N.m/rad" min="0.0" start="2.0"/>
     </ScalarVariable>
     <!-- index 10 -->
     <ScalarVariable name="kd" valueReference="11" description="Derivative gain kd of the PD hip controller, N.m.s/rad" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N.m.s/rad" min="0.0" start="0.3"/>
+      <Real unit="N.m.s/rad" min="0.0" start="0.25"/>
     </ScalarVariable>
     <!-- index 11 -->
     <ScalarVariable name="phi_d" valueReference="12" description="Desired hip angle φ_d (swing leg ahead), rad" causality="parameter" variability="fixed" initial="exact">
@@ -119,7 +119,7 @@
     </ScalarVariable>
     <!-- index 18 -->
     <ScalarVariable name="alpha" valueReference="30" description="Sarsa(λ) learning rate α, range (0, 1]" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0.0" max="1.0" start="0.5"/>
+      <Real min="0.0" max="1.0" start="0.3"/>
     </ScalarVariable>
     <!-- index 19 -->
     <ScalarVariable name="gamma" valueReference="31" description="Sarsa(λ) discount factor γ per step" causality="parameter" variability="fixed" initial="exact">
@@ -183,7 +183,7 @@
     </ScalarVariable>
     <!-- index 34 -->
     <ScalarVariable name="state_step" valueReference="46" description="Width of the omega_dv intervals of the agent&apos;s state over [-2, 2] rad/s (the paper: 0.1, 40 intervals; the recommended policy: 0.25, 16); a policy file must have as many rows" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="0.1"/>
+      <Real unit="rad/s" start="0.25"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact">

@@ -372,6 +372,14 @@ pub fn shipped_variant() -> StudyVariant {
     variant(&SimConfig::default(), Preset::C, Semantics::WalkOnChainedCoarse, Protocol::ChainedLongFrom1)
 }
 
+/// The configuration a host starts from when it ships the recommended variant (the FMU's start
+/// values, `resources/recommended.json`): the shipped variant's walker, controller and learning
+/// options, with the paper's trial set-up (one drop per trial, each trial from the cycle), because
+/// such a host sets each trial's drop itself.
+pub fn recommended_config() -> SimConfig {
+    SimConfig { trial: SimConfig::default().trial, ..shipped_variant().config }
+}
+
 /// The two promises a greedy policy `q` keeps on `config`'s walker: (every step-down 1–40 mm
 /// (1 mm steps) overcome with a return to the cycle, the test scenario walked).
 pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), SimulationError> {

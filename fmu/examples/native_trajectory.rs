@@ -79,7 +79,8 @@ fn main() -> Result<(), String> {
         i += 2;
     }
     let mode = ControllerMode::from_code(mode).ok_or("mode must be 0..3")?;
-    let config = SimConfig { mode, terrain, ..SimConfig::default() };
+    // The FMU starts as the recommended variant of the learning study (its start values).
+    let config = SimConfig { mode, terrain, ..biped_core::study::recommended_config() };
     let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
     if let Some(p) = policy {
         let text = std::fs::read_to_string(&p).map_err(|e| format!("{p}: {e}"))?;

@@ -81,6 +81,12 @@ from a step-down instead of falling. Swing phases are integrated by DOP853 (tole
 heel strikes and falls are located on the dense output and impacts are plastic. The FMU is a thin adapter over
 <code>biped_core::Simulation</code>: what it computes is bit-identical to the native library for the same parameters
 and communication steps.</p>
+<p><b>Which walker.</b> The start values are the <i>recommended</i> configuration of biped-rl's learning study
+(<code>resources/recommended.json</code>, a <code>SimConfig</code>): the walker preset C, ω<sub>dv</sub> in 0.25 rad/s
+intervals, and <code>resources/policy.json</code>, the policy trained for it, walks the paper's test scenario and
+overcomes every step-down of 1–40 mm. The paper's own walker is <code>resources/paper.json</code>: set its parameters
+and <code>policy_file = "policy_paper.json"</code> (its policy, trained with the paper's reading of the learning rules).
+In mode 2 the FMU learns with the recommended learning rules whatever the walker.</p>
 <p>{experiment}. The walker starts on its nominal limit
 cycle just after a heel strike at the start time. Communication steps may vary
 (<code>canHandleVariableCommunicationStepSize</code>); each <code>fmi2DoStep</code> must start at the FMU's time within

@@ -927,9 +927,11 @@ mod tests {
         let mut i = Instance::new("t", cb(), false, None);
         let kp = crate::variables::by_name("kp").unwrap().vr;
         let kd = crate::variables::by_name("kd").unwrap().vr;
+        let before = i.values().config.pd.kp;
+        assert_ne!(before, 5.0);
         let e = i.set_real(&[kp, kd], &[5.0, f64::NAN]).unwrap_err();
         assert!(e.message.contains("not finite"), "{}", e.message);
-        assert_eq!(i.values().config.pd.kp, 3.0);
+        assert_eq!(i.values().config.pd.kp, before);
         assert!(i.set_real(&[kp, 9999], &[5.0, 1.0]).unwrap_err().message.contains("unknown value reference 9999"));
         assert!(i.set_real(&[200], &[1.0]).unwrap_err().message.contains("is an output"));
         assert!(i.set_integer(&[kp], &[1]).unwrap_err().message.contains("not a Integer"));

@@ -2,7 +2,7 @@
 //! GUID derived from it.
 
 use crate::logging::CATEGORIES;
-use crate::variables::{index_of, Causality, Start, Values, Variable, UNITS, VARIABLES};
+use crate::variables::{default_config, index_of, Causality, Start, Values, Variable, UNITS, VARIABLES};
 use biped_core::golden::fnv1a64;
 use biped_core::SimConfig;
 use std::fmt::Write as _;
@@ -216,7 +216,7 @@ fn render(guid: &str, defaults: &SimConfig) -> String {
 /// The GUID: a 128-bit hash of the model description (with an empty GUID) shaped as a UUID,
 /// so any change to the interface (variables, units, capabilities) changes it.
 pub fn guid() -> String {
-    guid_of(&render("", &SimConfig::default()))
+    guid_of(&render("", &default_config()))
 }
 
 /// The GUID of a model description body (rendered with an empty GUID): two FNV-1a hashes.
@@ -233,7 +233,7 @@ pub(crate) fn guid_of(body: &str) -> String {
 
 /// The complete `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    model_description_xml_for(&SimConfig::default())
+    model_description_xml_for(&default_config())
 }
 
 /// The `modelDescription.xml` of an FMU whose core defaults were `defaults` (start values are
@@ -300,14 +300,15 @@ mod tests {
     /// a default changed in the configuration changes the description (and so the GUID).
     #[test]
     fn a_changed_default_changes_the_model_description() {
-        let d = SimConfig::default();
+        let d = default_config();
         let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
         let (before, after) = (model_description_xml_for(&d), model_description_xml_for(&changed));
         let kp_line = |xml: &str| {
             let at = xml.find("<ScalarVariable name=\"kp\"").expect("kp");
             xml[at..].lines().nth(1).unwrap_or_default().to_string()
         };
-        assert_eq!(kp_line(&before), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.0\"/>");
+        assert_eq!(d.pd.kp, 2.0, "the recommended walker (preset C) has kp 2");
+        assert_eq!(kp_line(&before), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"2.0\"/>");
         assert_eq!(kp_line(&after), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.5\"/>");
         assert_eq!(before, model_description_xml());
         assert!(!after.contains(&guid()), "another interface, another GUID");

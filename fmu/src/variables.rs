@@ -38,10 +38,38 @@ pub struct Values {
     pub step_action: f64,
 }
 
+/// The configuration behind the FMU's start values: the recommended variant of the learning
+/// study (`biped_core::study::recommended_config`), whose policy `resources/policy.json` ships.
+/// The paper's walker is `resources/paper.json` with `resources/policy_paper.json`.
+pub fn default_config() -> SimConfig {
+    biped_core::study::recommended_config()
+}
+
+/// The start values that make the FMU start as `config` instead of [`default_config`]: every
+/// numeric and Boolean parameter, as a JSON object of name → value (e.g. the paper's walker,
+/// `resources/paper_start_values.json`).
+pub fn start_values_json(config: &SimConfig) -> String {
+    let values = Values { config: config.clone(), ..Values::default() };
+    let starts: serde_json::Map<String, serde_json::Value> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .filter_map(|v| {
+            let x = match v.start_in(&values)? {
+                Start::Real(x) => serde_json::json!(x),
+                Start::Integer(x) => serde_json::json!(x),
+                Start::Boolean(x) => serde_json::json!(x),
+                Start::String(_) => return None,
+            };
+            Some((v.name.to_string(), x))
+        })
+        .collect();
+    serde_json::to_string_pretty(&starts).unwrap_or_default() + "\n"
+}
+
 impl Default for Values {
     fn default() -> Self {
         Self {
-            config: SimConfig::default(),
+            config: default_config(),
             step_downs: std::array::from_fn(|k| StepDown { position: 1.0 + k as f64, height: 0.0 }),
             trial_step_down: 0.0,
             stop_on_fall: false,
@@ -753,9 +781,37 @@ mod tests {
         assert_eq!(names.len(), VARIABLES.len());
     }
 
+    /// The paper's start values give the paper's configuration (but for the learning rules,
+    /// which are no variables), and differ from the defaults.
     #[test]
-    fn start_values_are_the_core_defaults_and_in_range() {
-        let d = SimConfig::default();
+    fn start_values_json_round_trips_a_configuration() {
+        let paper = SimConfig::default();
+        let starts: serde_json::Map<String, serde_json::Value> =
+            serde_json::from_str(&start_values_json(&paper)).unwrap();
+        let mut values = Values::default();
+        for (name, x) in &starts {
+            let v = by_name(name).unwrap();
+            match v.access {
+                Access::Real(_, set) => set(&mut values, x.as_f64().unwrap()),
+                Access::Integer(_, set) => set(&mut values, x.as_i64().unwrap() as i32),
+                Access::Boolean(_, set) => set(&mut values, x.as_bool().unwrap()),
+                _ => panic!("{name}"),
+            }
+        }
+        // The learning rules are no FMU variables: they stay the recommended ones.
+        let d = default_config().learning;
+        let mut expected = paper.clone();
+        let l = &mut expected.learning;
+        (l.converged_value, l.truncation, l.untriggered, l.chained_episode) =
+            (d.converged_value, d.truncation, d.untriggered, d.chained_episode);
+        assert_eq!(values.config, expected);
+        assert_ne!(Values::default().config, expected);
+    }
+
+    #[test]
+    fn start_values_are_the_recommended_configuration_and_in_range() {
+        let d = default_config();
+        assert_ne!(d, SimConfig::default(), "the FMU starts as the recommended variant, not the paper's walker");
         assert_eq!(by_name("kp").unwrap().start(), Some(Start::Real(d.pd.kp)));
         assert_eq!(by_name("leg_com").unwrap().start(), Some(Start::Real(d.walker.leg_com)));
         assert_eq!(by_name("controller_mode").unwrap().start(), Some(Start::Integer(0)));
@@ -794,7 +850,7 @@ mod tests {
             assert_eq!(v.unit().map(str::to_string), (!spec.unit.is_empty()).then(|| spec.unit_ascii()), "{}", v.name);
             assert_eq!((v.min(), v.max()), (spec.min.map(Bound::value), spec.max.map(Bound::value)), "{}", v.name);
             let Access::Real(get, set) = v.access else { panic!("{} is not a Real", v.name) };
-            let d = SimConfig::default();
+            let d = default_config();
             assert_eq!(v.start(), biped_core::spec::value(&d, spec.key).map(Start::Real), "{}", v.name);
             let x = biped_core::spec::value(&d, spec.key).unwrap() + 0.125;
             let config = biped_core::spec::with_value(&d, spec.key, x).unwrap();

@@ -163,7 +163,7 @@ fn load() -> Fmi2Binding {
 fn resources() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("biped-fmu-host-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let q = feedback_rule_policy(&SimConfig::default(), 1.25);
+    let q = feedback_rule_policy(&biped_core::study::recommended_config(), 1.5);
     std::fs::write(dir.join("policy.json"), q.to_json().unwrap()).unwrap();
     dir
 }
@@ -192,7 +192,7 @@ fn rust_host_drives_the_fmu() {
     // Learned policy (the feedback rule, from resources/policy.json) and a 36 mm step-down at 0.3 m.
     fmu.init(&[("step_down_1_position", 0.3), ("step_down_1_height", 0.036)], &[("controller_mode", 1)]);
     let h = 1e-3;
-    let first = fmu.step(1000, h);
+    let first = fmu.step(1500, h);
     let mut steps = [0i32];
     let mut fallen = [0i32];
     // SAFETY: live instance, one-element arrays.
@@ -207,10 +207,10 @@ fn rust_host_drives_the_fmu() {
     let config = SimConfig {
         mode: ControllerMode::Learned,
         terrain: vec![StepDown { position: 0.3, height: 0.036 }],
-        ..SimConfig::default()
+        ..biped_core::study::recommended_config()
     };
     let mut native = Simulation::new(config).unwrap();
-    native.load_policy(feedback_rule_policy(&SimConfig::default(), 1.25)).unwrap();
+    native.load_policy(feedback_rule_policy(&biped_core::study::recommended_config(), 1.5)).unwrap();
     for (k, y) in first.iter().enumerate() {
         native.advance(h).unwrap();
         let o = native.observe();

@@ -15,6 +15,7 @@ from __future__ import annotations
 import atexit
 import ctypes
 import hashlib
+import json
 import math
 import os
 import shutil
@@ -114,6 +115,10 @@ class VarInfo:
     description: str
 
 
+#: The configurations a :class:`Walker` can start from (see :meth:`FmuModel.start_values`).
+CONFIGURATIONS = ("paper", "recommended")
+
+
 class FmuModel:
     """Model description + extracted directory of one FMU file (one per process and file)."""
 
@@ -160,6 +165,22 @@ class FmuModel:
     def defaults(self) -> dict[str, Any]:
         """Start values of the parameters, typed."""
         return {n: coerce(v, v.start) for n, v in self.parameters().items() if v.start is not None}
+
+    def start_values(self, configuration: str = "paper") -> dict[str, Any]:
+        """Parameter values that make the FMU start as ``configuration``, typed: ``"paper"``, the
+        paper's walker (``resources/paper_start_values.json``; the paper's studies and the
+        Gymnasium task use it), or ``"recommended"``, the FMU's own start values (the recommended
+        variant of biped-rl's learning study, whose policy the FMU ships)."""
+        if configuration == "recommended":
+            return {}
+        if configuration != "paper":
+            raise ValueError(f"configuration must be one of {CONFIGURATIONS}, got {configuration!r}")
+        path = Path(self.unzipdir) / "resources" / "paper_start_values.json"
+        try:
+            values = json.loads(path.read_text())
+        except (OSError, ValueError) as e:
+            raise ValueError(f"{self.path} has no readable resources/paper_start_values.json: {e}") from None
+        return {n: coerce(self.var(n), x) for n, x in values.items()}
 
 
 def _float_or_none(x: Any) -> float | None:
@@ -243,15 +264,20 @@ class Walker:
     """One instance of the FMU, driven step by step.
 
     ``start(params)`` (re)initialises it: ``fmi2Reset`` when it already ran, then
-    ``fmi2SetupExperiment``, ``fmi2EnterInitializationMode``, the parameters by name,
-    ``fmi2ExitInitializationMode``. ``step(h)`` advances by ``h`` seconds. A failed call leaves the
-    instance unusable until the next ``start`` (which then re-instantiates it).
+    ``fmi2SetupExperiment``, ``fmi2EnterInitializationMode``, the start values of its
+    ``configuration`` (the paper's walker unless told ``"recommended"``) and then ``params`` by
+    name, ``fmi2ExitInitializationMode``. ``step(h)`` advances by ``h`` seconds. A failed call
+    leaves the instance unusable until the next ``start`` (which then re-instantiates it).
     """
 
     _counter = 0
 
-    def __init__(self, model: FmuModel | str | os.PathLike, instance_name: str | None = None):
+    def __init__(self, model: FmuModel | str | os.PathLike, instance_name: str | None = None,
+                 configuration: str = "paper"):
         self.model = model if isinstance(model, FmuModel) else load_model(model)
+        # Every start() sets these first, then its own parameters.
+        self.configuration = configuration
+        self.base_params = self.model.start_values(configuration)
         Walker._counter += 1
         # Unique per process: log messages are routed by instance name (see _dispatch_log).
         self.instance_name = f"{instance_name or 'biped'}_{os.getpid()}_{Walker._counter}"
@@ -369,7 +395,7 @@ class Walker:
         elif self._needs_reset:
             self._call("fmi2Reset", self.slave.reset)
         self._needs_reset = True
-        typed = self.typed_params(params or {})
+        typed = self.typed_params({**self.base_params, **(params or {})})
         s = self.slave
         self._call("fmi2SetupExperiment", lambda: s.setupExperiment(tolerance=None, startTime=start_time))
         self._call("fmi2EnterInitializationMode", s.enterInitializationMode)
@@ -527,6 +553,7 @@ def cached_walker(path: str | os.PathLike) -> Walker:
 
 
 __all__ = [
+    "CONFIGURATIONS",
     "FMU_ENV",
     "FmuError",
     "FmuModel",

@@ -37,6 +37,10 @@ An episode is the paper's trial (§III), run by the core's trial state machine i
   ``step_down_m``, ``heel_strike_time`` (s, exact), ``time`` (s, FMU time), ``omega_dv``,
   ``phi_act``, ``step``, ``on_lower_floor``.
 
+The walker is the paper's (``configuration="paper"``, the default); ``configuration="recommended"``
+takes the FMU's own start values, the walker whose policy the FMU ships. ``fmu_params`` override
+either.
+
 The env acts on every step; the paper's agent only acts when ω_dv > 0.1 (and sends action 0
 otherwise): that rule belongs to the agent (see ``examples/train_sarsa_gym.py``).
 
@@ -62,7 +66,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .fmu import FmuModel, Walker, find_fmu, load_model
+from .fmu import CONFIGURATIONS, FmuModel, Walker, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS
 
 ENV_ID = "BipedStepDown-v0"
@@ -85,8 +89,8 @@ class _FmuSteps:
     fmi2GetReal and fmi2GetInteger (fmpy's wrappers are bypassed on this path only; set-up,
     state copies and error messages go through :class:`Walker`)."""
 
-    def __init__(self, model: FmuModel, params: Mapping[str, Any], instance_name: str):
-        self.walker = Walker(model, instance_name=instance_name)
+    def __init__(self, model: FmuModel, params: Mapping[str, Any], instance_name: str, configuration: str):
+        self.walker = Walker(model, instance_name=instance_name, configuration=configuration)
         self.walker.start(params)
         s = self.walker.slave
         self._dll, self._comp = s.dll, s.component
@@ -171,6 +175,7 @@ class BipedStepDownEnv(gym.Env):
         converge_steps: int = 10,
         converge_threshold: float = 0.1,
         fmu_params: Mapping[str, Any] | None = None,
+        configuration: str = "paper",
         render_mode: str | None = None,
     ):
         super().__init__()
@@ -225,7 +230,10 @@ class BipedStepDownEnv(gym.Env):
             "converge_steps": int(converge_steps),
             "converge_threshold": float(converge_threshold),
         }
-        self._fmu = _FmuSteps(self.model, self.fmu_params, "gym")
+        if configuration not in CONFIGURATIONS:
+            raise ValueError(f"configuration must be one of {CONFIGURATIONS}, got {configuration!r}")
+        self.configuration = configuration
+        self._fmu = _FmuSteps(self.model, self.fmu_params, "gym", configuration)
         self._k = 0
         self._height = 0.0
         self._done = True

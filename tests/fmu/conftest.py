@@ -109,6 +109,15 @@ def shipped_policy(unzipped):
 
 
 @pytest.fixture(scope="session")
+def paper_start_values(fmu_path):
+    """Start values that make the FMU the paper's walker (resources/paper_start_values.json:
+    every parameter of the core's table at the paper's value; the FMU starts as the recommended
+    configuration)."""
+    with zipfile.ZipFile(fmu_path) as z:
+        return json.loads(z.read("resources/paper_start_values.json"))
+
+
+@pytest.fixture(scope="session")
 def native(fmu_path):
     """native(*args) -> dict of numpy arrays from the native core (see fmu/examples/native_trajectory.rs)."""
     import numpy as np

@@ -399,7 +399,8 @@ def test_both_fmus_reproduce_the_reference_result_bit_for_bit(fmu_path, fmu3_pat
         assert_identical({n: res[n] for n in ["time"] + names}, {n: ref[n] for n in ["time"] + names},
                          ["time"] + names, f"{path}: ")
     assert ref["heel_strike_count"][-1] > 20 and not ref["fallen"].any(), "walks on after the step-down"
-    assert ref["hip_y"][-1] < ref["hip_y"][0] - 0.009, "walked down the step"
+    drop = inputs["step_down_height"].max()
+    assert abs(ref["stance_foot_y"][-1] + drop) < 1e-12, "walked down the step and stands on the lowered floor"
     hosts = (compat / "hosts.md").read_text()
     for host in ["fmpy", "libcosimpy", "wine", "qemu-user", "remoting"]:
         assert host in hosts.lower(), host

@@ -50,6 +50,7 @@ def test_malformed_or_wrong_shape_policy_file_is_refused_by_name(slave, vr, md, 
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.setInteger([vr["controller_mode"]], [1])
+    kp = s.getReal([vr["kp"]])[0]
     for label, (path, needle) in write_variants(tmp_path, shipped_policy).items():
         logs.clear()
         s.setString([vr["policy_file"]], [path])
@@ -58,7 +59,7 @@ def test_malformed_or_wrong_shape_policy_file_is_refused_by_name(slave, vr, md, 
         text = logs.text()
         assert f"policy_file `{path}`" in text and needle in text, (label, text)
         # Still in Initialization Mode: a parameter can be set, the file name is what was given.
-        s.setReal([vr["kp"]], [3.0])
+        s.setReal([vr["kp"]], [kp])
         assert s.getString([vr["policy_file"]]) == [path.encode()]
     s.setString([vr["policy_file"]], [shipped_policy])
     s.exitInitializationMode()

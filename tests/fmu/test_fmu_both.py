@@ -48,7 +48,7 @@ def test_reset_returns_to_a_fresh_start(fmi):
     fmi.run(s, 0.0, 1500)
     s.reset()
     fmi.enter_initialization(s)
-    assert fmi.values(s, "real", ["kp"]) == [3.0]
+    assert fmi.values(s, "real", ["kp"]) == [fmi.start["kp"]] and fmi.start["kp"] != 3.6
     assert fmi.values(s, "int", ["controller_mode"]) == [0]
     s.exitInitializationMode()
     after_reset, _ = fmi.run(s, 0.0, 1500)
@@ -99,7 +99,7 @@ def test_nan_inf_and_out_of_range_values_change_nothing(fmi, logs):
         with pytest.raises(FMICallException):
             fmi.set_refs(s, "real", [fmi.vr["kp"], fmi.vr["kd"]], [4.0, bad])
     assert "is not finite" in logs.text() and "no value was changed" in logs.text()
-    assert fmi.values(s, "real", ["kp", "kd"]) == [3.0, 0.3]
+    assert fmi.values(s, "real", ["kp", "kd"]) == [fmi.start["kp"], fmi.start["kd"]]
     with pytest.raises(FMICallException):
         fmi.set(s, "int", [("controller_mode", 7)])
     assert "outside its range [0, 3]" in logs.text()

@@ -9,7 +9,7 @@ import subprocess
 import pytest
 
 from conftest import ROOT, _cargo, _target_dir
-from versions import Fmi2
+from versions import Fmi2, typed
 
 COMPASS = {"passive": True, "foot_radius": 0.0, "leg_length": 1.0, "leg_com": 0.5, "leg_mass": 5.0,
            "hip_mass": 10.0, "leg_inertia": 0.0, "slope": 0.0525}
@@ -60,14 +60,14 @@ def cycle():
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_the_fmu_starts_on_the_gait_of_the_finder(case, slave, vr, md, cycle):
+def test_the_fmu_starts_on_the_gait_of_the_finder(case, slave, vr, md, cycle, paper_start_values):
     params, seconds = CASES[case]
     c = cycle(params)
     assert c["stable"], c
     s = slave(case)
-    reals = [(k, float(v)) for k, v in params.items() if not isinstance(v, bool)]
-    bools = [(k, v) for k, v in params.items() if isinstance(v, bool)]
-    Fmi2(md).init(s, reals=reals, bools=bools)
+    # `biped cycle` starts from the paper's walker, the FMU from the recommended one.
+    reals, ints, bools = typed(md, {**paper_start_values, **params})
+    Fmi2(md).init(s, reals=reals, ints=ints, bools=bools)
     q = s.getReal([vr["q1"], vr["q2"], vr["q1d"], vr["q2d"]])
     # Just after a heel strike at t = 0, on the fixed point of the Poincaré map.
     assert q[0] == pytest.approx(c["stance_angle"], abs=1e-9)

@@ -15,6 +15,16 @@ LEARNING = dict(reals=[("trial_step_down", 0.02), ("epsilon", 0.5)],
                 bools=[("restart_after_fall", True)])
 
 
+def typed(md, values):
+    """Splits {name: value} by the variables' declared types: (reals, ints, bools) as lists of
+    (name, value) pairs for Version.init."""
+    types = {v.name: v.type for v in md.modelVariables}
+    reals = [(k, float(x)) for k, x in values.items() if types[k] in ("Real", "Float64")]
+    ints = [(k, int(x)) for k, x in values.items() if types[k] in ("Integer", "Int32")]
+    bools = [(k, bool(x)) for k, x in values.items() if types[k] == "Boolean"]
+    return reals, ints, bools
+
+
 def outputs(md):
     return [v.name for v in md.modelVariables if v.causality == "output"]
 
@@ -47,6 +57,9 @@ class Version:
     def __init__(self, md, make=None, so_path=None):
         self.md, self.make, self.so_path = md, make, so_path
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        # The declared start values (the recommended configuration), as Python numbers.
+        self.start = {v.name: (float(v.start) if v.type in ("Real", "Float64") else v.start)
+                      for v in md.modelVariables if v.start is not None}
         self.types = {v.name: self.TYPES[v.type] for v in md.modelVariables}
         self.outputs = outputs(md)
 

@@ -14,16 +14,18 @@ const MODEL_IDENTIFIER: &str = "BipedWalker";
 /// Base seed of the Fig. 9 protocol whose best policy is shipped.
 const DEFAULT_POLICY_SEED: u64 = 1;
 
-/// THE place that decides which policy is shipped in `resources/policy.json` (Q-table JSON).
-fn shipped_policy_json(seed: u64) -> Result<String, String> {
-    let q = biped_core::experiments::default_policy(seed).map_err(|e| format!("training the default policy: {e}"))?;
-    q.to_json().map_err(|e| format!("writing the default policy: {e}"))
+/// The policy of the paper's walker (`resources/policy_paper.json`, Q-table JSON): the default
+/// policy of the Fig. 9 protocol.
+fn paper_policy_json(seed: u64) -> Result<String, String> {
+    let q = biped_core::experiments::default_policy(seed).map_err(|e| format!("training the paper's policy: {e}"))?;
+    q.to_json().map_err(|e| format!("writing the paper's policy: {e}"))
 }
 
-/// The recommended variant's policy (`resources/policy_recommended.json`) and the configuration
-/// it needs (`resources/recommended.json`, a `SimConfig`), chosen by the scenario and all-heights
-/// checks (`biped_core::study::shipped_policy`).
-pub(crate) fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String> {
+/// The recommended variant's policy (Q-table JSON) and the configuration it needs (a
+/// `SimConfig`, JSON): THE place that decides which policy ships as the FMU's default
+/// (`resources/policy.json`) and the demo's, chosen by the scenario and all-heights checks and
+/// the pulse bound (`biped_core::study::shipped_policy`).
+pub(crate) fn recommended(seed: u64) -> Result<(String, String), String> {
     let t0 = std::time::Instant::now();
     let v = biped_core::study::shipped_variant();
     let shipped = biped_core::study::shipped_policy(&v, seed)
@@ -44,11 +46,9 @@ pub(crate) fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String>
         ));
     }
     let q = shipped.q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
-    let config = serde_json::to_string_pretty(&v.config).map_err(|e| e.to_string())?;
-    std::fs::write(res_dir.join("policy_recommended.json"), q).map_err(|e| format!("cannot write: {e}"))?;
-    std::fs::write(res_dir.join("recommended.json"), config + "\n").map_err(|e| format!("cannot write: {e}"))?;
+    let config = serde_json::to_string_pretty(&v.config).map_err(|e| e.to_string())? + "\n";
     println!(
-        "policy_recommended: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
+        "recommended policy: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
         v.name,
         shipped.experiment + 1,
         shipped.keeping,
@@ -56,7 +56,18 @@ pub(crate) fn write_recommended(res_dir: &Path, seed: u64) -> Result<(), String>
         biped_core::study::millimetre_list(&shipped.bound.unavoidable_heights()),
         t0.elapsed().as_secs_f64()
     );
-    Ok(())
+    Ok((q, config))
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
+    std::fs::write(dir.join(name), text).map_err(|e| format!("cannot write {name}: {e}"))
+}
+
+/// The demo's recommended walker: `policy_recommended.json` and `recommended.json` in `dir`.
+pub(crate) fn write_recommended(dir: &Path, seed: u64) -> Result<(), String> {
+    let (q, config) = recommended(seed)?;
+    write(dir, "policy_recommended.json", &q)?;
+    write(dir, "recommended.json", &config)
 }
 
 /// A platform an FMU binary is built for.
@@ -386,7 +397,9 @@ pub fn run(args: &[String]) -> Result<(), String> {
             .arg("--model-description3")
             .arg(stage3.join("modelDescription.xml"))
             .arg("--documentation3")
-            .arg(stage3.join("documentation").join("index.html")),
+            .arg(stage3.join("documentation").join("index.html"))
+            .arg("--paper-start-values")
+            .arg(res_dir.join("paper_start_values.json")),
         "biped-fmu-files",
     )?;
     for (p, lib) in &libs {
@@ -404,6 +417,11 @@ pub fn run(args: &[String]) -> Result<(), String> {
         return Err("no platform of the FMI 2.0 FMU chosen (FMI 2.0 has x86_64-linux and x86_64-windows)".into());
     }
 
+    // The FMU starts as the recommended variant (`recommended.json`) with its policy; the paper's
+    // walker is `paper.json` with `policy_paper.json`.
+    let (recommended_policy, _) = recommended(o.policy_seed)?;
+    let recommended_config =
+        serde_json::to_string_pretty(&biped_core::study::recommended_config()).map_err(|e| e.to_string())? + "\n";
     let policy = match &o.policy {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
@@ -412,19 +430,20 @@ pub fn run(args: &[String]) -> Result<(), String> {
             println!("policy: {}", p.display());
             text
         }
-        None => {
-            let t0 = std::time::Instant::now();
-            let text = shipped_policy_json(o.policy_seed)?;
-            println!(
-                "policy: biped_core::experiments::default_policy({}) ({:.1} s)",
-                o.policy_seed,
-                t0.elapsed().as_secs_f64()
-            );
-            text
-        }
+        None => recommended_policy,
     };
-    std::fs::write(res_dir.join("policy.json"), policy).map_err(|e| format!("cannot write policy.json: {e}"))?;
-    write_recommended(&res_dir, o.policy_seed)?;
+    let t0 = std::time::Instant::now();
+    let paper_policy = paper_policy_json(o.policy_seed)?;
+    println!(
+        "paper's policy: biped_core::experiments::default_policy({}) ({:.1} s)",
+        o.policy_seed,
+        t0.elapsed().as_secs_f64()
+    );
+    let paper_config = serde_json::to_string_pretty(&biped_core::SimConfig::default()).map_err(|e| e.to_string())?;
+    write(&res_dir, "policy.json", &policy)?;
+    write(&res_dir, "recommended.json", &recommended_config)?;
+    write(&res_dir, "policy_paper.json", &paper_policy)?;
+    write(&res_dir, "paper.json", &(paper_config + "\n"))?;
 
     copy_dir(&res_dir, &stage3.join("resources"))?;
     let icon = crate::compat::icon_png()?;

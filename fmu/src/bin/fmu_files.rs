@@ -1,5 +1,6 @@
 //! Writes the generated FMU files: `biped-fmu-files [--model-description PATH] [--documentation PATH]
-//! [--model-description3 PATH] [--documentation3 PATH] [--guid]` (the `3` options: the FMI 3.0 FMU).
+//! [--model-description3 PATH] [--documentation3 PATH] [--paper-start-values PATH] [--guid]` (the
+//! `3` options: the FMI 3.0 FMU; the start values make either FMU the paper's walker).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -21,6 +22,9 @@ fn run() -> Result<(), String> {
             "--documentation" => write(value()?, &biped_fmu::documentation_html())?,
             "--model-description3" => write(value()?, &biped_fmu::fmi3::model_description::model_description_xml())?,
             "--documentation3" => write(value()?, &biped_fmu::fmi3::docs::documentation_html())?,
+            "--paper-start-values" => {
+                write(value()?, &biped_fmu::variables::start_values_json(&biped_core::SimConfig::default()))?
+            }
             "--guid" => {
                 println!("{}", biped_fmu::guid());
                 i += 1;

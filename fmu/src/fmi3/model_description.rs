@@ -2,7 +2,7 @@
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
 use crate::model_description::{guid_of, opening, range_attributes, start_attribute, xml_escape, MODEL_IDENTIFIER};
-use crate::variables::{Causality, Start, Values, VarType, Variable, VARIABLES};
+use crate::variables::{default_config, Causality, Start, Values, VarType, Variable, VARIABLES};
 use biped_core::SimConfig;
 use std::fmt::Write as _;
 
@@ -125,12 +125,12 @@ fn render(token: &str, defaults: &SimConfig) -> String {
 /// The instantiation token: a 128-bit hash of the FMI 3.0 description (rendered with an empty
 /// token) shaped as a UUID, so any change to the interface changes it.
 pub fn instantiation_token() -> String {
-    guid_of(&render("", &SimConfig::default()))
+    guid_of(&render("", &default_config()))
 }
 
 /// The complete FMI 3.0 `modelDescription.xml`.
 pub fn model_description_xml() -> String {
-    model_description_xml_for(&SimConfig::default())
+    model_description_xml_for(&default_config())
 }
 
 /// The FMI 3.0 `modelDescription.xml` of an FMU whose core defaults were `defaults`.
@@ -165,7 +165,7 @@ mod tests {
 
     #[test]
     fn a_changed_default_changes_the_model_description() {
-        let d = SimConfig::default();
+        let d = default_config();
         let changed = biped_core::spec::with_value(&d, "options.rtol", 1e-8).unwrap();
         let rtol = |xml: &str| {
             let at = xml.find("<Float64 name=\"rtol\"").expect("rtol");
