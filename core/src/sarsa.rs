@@ -182,6 +182,21 @@ pub enum TieBreak {
     UnvisitedZero,
 }
 
+impl TieBreak {
+    /// Every rule in its FMU integer order (0 random, 1 lowest index, 2 unvisited zero).
+    pub const ALL: [TieBreak; 3] = [Self::Random, Self::LowestIndex, Self::UnvisitedZero];
+
+    /// The rule of an integer code.
+    pub fn from_code(code: i64) -> Option<Self> {
+        usize::try_from(code).ok().and_then(|i| Self::ALL.get(i).copied())
+    }
+
+    /// Integer code of the rule.
+    pub fn code(self) -> i32 {
+        Self::ALL.iter().position(|t| *t == self).unwrap_or(0) as i32
+    }
+}
+
 /// Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -86,7 +86,9 @@ and communication steps.</p>
 intervals, and <code>resources/policy.json</code>, the policy trained for it, walks the paper's test scenario and
 overcomes every step-down of 1–40 mm. The paper's own walker is <code>resources/paper.json</code>: set its parameters
 and <code>policy_file = "policy_paper.json"</code> (its policy, trained with the paper's reading of the learning rules).
-In mode 2 the FMU learns with the recommended learning rules whatever the walker.</p>
+The learning rules of mode 2 are parameters too (<code>converged_walks_on</code>, <code>truncation_bootstraps</code>,
+<code>chain_untriggered</code>, <code>episode_per_drop</code>, <code>reward_absolute_deviation</code>, <code>tie_break</code>;
+false or 0 is the paper's reading), so those start values give the paper's learning as well.</p>
 <p>{experiment}. The walker starts on its nominal limit
 cycle just after a heel strike at the start time. Communication steps may vary
 (<code>canHandleVariableCommunicationStepSize</code>); each <code>fmi2DoStep</code> must start at the FMU's time within

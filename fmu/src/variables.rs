@@ -5,6 +5,8 @@
 //! are read from `Values::default()`, i.e. from biped-core's defaults, so the model description
 //! cannot drift from the core. Outputs are read from the core's [`Observation`].
 
+use biped_core::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
+use biped_core::sarsa::TieBreak;
 use biped_core::simulation::ControllerMode;
 use biped_core::spec::{Bound, ParamSpec, PARAMETERS};
 use biped_core::terrain::StepDown;
@@ -461,6 +463,24 @@ macro_rules! flag_param {
     };
 }
 
+/// A Boolean parameter choosing between two readings of a learning rule: true sets `$on`, false
+/// `$off` (the paper's reading).
+macro_rules! rule_flag {
+    ($name:literal, $vr:expr, $desc:literal, $($field:ident).+, $on:expr, $off:expr) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: P,
+            variability: FIXED,
+            meta: own(None, None, None, $desc),
+            access: Access::Boolean(
+                |v| v.config.learning.$($field).+ == $on,
+                |v, x| v.config.learning.$($field).+ = if x { $on } else { $off },
+            ),
+        }
+    };
+}
+
 /// An Integer output (a count or a code), changing at events.
 macro_rules! count_out {
     ($name:literal, $vr:expr, $desc:literal, $get:expr) => {
@@ -673,6 +693,22 @@ const TABLE: &[Variable] = &[
     },
     flag_param!("end_trials", 57, "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle", config.end_trials),
     flag_param!("stop_at_heel_strike", 58, "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step", stop_at_heel_strike),
+    // --- learning rules (false / 0: the paper's reading; the start values: the recommended one) ---
+    rule_flag!("converged_walks_on", 70, "A trial's return to the limit cycle is worth walking on along the nominal gait (target r + gamma^n c/(1 - gamma)) to the pending action; false: a terminal transition (target r), the paper's reading", converged_value, ConvergedValue::WalkOn, ConvergedValue::Terminal),
+    rule_flag!("truncation_bootstraps", 71, "A trial cut by trial_max_steps is truncated, not terminated: the pending action bootstraps from the current state's value; false: terminal", truncation, Truncation::Bootstrap, Truncation::Terminal),
+    rule_flag!("chain_untriggered", 72, "Heel strikes at which the agent is not triggered are chained into the pending transition as one semi-Markov step (sum of gamma^j r_j, bootstrap gamma^n); false: skipped, the paper's reading", untriggered, Untriggered::Chain, Untriggered::Skip),
+    rule_flag!("episode_per_drop", 73, "With several drops per trial, each drop starts a learning episode (the pending action is bootstrapped when the next drop comes); false: the trial is one episode", chained_episode, ChainedEpisode::Drop, ChainedEpisode::Trial),
+    rule_flag!("reward_absolute_deviation", 74, "The step reward charges |omega_dv| instead of omega_dv (paper eq. 5: signed)", reward_deviation, RewardDeviation::Absolute, RewardDeviation::Signed),
+    Variable {
+        name: "tie_break",
+        vr: 75,
+        causality: P,
+        variability: FIXED,
+        meta: own(None, ZERO, Some(2.0), "Greedy ties: 0 a random tied action (the paper's reading) / 1 the lowest tied action / 2 a row never updated gives action 0 (PD alone), other ties random"),
+        access: Access::Integer(|v| v.config.learning.sarsa.tie_break.code(), |v, x| {
+            v.config.learning.sarsa.tie_break = TieBreak::from_code(i64::from(x)).unwrap_or_default()
+        }),
+    },
     // --- terrain slots ---
     SLOT1[0],
     SLOT1[1],
@@ -781,8 +817,8 @@ mod tests {
         assert_eq!(names.len(), VARIABLES.len());
     }
 
-    /// The paper's start values give the paper's configuration (but for the learning rules,
-    /// which are no variables), and differ from the defaults.
+    /// The paper's start values give the paper's configuration, learning rules included, and
+    /// differ from the defaults.
     #[test]
     fn start_values_json_round_trips_a_configuration() {
         let paper = SimConfig::default();
@@ -798,14 +834,11 @@ mod tests {
                 _ => panic!("{name}"),
             }
         }
-        // The learning rules are no FMU variables: they stay the recommended ones.
-        let d = default_config().learning;
-        let mut expected = paper.clone();
-        let l = &mut expected.learning;
-        (l.converged_value, l.truncation, l.untriggered, l.chained_episode) =
-            (d.converged_value, d.truncation, d.untriggered, d.chained_episode);
-        assert_eq!(values.config, expected);
-        assert_ne!(Values::default().config, expected);
+        assert_eq!(values.config, paper);
+        assert_ne!(Values::default().config, paper);
+        // Every learning rule is a variable: the recommended ones are not the paper's.
+        let (d, p) = (default_config().learning, paper.learning);
+        assert_ne!((d.converged_value, d.truncation, d.untriggered), (p.converged_value, p.truncation, p.untriggered));
     }
 
     #[test]

@@ -37,8 +37,10 @@ def test_the_start_values_are_the_recommended_configuration(fmu_path, paper_star
     assert all(starts[k] == x for k, x in recommended.items()), (starts, recommended)
     assert set(paper_start_values) <= set(starts)
     differ = sorted(k for k, x in paper_start_values.items() if starts[k] != x)
-    # Preset C (no hip mass, c 0.05 m, kp 2, kd 0.25) with 0.25 rad/s bins and alpha 0.3.
-    assert differ == ["alpha", "hip_mass", "kd", "kp", "leg_com", "state_step"], differ
+    # Preset C (no hip mass, c 0.05 m, kp 2, kd 0.25) with 0.25 rad/s bins and alpha 0.3, and the
+    # recommended learning rules (convergence worth walking on, untriggered steps chained).
+    assert differ == ["alpha", "chain_untriggered", "converged_walks_on", "episode_per_drop", "hip_mass", "kd",
+                      "kp", "leg_com", "state_step", "truncation_bootstraps"], differ
 
 
 def test_the_recommended_policy_walks_the_scenario_and_pd_alone_does_not(fmu_path):
