@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{f55641ae-7723-8f8c-8802-a2ada9f779a7}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{309a1d73-0cf6-8883-9d76-dfa09fbd0ab8}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -254,126 +254,144 @@
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 52 -->
+    <ScalarVariable name="converged_walks_on" valueReference="70" description="A trial&apos;s return to the limit cycle is worth walking on along the nominal gait (target r + gamma^n c/(1 - gamma)) to the pending action; false: a terminal transition (target r), the paper&apos;s reading" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 53 -->
+    <ScalarVariable name="truncation_bootstraps" valueReference="71" description="A trial cut by trial_max_steps is truncated, not terminated: the pending action bootstraps from the current state&apos;s value; false: terminal" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 54 -->
+    <ScalarVariable name="chain_untriggered" valueReference="72" description="Heel strikes at which the agent is not triggered are chained into the pending transition as one semi-Markov step (sum of gamma^j r_j, bootstrap gamma^n); false: skipped, the paper&apos;s reading" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 55 -->
+    <ScalarVariable name="episode_per_drop" valueReference="73" description="With several drops per trial, each drop starts a learning episode (the pending action is bootstrapped when the next drop comes); false: the trial is one episode" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- index 56 -->
+    <ScalarVariable name="reward_absolute_deviation" valueReference="74" description="The step reward charges |omega_dv| instead of omega_dv (paper eq. 5: signed)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <!-- index 57 -->
+    <ScalarVariable name="tie_break" valueReference="75" description="Greedy ties: 0 a random tied action (the paper&apos;s reading) / 1 the lowest tied action / 2 a row never updated gives action 0 (PD alone), other ties random" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2" start="0"/>
+    </ScalarVariable>
+    <!-- index 58 -->
     <ScalarVariable name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous">
       <Real unit="rad" min="-3.0" max="3.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 53 -->
+    <!-- index 59 -->
     <ScalarVariable name="step_down_height" valueReference="101" description="Step-down under the next landing foot, m: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike" causality="input" variability="discrete">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
-    <!-- index 54 -->
+    <!-- index 60 -->
     <ScalarVariable name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi2DoStep that begins at a heel strike" causality="input" variability="discrete">
       <Real unit="rad" min="-3.0" max="3.0" start="0.0"/>
     </ScalarVariable>
-    <!-- index 55 -->
+    <!-- index 61 -->
     <ScalarVariable name="q1" valueReference="200" description="Stance leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- index 56 -->
+    <!-- index 62 -->
     <ScalarVariable name="q2" valueReference="201" description="Swing leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- index 57 -->
+    <!-- index 63 -->
     <ScalarVariable name="q1d" valueReference="202" description="Stance leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <!-- index 58 -->
+    <!-- index 64 -->
     <ScalarVariable name="q2d" valueReference="203" description="Swing leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <!-- index 59 -->
+    <!-- index 65 -->
     <ScalarVariable name="hip_angle" valueReference="204" description="Hip angle phi_r = q1 - q2 (swing leg ahead &gt; 0), rad" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- index 60 -->
+    <!-- index 66 -->
     <ScalarVariable name="hip_torque" valueReference="205" description="Hip torque of the PD controller, N.m" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <!-- index 61 -->
+    <!-- index 67 -->
     <ScalarVariable name="hip_x" valueReference="206" description="Hip position along the walk, m" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 62 -->
+    <!-- index 68 -->
     <ScalarVariable name="hip_y" valueReference="207" description="Hip height, m" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 63 -->
+    <!-- index 69 -->
     <ScalarVariable name="stance_foot_x" valueReference="208" description="Stance sole point x, m" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 64 -->
+    <!-- index 70 -->
     <ScalarVariable name="stance_foot_y" valueReference="209" description="Stance sole point y, m" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 65 -->
+    <!-- index 71 -->
     <ScalarVariable name="swing_foot_x" valueReference="210" description="Swing sole point x, m" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 66 -->
+    <!-- index 72 -->
     <ScalarVariable name="swing_foot_y" valueReference="211" description="Swing sole point y, m" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- index 67 -->
+    <!-- index 73 -->
     <ScalarVariable name="step_count" valueReference="212" description="Heel strikes in the current trial" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 68 -->
+    <!-- index 74 -->
     <ScalarVariable name="trial_count" valueReference="213" description="Trials started so far (1 for the first; restarts after falls or, in mode 2, after a trial ends)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 69 -->
+    <!-- index 75 -->
     <ScalarVariable name="fallen" valueReference="214" description="The walker lies fallen (a fall is an output, not an FMI error, unless stop_on_fall)" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
     </ScalarVariable>
-    <!-- index 70 -->
+    <!-- index 76 -->
     <ScalarVariable name="omega_dv" valueReference="215" description="omega_dv at the last heel strike: q1d after impact minus its nominal value, rad/s" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <!-- index 71 -->
+    <!-- index 77 -->
     <ScalarVariable name="phi_act" valueReference="216" description="Set-point pulse of the learning controller in effect now, rad" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- index 72 -->
+    <!-- index 78 -->
     <ScalarVariable name="last_reward" valueReference="217" description="Reward of the last step (5 - phi_act(k-1) - omega_dv(k); -100 on a fall), also when that step ended a trial" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- index 73 -->
+    <!-- index 79 -->
     <ScalarVariable name="trial_average_reward" valueReference="218" description="Average reward per step of the last finished trial (0 before)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <!-- index 74 -->
+    <!-- index 80 -->
     <ScalarVariable name="energy" valueReference="219" description="Mechanical energy (kinetic + potential), J" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <!-- index 75 -->
+    <!-- index 81 -->
     <ScalarVariable name="stance_leg" valueReference="220" description="Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 76 -->
+    <!-- index 82 -->
     <ScalarVariable name="trial_end" valueReference="221" description="How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 77 -->
+    <!-- index 83 -->
     <ScalarVariable name="last_heel_strike_time" valueReference="222" description="Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)" causality="output" variability="discrete" initial="calculated">
       <Real unit="s"/>
     </ScalarVariable>
-    <!-- index 78 -->
+    <!-- index 84 -->
     <ScalarVariable name="heel_strike_count" valueReference="223" description="Heel strikes since the start, over all trials" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
-    <!-- index 79 -->
+    <!-- index 85 -->
     <ScalarVariable name="trial_steps_done" valueReference="224" description="Steps (rewards, the failure included) of the last finished trial (0 before)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
       <Unknown index="61"/>
       <Unknown index="62"/>
       <Unknown index="63"/>
@@ -393,14 +411,14 @@
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
       <Unknown index="61"/>
       <Unknown index="62"/>
       <Unknown index="63"/>
@@ -420,6 +438,12 @@
       <Unknown index="77"/>
       <Unknown index="78"/>
       <Unknown index="79"/>
+      <Unknown index="80"/>
+      <Unknown index="81"/>
+      <Unknown index="82"/>
+      <Unknown index="83"/>
+      <Unknown index="84"/>
+      <Unknown index="85"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

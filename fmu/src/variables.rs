@@ -693,6 +693,15 @@ const TABLE: &[Variable] = &[
     },
     flag_param!("end_trials", 57, "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle", config.end_trials),
     flag_param!("stop_at_heel_strike", 58, "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step", stop_at_heel_strike),
+    // --- terrain slots ---
+    SLOT1[0],
+    SLOT1[1],
+    SLOT2[0],
+    SLOT2[1],
+    SLOT3[0],
+    SLOT3[1],
+    SLOT4[0],
+    SLOT4[1],
     // --- learning rules (false / 0: the paper's reading; the start values: the recommended one) ---
     rule_flag!("converged_walks_on", 70, "A trial's return to the limit cycle is worth walking on along the nominal gait (target r + gamma^n c/(1 - gamma)) to the pending action; false: a terminal transition (target r), the paper's reading", converged_value, ConvergedValue::WalkOn, ConvergedValue::Terminal),
     rule_flag!("truncation_bootstraps", 71, "A trial cut by trial_max_steps is truncated, not terminated: the pending action bootstraps from the current state's value; false: terminal", truncation, Truncation::Bootstrap, Truncation::Terminal),
@@ -709,15 +718,6 @@ const TABLE: &[Variable] = &[
             v.config.learning.sarsa.tie_break = TieBreak::from_code(i64::from(x)).unwrap_or_default()
         }),
     },
-    // --- terrain slots ---
-    SLOT1[0],
-    SLOT1[1],
-    SLOT2[0],
-    SLOT2[1],
-    SLOT3[0],
-    SLOT3[1],
-    SLOT4[0],
-    SLOT4[1],
     // --- inputs ---
     real_input!("set_point_offset", 100, Continuous, RAD, Some(-3.0), Some(3.0), "Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only", set_point_offset),
     real_input!("step_down_height", 101, Discrete, M, ZERO, Some(0.5), "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike", step_down_height),
