@@ -363,8 +363,8 @@ pub fn experiment(v: &StudyVariant, experiments: u32, trials: u32, seed: u64) ->
     LearningExperiment { experiments, trials, explore_trials, heights: v.heights.clone(), ..paper }
 }
 
-/// The variant whose policy the FMU and the web demo ship besides the faithful one
-/// (`policy_recommended.json`): preset C, convergence valued as walking on, untriggered steps
+/// The variant whose policy the FMU (`resources/policy.json`, its default) and the web demo
+/// (`policy_recommended.json`) ship besides the faithful one: preset C, convergence valued as walking on, untriggered steps
 /// chained, ω_dv in 0.25 rad/s bins with α = 0.3, five chained drops of 1–40 mm per trial 2–6 s
 /// apart. It is the one `reproduce`'s study recommended when it was fixed here; the report says
 /// whether it still does.

@@ -472,7 +472,7 @@ fn study_reading(r: &Reproduction) -> String {
     let shipped = biped_core::study::shipped_variant().name;
     let _ = writeln!(
         s,
-        "* **Shipped.** The FMU's `resources/policy_recommended.json` is trained for `{shipped}`; this run's study {}.",
+        "* **Shipped.** The FMUs start as `{shipped}`, and their default policy `resources/policy.json` is trained for it; this run's study {}.",
         if shipped == r.study[r.recommended_index].name {
             "recommends the same variant".to_string()
         } else {
