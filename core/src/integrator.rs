@@ -466,6 +466,10 @@ impl<const N: usize> Dop853<N> {
 
 /// Finds a sign change of `f` in [a, b] (f(a)·f(b) ≤ 0) to within `tol` by the Illinois variant
 /// of regula falsi, which also copes with a jump (it then converges to the jump).
+///
+/// Stops early once a and b are adjacent doubles: `tol` can be finer than the spacing of the
+/// doubles near a late time (1.1e-13 s beyond 512 s), and from there on no iteration could move
+/// either end, so the result is the one the iteration limit would give, without its 200 calls.
 pub fn find_root(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64, tol: f64) -> f64 {
     if fa == 0.0 {
         return a;
@@ -478,9 +482,14 @@ pub fn find_root(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, mut fa: 
         if (b - a).abs() <= tol {
             break;
         }
+        let (lo, hi) = (a.min(b), a.max(b));
         let mut c = (a * fb - b * fa) / (fb - fa);
-        if !(c > a.min(b) && c < a.max(b)) {
+        if !(c > lo && c < hi) {
             c = 0.5 * (a + b);
+            if !(c > lo && c < hi) {
+                // No double lies between a and b.
+                break;
+            }
         }
         let fc = f(c);
         if fc == 0.0 {
@@ -559,5 +568,27 @@ mod tests {
         assert!((r - 2f64.sqrt()).abs() < 1e-13);
         let j = find_root(|x| if x < 0.3 { 1.0 } else { -1.0 }, 0.0, 1.0, 1.0, -1.0, 1e-12);
         assert!((j - 0.3).abs() < 1e-11);
+    }
+
+    /// Near t = 600 s adjacent doubles are 1.1e-13 apart, coarser than the event tolerance: the
+    /// search ends at the two doubles around the root instead of spinning to the iteration limit.
+    #[test]
+    fn root_finder_stops_at_adjacent_doubles() {
+        let jump: f64 = 600.123456789;
+        let ulp = f64::from_bits(jump.to_bits() + 1) - jump;
+        assert!(ulp > 1e-13);
+        let mut calls = 0;
+        let f = |x: f64| {
+            calls += 1;
+            if x < jump {
+                1.0
+            } else {
+                -1.0
+            }
+        };
+        let r = find_root(f, 600.0, 601.0, 1.0, -1.0, 1e-13);
+        assert!((r - jump).abs() <= ulp, "{r} vs {jump}");
+        // Bisection-like convergence needs about log2(1 s / ulp) = 43 halvings.
+        assert!(calls < 100, "{calls} evaluations");
     }
 }
