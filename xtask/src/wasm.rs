@@ -16,8 +16,8 @@ use std::time::Instant;
 /// Seed of the Fig. 9 protocol whose best experiment's policy the demo ships (learned mode).
 pub const POLICY_SEED: u64 = 1;
 /// Cargo profile and wasm-opt level of the default (speed-tuned) build; it fits the 150 KB gzip
-/// budget. `-O3` is no faster than `-O2` here.
-const SPEED_BUILD: (&str, &str) = ("wasm-release", "-O2");
+/// budget. With SIMD on (`.cargo/config.toml`) `-O3` is a few per cent faster than `-O2`.
+const SPEED_BUILD: (&str, &str) = ("wasm-release", "-O3");
 /// Cargo profile and wasm-opt level of the `--small` (size-tuned, slower) build. `-O1` gives the
 /// smallest *gzipped* module: `-Oz` shrinks the raw file further but it then compresses worse.
 const SMALL_BUILD: (&str, &str) = ("wasm-small", "-O1");

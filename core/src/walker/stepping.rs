@@ -14,7 +14,9 @@ pub struct SwingOde<'a> {
 }
 
 impl System<6> for SwingOde<'_> {
-    #[inline]
+    // Inlined into the integrator's stages: a call per stage costs more in wasm (its result
+    // and the stack pointer go through linear memory) than the body's growth in bytes.
+    #[inline(always)]
     fn rhs(&self, y: &OdeState, dy: &mut OdeState) {
         let s = Joint { q1: y[0], q2: y[1], q1d: y[2], q2d: y[3] };
         let tau = self.pd.torque(s.hip_angle(), s.hip_rate(), self.offset);
