@@ -251,9 +251,16 @@ mod tableau {
     ];
 }
 
-/// y + h Σ a_j k_j over a sparse row.
+/// y + h Σ a_j k_j over a sparse row. The row's length is a constant so that the sum unrolls
+/// with its stage indices folded in (over a slice, LLVM keeps a loop for wasm32 that loads
+/// every index and checks its bound).
 #[inline(always)]
-fn combine<const N: usize>(y: &[f64; N], h: f64, k: &[[f64; N]; 16], row: &[(usize, f64)]) -> [f64; N] {
+fn combine<const N: usize, const M: usize>(
+    y: &[f64; N],
+    h: f64,
+    k: &[[f64; N]; 16],
+    row: &[(usize, f64); M],
+) -> [f64; N] {
     let mut out = *y;
     for (i, o) in out.iter_mut().enumerate() {
         let mut acc = 0.0;
@@ -263,6 +270,22 @@ fn combine<const N: usize>(y: &[f64; N], h: f64, k: &[[f64; N]; 16], row: &[(usi
         *o += h * acc;
     }
     out
+}
+
+/// Evaluates stage `idx`: k_idx = f(y + h Σ a_j k_j) over `row`.
+#[inline(always)]
+fn stage<S: System<N>, const N: usize, const M: usize>(
+    sys: &S,
+    y: &[f64; N],
+    h: f64,
+    k: &mut [[f64; N]; 16],
+    idx: usize,
+    row: &[(usize, f64); M],
+) {
+    let yi = combine(y, h, k, row);
+    let mut out = [0.0; N];
+    sys.rhs(&yi, &mut out);
+    k[idx] = out;
 }
 
 const SAFETY: f64 = 0.9;
@@ -310,25 +333,17 @@ impl<const N: usize> Dop853<N> {
             self.dense_ready = false;
         }
         let k = &mut self.k;
-        macro_rules! stage {
-            ($idx:expr, $row:expr) => {{
-                let yi = combine(y, h, k, &$row);
-                let mut out = [0.0; N];
-                sys.rhs(&yi, &mut out);
-                k[$idx] = out;
-            }};
-        }
-        stage!(1, A2);
-        stage!(2, A3);
-        stage!(3, A4);
-        stage!(4, A5);
-        stage!(5, A6);
-        stage!(6, A7);
-        stage!(7, A8);
-        stage!(8, A9);
-        stage!(9, A10);
-        stage!(10, A11);
-        stage!(11, A12);
+        stage(sys, y, h, k, 1, &A2);
+        stage(sys, y, h, k, 2, &A3);
+        stage(sys, y, h, k, 3, &A4);
+        stage(sys, y, h, k, 4, &A5);
+        stage(sys, y, h, k, 5, &A6);
+        stage(sys, y, h, k, 6, &A7);
+        stage(sys, y, h, k, 7, &A8);
+        stage(sys, y, h, k, 8, &A9);
+        stage(sys, y, h, k, 9, &A10);
+        stage(sys, y, h, k, 10, &A11);
+        stage(sys, y, h, k, 11, &A12);
         self.evaluations += 11;
         let y_new = combine(y, h, k, &B);
 
@@ -403,12 +418,9 @@ impl<const N: usize> Dop853<N> {
         }
         let (y, h) = (self.last_y, self.last_h);
         let k = &mut self.k;
-        for (idx, row) in [(13usize, &A14[..]), (14, &A15[..]), (15, &A16[..])] {
-            let yi = combine(&y, h, k, row);
-            let mut out = [0.0; N];
-            sys.rhs(&yi, &mut out);
-            k[idx] = out;
-        }
+        stage(sys, &y, h, k, 13, &A14);
+        stage(sys, &y, h, k, 14, &A15);
+        stage(sys, &y, h, k, 15, &A16);
         self.evaluations += 3;
         let y_new = self.y_new;
         for i in 0..N {
