@@ -251,9 +251,16 @@ mod tableau {
     ];
 }
 
-/// y + h Σ a_j k_j over a sparse row.
+/// y + h Σ a_j k_j over a sparse row. The row's length is a constant so that the sum unrolls
+/// with its stage indices folded in (over a slice, LLVM keeps a loop for wasm32 that loads
+/// every index and checks its bound).
 #[inline(always)]
-fn combine<const N: usize>(y: &[f64; N], h: f64, k: &[[f64; N]; 16], row: &[(usize, f64)]) -> [f64; N] {
+fn combine<const N: usize, const M: usize>(
+    y: &[f64; N],
+    h: f64,
+    k: &[[f64; N]; 16],
+    row: &[(usize, f64); M],
+) -> [f64; N] {
     let mut out = *y;
     for (i, o) in out.iter_mut().enumerate() {
         let mut acc = 0.0;
@@ -263,6 +270,22 @@ fn combine<const N: usize>(y: &[f64; N], h: f64, k: &[[f64; N]; 16], row: &[(usi
         *o += h * acc;
     }
     out
+}
+
+/// Evaluates stage `idx`: k_idx = f(y + h Σ a_j k_j) over `row`.
+#[inline(always)]
+fn stage<S: System<N>, const N: usize, const M: usize>(
+    sys: &S,
+    y: &[f64; N],
+    h: f64,
+    k: &mut [[f64; N]; 16],
+    idx: usize,
+    row: &[(usize, f64); M],
+) {
+    let yi = combine(y, h, k, row);
+    let mut out = [0.0; N];
+    sys.rhs(&yi, &mut out);
+    k[idx] = out;
 }
 
 const SAFETY: f64 = 0.9;
@@ -310,25 +333,17 @@ impl<const N: usize> Dop853<N> {
             self.dense_ready = false;
         }
         let k = &mut self.k;
-        macro_rules! stage {
-            ($idx:expr, $row:expr) => {{
-                let yi = combine(y, h, k, &$row);
-                let mut out = [0.0; N];
-                sys.rhs(&yi, &mut out);
-                k[$idx] = out;
-            }};
-        }
-        stage!(1, A2);
-        stage!(2, A3);
-        stage!(3, A4);
-        stage!(4, A5);
-        stage!(5, A6);
-        stage!(6, A7);
-        stage!(7, A8);
-        stage!(8, A9);
-        stage!(9, A10);
-        stage!(10, A11);
-        stage!(11, A12);
+        stage(sys, y, h, k, 1, &A2);
+        stage(sys, y, h, k, 2, &A3);
+        stage(sys, y, h, k, 3, &A4);
+        stage(sys, y, h, k, 4, &A5);
+        stage(sys, y, h, k, 5, &A6);
+        stage(sys, y, h, k, 6, &A7);
+        stage(sys, y, h, k, 7, &A8);
+        stage(sys, y, h, k, 8, &A9);
+        stage(sys, y, h, k, 9, &A10);
+        stage(sys, y, h, k, 10, &A11);
+        stage(sys, y, h, k, 11, &A12);
         self.evaluations += 11;
         let y_new = combine(y, h, k, &B);
 
@@ -403,12 +418,9 @@ impl<const N: usize> Dop853<N> {
         }
         let (y, h) = (self.last_y, self.last_h);
         let k = &mut self.k;
-        for (idx, row) in [(13usize, &A14[..]), (14, &A15[..]), (15, &A16[..])] {
-            let yi = combine(&y, h, k, row);
-            let mut out = [0.0; N];
-            sys.rhs(&yi, &mut out);
-            k[idx] = out;
-        }
+        stage(sys, &y, h, k, 13, &A14);
+        stage(sys, &y, h, k, 14, &A15);
+        stage(sys, &y, h, k, 15, &A16);
         self.evaluations += 3;
         let y_new = self.y_new;
         for i in 0..N {
@@ -466,6 +478,10 @@ impl<const N: usize> Dop853<N> {
 
 /// Finds a sign change of `f` in [a, b] (f(a)·f(b) ≤ 0) to within `tol` by the Illinois variant
 /// of regula falsi, which also copes with a jump (it then converges to the jump).
+///
+/// Stops early once a and b are adjacent doubles: `tol` can be finer than the spacing of the
+/// doubles near a late time (1.1e-13 s beyond 512 s), and from there on no iteration could move
+/// either end, so the result is the one the iteration limit would give, without its 200 calls.
 pub fn find_root(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64, mut fb: f64, tol: f64) -> f64 {
     if fa == 0.0 {
         return a;
@@ -478,9 +494,14 @@ pub fn find_root(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, mut fa: 
         if (b - a).abs() <= tol {
             break;
         }
+        let (lo, hi) = (a.min(b), a.max(b));
         let mut c = (a * fb - b * fa) / (fb - fa);
-        if !(c > a.min(b) && c < a.max(b)) {
+        if !(c > lo && c < hi) {
             c = 0.5 * (a + b);
+            if !(c > lo && c < hi) {
+                // No double lies between a and b.
+                break;
+            }
         }
         let fc = f(c);
         if fc == 0.0 {
@@ -559,5 +580,27 @@ mod tests {
         assert!((r - 2f64.sqrt()).abs() < 1e-13);
         let j = find_root(|x| if x < 0.3 { 1.0 } else { -1.0 }, 0.0, 1.0, 1.0, -1.0, 1e-12);
         assert!((j - 0.3).abs() < 1e-11);
+    }
+
+    /// Near t = 600 s adjacent doubles are 1.1e-13 apart, coarser than the event tolerance: the
+    /// search ends at the two doubles around the root instead of spinning to the iteration limit.
+    #[test]
+    fn root_finder_stops_at_adjacent_doubles() {
+        let jump: f64 = 600.123456789;
+        let ulp = f64::from_bits(jump.to_bits() + 1) - jump;
+        assert!(ulp > 1e-13);
+        let mut calls = 0;
+        let f = |x: f64| {
+            calls += 1;
+            if x < jump {
+                1.0
+            } else {
+                -1.0
+            }
+        };
+        let r = find_root(f, 600.0, 601.0, 1.0, -1.0, 1e-13);
+        assert!((r - jump).abs() <= ulp, "{r} vs {jump}");
+        // Bisection-like convergence needs about log2(1 s / ulp) = 43 halvings.
+        assert!(calls < 100, "{calls} evaluations");
     }
 }

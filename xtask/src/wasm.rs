@@ -16,8 +16,8 @@ use std::time::Instant;
 /// Seed of the Fig. 9 protocol whose best experiment's policy the demo ships (learned mode).
 pub const POLICY_SEED: u64 = 1;
 /// Cargo profile and wasm-opt level of the default (speed-tuned) build; it fits the 150 KB gzip
-/// budget. `-O3` is no faster than `-O2` here.
-const SPEED_BUILD: (&str, &str) = ("wasm-release", "-O2");
+/// budget. With SIMD on (`.cargo/config.toml`) `-O3` is a few per cent faster than `-O2`.
+const SPEED_BUILD: (&str, &str) = ("wasm-release", "-O3");
 /// Cargo profile and wasm-opt level of the `--small` (size-tuned, slower) build. `-O1` gives the
 /// smallest *gzipped* module: `-Oz` shrinks the raw file further but it then compresses worse.
 const SMALL_BUILD: (&str, &str) = ("wasm-small", "-O1");
@@ -27,7 +27,7 @@ const CHECK_HEIGHTS_MM: [u32; 8] = [12, 16, 20, 24, 28, 32, 36, 40];
 const USAGE: &str = "usage: cargo xtask wasm [--out DIR] [--small | --dev] [--no-opt] [--no-policy]
   --out DIR    output directory (default: dist/web)
   --small      tune for size instead of speed (opt-level \"z\" but for the physics: about 130 KB
-               gzipped instead of 139 KB, and slower)
+               gzipped instead of 138 KB, and slower)
   --dev        debug build, no wasm-opt (quick to build, large and slow)
   --no-opt     skip wasm-opt
   --no-policy  do not train the demo's policy (the page then learns in-page only)";
