@@ -14,79 +14,81 @@ const PD: &str = "PD controller parameters";
 const SIM: &str = "Simulation parameters";
 const SOURCES: &str = "Parameter sources";
 
-/// Every plant, controller and integrator parameter as an optional flag (unset flags keep the
-/// value from the preset or the parameter file).
-#[derive(Debug, Clone, Default, PartialEq, Args)]
-pub struct ParamArgs {
-    /// Named parameter set applied before the file and the flags.
-    #[arg(long, value_name = "NAME", value_parser = preset_parser(), help_heading = SOURCES)]
-    pub preset: Option<Preset>,
-    /// TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...).
-    #[arg(long, value_name = "FILE", help_heading = SOURCES)]
-    pub params: Option<PathBuf>,
+/// Declares [`ParamArgs`] and its `apply_flags` from one list, so a flag, its help section and
+/// the configuration field it sets are written once. `real` entries are `Option<f64>` flags of
+/// `biped_core::spec` entries (their help text is generated from the table, see
+/// [`with_parameter_help`]); `switch` entries are `Option<bool>` flags (`--name` alone means true).
+/// The list is consumed one entry at a time, collecting the struct's fields.
+macro_rules! param_args {
+    (@munch [$($fields:tt)*] [$($sets:tt)*]
+        real $field:ident: $value_name:literal in $heading:ident => $($path:ident).+; $($rest:tt)*) => {
+        param_args!(@munch [$($fields)*
+            #[doc = concat!("The `", stringify!($field), "` entry of `biped_core::spec` (its help text is generated from the table).")]
+            #[arg(long, value_name = $value_name, allow_negative_numbers = true, help_heading = $heading)]
+            pub $field: Option<f64>,
+        ] [$($sets)* ($field, $($path).+)] $($rest)*);
+    };
+    (@munch [$($fields:tt)*] [$($sets:tt)*]
+        $(#[doc = $doc:literal])* switch $field:ident: $value_name:literal in $heading:ident => $($path:ident).+; $($rest:tt)*) => {
+        param_args!(@munch [$($fields)*
+            $(#[doc = $doc])*
+            #[arg(long, value_name = $value_name, num_args = 0..=1, require_equals = true, default_missing_value = "true", help_heading = $heading)]
+            pub $field: Option<bool>,
+        ] [$($sets)* ($field, $($path).+)] $($rest)*);
+    };
+    (@munch [$($fields:tt)*] [$(($field:ident, $($path:ident).+))*]) => {
+        /// Every plant, controller and integrator parameter as an optional flag (unset flags keep the
+        /// value from the preset or the parameter file).
+        #[derive(Debug, Clone, Default, PartialEq, Args)]
+        pub struct ParamArgs {
+            /// Named parameter set applied before the file and the flags.
+            #[arg(long, value_name = "NAME", value_parser = preset_parser(), help_heading = SOURCES)]
+            pub preset: Option<Preset>,
+            /// TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...).
+            #[arg(long, value_name = "FILE", help_heading = SOURCES)]
+            pub params: Option<PathBuf>,
+            $($fields)*
+        }
 
-    /// The `leg_length` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = WALKER)]
-    pub leg_length: Option<f64>,
-    /// The `foot_radius` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = WALKER)]
-    pub foot_radius: Option<f64>,
-    /// The `leg_mass` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "KG", allow_negative_numbers = true, help_heading = WALKER)]
-    pub leg_mass: Option<f64>,
-    /// The `leg_inertia` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "KGM2", allow_negative_numbers = true, help_heading = WALKER)]
-    pub leg_inertia: Option<f64>,
-    /// The `leg_com` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "M", allow_negative_numbers = true, help_heading = WALKER)]
-    pub leg_com: Option<f64>,
-    /// The `hip_mass` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "KG", allow_negative_numbers = true, help_heading = WALKER)]
-    pub hip_mass: Option<f64>,
-    /// The `slope` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = WALKER)]
-    pub slope: Option<f64>,
-    /// The `gravity` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "M/S2", allow_negative_numbers = true, help_heading = WALKER)]
-    pub gravity: Option<f64>,
+        impl ParamArgs {
+            /// Overwrites the fields whose flags were given.
+            pub fn apply_flags(&self, c: &mut SimConfig) {
+                $(
+                    if let Some(v) = self.$field {
+                        c.$($path).+ = v;
+                    }
+                )*
+            }
+        }
+    };
+    ($($entries:tt)*) => {
+        param_args!(@munch [] [] $($entries)*);
+    };
+}
 
-    /// The `kp` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "NM/RAD", allow_negative_numbers = true, help_heading = PD)]
-    pub kp: Option<f64>,
-    /// The `kd` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "NMS/RAD", allow_negative_numbers = true, help_heading = PD)]
-    pub kd: Option<f64>,
-    /// The `phi_d` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = PD)]
-    pub phi_d: Option<f64>,
+param_args! {
+    real leg_length: "M" in WALKER => walker.leg_length;
+    real foot_radius: "M" in WALKER => walker.foot_radius;
+    real leg_mass: "KG" in WALKER => walker.leg_mass;
+    real leg_inertia: "KGM2" in WALKER => walker.leg_inertia;
+    real leg_com: "M" in WALKER => walker.leg_com;
+    real hip_mass: "KG" in WALKER => walker.hip_mass;
+    real slope: "RAD" in WALKER => walker.slope;
+    real gravity: "M/S2" in WALKER => walker.gravity;
+    real kp: "NM/RAD" in PD => pd.kp;
+    real kd: "NMS/RAD" in PD => pd.kd;
+    real phi_d: "RAD" in PD => pd.phi_d;
     /// No hip torque at all (passive walking, e.g. down a slope); `--passive=false` turns it off.
-    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true", help_heading = PD)]
-    pub passive: Option<bool>,
-    /// The `pulse_duration` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = PD)]
-    pub pulse_duration: Option<f64>,
-
-    /// The `rtol` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "TOL", allow_negative_numbers = true, help_heading = SIM)]
-    pub rtol: Option<f64>,
-    /// The `atol` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "TOL", allow_negative_numbers = true, help_heading = SIM)]
-    pub atol: Option<f64>,
-    /// The `max_step` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = SIM)]
-    pub max_step: Option<f64>,
-    /// The `phi_min` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = SIM)]
-    pub phi_min: Option<f64>,
-    /// The `fall_angle` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "RAD", allow_negative_numbers = true, help_heading = SIM)]
-    pub fall_angle: Option<f64>,
-    /// The `step_time_limit` entry of `biped_core::spec` (its help text is generated from the table).
-    #[arg(long, value_name = "S", allow_negative_numbers = true, help_heading = SIM)]
-    pub step_time_limit: Option<f64>,
+    switch passive: "BOOL" in PD => pd.passive;
+    real pulse_duration: "S" in PD => learning.pulse_duration;
+    real rtol: "TOL" in SIM => options.rtol;
+    real atol: "TOL" in SIM => options.atol;
+    real max_step: "S" in SIM => options.max_step;
+    real phi_min: "RAD" in SIM => options.phi_min;
+    real fall_angle: "RAD" in SIM => options.fall_angle;
+    real step_time_limit: "S" in SIM => options.step_time_limit;
     /// Count scuffing (swing sole below the floor mid-swing) as a failure [default false].
-    #[arg(long, value_name = "BOOL", num_args = 0..=1, require_equals = true, default_missing_value = "true", help_heading = SIM)]
-    pub scuff_is_failure: Option<bool>,
+    switch scuff_is_failure: "BOOL" in SIM => options.scuff_is_failure;
 }
 
 /// A validated configuration and where it came from.
@@ -113,39 +115,6 @@ impl ParamArgs {
         self.apply_flags(&mut config);
         config.validate().map_err(|e| param_error(&e))?;
         Ok(Resolved { preset, params_file: self.params.as_ref().map(|p| p.display().to_string()), config })
-    }
-
-    /// Overwrites the fields whose flags were given.
-    pub fn apply_flags(&self, c: &mut SimConfig) {
-        let set = |dst: &mut f64, v: Option<f64>| {
-            if let Some(v) = v {
-                *dst = v;
-            }
-        };
-        set(&mut c.walker.leg_length, self.leg_length);
-        set(&mut c.walker.foot_radius, self.foot_radius);
-        set(&mut c.walker.leg_mass, self.leg_mass);
-        set(&mut c.walker.leg_inertia, self.leg_inertia);
-        set(&mut c.walker.leg_com, self.leg_com);
-        set(&mut c.walker.hip_mass, self.hip_mass);
-        set(&mut c.walker.slope, self.slope);
-        set(&mut c.walker.gravity, self.gravity);
-        set(&mut c.pd.kp, self.kp);
-        set(&mut c.pd.kd, self.kd);
-        set(&mut c.pd.phi_d, self.phi_d);
-        set(&mut c.learning.pulse_duration, self.pulse_duration);
-        set(&mut c.options.rtol, self.rtol);
-        set(&mut c.options.atol, self.atol);
-        set(&mut c.options.max_step, self.max_step);
-        set(&mut c.options.phi_min, self.phi_min);
-        set(&mut c.options.fall_angle, self.fall_angle);
-        set(&mut c.options.step_time_limit, self.step_time_limit);
-        if let Some(p) = self.passive {
-            c.pd.passive = p;
-        }
-        if let Some(s) = self.scuff_is_failure {
-            c.options.scuff_is_failure = s;
-        }
     }
 }
 

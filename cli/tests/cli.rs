@@ -1,62 +1,31 @@
 //! End-to-end tests of the built `biped` binary: results at the defaults, exit codes and error
 //! messages, parameter files, thread-count independence and the files written.
 
+mod common;
+
+use common::{biped, json, num, stderr, stdout, tmpdir};
 use serde_json::Value;
 use std::fs;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn biped(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_biped")).args(args).output().expect("the biped binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Runs a command that must succeed and print exactly one JSON document on stdout.
-fn json(args: &[&str]) -> Value {
-    let o = biped(args);
-    assert!(o.status.success(), "biped {args:?} failed: {}", stderr(&o));
-    serde_json::from_str(&stdout(&o))
-        .unwrap_or_else(|e| panic!("stdout of {args:?} is not JSON ({e}):\n{}", stdout(&o)))
-}
-
-/// A fresh, empty directory for one test.
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("biped-cli-test-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).expect("create temp dir");
-    d
-}
-
-fn f(v: &Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or_else(|| panic!("`{key}` is not a number in {v}"))
-}
 
 #[test]
 fn cycle_json_at_defaults_is_the_calibrated_stable_gait() {
     let v = json(&["cycle", "--json", "--no-figures"]);
     assert_eq!(v["stable"], Value::Bool(true));
-    let omega = f(&v, "omega_st");
+    let omega = num(&v, "omega_st");
     assert!((omega - 1.2849).abs() <= 5e-4, "omega_st = {omega}");
-    assert!((f(&v, "stance_rate") - omega).abs() < 1e-12);
-    assert!((f(&v, "stance_angle") + 0.2018).abs() < 5e-4);
-    assert!((f(&v, "swing_rate") - 1.0346).abs() < 5e-4);
-    assert!((f(&v, "period") - 0.417).abs() < 1e-3);
-    assert!((f(&v, "step_length") - 0.161).abs() < 1e-3);
-    assert!((f(&v, "speed") - 0.386).abs() < 1e-3);
+    assert!((num(&v, "stance_rate") - omega).abs() < 1e-12);
+    assert!((num(&v, "stance_angle") + 0.2018).abs() < 5e-4);
+    assert!((num(&v, "swing_rate") - 1.0346).abs() < 5e-4);
+    assert!((num(&v, "period") - 0.417).abs() < 1e-3);
+    assert!((num(&v, "step_length") - 0.161).abs() < 1e-3);
+    assert!((num(&v, "speed") - 0.386).abs() < 1e-3);
     let floquet: Vec<f64> = v["floquet"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     assert_eq!(floquet.len(), 3);
     assert!((floquet[0] - 0.770).abs() < 2e-3 && (floquet[1] - 0.241).abs() < 2e-3, "{floquet:?}");
     for key in ["hip_work_per_metre", "cost_of_transport", "friction_needed", "scuff_depth"] {
-        assert!(f(&v, key).is_finite(), "{key}");
+        assert!(num(&v, key).is_finite(), "{key}");
     }
-    assert!((f(&v, "friction_needed") - 0.17).abs() < 0.03);
+    assert!((num(&v, "friction_needed") - 0.17).abs() < 0.03);
 }
 
 #[test]
@@ -87,7 +56,7 @@ fn cycle_writes_fig5_svg_and_csv() {
     assert_eq!(rows.iter().filter(|r| r[3] == "pre_impact").count(), 2);
     assert_eq!(rows.iter().filter(|r| r[3] == "post_impact").count(), 2);
     let t_end: f64 = rows.last().unwrap()[0].parse().unwrap();
-    assert!((t_end - 2.0 * f(&v, "period")).abs() < 1e-6, "the stride lasts two steps");
+    assert!((t_end - 2.0 * num(&v, "period")).abs() < 1e-6, "the stride lasts two steps");
     fs::remove_dir_all(dir).ok();
 }
 
@@ -96,11 +65,11 @@ fn tolerance_reproduces_the_papers_fact() {
     let v = json(&["tolerance", "--json"]);
     assert_eq!(v["survives_12mm"], Value::Bool(true));
     assert_eq!(v["fails_16_to_40mm"], Value::Bool(true));
-    let tol = f(&v, "tolerance_m");
+    let tol = num(&v, "tolerance_m");
     assert!((0.012..0.016).contains(&tol), "tolerance {tol}");
     let heights = v["heights"].as_array().unwrap();
     assert_eq!(heights.len(), 8);
-    assert!((f(&heights[0], "height_m") - 0.012).abs() < 1e-12);
+    assert!((num(&heights[0], "height_m") - 0.012).abs() < 1e-12);
     assert_eq!(heights[0]["failure"], Value::Null);
     for h in &heights[1..] {
         assert_eq!(h["survived"], Value::Bool(false));
@@ -164,9 +133,9 @@ fn params_files_in_toml_and_json_are_read_and_flags_win() {
     for file in [&toml, &json_file] {
         let v = json(&["cycle", "--json", "--no-figures", "--params", file.to_str().unwrap()]);
         let cfg = &v["params"]["config"];
-        assert_eq!((f(&cfg["walker"], "hip_mass"), f(&cfg["walker"], "leg_com")), (3.0, 0.10));
-        assert_eq!(f(&cfg["walker"], "leg_length"), 0.4, "unset keys keep their values");
-        assert!((f(&v, "omega_st") - f(&preset, "omega_st")).abs() < 1e-12, "same gait as --preset b");
+        assert_eq!((num(&cfg["walker"], "hip_mass"), num(&cfg["walker"], "leg_com")), (3.0, 0.10));
+        assert_eq!(num(&cfg["walker"], "leg_length"), 0.4, "unset keys keep their values");
+        assert!((num(&v, "omega_st") - num(&preset, "omega_st")).abs() < 1e-12, "same gait as --preset b");
         // Precedence: preset < file < flags.
         let v = json(&[
             "cycle",
@@ -180,7 +149,7 @@ fn params_files_in_toml_and_json_are_read_and_flags_win() {
             "0.25",
         ]);
         let cfg = &v["params"]["config"];
-        assert_eq!((f(&cfg["pd"], "kd"), f(&cfg["walker"], "hip_mass"), f(&cfg["pd"], "kp")), (0.25, 3.0, 3.0));
+        assert_eq!((num(&cfg["pd"], "kd"), num(&cfg["walker"], "hip_mass"), num(&cfg["pd"], "kp")), (0.25, 3.0, 3.0));
     }
     fs::remove_dir_all(dir).ok();
 }
@@ -259,8 +228,8 @@ fn walk_reports_heel_strikes_and_the_step_down_failure() {
     let v = json(&["walk", "--json", "--seconds", "3", "--step-down", "0.02", "--csv", csv.to_str().unwrap()]);
     let strikes = v["strikes"].as_array().unwrap();
     assert!(strikes.len() >= 3);
-    assert!(f(&strikes[0], "omega_dv").abs() < 1e-6, "starts on the limit cycle");
-    assert!((f(&strikes[2], "drop") - 0.02).abs() < 1e-12, "third landing is on the lower floor");
+    assert!(num(&strikes[0], "omega_dv").abs() < 1e-6, "starts on the limit cycle");
+    assert!((num(&strikes[2], "drop") - 0.02).abs() < 1e-12, "third landing is on the lower floor");
     assert_eq!(v["failure"]["kind"], "flight", "PD alone fails at 20 mm");
     let text = fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("t,q1,q2,") && text.lines().count() > 100);
@@ -307,8 +276,8 @@ fn calibrate_recommends_the_fastest_settling_candidate_that_meets_the_fact() {
         assert!((0.012..0.016).contains(&tol), "meets the fact only with a 12–16 mm tolerance: {r:?}");
     }
     let best = meeting.iter().min_by(|a, b| a[7].parse::<f64>().unwrap().total_cmp(&b[7].parse().unwrap())).unwrap();
-    assert_eq!(f(&v["recommended"], "kp"), best[2].parse::<f64>().unwrap());
-    assert_eq!(f(&v["recommended"], "kd"), best[3].parse::<f64>().unwrap());
+    assert_eq!(num(&v["recommended"], "kp"), best[2].parse::<f64>().unwrap());
+    assert_eq!(num(&v["recommended"], "kd"), best[3].parse::<f64>().unwrap());
     assert_eq!(v["recommended"]["rank"].as_u64(), Some(1));
     // The paper preset is on this grid and meets the fact too.
     assert_eq!(v["reference"]["meets_paper_fact"], Value::Bool(true));
@@ -323,12 +292,12 @@ fn bench_reports_real_time_factor() {
     let walls: Vec<f64> = s["wall_s"].as_array().unwrap().iter().map(|w| w.as_f64().unwrap()).collect();
     let fastest = walls.iter().copied().fold(f64::INFINITY, f64::min);
     assert_eq!(walls.len(), 2);
-    assert!((f(s, "best_rtf") - 2.0 / fastest).abs() <= 1e-6 * f(s, "best_rtf"), "{s}");
-    assert!(f(s, "rhs_per_simulated_s") > 100.0);
+    assert!((num(s, "best_rtf") - 2.0 / fastest).abs() <= 1e-6 * num(s, "best_rtf"), "{s}");
+    assert!(num(s, "rhs_per_simulated_s") > 100.0);
     // 2 s of the 0.417 s gait: exactly 4 heel strikes.
     assert_eq!(s["heel_strikes"].as_u64(), Some(4));
     assert_eq!(v["map"], Value::Null);
-    assert_eq!(v["meets_target"].as_bool(), Some(f(s, "best_rtf") >= f(&v, "target_rtf")));
+    assert_eq!(v["meets_target"].as_bool(), Some(num(s, "best_rtf") >= num(&v, "target_rtf")));
 }
 
 /// Every `[default …]` the help states for a parameter flag is the core's default (the help
@@ -359,11 +328,11 @@ fn trial_lists_every_steps_reward_and_the_end() {
     assert_eq!(v["failure"], "flight", "as `walk` reports for PD alone past 12 mm");
     let rec = v["records"].as_array().unwrap();
     assert_eq!(rec.len(), 4, "PD alone falls in the step after the 36 mm landing");
-    assert_eq!(f(&rec[0], "reward"), 5.0 - f(&rec[0], "omega_dv"));
-    assert_eq!(f(&rec[3], "reward"), -100.0);
+    assert_eq!(num(&rec[0], "reward"), 5.0 - num(&rec[0], "omega_dv"));
+    assert_eq!(num(&rec[3], "reward"), -100.0);
     assert!(rec[3]["omega_dv"].is_null(), "the fall has no ω_dv");
-    let p = rec.iter().map(|r| f(r, "reward")).sum::<f64>() / 4.0;
-    assert!((f(&v, "average_reward") - p).abs() < 1e-12);
+    let p = rec.iter().map(|r| num(r, "reward")).sum::<f64>() / 4.0;
+    assert!((num(&v, "average_reward") - p).abs() < 1e-12);
     let v = json(&["trial", "--json", "--step-down", "0.012"]);
     assert_eq!(v["end"], "converged");
     assert_eq!(v["records"].as_array().unwrap().len(), 20);

@@ -1,31 +1,10 @@
 //! End-to-end tests of the gait finder through `cycle` and `walk`, and of `biped continue`.
 
+mod common;
+
+use common::{biped, json, num, tmpdir};
 use serde_json::Value;
 use std::fs;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn biped(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_biped")).args(args).output().expect("the biped binary runs")
-}
-
-fn json(args: &[&str]) -> Value {
-    let o = biped(args);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "biped {args:?} failed: {err}");
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("stdout of {args:?} is not JSON: {e}"))
-}
-
-fn tmpdir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("biped-continue-test-{name}-{}", std::process::id()));
-    let _ = fs::remove_dir_all(&d);
-    fs::create_dir_all(&d).expect("create temp dir");
-    d
-}
-
-fn num(v: &Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or_else(|| panic!("`{key}` is not a number in {v}"))
-}
 
 const COMPASS: &[&str] = &[
     "--passive",

@@ -7,7 +7,7 @@
 //! while ω_dv ≤ 0.1, and a pending transition is closed at the next decision (its reward is the
 //! one of the step right after the action), at a failure (−100) or at convergence.
 
-use crate::params::{check, ParamError};
+use crate::params::{check, check_count, ParamError};
 use crate::sarsa::{QTable, SarsaAgent, SarsaError, SarsaParams};
 use crate::trial::{StepRecord, Trial, TrialEnd, TrialPlan, TrialSetup};
 use crate::walker::{HeelStrike, HeelStrikeHook, Pulse};
@@ -161,7 +161,7 @@ impl LearningParams {
         check("state_step", self.state_step, self.state_step > 0.0, "must be finite and > 0")?;
         let n = (self.state_max - self.state_min) / self.state_step;
         check("state_step", self.state_step, (1.0..=10_000.0).contains(&n), "must give 1..10000 intervals")?;
-        check("n_actions", f64::from(self.n_actions), (1..=1000).contains(&self.n_actions), "must be in 1..=1000")?;
+        check_count("n_actions", self.n_actions, 1..=1000, "must be in 1..=1000")?;
         check("action_step", self.action_step, self.action_step >= 0.0, "must be finite and >= 0")?;
         check(
             "action_step",
@@ -174,18 +174,8 @@ impl LearningParams {
         check("reward_constant", self.reward_constant, true, "must be finite")?;
         check("failure_reward", self.failure_reward, true, "must be finite")?;
         check("converge_threshold", self.converge_threshold, self.converge_threshold > 0.0, "must be finite and > 0")?;
-        check(
-            "converge_steps",
-            f64::from(self.converge_steps),
-            (1..=1000).contains(&self.converge_steps),
-            "must be in 1..=1000",
-        )?;
-        check(
-            "duration_bins",
-            f64::from(self.duration_bins),
-            (1..=20).contains(&self.duration_bins),
-            "must be in 1..=20",
-        )?;
+        check_count("converge_steps", self.converge_steps, 1..=1000, "must be in 1..=1000")?;
+        check_count("duration_bins", self.duration_bins, 1..=20, "must be in 1..=20")?;
         check("duration_min", self.duration_min, self.duration_min > 0.0, "must be finite and > 0 s")?;
         check("duration_step", self.duration_step, self.duration_step > 0.0, "must be finite and > 0 s")?;
         Ok(())

@@ -26,6 +26,16 @@ pub(crate) fn check(name: &'static str, value: f64, ok: bool, rule: &'static str
     }
 }
 
+/// [`check`] for a count: `value` must lie in `range`, which `rule` states in words.
+pub(crate) fn check_count(
+    name: &'static str,
+    value: u32,
+    range: std::ops::RangeInclusive<u32>,
+    rule: &'static str,
+) -> Result<(), ParamError> {
+    check(name, f64::from(value), range.contains(&value), rule)
+}
+
 /// Mechanical parameters of the planar two-link walker with circular feet.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

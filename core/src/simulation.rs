@@ -721,20 +721,3 @@ pub fn nominal_cycle(config: &SimConfig) -> Result<LimitCycle, SimulationError> 
     }
     Ok(c)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// One vocabulary: the name is the serde name and the code the position in `ALL`.
-    #[test]
-    fn controller_modes_have_one_name_and_one_code() {
-        for (i, m) in ControllerMode::ALL.iter().enumerate() {
-            assert_eq!(serde_json::to_value(m).unwrap(), serde_json::json!(m.name()));
-            assert_eq!(ControllerMode::from_name(m.name()), Some(*m));
-            assert_eq!(ControllerMode::from_code(i as i64), Some(*m));
-            assert_eq!(m.code(), i as i32);
-        }
-        assert_eq!(ControllerMode::from_name("PD"), None);
-    }
-}

@@ -30,7 +30,7 @@ impl Bound {
 /// A scalar parameter as every adapter presents it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ParamSpec {
-    /// Flat name (CLI flag `--name` with `-` for `_`, FMU variable name).
+    /// Flat name, the last segment of `key` (CLI flag `--name` with `-` for `_`, FMU variable name).
     pub name: &'static str,
     /// Dotted key in the serde form of [`SimConfig`] (params files, the wasm configuration).
     pub key: &'static str,
@@ -68,128 +68,82 @@ impl ParamSpec {
 
 use Bound::{Exclusive as Excl, Inclusive as Incl};
 
+/// A table row; the flat name is the key's last segment, so the two cannot disagree.
 const fn spec(
-    name: &'static str,
     key: &'static str,
     unit: &'static str,
     min: Option<Bound>,
     max: Option<Bound>,
     doc: &'static str,
 ) -> ParamSpec {
-    ParamSpec { name, key, unit, min, max, doc }
+    ParamSpec { name: last_segment(key), key, unit, min, max, doc }
+}
+
+/// The part of a dotted key after its last `.` (`pd.kp` → `kp`), at compile time.
+const fn last_segment(key: &'static str) -> &'static str {
+    let bytes = key.as_bytes();
+    let mut start = bytes.len();
+    while start > 0 && bytes[start - 1] != b'.' {
+        start -= 1;
+    }
+    match core::str::from_utf8(bytes.split_at(start).1) {
+        Ok(name) => name,
+        // Unreachable: the split is just after an ASCII `.` (or at the start).
+        Err(_) => panic!("a key's last segment is not UTF-8"),
+    }
 }
 
 /// The table, grouped as the configuration is (walker, PD, learning, integrator options).
 pub const PARAMETERS: &[ParamSpec] = &[
-    spec("leg_length", "walker.leg_length", "m", Some(Excl(0.0)), None, "Leg length from hip to sole L"),
+    spec("walker.leg_length", "m", Some(Excl(0.0)), None, "Leg length from hip to sole L"),
+    spec("walker.foot_radius", "m", Some(Incl(0.0)), None, "Radius of the circular foot R (< leg_length)"),
+    spec("walker.leg_mass", "kg", Some(Excl(0.0)), None, "Mass of one leg m"),
+    spec("walker.leg_inertia", "kg·m²", Some(Incl(0.0)), None, "Inertia of one leg about its centre of mass I"),
     spec(
-        "foot_radius",
-        "walker.foot_radius",
-        "m",
-        Some(Incl(0.0)),
-        None,
-        "Radius of the circular foot R (< leg_length)",
-    ),
-    spec("leg_mass", "walker.leg_mass", "kg", Some(Excl(0.0)), None, "Mass of one leg m"),
-    spec(
-        "leg_inertia",
-        "walker.leg_inertia",
-        "kg·m²",
-        Some(Incl(0.0)),
-        None,
-        "Inertia of one leg about its centre of mass I",
-    ),
-    spec(
-        "leg_com",
         "walker.leg_com",
         "m",
         Some(Incl(0.0)),
         None,
         "Distance c from the hip to a leg's centre of mass (≤ leg_length)",
     ),
-    spec("hip_mass", "walker.hip_mass", "kg", Some(Incl(0.0)), None, "Point mass M_h at the hip"),
-    spec("slope", "walker.slope", "rad", Some(Excl(-0.5)), Some(Excl(0.5)), "Floor slope γ, positive downhill"),
-    spec("gravity", "walker.gravity", "m/s²", Some(Excl(0.0)), None, "Gravitational acceleration g"),
-    spec("kp", "pd.kp", "N·m/rad", Some(Incl(0.0)), None, "Proportional gain kp of the PD hip controller"),
-    spec("kd", "pd.kd", "N·m·s/rad", Some(Incl(0.0)), None, "Derivative gain kd of the PD hip controller"),
-    spec("phi_d", "pd.phi_d", "rad", Some(Incl(-3.0)), Some(Incl(3.0)), "Desired hip angle φ_d (swing leg ahead)"),
+    spec("walker.hip_mass", "kg", Some(Incl(0.0)), None, "Point mass M_h at the hip"),
+    spec("walker.slope", "rad", Some(Excl(-0.5)), Some(Excl(0.5)), "Floor slope γ, positive downhill"),
+    spec("walker.gravity", "m/s²", Some(Excl(0.0)), None, "Gravitational acceleration g"),
+    spec("pd.kp", "N·m/rad", Some(Incl(0.0)), None, "Proportional gain kp of the PD hip controller"),
+    spec("pd.kd", "N·m·s/rad", Some(Incl(0.0)), None, "Derivative gain kd of the PD hip controller"),
+    spec("pd.phi_d", "rad", Some(Incl(-3.0)), Some(Incl(3.0)), "Desired hip angle φ_d (swing leg ahead)"),
     spec(
-        "pulse_duration",
         "learning.pulse_duration",
         "s",
         None,
         Some(Incl(10.0)),
         "Duration of the learning controller's set-point pulse (≤ 0: until the next heel strike)",
     ),
-    spec("trigger", "learning.trigger", "rad/s", None, None, "The agent acts only when ω_dv exceeds this"),
+    spec("learning.trigger", "rad/s", None, None, "The agent acts only when ω_dv exceeds this"),
     spec(
-        "converge_threshold",
         "learning.converge_threshold",
         "rad/s",
         Some(Excl(0.0)),
         None,
         "A trial converges after consecutive steps with |ω_dv| below this",
     ),
-    spec("alpha", "learning.sarsa.alpha", "", Some(Excl(0.0)), Some(Incl(1.0)), "Sarsa(λ) learning rate α"),
-    spec("gamma", "learning.sarsa.gamma", "", Some(Incl(0.0)), Some(Incl(1.0)), "Sarsa(λ) discount factor γ per step"),
-    spec("lambda", "learning.sarsa.lambda", "", Some(Incl(0.0)), Some(Incl(1.0)), "Eligibility trace decay λ"),
+    spec("learning.sarsa.alpha", "", Some(Excl(0.0)), Some(Incl(1.0)), "Sarsa(λ) learning rate α"),
+    spec("learning.sarsa.gamma", "", Some(Incl(0.0)), Some(Incl(1.0)), "Sarsa(λ) discount factor γ per step"),
+    spec("learning.sarsa.lambda", "", Some(Incl(0.0)), Some(Incl(1.0)), "Eligibility trace decay λ"),
+    spec("learning.sarsa.epsilon", "", Some(Incl(0.0)), Some(Incl(1.0)), "Exploration probability ε (Max-Boltzmann)"),
+    spec("learning.sarsa.temperature", "", Some(Excl(0.0)), None, "Boltzmann temperature T, in reward units"),
+    spec("options.phi_min", "rad", Some(Incl(0.0)), Some(Excl(1.5)), "A heel strike needs the hip angle above this"),
     spec(
-        "epsilon",
-        "learning.sarsa.epsilon",
-        "",
-        Some(Incl(0.0)),
-        Some(Incl(1.0)),
-        "Exploration probability ε (Max-Boltzmann)",
-    ),
-    spec(
-        "temperature",
-        "learning.sarsa.temperature",
-        "",
-        Some(Excl(0.0)),
-        None,
-        "Boltzmann temperature T, in reward units",
-    ),
-    spec(
-        "phi_min",
-        "options.phi_min",
-        "rad",
-        Some(Incl(0.0)),
-        Some(Excl(1.5)),
-        "A heel strike needs the hip angle above this",
-    ),
-    spec(
-        "fall_angle",
         "options.fall_angle",
         "rad",
         Some(Excl(0.0)),
         Some(Excl(1.5)),
         "Stance angle beyond which the walker has fallen forward",
     ),
-    spec(
-        "step_time_limit",
-        "options.step_time_limit",
-        "s",
-        Some(Excl(0.0)),
-        None,
-        "A step lasting longer than this has failed",
-    ),
-    spec(
-        "rtol",
-        "options.rtol",
-        "",
-        Some(Incl(1e-14)),
-        Some(Incl(1e-2)),
-        "Relative tolerance of the DOP853 integrator",
-    ),
-    spec(
-        "atol",
-        "options.atol",
-        "",
-        Some(Excl(0.0)),
-        Some(Incl(1e-2)),
-        "Absolute tolerance of the integrator (rad and rad/s)",
-    ),
-    spec("max_step", "options.max_step", "s", Some(Incl(1e-6)), Some(Incl(1.0)), "Largest integrator step"),
+    spec("options.step_time_limit", "s", Some(Excl(0.0)), None, "A step lasting longer than this has failed"),
+    spec("options.rtol", "", Some(Incl(1e-14)), Some(Incl(1e-2)), "Relative tolerance of the DOP853 integrator"),
+    spec("options.atol", "", Some(Excl(0.0)), Some(Incl(1e-2)), "Absolute tolerance of the integrator (rad and rad/s)"),
+    spec("options.max_step", "s", Some(Incl(1e-6)), Some(Incl(1.0)), "Largest integrator step"),
 ];
 
 /// A parameter value as a person writes it in a help text: 3, 0.3, 1e-9.

@@ -11,7 +11,7 @@ use crate::draw::{pick, uniform01};
 use crate::dynamics::Joint;
 use crate::gait::SectionState;
 use crate::learning::LearningController;
-use crate::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
+use crate::params::{check, check_count, ParamError, PdParams, SimOptions, WalkerParams};
 use crate::terrain::Terrain;
 use crate::walker::{Event, FailureKind, SimError, Walker};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -68,24 +68,9 @@ impl Default for TrialSetup {
 impl TrialSetup {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check(
-            "steps_before_drop",
-            f64::from(self.steps_before_drop),
-            self.steps_before_drop <= 1000,
-            "must be <= 1000",
-        )?;
-        check(
-            "max_steps",
-            f64::from(self.max_steps),
-            (1..=100_000).contains(&self.max_steps),
-            "must be in 1..=100000",
-        )?;
-        check(
-            "drops_per_trial",
-            f64::from(self.drops_per_trial),
-            (1..=1000).contains(&self.drops_per_trial),
-            "must be in 1..=1000",
-        )?;
+        check_count("steps_before_drop", self.steps_before_drop, 0..=1000, "must be <= 1000")?;
+        check_count("max_steps", self.max_steps, 1..=100_000, "must be in 1..=100000")?;
+        check_count("drops_per_trial", self.drops_per_trial, 1..=1000, "must be in 1..=1000")?;
         check("drop_gap_min", self.drop_gap_min, (0.0..=100.0).contains(&self.drop_gap_min), "must be in [0, 100] s")?;
         check(
             "drop_gap_max",

@@ -4,6 +4,7 @@ use biped_core::dynamics::{Joint, Model};
 use biped_core::gait::{limit_cycle, step_map, CycleSolver, DEFAULT_GUESS};
 use biped_core::impact::{angular_momenta, impact_momentum_balance, impact_projection};
 use biped_core::integrator::{Dop853, StepOutcome, Tolerances};
+use biped_core::presets;
 use biped_core::terrain::Terrain;
 use biped_core::walker::{Event, NoPulse, SwingOde, Walker};
 use biped_core::{PdParams, SimOptions, WalkerParams};
@@ -148,17 +149,9 @@ fn zero_foot_radius_gives_the_compass_gait_equations() {
 }
 
 fn simplest_walker() -> (WalkerParams, PdParams, SimOptions) {
-    // Garcia et al. 1998: point feet, hip mass 1, foot masses → 0, L = g = 1, slope 0.009.
-    let params = WalkerParams {
-        leg_length: 1.0,
-        foot_radius: 0.0,
-        leg_mass: 1e-10,
-        leg_inertia: 0.0,
-        leg_com: 1.0,
-        hip_mass: 1.0,
-        slope: 0.009,
-        gravity: 1.0,
-    };
+    // Garcia et al. 1998 (the `simplest-walker` preset's walker): point feet, hip mass 1, foot
+    // masses → 0, L = g = 1, slope 0.009.
+    let params = presets::simplest_walker(0.009);
     (params, PdParams::passive(), SimOptions { step_time_limit: 10.0, ..Default::default() })
 }
 
@@ -219,6 +212,11 @@ fn heel_strike_time_is_located_to_1e_10_s() {
     assert!(model.swing_sole_height(coarse.pre.q1, coarse.pre.q2).abs() < 1e-12);
 }
 
+/// The default walker, controller and options on flat ground, starting from `start`.
+fn default_walker(start: Joint) -> Walker {
+    Walker::new(WalkerParams::default(), PdParams::default(), SimOptions::default(), Terrain::flat(), start).unwrap()
+}
+
 fn nominal_start() -> Joint {
     Joint { q1: DEFAULT_GUESS[0], q2: -DEFAULT_GUESS[0], q1d: DEFAULT_GUESS[1], q2d: DEFAULT_GUESS[2] }
 }
@@ -226,14 +224,7 @@ fn nominal_start() -> Joint {
 /// The nominal PD walk sampled every 10 ms for `seconds`; with `resume_at = Some(k)` the walker is
 /// rebuilt from its state written to JSON and read back before sample `k`.
 fn walk_digest(seconds: f64, resume_at: Option<usize>) -> Vec<u64> {
-    let mut w = Walker::new(
-        WalkerParams::default(),
-        PdParams::default(),
-        SimOptions::default(),
-        Terrain::flat(),
-        nominal_start(),
-    )
-    .unwrap();
+    let mut w = default_walker(nominal_start());
     let mut out = Vec::new();
     let mut events = Vec::new();
     for k in 0..(seconds / 0.01) as usize {
@@ -260,14 +251,7 @@ fn a_walk_resumed_from_its_serialized_state_is_bit_identical() {
 #[test]
 fn communication_step_does_not_change_the_heel_strikes() {
     let strikes = |dt: f64| {
-        let mut w = Walker::new(
-            WalkerParams::default(),
-            PdParams::default(),
-            SimOptions::default(),
-            Terrain::flat(),
-            nominal_start(),
-        )
-        .unwrap();
+        let mut w = default_walker(nominal_start());
         let mut ev = Vec::new();
         while w.time() < 2.0 - 1e-9 {
             w.advance(dt, &mut NoPulse, &mut ev).unwrap();
@@ -296,14 +280,7 @@ fn bad_parameters_give_named_errors() {
     }
     assert_eq!(PdParams { kp: f64::NAN, ..Default::default() }.validate().unwrap_err().name, "kp");
     assert_eq!(SimOptions { rtol: 0.0, ..Default::default() }.validate().unwrap_err().name, "rtol");
-    let mut w = Walker::new(
-        WalkerParams::default(),
-        PdParams::default(),
-        SimOptions::default(),
-        Terrain::flat(),
-        Joint::default(),
-    )
-    .unwrap();
+    let mut w = default_walker(Joint::default());
     assert!(w.advance_pd(f64::NAN).is_err());
     assert!(w.advance_pd(-1.0).is_err());
     assert!(w.schedule_step_down(-0.01).is_err());

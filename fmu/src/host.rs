@@ -89,6 +89,17 @@ impl Fmu2 {
         }
     }
 
+    /// A new instance ([`Fmu2::new`]) initialised with the start values and stepped `steps`
+    /// times by `h` (s); panics if any of those calls does not return fmi2OK.
+    pub fn walking(name: &str, steps: u32, h: f64) -> Self {
+        let mut fmu = Self::new(name);
+        assert_eq!(fmu.initialise(), OK, "initialise {name}");
+        for k in 0..steps {
+            assert_eq!(fmu.step(h), OK, "step {k} of {name}");
+        }
+        fmu
+    }
+
     /// fmi2EnterInitializationMode.
     pub fn enter_init(&mut self) -> fmi2Status {
         // SAFETY: live component.
@@ -252,11 +263,7 @@ impl Drop for Fmu2 {
 /// One lifecycle as a master runs it: instantiate, initialise, five 1 ms steps, take an FMU
 /// state and leave it for fmi2FreeInstance to free, free the instance.
 pub fn instantiate_step_free() {
-    let mut fmu = Fmu2::new("cycle");
-    assert_eq!(fmu.initialise(), OK);
-    for _ in 0..5 {
-        assert_eq!(fmu.step(1e-3), OK);
-    }
+    let mut fmu = Fmu2::walking("cycle", 5, 1e-3);
     let (s, _left_for_free_instance) = fmu.get_state();
     assert_eq!(s, OK);
 }

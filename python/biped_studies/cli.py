@@ -20,8 +20,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import pandas as pd
 
@@ -88,6 +89,51 @@ def parse_set(items: Sequence[str] | None) -> dict[str, Any]:
     return out
 
 
+def _same(values: list[Any]) -> list[Any]:
+    return values
+
+
+def _mm_to_m(values: list[float]) -> list[float]:
+    return [round(h / 1e3, 9) for h in values]
+
+
+@dataclass(frozen=True)
+class GridFlag:
+    """A flag that replaces a grid axis of its study; left out (or empty) it keeps the default axis."""
+
+    dest: str  # the option is --dest with - for _
+    axis: str
+    parse: Callable[[str], list[Any]]
+    help: str
+    convert: Callable[[list[Any]], list[Any]] = _same
+
+    @property
+    def option(self) -> str:
+        return "--" + self.dest.replace("_", "-")
+
+
+# Per study, its grid flags in the order they are listed and the axes are added.
+GRID_FLAGS: dict[str, tuple[GridFlag, ...]] = {
+    "stability-map": (
+        GridFlag("phi_d", "phi_d", parse_floats, "set-points, rad (default 0.3,0.5,1.0)"),
+        GridFlag("kp", "kp", parse_floats, "kp values (default 0.5:20:14)"),
+        GridFlag("kd", "kd", parse_floats, "kd values (default 0.05:2:14)"),
+    ),
+    "tolerance": (
+        GridFlag("kp", "kp", parse_floats, "kp values (default 2,2.5,3,3.5,4)"),
+        GridFlag("kd", "kd", parse_floats, "kd values (default 0.2,0.3,0.4)"),
+        GridFlag("phi_d", "phi_d", parse_floats, "set-points, rad (default: the FMU's, 0.5)"),
+        GridFlag("heights_mm", "height", parse_floats, "step-down heights, mm (default 12,16,...,40)", _mm_to_m),
+    ),
+    "learning": (GridFlag("seeds", "seed", parse_ints, "seeds (default 1:20)"),),
+}
+
+
+def _grid_flags(p: argparse.ArgumentParser, study: str) -> None:
+    for g in GRID_FLAGS[study]:
+        p.add_argument(g.option, type=g.parse, default=None, help=g.help)
+
+
 def _common(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("execution")
     g.add_argument("--fmu", type=Path, default=None, help=f"the FMU (default: $BIPED_FMU or {default_fmu_path()})")
@@ -116,25 +162,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub = ap.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("stability-map", help="Fig. 4: stable (kp, kd) per phi_d through the FMU")
-    s.add_argument("--phi-d", type=parse_floats, default=None, help="set-points, rad (default 0.3,0.5,1.0)")
-    s.add_argument("--kp", type=parse_floats, default=None, help="kp values (default 0.5:20:14)")
-    s.add_argument("--kd", type=parse_floats, default=None, help="kd values (default 0.05:2:14)")
+    _grid_flags(s, "stability-map")
     s.add_argument("--sim-time", type=float, default=None, help="simulated seconds per run (default 20)")
     s.add_argument("--kick", type=float, default=None, help="set-point pulse at t=0, rad (default 0: none)")
     _common(s)
 
     t = sub.add_parser("tolerance", help="PD step-down outcome over gains x the paper's heights")
-    t.add_argument("--kp", type=parse_floats, default=None, help="kp values (default 2,2.5,3,3.5,4)")
-    t.add_argument("--kd", type=parse_floats, default=None, help="kd values (default 0.2,0.3,0.4)")
-    t.add_argument("--phi-d", type=parse_floats, default=None, help="set-points, rad (default: the FMU's, 0.5)")
-    t.add_argument("--heights-mm", type=parse_floats, default=None, help="step-down heights, mm (default 12,16,...,40)")
+    _grid_flags(t, "tolerance")
     t.add_argument("--max-steps", type=int, default=None, help="step cap (default 200)")
     t.add_argument("--drop-via", choices=("input", "parameter"), default=None,
                    help="step_down_height input at step_count 2 (default) or the FMU's trial_step_down")
     _common(t)
 
     le = sub.add_parser("learning", help="Sarsa(lambda) learning experiments in the FMU (P curve per seed)")
-    le.add_argument("--seeds", type=parse_ints, default=None, help="seeds (default 1:20)")
+    _grid_flags(le, "learning")
     le.add_argument("--trials", type=int, default=None, help="trials per experiment (default 20)")
     le.add_argument("--step-down", type=float, default=None, help="trial_step_down, m (default 0.036)")
     _common(le)
@@ -171,33 +212,21 @@ def study_from_args(args: argparse.Namespace) -> Study:
             st = build_study(name, runs=runs)
         return st
     grid, base = default_grid(name)
+    for g in GRID_FLAGS.get(name, ()):
+        values = getattr(args, g.dest)
+        if values:
+            grid[g.axis] = g.convert(values)
     if name == "stability-map":
-        if args.phi_d:
-            grid["phi_d"] = args.phi_d
-        if args.kp:
-            grid["kp"] = args.kp
-        if args.kd:
-            grid["kd"] = args.kd
         if args.sim_time is not None:
             base["sim_time"] = args.sim_time
         if args.kick:
             base["kick"] = args.kick
     elif name == "tolerance":
-        if args.kp:
-            grid["kp"] = args.kp
-        if args.kd:
-            grid["kd"] = args.kd
-        if args.phi_d:
-            grid["phi_d"] = args.phi_d
-        if args.heights_mm:
-            grid["height"] = [round(h / 1e3, 9) for h in args.heights_mm]
         if args.max_steps is not None:
             base["max_steps"] = args.max_steps
         if args.drop_via:
             base["drop_via"] = args.drop_via
     elif name == "learning":
-        if args.seeds:
-            grid["seed"] = args.seeds
         if args.trials is not None:
             base["n_trials"] = args.trials
         if args.step_down is not None:

@@ -41,6 +41,20 @@ def write_variants(tmp_path, shipped_policy):
     return out
 
 
+def refuse_each_bad_policy_file(s, logs, variants, set_policy_file, still_initializing, names_call=""):
+    """Each file of `variants` (from `write_variants`), set by `set_policy_file`, makes
+    exitInitializationMode fail with a message naming policy_file, the path, what is wrong and
+    `names_call`; `still_initializing(path)` then checks the instance is still in Initialization Mode."""
+    for label, (path, needle) in variants.items():
+        logs.clear()
+        set_policy_file(path)
+        with pytest.raises(FMICallException):
+            s.exitInitializationMode()
+        text = logs.text()
+        assert f"policy_file `{path}`" in text and needle in text and names_call in text, (label, text)
+        still_initializing(path)
+
+
 # --------------------------------------------------------------------------------------------
 # FMI 2.0
 
@@ -51,16 +65,19 @@ def test_malformed_or_wrong_shape_policy_file_is_refused_by_name(slave, vr, md, 
     s.enterInitializationMode()
     s.setInteger([vr["controller_mode"]], [1])
     kp = s.getReal([vr["kp"]])[0]
-    for label, (path, needle) in write_variants(tmp_path, shipped_policy).items():
-        logs.clear()
-        s.setString([vr["policy_file"]], [path])
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
-        text = logs.text()
-        assert f"policy_file `{path}`" in text and needle in text, (label, text)
-        # Still in Initialization Mode: a parameter can be set, the file name is what was given.
+
+    def still_initializing(path):
+        # A parameter can be set (to its start value), and the file name is what was given.
         s.setReal([vr["kp"]], [kp])
         assert s.getString([vr["policy_file"]]) == [path.encode()]
+
+    refuse_each_bad_policy_file(
+        s,
+        logs,
+        write_variants(tmp_path, shipped_policy),
+        set_policy_file=lambda path: s.setString([vr["policy_file"]], [path]),
+        still_initializing=still_initializing,
+    )
     s.setString([vr["policy_file"]], [shipped_policy])
     s.exitInitializationMode()
     got, _ = Fmi2(md).run(s, 0.0, 300)
@@ -183,14 +200,14 @@ def test_fmi3_malformed_or_wrong_shape_policy_file_is_refused_by_name(slave3, vr
     s = slave3("policy3")
     s.enterInitializationMode(startTime=0.0)
     s.setInt32([vr3["controller_mode"]], [1])
-    for label, (path, needle) in write_variants(tmp_path, shipped_policy).items():
-        logs.clear()
-        s.setString([vr3["policy_file"]], [path])
-        with pytest.raises(FMICallException):
-            s.exitInitializationMode()
-        text = logs.text()
-        assert f"policy_file `{path}`" in text and needle in text and "fmi3ExitInitializationMode" in text, (label, text)
-        s.setFloat64([vr3["kp"]], [3.0])
+    refuse_each_bad_policy_file(
+        s,
+        logs,
+        write_variants(tmp_path, shipped_policy),
+        set_policy_file=lambda path: s.setString([vr3["policy_file"]], [path]),
+        still_initializing=lambda _path: s.setFloat64([vr3["kp"]], [3.0]),
+        names_call="fmi3ExitInitializationMode",
+    )
     s.setString([vr3["policy_file"]], [shipped_policy])
     s.exitInitializationMode()
     s.doStep(currentCommunicationPoint=0.0, communicationStepSize=H)

@@ -74,6 +74,22 @@ async function waitOutcome(p, outcome, timeout = 30000) {
   return status(p);
 }
 
+/** Restarts the walk and, once it is under way, steps the floor down under it. */
+async function stepDownAfterReset(p) {
+  await p.click('#reset');
+  await p.waitForTimeout(300);
+  await p.click('#stepdown-now');
+}
+
+/** The shipped policy, in learned mode, overcomes a step-down of the current height. */
+async function shippedPolicyRecovers(p) {
+  await p.check('#mode-learned');
+  await p.selectOption('#policy-source', 'shipped');
+  await stepDownAfterReset(p);
+  const s = await waitOutcome(p, 'recovered');
+  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+}
+
 before(async () => {
   assert.ok(fs.existsSync(path.join(dist, 'index.html')), 'dist/web is missing: run `cargo xtask wasm` first');
   fs.mkdirSync(artifacts, { recursive: true });
@@ -116,9 +132,7 @@ test('PD alone falls after a 36 mm step-down', async () => {
   await page.selectOption('#speed', '4');
   await page.check('#mode-pd');
   await setRange(page, '#drop', 36);
-  await page.click('#reset');
-  await page.waitForTimeout(300);
-  await page.click('#stepdown-now');
+  await stepDownAfterReset(page);
   const s = await waitOutcome(page, 'fell');
   assert.match(s.text, /^Fell (forward|backward)( \(flight\))? \d+\.\d\d s after a 36 mm step-down$/);
   const detail = await page.locator('#detail').textContent();
@@ -129,13 +143,7 @@ test('PD alone falls after a 36 mm step-down', async () => {
 test('the learned policy recovers from the same 36 mm step-down', async () => {
   const shipped = await page.evaluate(() => window.bipedDemo.hasShippedPolicy);
   assert.ok(shipped, 'the demo ships a trained policy (build without --no-policy)');
-  await page.check('#mode-learned');
-  await page.selectOption('#policy-source', 'shipped');
-  await page.click('#reset');
-  await page.waitForTimeout(300);
-  await page.click('#stepdown-now');
-  const s = await waitOutcome(page, 'recovered');
-  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+  await shippedPolicyRecovers(page);
   await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-learned-recovery.png') });
 });
 
@@ -151,13 +159,7 @@ test('the default walker is the recommended variant; the paper\'s walker and its
   assert.equal(paper.walker.hip_mass, 2.75);
   assert.equal(paper.learning.duration_bins, 1);
   assert.equal(Number(await page.inputValue('#kp')), paper.pd.kp);
-  await page.check('#mode-learned');
-  await page.selectOption('#policy-source', 'shipped');
-  await page.click('#reset');
-  await page.waitForTimeout(300);
-  await page.click('#stepdown-now');
-  const s = await waitOutcome(page, 'recovered');
-  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+  await shippedPolicyRecovers(page);
   await page.selectOption('#walker-choice', 'recommended');
   assert.equal((await page.evaluate(() => window.bipedDemo.config)).walker.hip_mass, shipped.walker.hip_mass);
 });

@@ -7,6 +7,7 @@
 //! cargo xtask fmu --write-model-description
 //! ```
 
+use crate::command;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -229,31 +230,14 @@ fn cargo() -> Command {
     c
 }
 
-fn exec(cmd: &mut Command, what: &str) -> Result<(), String> {
-    let status = cmd.status().map_err(|e| format!("cannot run {what}: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{what} failed ({status})"))
-    }
-}
-
 /// The target directory cargo uses (honours CARGO_TARGET_DIR and `build.target-dir`).
 fn target_dir() -> Result<PathBuf, String> {
     if let Some(d) = std::env::var_os("CARGO_TARGET_DIR") {
         let d = PathBuf::from(d);
         return Ok(if d.is_absolute() { d } else { workspace_root().join(d) });
     }
-    let out = cargo()
-        .args(["metadata", "--format-version", "1", "--no-deps"])
-        .output()
-        .map_err(|e| format!("cannot run cargo metadata: {e}"))?;
-    if !out.status.success() {
-        return Err(format!("cargo metadata failed: {}", String::from_utf8_lossy(&out.stderr)));
-    }
-    let v: serde_json::Value =
-        serde_json::from_slice(&out.stdout).map_err(|e| format!("cargo metadata output is not JSON: {e}"))?;
-    v["target_directory"].as_str().map(PathBuf::from).ok_or_else(|| "cargo metadata has no target_directory".into())
+    let (_, target) = command::workspace_dirs(cargo().get_program())?;
+    Ok(target)
 }
 
 fn exe(name: &str) -> String {
@@ -267,7 +251,7 @@ fn exe(name: &str) -> String {
 fn write_model_description() -> Result<(), String> {
     let dir = workspace_root().join("modelDescription");
     let (two, three) = (dir.join(format!("{MODEL_IDENTIFIER}.xml")), dir.join(format!("{MODEL_IDENTIFIER}3.xml")));
-    exec(
+    command::run(
         cargo()
             .args(["run", "--release", "--quiet", "-p", "biped-fmu", "--bin", "biped-fmu-files", "--"])
             .arg("--model-description")
@@ -302,7 +286,7 @@ fn build_libraries(platforms: &[Platform]) -> Result<Vec<(Platform, PathBuf)>, S
         if !native {
             cmd.args(["--target", p.triple]);
         }
-        exec(&mut cmd, &format!("cargo build -p biped-fmu for {}", p.triple))?;
+        command::run(&mut cmd, &format!("cargo build -p biped-fmu for {}", p.triple))?;
         let dir = if native { target.join("release") } else { target.join(p.triple).join("release") };
         let lib = dir.join(p.lib);
         if !lib.is_file() {
@@ -317,7 +301,7 @@ fn build_libraries(platforms: &[Platform]) -> Result<Vec<(Platform, PathBuf)>, S
 /// the native core's, written by the `native_trajectory` example.
 fn write_compatibility(dir: &Path) -> Result<(), String> {
     let json = target_dir()?.join("compat-native.json");
-    exec(
+    command::run(
         cargo()
             .args(["run", "--release", "--quiet", "-p", "biped-fmu", "--example", "native_trajectory", "--"])
             .args(crate::compat::native_args())
@@ -341,7 +325,7 @@ fn zip_fmu(stage: &Path, out: &Path, entries: &[&str]) -> Result<(), String> {
     if out.exists() {
         std::fs::remove_file(out).map_err(|e| format!("cannot replace {}: {e}", out.display()))?;
     }
-    exec(
+    command::run(
         Command::new("zip").current_dir(stage).args(["-q", "-r", "-X"]).arg(out).args(entries),
         "zip (install it, e.g. via scripts/setup.sh)",
     )?;
@@ -372,7 +356,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
     let root = workspace_root();
     let libs = build_libraries(&o.platforms)?;
-    exec(
+    command::run(
         cargo().args(["build", "--release", "-p", "biped-fmu", "--bin", "biped-fmu-files"]),
         "cargo build biped-fmu-files",
     )?;
@@ -388,7 +372,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     }
     let res_dir = stage.join("resources");
     std::fs::create_dir_all(&res_dir).map_err(|e| format!("cannot create {}: {e}", res_dir.display()))?;
-    exec(
+    command::run(
         Command::new(release.join(exe("biped-fmu-files")))
             .arg("--model-description")
             .arg(stage.join("modelDescription.xml"))

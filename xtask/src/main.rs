@@ -1,6 +1,7 @@
 //! `cargo xtask <task>`: build tasks that need more than cargo (packaging, wasm tooling).
 #![forbid(unsafe_code)]
 
+mod command;
 mod compat;
 mod fmu;
 mod readme;

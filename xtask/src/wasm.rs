@@ -5,6 +5,7 @@
 //! root Cargo.toml, and `wasm-opt` from the npm `binaryen` package in `tests/web/node_modules`
 //! (both installed by `scripts/setup.sh`; Debian's binaryen package is not used).
 
+use crate::command;
 use biped_core::experiments::{check_policy, default_policy};
 use biped_core::golden::GOLDEN_DIGEST;
 use biped_core::SimConfig;
@@ -73,7 +74,7 @@ fn parse(args: &[String], root: &Path) -> Result<Option<Options>, String> {
 pub fn run(args: &[String]) -> Result<(), String> {
     let started = Instant::now();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let (root, target_dir) = workspace_dirs(&cargo)?;
+    let (root, target_dir) = command::workspace_dirs(&cargo)?;
     let Some(opts) = parse(args, &root)? else { return Ok(()) };
 
     let version = pinned_wasm_bindgen(&root)?;
@@ -96,7 +97,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         SPEED_BUILD
     };
     println!("[1/5] cargo build -p biped-wasm --target wasm32-unknown-unknown --profile {profile}");
-    run_cmd(
+    command::run(
         Command::new(&cargo)
             .current_dir(&root)
             .args(["build", "-p", "biped-wasm", "--target", "wasm32-unknown-unknown"])
@@ -120,7 +121,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     if !opts.dev {
         bindgen.args(["--remove-name-section", "--remove-producers-section"]);
     }
-    run_cmd(&mut bindgen, "wasm-bindgen")?;
+    command::run(&mut bindgen, "wasm-bindgen")?;
     let bg = pkg.join("biped_wasm_bg.wasm");
     let raw_size = file_size(&bg)?;
 
@@ -130,7 +131,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         let tmp = pkg.join("biped_wasm_bg.opt.wasm");
         let mut cmd = Command::new(&wasm_opt);
         cmd.arg(opt_level).args(["--strip-debug", "--strip-producers"]).arg(&bg).arg("-o").arg(&tmp);
-        run_cmd(&mut cmd, "wasm-opt")?;
+        command::run(&mut cmd, "wasm-opt")?;
         fs::rename(&tmp, &bg).map_err(|e| format!("cannot replace {}: {e}", bg.display()))?;
     } else {
         println!("[3/5] wasm-opt skipped");
@@ -196,24 +197,6 @@ pub fn run(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-/// Workspace root and target directory from `cargo metadata` (honours CARGO_TARGET_DIR and
-/// `build.target-dir`).
-fn workspace_dirs(cargo: &str) -> Result<(PathBuf, PathBuf), String> {
-    let out = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .map_err(|e| format!("cannot run `{cargo} metadata`: {e}"))?;
-    if !out.status.success() {
-        return Err(format!("`cargo metadata` failed: {}", String::from_utf8_lossy(&out.stderr)));
-    }
-    let v: serde_json::Value =
-        serde_json::from_slice(&out.stdout).map_err(|e| format!("cannot read `cargo metadata`: {e}"))?;
-    let get =
-        |k: &str| v.get(k).and_then(|p| p.as_str()).map(PathBuf::from).ok_or(format!("`cargo metadata` has no {k}"));
-    Ok((get("workspace_root")?, get("target_directory")?))
-}
-
 /// The exact version pinned as `wasm-bindgen = "=X.Y.Z"` in the root Cargo.toml.
 fn pinned_wasm_bindgen(root: &Path) -> Result<String, String> {
     let text = fs::read_to_string(root.join("Cargo.toml")).map_err(|e| format!("cannot read Cargo.toml: {e}"))?;
@@ -255,15 +238,6 @@ fn write_package_json(root: &Path, pkg: &Path) -> Result<(), String> {
     let text = text.replace(PLACEHOLDER, &format!("\"version\": \"{}\"", env!("CARGO_PKG_VERSION")));
     let path = pkg.join("package.json");
     fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", rel(root, &path)))
-}
-
-fn run_cmd(cmd: &mut Command, what: &str) -> Result<(), String> {
-    let status = cmd.status().map_err(|e| format!("cannot run {what}: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("{what} failed ({status})"))
-    }
 }
 
 fn file_size(p: &Path) -> Result<u64, String> {

@@ -442,162 +442,154 @@ fn claim(claim: &str, paper: &str, r: &Reproduction, judge: &Judge<'_>) -> Claim
     Claim { claim: claim.into(), paper: paper.into(), ours, holds, recommended, recommended_holds }
 }
 
+/// The share of greedy trials (from trial `explore_off` on) that fell, against [`GREEDY_FALL_LIMIT`].
+fn greedy_falls(curve: &LearningCurve, explore_off: usize) -> (String, bool) {
+    let fell = curve.fell_over(explore_off, curve.mean.len());
+    (format!("{:.1} % of greedy trials fell", 100.0 * fell), fell <= GREEDY_FALL_LIMIT)
+}
+
 fn claims(r: &Reproduction) -> Vec<Claim> {
     let off8 = explore_off(r.options.trials_fixed, 15, 20) as usize;
     let off9 = explore_off(r.options.trials_random, 130, 150) as usize;
-    let mut v = Vec::new();
-    v.push(claim(
-        "PD alone overcomes only the 12 mm step-down of {12, 16, …, 40} mm (calibrated: the open mass distribution and gains were chosen to meet it)",
-        "survives 12 mm, fails 16–40 mm",
-        r,
-        &|c| {
-            let fails_rest = c.pd_heights.survived[1..].iter().all(|s| !s);
-            (
-                format!("survives 12 mm: {}; fails 16–40 mm: {}; tolerance {}", c.pd_heights.survived[0], fails_rest, mm(c.pd_tolerance)),
-                c.pd_heights.survived[0] && fails_rest,
-            )
-        },
-    ));
-    v.push(claim("the tuned PD gait lies in the stable region of Fig. 4", "stable", r, &|c| {
+    // (the claim, what the paper shows, how a column is judged on it)
+    let judged: [(&str, &str, &Judge<'_>); 11] = [
         (
-            format!(
-                "kp {} kd {} φ_d {}: largest Floquet modulus {:.3}, speed {:.3} m/s",
-                c.config.pd.kp, c.config.pd.kd, c.config.pd.phi_d, c.cycle.floquet_moduli[0], c.cycle.speed
-            ),
-            c.cycle.stable,
-        )
-    }));
-    v.push(claim(
-        "Fig. 8: at the start P is negative and the biped falls nearly every time",
-        "P < 0, falls nearly each time (criterion: ≥ 80 % of experiments fall in trial 1)",
-        r,
-        &|c| {
-            let f = &c.fixed;
+            "PD alone overcomes only the 12 mm step-down of {12, 16, …, 40} mm (calibrated: the open mass distribution and gains were chosen to meet it)",
+            "survives 12 mm, fails 16–40 mm",
+            &|c| {
+                let fails_rest = c.pd_heights.survived[1..].iter().all(|s| !s);
+                (
+                    format!("survives 12 mm: {}; fails 16–40 mm: {}; tolerance {}", c.pd_heights.survived[0], fails_rest, mm(c.pd_tolerance)),
+                    c.pd_heights.survived[0] && fails_rest,
+                )
+            },
+        ),
+        ("the tuned PD gait lies in the stable region of Fig. 4", "stable", &|c| {
             (
                 format!(
-                    "trial 1: P = {:.1}, {:.0} % fell (PD alone: P = {:.1})",
-                    f.mean[0],
-                    100.0 * f.fell_fraction[0],
-                    c.fixed_baseline.mean[0]
+                    "kp {} kd {} φ_d {}: largest Floquet modulus {:.3}, speed {:.3} m/s",
+                    c.config.pd.kp, c.config.pd.kd, c.config.pd.phi_d, c.cycle.floquet_moduli[0], c.cycle.speed
                 ),
-                f.mean[0] < 0.0 && f.fell_fraction[0] >= FIRST_TRIAL_FALLS,
+                c.cycle.stable,
             )
-        },
-    ));
-    v.push(claim(
-        "Fig. 8: once exploration is off (after trial 15) P stays positive",
-        "P > 0 for trials 16–20",
-        r,
-        &|c| {
-            let f = &c.fixed;
-            let n8 = f.mean.len();
-            let min_after = f.mean[off8.min(n8)..].iter().copied().fold(f64::INFINITY, f64::min);
-            (format!("min P over trials {}–{}: {:.2}", off8 + 1, n8, min_after), min_after > 0.0)
-        },
-    ));
-    v.push(claim(
-        "Fig. 8: after learning the biped overcomes the 36 mm step-down every time",
-        "every time (criterion: ≤ 2 % of the greedy trials fall)",
-        r,
-        &|c| {
-            let fell = c.fixed.fell_over(off8, c.fixed.mean.len());
-            (format!("{:.1} % of greedy trials fell", 100.0 * fell), fell <= GREEDY_FALL_LIMIT)
-        },
-    ));
-    v.push(claim(
-        "Fig. 9: random step-downs: P rises from negative to positive once exploration is off",
-        "P < 0 early, P > 0 after trial 130",
-        r,
-        &|c| {
-            let r9 = &c.random;
-            let n9 = r9.mean.len();
-            (
-                format!(
-                    "mean P trials 1–20: {:.2}; trials {}–{}: {:.2} (PD alone {:.2})",
-                    r9.mean_over(0, 20),
-                    off9 + 1,
-                    n9,
-                    r9.mean_over(off9, n9),
-                    c.random_baseline.mean_over(off9, n9)
-                ),
-                r9.mean_over(0, 20) < 0.0 && r9.mean_over(off9, n9) > 0.0,
-            )
-        },
-    ));
-    v.push(claim(
-        "Fig. 9: the learned controller overcomes random step-downs of 12–40 mm",
-        "overcomes them (criterion: ≤ 2 % of the greedy trials fall)",
-        r,
-        &|c| {
-            let fell = c.random.fell_over(off9, c.random.mean.len());
-            (format!("{:.1} % of greedy trials fell", 100.0 * fell), fell <= GREEDY_FALL_LIMIT)
-        },
-    ));
-    v.push(claim(
-        "test scenario: learned policies walk over 15 increasing step-downs (12→40 mm, every 2 s)",
-        "all step-downs overcome (criterion: ≥ 90 % of the Fig. 9 policies walk it)",
-        r,
-        &|c| {
-            let n = c.random.runs.len() as u32;
-            (
-                format!(
-                    "{} of {} policies walk it; the selected one (experiment {}) met {} of {}{}",
-                    c.scenario_passes,
-                    n,
-                    c.scenario_policy_index + 1,
-                    c.scenario.drops_met,
-                    c.scenario.drops_total,
-                    c.scenario
-                        .fall
-                        .map_or(String::new(), |(t, k)| format!(", fell ({}) at t = {t:.2} s", kind_name(k)))
-                ),
-                f64::from(c.scenario_passes) >= POLICY_SHARE * f64::from(n),
-            )
-        },
-    ));
-    v.push(claim(
-        "learning makes the biped robust to step-downs up to 40 mm (10 % of leg length)",
-        "40 mm (criterion: ≥ 90 % of the Fig. 9 policies overcome every height 1–40 mm and return to the cycle)",
-        r,
-        &|c| {
-            let n = c.random.runs.len() as u32;
-            (
-                format!("{} of {} policies overcome every height 1–40 mm", c.all_heights_passes, n),
-                f64::from(c.all_heights_passes) >= POLICY_SHARE * f64::from(n),
-            )
-        },
-    ));
-    v.push(claim(
-        "the learning controller keeps the natural gait of the PD controller on an even floor",
-        "natural gait kept (criterion: the policy never acts in 20 s on a flat floor)",
-        r,
-        &|c| {
-            (
-                format!("on a flat floor the policy acted {} times in 20 s", c.flat_learned.actions),
-                c.flat_learned.actions == 0,
-            )
-        },
-    ));
-    v.push(claim(
-        "energy use is not increased excessively by learning",
-        "not excessively increased (criterion: ≤ +10 % hip work per metre on step-downs both controllers overcome)",
-        r,
-        &|c| {
-            let (hs, wl, wp) = &c.disturbed_energy;
-            let ok = !hs.is_empty() && *wl <= (1.0 + ENERGY_LIMIT) * wp;
-            (
-                format!(
-                    "{} step-downs both overcome (up to {}): learned {:.3} J/m, PD {:.3} J/m ({:+.1} %); test scenario (learned) {:.3} J/m",
-                    hs.len(),
-                    mm(hs.last().copied().unwrap_or(0.0)),
-                    wl,
-                    wp,
-                    100.0 * (wl / wp - 1.0),
-                    c.scenario.work_per_metre()
-                ),
-                ok,
-            )
-        },
-    ));
-    v
+        }),
+        (
+            "Fig. 8: at the start P is negative and the biped falls nearly every time",
+            "P < 0, falls nearly each time (criterion: ≥ 80 % of experiments fall in trial 1)",
+            &|c| {
+                let f = &c.fixed;
+                (
+                    format!(
+                        "trial 1: P = {:.1}, {:.0} % fell (PD alone: P = {:.1})",
+                        f.mean[0],
+                        100.0 * f.fell_fraction[0],
+                        c.fixed_baseline.mean[0]
+                    ),
+                    f.mean[0] < 0.0 && f.fell_fraction[0] >= FIRST_TRIAL_FALLS,
+                )
+            },
+        ),
+        (
+            "Fig. 8: once exploration is off (after trial 15) P stays positive",
+            "P > 0 for trials 16–20",
+            &|c| {
+                let f = &c.fixed;
+                let n8 = f.mean.len();
+                let min_after = f.mean[off8.min(n8)..].iter().copied().fold(f64::INFINITY, f64::min);
+                (format!("min P over trials {}–{}: {:.2}", off8 + 1, n8, min_after), min_after > 0.0)
+            },
+        ),
+        (
+            "Fig. 8: after learning the biped overcomes the 36 mm step-down every time",
+            "every time (criterion: ≤ 2 % of the greedy trials fall)",
+            &|c| greedy_falls(&c.fixed, off8),
+        ),
+        (
+            "Fig. 9: random step-downs: P rises from negative to positive once exploration is off",
+            "P < 0 early, P > 0 after trial 130",
+            &|c| {
+                let r9 = &c.random;
+                let n9 = r9.mean.len();
+                (
+                    format!(
+                        "mean P trials 1–20: {:.2}; trials {}–{}: {:.2} (PD alone {:.2})",
+                        r9.mean_over(0, 20),
+                        off9 + 1,
+                        n9,
+                        r9.mean_over(off9, n9),
+                        c.random_baseline.mean_over(off9, n9)
+                    ),
+                    r9.mean_over(0, 20) < 0.0 && r9.mean_over(off9, n9) > 0.0,
+                )
+            },
+        ),
+        (
+            "Fig. 9: the learned controller overcomes random step-downs of 12–40 mm",
+            "overcomes them (criterion: ≤ 2 % of the greedy trials fall)",
+            &|c| greedy_falls(&c.random, off9),
+        ),
+        (
+            "test scenario: learned policies walk over 15 increasing step-downs (12→40 mm, every 2 s)",
+            "all step-downs overcome (criterion: ≥ 90 % of the Fig. 9 policies walk it)",
+            &|c| {
+                let n = c.random.runs.len() as u32;
+                (
+                    format!(
+                        "{} of {} policies walk it; the selected one (experiment {}) met {} of {}{}",
+                        c.scenario_passes,
+                        n,
+                        c.scenario_policy_index + 1,
+                        c.scenario.drops_met,
+                        c.scenario.drops_total,
+                        c.scenario
+                            .fall
+                            .map_or(String::new(), |(t, k)| format!(", fell ({}) at t = {t:.2} s", kind_name(k)))
+                    ),
+                    f64::from(c.scenario_passes) >= POLICY_SHARE * f64::from(n),
+                )
+            },
+        ),
+        (
+            "learning makes the biped robust to step-downs up to 40 mm (10 % of leg length)",
+            "40 mm (criterion: ≥ 90 % of the Fig. 9 policies overcome every height 1–40 mm and return to the cycle)",
+            &|c| {
+                let n = c.random.runs.len() as u32;
+                (
+                    format!("{} of {} policies overcome every height 1–40 mm", c.all_heights_passes, n),
+                    f64::from(c.all_heights_passes) >= POLICY_SHARE * f64::from(n),
+                )
+            },
+        ),
+        (
+            "the learning controller keeps the natural gait of the PD controller on an even floor",
+            "natural gait kept (criterion: the policy never acts in 20 s on a flat floor)",
+            &|c| {
+                (
+                    format!("on a flat floor the policy acted {} times in 20 s", c.flat_learned.actions),
+                    c.flat_learned.actions == 0,
+                )
+            },
+        ),
+        (
+            "energy use is not increased excessively by learning",
+            "not excessively increased (criterion: ≤ +10 % hip work per metre on step-downs both controllers overcome)",
+            &|c| {
+                let (hs, wl, wp) = &c.disturbed_energy;
+                let ok = !hs.is_empty() && *wl <= (1.0 + ENERGY_LIMIT) * wp;
+                (
+                    format!(
+                        "{} step-downs both overcome (up to {}): learned {:.3} J/m, PD {:.3} J/m ({:+.1} %); test scenario (learned) {:.3} J/m",
+                        hs.len(),
+                        mm(hs.last().copied().unwrap_or(0.0)),
+                        wl,
+                        wp,
+                        100.0 * (wl / wp - 1.0),
+                        c.scenario.work_per_metre()
+                    ),
+                    ok,
+                )
+            },
+        ),
+    ];
+    judged.iter().map(|(text, paper, judge)| claim(text, paper, r, *judge)).collect()
 }

@@ -192,22 +192,3 @@ pub enum SimError {
     #[error("non-finite state at t = {0} s")]
     NonFinite(f64),
 }
-
-#[cfg(test)]
-mod vocabulary_tests {
-    use super::*;
-
-    /// One vocabulary: the serde name is `name()`, and codes are distinct and in `ALL` order.
-    #[test]
-    fn failure_enums_have_one_name_and_one_code() {
-        for (i, k) in FailureKind::ALL.iter().enumerate() {
-            assert_eq!(serde_json::to_value(k).unwrap(), serde_json::json!(k.name()));
-            assert_eq!(usize::from(k.code()), i + 1);
-        }
-        assert_eq!(FailureKind::code_of(None), 0);
-        for (i, c) in FailureCause::ALL.iter().enumerate() {
-            assert_eq!(serde_json::to_value(c).unwrap(), serde_json::json!(c.name()));
-            assert_eq!(usize::from(c.code()), i);
-        }
-    }
-}

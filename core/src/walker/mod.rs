@@ -54,6 +54,19 @@ impl Walker {
         terrain: Terrain,
         joint: Joint,
     ) -> Result<Self, SimError> {
+        Self::new_at(params, pd, options, terrain, joint, 0.0)
+    }
+
+    /// A walker as [`Walker::new`] whose clock starts at `time` (s).
+    pub fn new_at(
+        params: WalkerParams,
+        pd: PdParams,
+        options: SimOptions,
+        terrain: Terrain,
+        joint: Joint,
+        time: f64,
+    ) -> Result<Self, SimError> {
+        crate::params::check("time", time, true, "must be finite")?;
         let model = Model::new(params)?;
         pd.validate()?;
         options.validate()?;
@@ -62,7 +75,7 @@ impl Walker {
         }
         let x0 = -params.foot_radius * joint.q1;
         let state = WalkerState {
-            time: 0.0,
+            time,
             joint,
             x0,
             floor_y: terrain.height_at(0.0),
@@ -71,7 +84,7 @@ impl Walker {
             external_offset: 0.0,
             pulse: None,
             steps: 0,
-            step_start: 0.0,
+            step_start: time,
             landing_x: 0.0,
             work: (0.0, 0.0),
             work_at_step_start: (0.0, 0.0),
@@ -85,22 +98,6 @@ impl Walker {
             pending_event: None,
         };
         Self::from_state(model, pd, options, state)
-    }
-
-    /// A walker as [`Walker::new`] whose clock starts at `time` (s).
-    pub fn new_at(
-        params: WalkerParams,
-        pd: PdParams,
-        options: SimOptions,
-        terrain: Terrain,
-        joint: Joint,
-        time: f64,
-    ) -> Result<Self, SimError> {
-        crate::params::check("time", time, true, "must be finite")?;
-        let mut w = Self::new(params, pd, options, terrain, joint)?;
-        w.state.time = time;
-        w.state.step_start = time;
-        Ok(w)
     }
 
     /// Rebuilds a walker from a saved state (the parameters are validated by the caller).

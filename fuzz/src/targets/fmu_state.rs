@@ -21,11 +21,7 @@ pub struct FmuState {
 }
 
 fn started() -> (Fmu2, fmi2FMUstate, Vec<u8>) {
-    let mut fmu = Fmu2::new("fuzz_state");
-    assert_eq!(fmu.initialise(), OK);
-    for _ in 0..50 {
-        assert_eq!(fmu.step(1e-3), OK);
-    }
+    let mut fmu = Fmu2::walking("fuzz_state", 50, 1e-3);
     let (s, baseline) = fmu.get_state();
     assert_eq!(s, OK);
     let bytes = fmu.serialize(baseline).expect("baseline state");
