@@ -294,11 +294,21 @@ fn cell_of(phi_d: f64, kp: f64, kd: f64, c: Option<LimitCycle>) -> Cell {
     Cell { point: point_of(phi_d, kp, kd, c.as_ref()), section: c.map(|c| c.section) }
 }
 
+/// How [`stability_map`] looks for each point's gait.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MapMethod {
+    /// By continuation from converged neighbours, with the fixed guesses as a fallback.
+    Continuation,
+    /// From the fixed guesses alone, point by point ([`stability_point`]): the reference that
+    /// the continuation map must not lose a stable point of.
+    FixedGuesses,
+}
+
 /// The Fig. 4 map: every (φ_d, kp, kd) of the grids, in grid order (φ_d, then kp, then kd),
-/// by continuation from converged neighbours; `progress` is called once per point of the first
-/// sweep (from any thread).
+/// by `method`; `progress` is called once per point (of the first sweep, for continuation),
+/// from any thread.
 ///
-/// First sweep (rows of constant φ_d and kp in parallel): each point starts a short Newton solve
+/// [`MapMethod::Continuation`]: first sweep (rows of constant φ_d and kp in parallel): each point starts a short Newton solve
 /// from its kd-neighbour's gait; where that gives no stable gait, the fixed guesses of
 /// [`stability_point`] are tried as well, so no stable point of the fixed-guess map is lost.
 /// Then, until nothing changes, every point without a stable gait is tried from each converged
@@ -310,8 +320,24 @@ pub fn stability_map(
     phi_ds: &[f64],
     kps: &[f64],
     kds: &[f64],
+    method: MapMethod,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<StabilityPoint> {
+    if method == MapMethod::FixedGuesses {
+        let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
+        for &phi_d in phi_ds {
+            for &kp in kps {
+                for &kd in kds {
+                    points.push((phi_d, kp, kd));
+                }
+            }
+        }
+        return par_map(&points, |&(phi_d, kp, kd)| {
+            let p = stability_point(walker, options, phi_d, kp, kd);
+            progress();
+            p
+        });
+    }
     let (nk, nd) = (kps.len(), kds.len());
     let rows: Vec<(f64, f64)> = phi_ds.iter().flat_map(|&phi_d| kps.iter().map(move |&kp| (phi_d, kp))).collect();
     let swept: Vec<Vec<Cell>> = par_map(&rows, |&(phi_d, kp)| {
@@ -386,31 +412,6 @@ pub fn stability_map(
     cells.into_iter().map(|c| c.point).collect()
 }
 
-/// The Fig. 4 map from the fixed guesses alone, point by point ([`stability_point`]): the
-/// reference that [`stability_map`] must not lose a stable point of.
-pub fn stability_map_fixed_guesses(
-    walker: &WalkerParams,
-    options: &SimOptions,
-    phi_ds: &[f64],
-    kps: &[f64],
-    kds: &[f64],
-    progress: &(dyn Fn() + Sync),
-) -> Vec<StabilityPoint> {
-    let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
-    for &phi_d in phi_ds {
-        for &kp in kps {
-            for &kd in kds {
-                points.push((phi_d, kp, kd));
-            }
-        }
-    }
-    par_map(&points, |&(phi_d, kp, kd)| {
-        let p = stability_point(walker, options, phi_d, kp, kd);
-        progress();
-        p
-    })
-}
-
 /// How the continuation map compares with the fixed-guess map in one panel (one φ_d).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MapGain {
@@ -428,8 +429,8 @@ pub struct MapGain {
     pub lost: usize,
 }
 
-/// Per panel, the points gained (and lost) by [`stability_map`] over
-/// [`stability_map_fixed_guesses`]; both maps must be of the same grids, in grid order.
+/// Per panel, the points gained (and lost) by the continuation map over the fixed-guess map
+/// ([`stability_map`] by each [`MapMethod`]); both maps must be of the same grids, in grid order.
 pub fn stability_map_gain(fixed: &[StabilityPoint], continued: &[StabilityPoint]) -> Vec<MapGain> {
     let mut out: Vec<MapGain> = Vec::new();
     for (a, b) in fixed.iter().zip(continued) {

@@ -220,11 +220,11 @@ fn the_finder_succeeds_wherever_simulation_shows_a_steady_gait() {
 
 #[test]
 fn the_continuation_map_keeps_every_stable_point_of_the_fixed_guess_map_and_gains_some() {
-    use biped_core::analysis::{grid, stability_map, stability_map_fixed_guesses, stability_map_gain};
+    use biped_core::analysis::{grid, stability_map, stability_map_gain, MapMethod};
     let (w, o) = (WalkerParams::default(), SimOptions::default());
     let (phi_ds, kps, kds) = ([0.3, 0.5, 1.0], grid(0.5, 20.0, 14), grid(0.05, 2.0, 14));
-    let fixed = stability_map_fixed_guesses(&w, &o, &phi_ds, &kps, &kds, &|| {});
-    let continued = stability_map(&w, &o, &phi_ds, &kps, &kds, &|| {});
+    let fixed = stability_map(&w, &o, &phi_ds, &kps, &kds, MapMethod::FixedGuesses, &|| {});
+    let continued = stability_map(&w, &o, &phi_ds, &kps, &kds, MapMethod::Continuation, &|| {});
     assert_eq!(fixed.len(), continued.len());
     let gain = stability_map_gain(&fixed, &continued);
     assert_eq!(gain.len(), 3);

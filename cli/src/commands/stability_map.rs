@@ -7,7 +7,7 @@ use crate::grid_args::{GainGrid, MapGridArgs};
 use crate::output::{emit, path_strings, Global};
 use crate::progress;
 use crate::table::TextTable;
-use biped_core::analysis::{stability_map, stability_map_fixed_guesses, StabilityPoint};
+use biped_core::analysis::{stability_map, MapMethod, StabilityPoint};
 use biped_core::gait::finder::{find_gait, GaitFinder};
 use biped_core::PdParams;
 use biped_core::{SimOptions, WalkerParams};
@@ -101,8 +101,8 @@ pub fn compute(
     fixed_guesses: bool,
 ) -> Vec<StabilityPoint> {
     let bar = progress::bar(phi_ds.len() * grid.kp.len() * grid.kd.len(), "stability map", hide_progress);
-    let method = if fixed_guesses { stability_map_fixed_guesses } else { stability_map };
-    let points = method(walker, options, phi_ds, &grid.kp, &grid.kd, &|| bar.inc(1));
+    let method = if fixed_guesses { MapMethod::FixedGuesses } else { MapMethod::Continuation };
+    let points = stability_map(walker, options, phi_ds, &grid.kp, &grid.kd, method, &|| bar.inc(1));
     bar.finish_and_clear();
     points
 }

@@ -3,8 +3,7 @@
 //! The CLI renders the result as figures, `REPORT.md` and `summary.json`.
 
 use biped_core::analysis::{
-    grid, stability_map, stability_map_fixed_guesses, stability_map_gain, MapGain, PdWalker, StabilityPoint,
-    SurvivalRule, PAPER_HEIGHTS,
+    grid, stability_map, stability_map_gain, MapGain, MapMethod, PdWalker, StabilityPoint, SurvivalRule, PAPER_HEIGHTS,
 };
 use biped_core::experiments::{
     check_policy, feedback_rule_policy, millimetre_heights, run_scenario, LearningCurve, LearningExperiment,
@@ -353,8 +352,9 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
     let map_phi_d = vec![0.3, 0.5, 1.0];
     let kps = grid(0.5, 20.0, options.map_steps);
     let kds = grid(0.05, 2.0, options.map_steps);
-    let map = stability_map(&config.walker, &config.options, &map_phi_d, &kps, &kds, &|| {});
-    let fixed_map = stability_map_fixed_guesses(&config.walker, &config.options, &map_phi_d, &kps, &kds, &|| {});
+    let (w, o) = (&config.walker, &config.options);
+    let map = stability_map(w, o, &map_phi_d, &kps, &kds, MapMethod::Continuation, &|| {});
+    let fixed_map = stability_map(w, o, &map_phi_d, &kps, &kds, MapMethod::FixedGuesses, &|| {});
     let map_gain = stability_map_gain(&fixed_map, &map);
     lap("fig4", &mut timings, &mut clock);
 

@@ -37,7 +37,7 @@ pub const GUESSES: [SectionState; 8] = [
 /// The fixed-guess search of earlier versions: the first stable period-1 cycle reached from
 /// [`GUESSES`] (walking `solver.settle_steps` from each before the Newton solve); else the first
 /// cycle found, stable or not. Kept because the calibration search and the reference Fig. 4 map
-/// ([`crate::analysis::stability_map_fixed_guesses`]) are defined by it; new code should call
+/// ([`crate::analysis::MapMethod::FixedGuesses`]) are defined by it; new code should call
 /// [`finder::find_gait`], which tries these guesses and more.
 pub fn find_cycle(
     params: &WalkerParams,
