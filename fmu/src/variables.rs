@@ -449,17 +449,24 @@ macro_rules! count_param {
     };
 }
 
-/// A Boolean parameter.
-macro_rules! flag_param {
-    ($name:literal, $vr:expr, $desc:literal, $($field:ident).+) => {
+/// A Boolean parameter read and written by `$get` and `$set`.
+macro_rules! bool_param {
+    ($name:literal, $vr:expr, $desc:literal, $get:expr, $set:expr) => {
         Variable {
             name: $name,
             vr: $vr,
             causality: P,
             variability: FIXED,
             meta: own(None, None, None, $desc),
-            access: Access::Boolean(|v| v.$($field).+, |v, x| v.$($field).+ = x),
+            access: Access::Boolean($get, $set),
         }
+    };
+}
+
+/// A Boolean parameter.
+macro_rules! flag_param {
+    ($name:literal, $vr:expr, $desc:literal, $($field:ident).+) => {
+        bool_param!($name, $vr, $desc, |v| v.$($field).+, |v, x| v.$($field).+ = x)
     };
 }
 
@@ -467,17 +474,13 @@ macro_rules! flag_param {
 /// `$off` (the paper's reading).
 macro_rules! rule_flag {
     ($name:literal, $vr:expr, $desc:literal, $($field:ident).+, $on:expr, $off:expr) => {
-        Variable {
-            name: $name,
-            vr: $vr,
-            causality: P,
-            variability: FIXED,
-            meta: own(None, None, None, $desc),
-            access: Access::Boolean(
-                |v| v.config.learning.$($field).+ == $on,
-                |v, x| v.config.learning.$($field).+ = if x { $on } else { $off },
-            ),
-        }
+        bool_param!(
+            $name,
+            $vr,
+            $desc,
+            |v| v.config.learning.$($field).+ == $on,
+            |v, x| v.config.learning.$($field).+ = if x { $on } else { $off }
+        )
     };
 }
 
