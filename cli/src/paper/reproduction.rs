@@ -133,7 +133,8 @@ enum Selection {
     /// The paper's "one of the experiments": the most robust on the paper's heights.
     MostRobust,
     /// The policy the FMU and the demo ship (`study::ship_from`): keeps both promises and
-    /// pulses least after step-downs PD alone overcomes; the most robust when none keeps both.
+    /// pulses least where the pulse bound allows none, then after any step-down PD alone
+    /// overcomes; the most robust when none keeps both.
     Shipped,
 }
 
@@ -245,9 +246,11 @@ fn column(
             let check = check_policy(config, Some(&s.q), &PAPER_HEIGHTS)?;
             let why = format!(
                 "the shipped one: of the {} of {} policies that keep both promises, the one that pulses least \
-                 (at most {:.1} rad) after the step-downs PD alone overcomes",
+                 where the pulse bound allows none ({:.1} rad), then least after any step-down PD alone \
+                 overcomes ({:.1} rad)",
                 s.keeping,
                 random.runs.len(),
+                s.avoidable_pulse,
                 s.pulse_after_absorbed
             );
             (s.q, s.experiment, check, why)
