@@ -61,7 +61,8 @@ scripts/fuzz.sh --seconds 3
 step "FMU on win64 (wine) and aarch64 (qemu-user): golden digest, Rust hosts, 20 s bit for bit"
 # The core without its rayon feature: the same build the FMU links, compiled once per target.
 cargo test --release --target x86_64-pc-windows-gnu -p biped-core --no-default-features --test golden
-cargo test --release --target x86_64-pc-windows-gnu -p biped-fmu --tests
+# The host suites (the FMU's unit tests are platform-free logic, run natively above).
+cargo test --release --target x86_64-pc-windows-gnu -p biped-fmu --test host --test host3 --test concurrency
 cargo test --release --target aarch64-unknown-linux-gnu -p biped-core --no-default-features --test golden
 cargo test --release --target aarch64-unknown-linux-gnu -p biped-fmu --test host3
 for platform in x86_64-windows aarch64-linux; do
@@ -80,9 +81,12 @@ else
   exit 1
 fi
 
-step "Python studies and Gymnasium environment"
+step "Python studies and Gymnasium environment (run beside the examples and the wasm steps)"
 python3 -m pip install --disable-pip-version-check --root-user-action=ignore -q --no-deps -e python
-python3 -m pytest -q tests/python
+# One thread and no cargo: it runs beside the next two steps; its result is collected after them.
+PYTHON_PYTEST_LOG="$ROOT/target/pytest-python.log"
+python3 -m pytest -q tests/python >"$PYTHON_PYTEST_LOG" 2>&1 &
+PYTHON_PYTEST=$!
 
 step "examples on tiny sizes"
 python3 examples/fmu_step_down_study.py --heights 12 36 --stop 4
@@ -95,6 +99,15 @@ cargo run --release -q -p biped-fmu --example endurance -- --cycles 2000 --secon
 
 step "wasm package and demo: Node, headless Chromium, build, end-to-end, size and speed"
 tests/web/run.sh
+
+step "Python studies and Gymnasium environment (pytest, run beside the two steps above)"
+if wait "$PYTHON_PYTEST"; then
+  tail -n 3 "$PYTHON_PYTEST_LOG"
+else
+  cat "$PYTHON_PYTEST_LOG"
+  echo "[test] the Python studies suite (tests/python) failed" >&2
+  exit 1
+fi
 
 step_done
 printf '\n[test] wall time per step:\n%s' "$STEP_TIMES"
