@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Step-down study through the BipedWalker FMU with fmpy: PD control alone vs the learned policy.
 
-For each height (default 12, 14, ..., 40 mm) the walker starts on its limit cycle. At --drop-time
+The walker is the FMU's default, the recommended configuration whose policy the FMU ships (the
+paper's walker: the start values of the FMU's resources/paper_start_values.json with
+policy_file = policy_paper.json). For each height (default 12, 14, ..., 40 mm) the walker starts
+on its limit cycle. At --drop-time
 the input `step_down_height` is set, so the floor under the next landing foot is that much
 lower. The FMU is then simulated to --stop in controller_mode 0 (PD only) and 1 (the shipped
 learned policy, or --policy FILE). The table shows whether the walker fell, and when, and the
