@@ -69,10 +69,17 @@ fn claim_verdicts_follow_from_the_numbers_in_both_columns() {
         let (absorbed, unavoidable) = (flags("absorbed"), flags("unavoidable"));
         let heights: Vec<f64> = b["heights"].as_array().unwrap().iter().map(num).collect();
         assert!(unavoidable.iter().zip(&absorbed).all(|(u, a)| !u || *a), "{col}: unavoidable but not absorbed");
-        for h in c["pulsed_after_absorbed"].as_array().unwrap().iter().map(num) {
+        let listed = |key: &str| c["pulses"][key].as_array().unwrap().iter().map(num).collect::<Vec<f64>>();
+        for h in listed("pulsed") {
             let i = heights.iter().position(|x| (x - h).abs() < 1e-12).expect("a tried height");
             assert!(absorbed[i], "{col}: {h} m is listed but PD alone does not overcome it");
         }
+        // The avoidable pulses are those after heights the bound does not call unavoidable.
+        let expected: Vec<f64> = listed("pulsed")
+            .into_iter()
+            .filter(|h| !heights.iter().zip(&unavoidable).any(|(x, u)| *u && x == h))
+            .collect();
+        assert_eq!(listed("avoidable"), expected, "{col}");
     }
     assert!(report.contains("* **Pulses after step-downs PD alone overcomes.**"));
     // The PD claim is labelled as calibrated, and the report has no fixed discussion prose.

@@ -392,7 +392,7 @@ pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), Si
 /// 1–40 mm (1 mm steps) that PD alone already overcomes on `config`'s walker (0: it leaves every
 /// such disturbance to PD).
 pub fn pulse_after_absorbed(config: &SimConfig, q: &QTable) -> Result<f64, SimulationError> {
-    largest_pulse_on(config, q, &absorbed_by_pd(config)?)
+    Ok(pulse_bound(config)?.check(config, q)?.largest)
 }
 
 /// Which of the heights 1–40 mm (1 mm steps) PD alone overcomes on `config`'s walker.
@@ -400,10 +400,19 @@ fn absorbed_by_pd(config: &SimConfig) -> Result<Vec<bool>, SimulationError> {
     Ok(check_policy(config, None, &millimetre_heights(40))?.survived)
 }
 
-/// The largest pulse policy `q` gives on the heights 1–40 mm marked in `absorbed`, rad.
-fn largest_pulse_on(config: &SimConfig, q: &QTable, absorbed: &[bool]) -> Result<f64, SimulationError> {
-    let learned = check_policy(config, Some(q), &millimetre_heights(40))?;
-    Ok(absorbed.iter().zip(&learned.largest_pulse).filter(|(a, _)| **a).map(|(_, p)| *p).fold(0.0, f64::max))
+/// Where a greedy policy pulses after the step-downs PD alone overcomes, judged by a
+/// [`PulseBound`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PulseCheck {
+    /// The absorbed heights after which it pulses, m.
+    pub pulsed: Vec<f64>,
+    /// Of them, those after which the bound shows a pulse is avoidable, m.
+    pub avoidable: Vec<f64>,
+    /// Its largest pulse after any absorbed height, rad.
+    pub largest: f64,
+    /// Its largest pulse after the avoidable ones, rad (0: it pulses only where every policy
+    /// over its state must).
+    pub largest_avoidable: f64,
 }
 
 /// What the step-downs of 1–40 mm (1 mm steps) force on any greedy policy over `config`'s
@@ -442,6 +451,21 @@ impl PulseBound {
 
     fn pick(&self, flags: &[bool]) -> Vec<f64> {
         self.heights.iter().zip(flags).filter(|(_, f)| **f).map(|(h, _)| *h).collect()
+    }
+
+    /// Where greedy policy `q` pulses after the absorbed heights (one walk per height).
+    pub fn check(&self, config: &SimConfig, q: &QTable) -> Result<PulseCheck, SimulationError> {
+        let pulses = check_policy(config, Some(q), &self.heights)?.largest_pulse;
+        let pulsed: Vec<bool> = self.absorbed.iter().zip(&pulses).map(|(a, p)| *a && *p > 0.0).collect();
+        let avoidable: Vec<bool> = pulsed.iter().zip(&self.unavoidable).map(|(p, u)| *p && !*u).collect();
+        let largest_where =
+            |flags: &[bool]| pulses.iter().zip(flags).filter(|(_, f)| **f).map(|(p, _)| *p).fold(0.0, f64::max);
+        Ok(PulseCheck {
+            largest: largest_where(&pulsed),
+            largest_avoidable: largest_where(&avoidable),
+            pulsed: self.pick(&pulsed),
+            avoidable: self.pick(&avoidable),
+        })
     }
 }
 
@@ -505,13 +529,6 @@ pub fn pulse_bound(config: &SimConfig) -> Result<PulseBound, SimulationError> {
     Ok(PulseBound { heights, absorbed, forced_states, unavoidable, closest_pair })
 }
 
-/// The largest pulse policy `q` gives after the step-downs PD alone overcomes where `bound`
-/// shows a pulse is avoidable, rad (0: it pulses only where every such policy must).
-pub fn avoidable_pulse(config: &SimConfig, q: &QTable, bound: &PulseBound) -> Result<f64, SimulationError> {
-    let avoidable: Vec<bool> = bound.absorbed.iter().zip(&bound.unavoidable).map(|(a, u)| *a && !*u).collect();
-    largest_pulse_on(config, q, &avoidable)
-}
-
 /// A policy chosen for shipping, with why.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShippedPolicy {
@@ -521,10 +538,8 @@ pub struct ShippedPolicy {
     pub experiment: u32,
     /// How many of the 20 keep both promises.
     pub keeping: u32,
-    /// Its largest pulse after step-downs PD alone overcomes ([`pulse_after_absorbed`]), rad.
-    pub pulse_after_absorbed: f64,
-    /// Its largest pulse after those where [`PulseBound`] shows a pulse is avoidable, rad.
-    pub avoidable_pulse: f64,
+    /// Where it pulses after step-downs PD alone overcomes.
+    pub pulses: PulseCheck,
     /// The bound on the walker and state it was judged by.
     pub bound: PulseBound,
 }
@@ -548,16 +563,14 @@ pub fn ship_from(config: &SimConfig, curve: &LearningCurve) -> Result<Option<Shi
             continue;
         }
         keeping += 1;
-        let pulse = largest_pulse_on(config, &run.q, &bound.absorbed)?;
-        let avoidable = avoidable_pulse(config, &run.q, &bound)?;
-        let better = |b: &ShippedPolicy| (avoidable, pulse) < (b.avoidable_pulse, b.pulse_after_absorbed);
-        if best.as_ref().is_none_or(better) {
+        let pulses = bound.check(config, &run.q)?;
+        let key = |p: &PulseCheck| (p.largest_avoidable, p.largest);
+        if best.as_ref().is_none_or(|b| key(&pulses) < key(&b.pulses)) {
             best = Some(ShippedPolicy {
                 q: run.q.clone(),
                 experiment: run.index,
                 keeping: 0,
-                pulse_after_absorbed: pulse,
-                avoidable_pulse: avoidable,
+                pulses,
                 bound: bound.clone(),
             });
         }
@@ -645,13 +658,9 @@ mod tests {
             })
             .collect();
         let forced_only = QTable::from_values(ns, na, values).unwrap();
-        let check = check_policy(&v.config, Some(&forced_only), &b.heights).unwrap();
-        for i in 0..b.heights.len() {
-            if b.absorbed[i] {
-                assert_eq!(check.largest_pulse[i] > 0.0, b.unavoidable[i], "{} m", b.heights[i]);
-            }
-        }
-        assert_eq!(avoidable_pulse(&v.config, &forced_only, &b).unwrap(), 0.0);
+        let check = b.check(&v.config, &forced_only).unwrap();
+        assert_eq!(check.pulsed, b.unavoidable_heights());
+        assert!(check.avoidable.is_empty() && check.largest_avoidable == 0.0 && check.largest > 0.0);
         let rule = crate::experiments::feedback_rule_policy_from(&v.config, 1.5, 0.1);
         let rule_check = check_policy(&v.config, Some(&rule), &b.heights).unwrap();
         assert!(rule_check.survived.iter().all(|s| *s), "the hand rule overcomes 1–40 mm on this walker");
@@ -677,5 +686,9 @@ mod tests {
         assert_eq!(pulse_after_absorbed(&v.config, &table(0)).unwrap(), 0.0);
         let p = pulse_after_absorbed(&v.config, &table(3)).unwrap();
         assert!((p - 0.3).abs() < 1e-12, "{p}");
+        // Pulsing wherever it is triggered, it also pulses where no policy needs to.
+        let b = pulse_bound(&v.config).unwrap();
+        let always = b.check(&v.config, &table(3)).unwrap();
+        assert!(!always.avoidable.is_empty() && (always.largest_avoidable - 0.3).abs() < 1e-12, "{always:?}");
     }
 }

@@ -66,7 +66,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .fmu import CONFIGURATIONS, FmuModel, Walker, find_fmu, load_model
+from .fmu import FmuModel, Walker, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS
 
 ENV_ID = "BipedStepDown-v0"
@@ -230,9 +230,7 @@ class BipedStepDownEnv(gym.Env):
             "converge_steps": int(converge_steps),
             "converge_threshold": float(converge_threshold),
         }
-        if configuration not in CONFIGURATIONS:
-            raise ValueError(f"configuration must be one of {CONFIGURATIONS}, got {configuration!r}")
-        self.configuration = configuration
+        self.configuration = configuration  # checked by FmuModel.start_values
         self._fmu = _FmuSteps(self.model, self.fmu_params, "gym", configuration)
         self._k = 0
         self._height = 0.0

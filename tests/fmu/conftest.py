@@ -111,8 +111,8 @@ def shipped_policy(unzipped):
 @pytest.fixture(scope="session")
 def paper_start_values(fmu_path):
     """Start values that make the FMU the paper's walker (resources/paper_start_values.json:
-    every parameter of the core's table at the paper's value; the FMU starts as the recommended
-    configuration)."""
+    every numeric and Boolean parameter of the FMU's variable table at the paper's value, the
+    learning rules included; the FMU starts as the recommended configuration)."""
     with zipfile.ZipFile(fmu_path) as z:
         return json.loads(z.read("resources/paper_start_values.json"))
 

@@ -22,11 +22,10 @@ fn paper_policy_json(seed: u64) -> Result<String, String> {
     q.to_json().map_err(|e| format!("writing the paper's policy: {e}"))
 }
 
-/// The recommended variant's policy (Q-table JSON) and the configuration it needs (a
-/// `SimConfig`, JSON): THE place that decides which policy ships as the FMU's default
-/// (`resources/policy.json`) and the demo's, chosen by the scenario and all-heights checks and
-/// the pulse bound (`biped_core::study::shipped_policy`).
-pub(crate) fn recommended(seed: u64) -> Result<(String, String), String> {
+/// The recommended variant's policy (Q-table JSON): THE place that decides which policy ships as
+/// the FMU's default (`resources/policy.json`) and the demo's, chosen by the scenario and
+/// all-heights checks and the pulse bound (`biped_core::study::shipped_policy`).
+pub(crate) fn recommended_policy(seed: u64) -> Result<String, String> {
     let t0 = std::time::Instant::now();
     let v = biped_core::study::shipped_variant();
     let shipped = biped_core::study::shipped_policy(&v, seed)
@@ -40,24 +39,23 @@ pub(crate) fn recommended(seed: u64) -> Result<(String, String), String> {
     // Ship no policy that pulses after a step-down PD alone overcomes where some policy over the
     // same state need not (`PulseBound`): "after disturbances PD absorbs, it does not pulse",
     // as far as the state allows.
-    if shipped.avoidable_pulse > 0.0 {
+    if shipped.pulses.largest_avoidable > 0.0 {
         return Err(format!(
             "the recommended policy of `{}` (seed {seed}) pulses {:.1} rad after a step-down PD alone overcomes where no pulse is needed: nothing fit to ship",
-            v.name, shipped.avoidable_pulse
+            v.name, shipped.pulses.largest_avoidable
         ));
     }
     let q = shipped.q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
-    let config = serde_json::to_string_pretty(&v.config).map_err(|e| e.to_string())? + "\n";
     println!(
         "recommended policy: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
         v.name,
         shipped.experiment + 1,
         shipped.keeping,
-        shipped.pulse_after_absorbed,
+        shipped.pulses.largest,
         biped_core::study::millimetre_list(&shipped.bound.unavoidable_heights()),
         t0.elapsed().as_secs_f64()
     );
-    Ok((q, config))
+    Ok(q)
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
@@ -65,10 +63,15 @@ fn write(dir: &Path, name: &str, text: &str) -> Result<(), String> {
 }
 
 /// The demo's recommended walker: `policy_recommended.json` and `recommended.json` in `dir`.
+/// The demo trains on the shipped variant's own protocol (chained drops), so its configuration
+/// is the variant's, not the FMU's start values.
 pub(crate) fn write_recommended(dir: &Path, seed: u64) -> Result<(), String> {
-    let (q, config) = recommended(seed)?;
-    write(dir, "policy_recommended.json", &q)?;
-    write(dir, "recommended.json", &config)
+    write(dir, "policy_recommended.json", &recommended_policy(seed)?)?;
+    write(dir, "recommended.json", &config_json(&biped_core::study::shipped_variant().config)?)
+}
+
+fn config_json(config: &biped_core::SimConfig) -> Result<String, String> {
+    Ok(serde_json::to_string_pretty(config).map_err(|e| e.to_string())? + "\n")
 }
 
 /// A platform an FMU binary is built for.
@@ -403,9 +406,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
     // The FMU starts as the recommended variant (`recommended.json`) with its policy; the paper's
     // walker is `paper.json` with `policy_paper.json`.
-    let (recommended_policy, _) = recommended(o.policy_seed)?;
-    let recommended_config =
-        serde_json::to_string_pretty(&biped_core::study::recommended_config()).map_err(|e| e.to_string())? + "\n";
+    let recommended = recommended_policy(o.policy_seed)?;
     let policy = match &o.policy {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
@@ -414,7 +415,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             println!("policy: {}", p.display());
             text
         }
-        None => recommended_policy,
+        None => recommended,
     };
     let t0 = std::time::Instant::now();
     let paper_policy = paper_policy_json(o.policy_seed)?;
@@ -423,11 +424,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
         o.policy_seed,
         t0.elapsed().as_secs_f64()
     );
-    let paper_config = serde_json::to_string_pretty(&biped_core::SimConfig::default()).map_err(|e| e.to_string())?;
     write(&res_dir, "policy.json", &policy)?;
-    write(&res_dir, "recommended.json", &recommended_config)?;
+    write(&res_dir, "recommended.json", &config_json(&biped_core::study::recommended_config())?)?;
     write(&res_dir, "policy_paper.json", &paper_policy)?;
-    write(&res_dir, "paper.json", &(paper_config + "\n"))?;
+    write(&res_dir, "paper.json", &config_json(&biped_core::SimConfig::default())?)?;
 
     copy_dir(&res_dir, &stage3.join("resources"))?;
     let icon = crate::compat::icon_png()?;

@@ -499,24 +499,18 @@ fn study_reading(r: &Reproduction) -> String {
 fn pulses_after_absorbed(r: &Reproduction) -> String {
     use biped_core::study::millimetre_list;
     let column = |c: &Column| {
-        let b = &c.pulse_bound;
-        let avoidable: Vec<f64> = c
-            .pulsed_after_absorbed
-            .iter()
-            .copied()
-            .filter(|h| !b.unavoidable_heights().iter().any(|u| (u - h).abs() < 1e-9))
-            .collect();
-        let verdict = if avoidable.is_empty() {
+        let (b, p) = (&c.pulse_bound, &c.pulses);
+        let verdict = if p.avoidable.is_empty() {
             "so none of its pulses there is avoidable".to_string()
         } else {
-            format!("so its pulses after {} are avoidable", millimetre_list(&avoidable))
+            format!("so its pulses after {} are avoidable", millimetre_list(&p.avoidable))
         };
         format!(
             "{}: PD alone overcomes {}; the policy pulses after {} (at most {:.1} rad); every policy over its state that overcomes 1–40 mm pulses after {}, {verdict}",
             c.name,
             millimetre_list(&b.absorbed_heights()),
-            millimetre_list(&c.pulsed_after_absorbed),
-            c.largest_pulse_after_absorbed,
+            millimetre_list(&p.pulsed),
+            p.largest,
             millimetre_list(&b.unavoidable_heights()),
         )
     };

@@ -14,8 +14,8 @@ use biped_core::presets::Preset;
 use biped_core::sarsa::QTable;
 use biped_core::simulation::{nominal_cycle, SimConfig, SimulationError};
 use biped_core::study::{
-    evaluate, keeps_promises, pulse_bound, recommend, variant, Protocol, PulseBound, Semantics, StudyVariant,
-    VariantResult,
+    evaluate, keeps_promises, pulse_bound, recommend, variant, Protocol, PulseBound, PulseCheck, Semantics,
+    StudyVariant, VariantResult,
 };
 use biped_core::trial::TrialStart;
 use serde::{Deserialize, Serialize};
@@ -121,10 +121,8 @@ pub struct Column {
     pub selection: String,
     /// What the step-downs of 1–40 mm force on any policy over this column's state.
     pub pulse_bound: PulseBound,
-    /// The step-downs PD alone overcomes after which the scenario policy pulses, m.
-    pub pulsed_after_absorbed: Vec<f64>,
-    /// Its largest pulse after them, rad.
-    pub largest_pulse_after_absorbed: f64,
+    /// Where the scenario policy pulses after the step-downs PD alone overcomes.
+    pub pulses: PulseCheck,
 }
 
 /// How a column chooses the policy of its scenario, flat-floor and energy rows.
@@ -250,8 +248,8 @@ fn column(
                  overcomes ({:.1} rad)",
                 s.keeping,
                 random.runs.len(),
-                s.avoidable_pulse,
-                s.pulse_after_absorbed
+                s.pulses.largest_avoidable,
+                s.pulses.largest
             );
             (s.q, s.experiment, check, why)
         }
@@ -281,11 +279,7 @@ fn column(
     let flat_pd = run_scenario(config, None, &flat)?;
     let disturbed_energy = disturbed_energy(config, &scenario_policy, &millimetre_heights(40))?;
     let pulse_bound = pulse_bound(config)?;
-    let pulses = check_policy(config, Some(&scenario_policy), &pulse_bound.heights)?.largest_pulse;
-    let pulsed: Vec<bool> = pulse_bound.absorbed.iter().zip(&pulses).map(|(a, p)| *a && *p > 0.0).collect();
-    let pulsed_after_absorbed = pulse_bound.heights.iter().zip(&pulsed).filter(|(_, p)| **p).map(|(h, _)| *h).collect();
-    let largest_pulse_after_absorbed =
-        pulses.iter().zip(&pulse_bound.absorbed).filter(|(_, a)| **a).map(|(p, _)| *p).fold(0.0, f64::max);
+    let pulses = pulse_bound.check(config, &scenario_policy)?;
     Ok(Column {
         name: name.to_string(),
         config: config.clone(),
@@ -309,8 +303,7 @@ fn column(
         disturbed_energy,
         selection,
         pulse_bound,
-        pulsed_after_absorbed,
-        largest_pulse_after_absorbed,
+        pulses,
     })
 }
 
