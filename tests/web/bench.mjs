@@ -2,7 +2,8 @@
 //  - .wasm size raw, gzip -9 and brotli (budget: gzip <= 150 KB; the test that fails on it is
 //    package.test.mjs, this prints it);
 //  - simulated seconds per second (thread CPU time) of the nominal PD walk through the JS API
-//    (advance(1/60) per frame, as the demo does; also with drawState) and inside wasm
+//    (step(1/60) per frame, as the demo does; also with drawState, and advance(1/60), which
+//    returns an event array each frame) and inside wasm
 //    (benchNominalWalk), as ratios to the native build measured in the same run (`cargo run
 //    --release -p biped-core --example sim_speed`); targets: inner loop >= 0.9x, JS API >= 0.6x.
 //    Speed is a figure, never a failure: a miss prints MISS;
@@ -65,15 +66,21 @@ function timed(f) {
   const strikes = f();
   return { wall: (performance.now() - w0) / 1000, cpu: threadCpu() - c0, strikes };
 }
-function jsLoop(draw) {
+// One frame through the JS API as the demo runs it: `step` (no event array unless an event
+// happened), or `advance`, which returns every frame's events as an array.
+const frameCalls = {
+  step: (sim) => (sim.step(FRAME) > 0 ? sim.lastEvents().length : 0),
+  advance: (sim) => sim.advance(FRAME).length,
+};
+function jsLoop(draw, call = frameCalls.step) {
   const sim = new Simulation();
   const out = new Float64Array(Simulation.drawStateLength());
-  for (let i = 0; i < 60; i++) sim.advance(FRAME); // warm-up (1 s)
+  for (let i = 0; i < 60; i++) call(sim); // warm-up (1 s)
   const frames = Math.round(SECONDS / FRAME);
   const r = timed(() => {
     let strikes = 0;
     for (let i = 0; i < frames; i++) {
-      strikes += sim.advance(FRAME).length;
+      strikes += call(sim);
       if (draw) sim.drawState(out);
     }
     return strikes;
@@ -111,7 +118,8 @@ function native() {
   const w0 = performance.now();
   while (performance.now() - w0 < 1500) {
     benchNominalWalk(sim, 20, FRAME);
-    for (let i = 0; i < 600; i++) { sim.advance(FRAME); sim.drawState(out); }
+    for (let i = 0; i < 300; i++) { frameCalls.step(sim); sim.drawState(out); }
+    for (let i = 0; i < 300; i++) frameCalls.advance(sim);
   }
   sim.free();
 }
@@ -119,6 +127,7 @@ function native() {
 const nat1 = native();
 const viaJs = best(() => jsLoop(false));
 const viaJsDraw = best(() => jsLoop(true));
+const viaAdvance = best(() => jsLoop(false, frameCalls.advance));
 const inWasm = best(wasmLoop);
 const nat2 = native();
 const natRate = (n) => (useCpu && n.sim_per_cpu ? n.sim_per_cpu : n.sim_per_wall);
@@ -128,14 +137,16 @@ const rate = (r) => SECONDS / (useCpu && nat.sim_per_cpu ? r.cpu : r.wall);
 const ratioJs = rate(viaJs) / natRate(nat);
 const ratioJsDraw = rate(viaJsDraw) / natRate(nat);
 const ratioWasm = rate(inWasm) / natRate(nat);
+const ratioAdvance = rate(viaAdvance) / natRate(nat);
 
 // ---- report ----
 const kb = (n) => `${(n / 1024).toFixed(1)} KB`;
 const checks = [
   { name: 'golden digest (wasm) == committed', ok: digest === committed && digest === goldenExpected(), hard: true,
     value: `${digest} vs ${committed}` },
-  { name: 'same heel strikes as native', ok: inWasm.strikes === nat.heel_strikes, hard: true,
-    value: `${inWasm.strikes} / ${nat.heel_strikes}` },
+  { name: 'same heel strikes as native (inner loop, step, advance)',
+    ok: [inWasm, viaJs, viaAdvance].every((r) => r.strikes === nat.heel_strikes), hard: true,
+    value: `${inWasm.strikes}, ${viaJs.strikes}, ${viaAdvance.strikes} / ${nat.heel_strikes}` },
   { name: `.wasm gzip -9 <= ${kb(TARGET_GZ)} (fails in package.test.mjs)`, ok: gz <= TARGET_GZ, hard: false, value: kb(gz) },
   { name: `speed, inner loop >= ${TARGET_INNER}x native`, ok: ratioWasm >= TARGET_INNER, hard: false, value: `${ratioWasm.toFixed(2)}x` },
   { name: `speed, JS API >= ${TARGET_JS}x native`, ok: ratioJs >= TARGET_JS, hard: false, value: `${ratioJs.toFixed(2)}x` },
@@ -145,8 +156,9 @@ console.log(`  size     .wasm ${bytes.length} B raw, ${kb(gz)} gzip -9, ${kb(br)
 console.log(`  speed    nominal PD walk, ${SECONDS} s simulated in ${FRAME.toFixed(4)} s frames, best of ${REPEAT}, ${clock}:`);
 const row = (label, r, note) => console.log(`           ${label.padEnd(16)} ${r.toFixed(0).padStart(6)} sim s per s${note}`);
 row('native', natRate(nat), '');
-row('wasm, JS API', rate(viaJs), `  (${ratioJs.toFixed(2)}x native; advance(1/60) per frame)`);
-row('wasm, JS + draw', rate(viaJsDraw), `  (${ratioJsDraw.toFixed(2)}x native; advance + drawState per frame)`);
+row('wasm, JS API', rate(viaJs), `  (${ratioJs.toFixed(2)}x native; step(1/60) per frame, as the demo)`);
+row('wasm, JS + draw', rate(viaJsDraw), `  (${ratioJsDraw.toFixed(2)}x native; step + drawState per frame)`);
+row('wasm, advance', rate(viaAdvance), `  (${ratioAdvance.toFixed(2)}x native; advance(1/60), an event array per frame)`);
 row('wasm, inner loop', rate(inWasm), `  (${ratioWasm.toFixed(2)}x native; the same Rust loop inside wasm)`);
 console.log(`  golden   ${digest} in ${goldenMs.toFixed(0)} ms (committed ${committed})`);
 let failed = false;
@@ -160,6 +172,7 @@ fs.writeFileSync(path.join(root, 'tests/artifacts/bench.json'), JSON.stringify({
   wasm_bytes: bytes.length, wasm_gzip: gz, wasm_brotli: br, js_bytes: js, js_gzip: jsGz,
   seconds: SECONDS, frame: FRAME, clock, native: nat, wasm_js: { sim_per_s: rate(viaJs), ratio: ratioJs },
   wasm_js_draw: { sim_per_s: rate(viaJsDraw), ratio: ratioJsDraw },
+  wasm_advance: { sim_per_s: rate(viaAdvance), ratio: ratioAdvance },
   wasm_inner: { sim_per_s: rate(inWasm), ratio: ratioWasm }, golden: { digest, committed, ms: goldenMs },
   checks,
 }, null, 2) + '\n');

@@ -205,6 +205,34 @@ test('events, trials and configs are plain JSON-serialisable data', () => {
   assert.deepEqual(JSON.parse(JSON.stringify(sim.config())), sim.config());
 });
 
+test('step(dt) advances as advance(dt) does and keeps the events for lastEvents()', () => {
+  const terrain = [{ position: 0.5, height: 0.036 }];
+  const [viaStep, viaAdvance] = [new Simulation({ terrain }), new Simulation({ terrain })];
+  assert.deepEqual(viaStep.lastEvents(), [], 'no events before the first step');
+  const [fromStep, fromAdvance] = [[], []];
+  for (let i = 0; i < 240; i++) {
+    const n = viaStep.step(1 / 60);
+    const events = viaStep.lastEvents();
+    assert.equal(n, events.length, `frame ${i}: the count is the number of events`);
+    fromStep.push(...events);
+    fromAdvance.push(...viaAdvance.advance(1 / 60));
+    assert.deepEqual(viaAdvance.lastEvents(), fromAdvance.slice(fromAdvance.length - viaAdvance.lastEvents().length));
+  }
+  assert.ok(fromStep.some((e) => e.type === 'heelStrike') && fromStep.some((e) => e.type === 'fall'));
+  assert.deepEqual(fromStep, fromAdvance);
+  const [a, b] = [new Float64Array(Simulation.drawStateLength()), new Float64Array(Simulation.drawStateLength())];
+  viaStep.drawState(a);
+  viaAdvance.drawState(b);
+  assert.deepEqual(a, b, 'the same state, bit for bit');
+  // A refused step changes nothing and names its argument.
+  const before = viaStep.snapshot();
+  throwsError(() => viaStep.step(NaN), 'dt');
+  throwsError(() => viaStep.step(-1), 'dt');
+  throwsError(() => viaStep.step(1e6), 'dt');
+  assert.deepEqual(viaStep.snapshot(), before);
+  assert.deepEqual(viaStep.lastEvents(), [], 'a refused step leaves no events behind');
+});
+
 test('snapshot bytes restore a simulation that continues identically', () => {
   const a = new Simulation({ mode: 'learning', trial_drops: [0.02], restart_after_fall: true });
   a.trainTrials(2);

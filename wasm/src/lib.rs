@@ -232,17 +232,36 @@ impl Simulation {
 
     /// Advances by `dt` seconds (0 ≤ dt ≤ 60) and returns the events inside the interval, in
     /// order: heel strikes (with ω_dv and φ_act), falls (with their kind) and trial ends.
+    /// `step` is the same advance without building the array, for a per-frame loop.
     #[wasm_bindgen(unchecked_return_type = "SimEvent[]")]
     pub fn advance(&mut self, dt: f64) -> Result<js_sys::Array, js_sys::Error> {
+        self.step(dt)?;
+        Ok(events_to_js(&self.events))
+    }
+
+    /// Advances by `dt` seconds (0 ≤ dt ≤ 60), as `advance` does, and returns how many events
+    /// happened inside the interval; `lastEvents` returns them. Most frames have none, so a
+    /// per-frame loop then creates no JS object at all.
+    pub fn step(&mut self, dt: f64) -> Result<usize, js_sys::Error> {
+        self.events.clear();
         if !(dt.is_finite() && (0.0..=MAX_ADVANCE).contains(&dt)) {
             return Err(error(
                 &format!("invalid argument `dt` = {dt}: must be a duration in [0, {MAX_ADVANCE}] s"),
                 Some("dt"),
             ));
         }
-        self.events.clear();
-        self.inner.advance_into(dt, &mut self.events).map_err(|e| step_error(&e))?;
-        Ok(events_to_js(&self.events))
+        if let Err(e) = self.inner.advance_into(dt, &mut self.events) {
+            self.events.clear();
+            return Err(step_error(&e));
+        }
+        Ok(self.events.len())
+    }
+
+    /// The events of the last `step` or `advance`, in order (empty before the first, and after
+    /// a refused or failed one).
+    #[wasm_bindgen(js_name = lastEvents, unchecked_return_type = "SimEvent[]")]
+    pub fn last_events(&self) -> js_sys::Array {
+        events_to_js(&self.events)
     }
 
     /// Mechanical energy of the walker now (kinetic + potential), J.

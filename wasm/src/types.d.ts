@@ -592,5 +592,5 @@ export interface StepDownInput {
  */
 export type TrialEndEvent = { type: "trialEnd" } & TrialSummary;
 
-/** An event of `Simulation.advance`, told apart by `type`. */
+/** An event of `Simulation.advance` and `Simulation.lastEvents`, told apart by `type`. */
 export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;

@@ -347,7 +347,8 @@ fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>, config: &
     let tag = tag_literal(registry, tag).unwrap_or_else(|| tag.to_string());
     let _ = writeln!(out, "export type {name} = {{ type: {tag} }} & {body};");
     let (union, members) = crate::shapes::SIM_EVENT_UNION;
-    let _ = writeln!(out, "\n/** An event of `Simulation.advance`, told apart by `type`. */");
+    let _ =
+        writeln!(out, "\n/** An event of `Simulation.advance` and `Simulation.lastEvents`, told apart by `type`. */");
     let _ = writeln!(out, "export type {union} = {};", members.join(" | "));
     out
 }

@@ -368,7 +368,10 @@ function frame(now) {
   const dtWall = Math.min(0.1, Math.max(0, (now - last) / 1000));
   last = now;
   try {
-    if (app.playing) handleEvents(app.display.advance(Math.min(0.4, dtWall * Number(ui.speed.value))));
+    // `step` builds no event array; most frames have no event to read.
+    if (app.playing && app.display.step(Math.min(0.4, dtWall * Number(ui.speed.value))) > 0) {
+      handleEvents(app.display.lastEvents());
+    }
     app.display.drawState(app.state);
     if (app.display.floorEdgeCount() !== app.floor.n) app.floor.n = app.display.floorProfile(app.floor.profile);
   } catch (err) {
