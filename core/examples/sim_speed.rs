@@ -1,7 +1,9 @@
 //! Native speed reference of `tests/web/bench.mjs`: simulated seconds per second of the nominal PD
 //! walk, advanced in display frames (`biped_core::golden::nominal_walk`, the same loop the wasm
-//! package runs). Measures wall time and, on Linux, the thread's CPU time
-//! (`/proc/thread-self/schedstat`, which the Node side reads too: robust on a loaded machine).
+//! package runs). Measures wall time and the process's CPU time (`clock_gettime`, exact to the
+//! nanosecond, as Node's `process.cpuUsage()` on the wasm side: robust on a loaded machine,
+//! where another process's time slices do not count). `/proc/thread-self/schedstat` would not
+//! do: it advances only at scheduler ticks (up to 4 ms here), a third of a 600 s sample.
 //! Prints one JSON line.
 //!
 //! `cargo run --release -p biped-core --example sim_speed -- [--seconds S] [--frame DT] [--repeat N]`
@@ -22,11 +24,16 @@ fn arg(args: &[String], name: &str, default: f64) -> Result<f64, String> {
     }
 }
 
-/// CPU time of this thread, s (Linux), or None.
-fn thread_cpu() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns as f64 * 1e-9)
+/// CPU time of this process (one thread: the walk), s, or None where the clock is missing.
+#[cfg(unix)]
+fn process_cpu() -> Option<f64> {
+    cpu_time::ProcessTime::try_now().ok().map(|t| t.as_duration().as_secs_f64())
+}
+
+/// Elsewhere the benchmark reports wall time only.
+#[cfg(not(unix))]
+fn process_cpu() -> Option<f64> {
+    None
 }
 
 fn run() -> Result<String, String> {
@@ -40,10 +47,10 @@ fn run() -> Result<String, String> {
     for _ in 0..repeat.max(1) {
         let mut sim = Simulation::new(SimConfig::default()).map_err(|e| e.to_string())?;
         nominal_walk(&mut sim, 1.0, frame).map_err(|e| e.to_string())?; // warm-up
-        let (t, c) = (Instant::now(), thread_cpu());
+        let (t, c) = (Instant::now(), process_cpu());
         strikes = nominal_walk(&mut sim, seconds, frame).map_err(|e| e.to_string())?;
         best = best.min(t.elapsed().as_secs_f64());
-        if let (Some(c0), Some(c1)) = (c, thread_cpu()) {
+        if let (Some(c0), Some(c1)) = (c, process_cpu()) {
             best_cpu = best_cpu.min(c1 - c0);
         }
     }

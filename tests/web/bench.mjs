@@ -1,7 +1,7 @@
 // Size, speed and determinism of the built package (dist/web/pkg), under Node:
 //  - .wasm size raw, gzip -9 and brotli (budget: gzip <= 150 KB; the test that fails on it is
 //    package.test.mjs, this prints it);
-//  - simulated seconds per second (thread CPU time) of the nominal PD walk through the JS API
+//  - simulated seconds per second (process CPU time) of the nominal PD walk through the JS API
 //    (step(1/60) per frame, as the demo does; also with drawState, and advance(1/60), which
 //    returns an event array each frame) and inside wasm
 //    (benchNominalWalk), as ratios to the native build measured in the same run (`cargo run
@@ -56,15 +56,19 @@ const digest = goldenDigest();
 const goldenMs = performance.now() - t0;
 
 // ---- speed ----
-// CPU time of this thread (Linux /proc/thread-self/schedstat, as the native example reads it):
-// robust against other processes on a loaded machine. Wall time is the fallback.
-function threadCpu() {
-  try { return Number(fs.readFileSync('/proc/thread-self/schedstat', 'utf8').split(' ')[0]) * 1e-9; } catch { return NaN; }
+// CPU time of this process, s: getrusage, exact to the microsecond (the native example reads
+// its own through clock_gettime). It leaves out other processes' time slices on a loaded
+// machine; V8's helper threads are idle once the code is optimised (and would only make wasm
+// look slower). Not /proc/thread-self/schedstat: it advances at scheduler ticks, up to 4 ms,
+// a third of a 600 s sample, and a best of 5 then picks the luckiest reading.
+function processCpu() {
+  const { user, system } = process.cpuUsage();
+  return (user + system) * 1e-6;
 }
 function timed(f) {
-  const w0 = performance.now(), c0 = threadCpu();
+  const w0 = performance.now(), c0 = processCpu();
   const strikes = f();
-  return { wall: (performance.now() - w0) / 1000, cpu: threadCpu() - c0, strikes };
+  return { wall: (performance.now() - w0) / 1000, cpu: processCpu() - c0, strikes };
 }
 // One frame through the JS API as the demo runs it: `step` (no event array unless an event
 // happened), or `advance`, which returns every frame's events as an array.
@@ -97,7 +101,7 @@ function wasmLoop() {
   sim.free();
   return r;
 }
-const useCpu = Number.isFinite(threadCpu());
+const useCpu = Number.isFinite(processCpu());
 const cost = (r) => (useCpu ? r.cpu : r.wall);
 const best = (f) => { let b = null; for (let i = 0; i < REPEAT; i++) { const r = f(); if (!b || cost(r) < cost(b)) b = r; } return b; };
 
@@ -132,7 +136,7 @@ const inWasm = best(wasmLoop);
 const nat2 = native();
 const natRate = (n) => (useCpu && n.sim_per_cpu ? n.sim_per_cpu : n.sim_per_wall);
 const nat = natRate(nat1) >= natRate(nat2) ? nat1 : nat2;
-const clock = useCpu && nat.sim_per_cpu ? 'thread CPU time' : 'wall time';
+const clock = useCpu && nat.sim_per_cpu ? 'process CPU time' : 'wall time';
 const rate = (r) => SECONDS / (useCpu && nat.sim_per_cpu ? r.cpu : r.wall);
 const ratioJs = rate(viaJs) / natRate(nat);
 const ratioJsDraw = rate(viaJsDraw) / natRate(nat);
