@@ -27,8 +27,8 @@ const CHECK_HEIGHTS_MM: [u32; 8] = [12, 16, 20, 24, 28, 32, 36, 40];
 
 const USAGE: &str = "usage: cargo xtask wasm [--out DIR] [--small | --dev] [--no-opt] [--no-policy]
   --out DIR    output directory (default: dist/web)
-  --small      tune for size instead of speed (opt-level \"z\" but for the physics: about 130 KB
-               gzipped instead of 138 KB, and slower)
+  --small      tune for size instead of speed (opt-level \"z\" but for the physics: about 136 KB
+               gzipped instead of 138 KB; slower through the JS API)
   --dev        debug build, no wasm-opt (quick to build, large and slow)
   --no-opt     skip wasm-opt
   --no-policy  do not train the demo's policy (the page then learns in-page only)";
