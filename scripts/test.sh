@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # scripts/test.sh — set up what is missing, then run every test of biped-rl:
 # formatting and lints, the Rust tests, the FMUs (FMI 2.0 and 3.0; built, validated and driven by
-# fmpy, libcosimpy and Rust hosts; the win64 binary under wine, the aarch64 one under qemu-user),
-# the Python studies, and the wasm package (Node, headless Chromium, e2e).
+# fmpy, libcosimpy, Rust hosts and rust-fmi; the win64 binary under wine, the aarch64 one under
+# qemu-user), the Python studies, and the wasm package (Node, headless Chromium, e2e).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -36,7 +36,9 @@ scripts/setup.sh
 
 step "formatting and lints"
 cargo fmt --all --check
-cargo clippy --workspace --exclude biped-wasm --all-targets --release -- -D warnings
+# The rust-fmi importer is linted in its own step below: in one invocation with the rest, its
+# dependencies' features (syn, fmi-sys, log, libc, memchr) would be unified into the rest's checks.
+cargo clippy --workspace --exclude biped-wasm --exclude biped-rust-importer --all-targets --release -- -D warnings
 cargo clippy -p biped-wasm --target wasm32-unknown-unknown --all-targets --release -- -D warnings
 
 step "Rust tests (core, CLI, xtask)"
@@ -54,6 +56,12 @@ cargo test --release -p biped-fmu
 FMU_PYTEST_LOG="$ROOT/target/pytest-fmu.log"
 python3 -m pytest -q tests/fmu >"$FMU_PYTEST_LOG" 2>&1 &
 FMU_PYTEST=$!
+
+step "FMU: rust-fmi (fmi 0.8 from crates.io) imports both packaged FMUs (tests/rust-importer)"
+# A second, independent Rust host: its own unzip, schema and loader; the compatibility package's
+# reference result bit for bit. Its crates (zip, url, chrono, ...) build at opt-level 0.
+cargo clippy -p biped-rust-importer --all-targets --release -- -D warnings
+cargo test --release -p biped-rust-importer
 
 step "fuzzing: committed findings replayed, then every target for 3 s (scripts/fuzz.sh)"
 scripts/fuzz.sh --seconds 3
