@@ -402,7 +402,7 @@ def test_both_fmus_reproduce_the_reference_result_bit_for_bit(fmu_path, fmu3_pat
     drop = inputs["step_down_height"].max()
     assert abs(ref["stance_foot_y"][-1] + drop) < 1e-12, "walked down the step and stands on the lowered floor"
     hosts = (compat / "hosts.md").read_text()
-    for host in ["fmpy", "libcosimpy", "wine", "qemu-user", "remoting"]:
+    for host in ["fmpy", "libcosimpy", "rust-fmi", "wine", "qemu-user", "remoting"]:
         assert host in hosts.lower(), host
 
 

@@ -14,20 +14,20 @@ use fmi::fmi2::schema::ScalarVariableElement;
 use fmi::fmi3::import::Fmi3Import;
 use fmi::fmi3::{CoSimulation as _, Common as _, Fmi3Model as _, GetSet as _};
 use fmi::schema::fmi3::VariableType;
-use fmi::traits::{FmiImport as _, FmiStatus as _};
+use fmi::traits::{FmiImport, FmiStatus as _};
 
-/// The compatibility package, or `None` (skipped) when it has not been built.
-fn compatibility() -> Option<Compatibility> {
+/// The packaged FMU at `relative`, imported by rust-fmi, and the compatibility package; `None`
+/// (the test is skipped) when they have not been built.
+fn imported<I: FmiImport>(relative: &str) -> Option<(I, Compatibility)> {
+    let fmu = artefact(relative)?;
     let dir = artefact("dist/compatibility/BipedWalker_ref.csv")?.parent().unwrap().to_path_buf();
-    Some(Compatibility::read(&dir).unwrap())
+    let import = fmi::import::from_path(&fmu).unwrap_or_else(|e| panic!("rust-fmi cannot import {relative}: {e}"));
+    Some((import, Compatibility::read(&dir).unwrap()))
 }
 
 #[test]
 fn fmi2_fmu_through_rust_fmi_reproduces_the_reference_result() {
-    let (Some(fmu), Some(compat)) = (artefact("dist/BipedWalker.fmu"), compatibility()) else {
-        return;
-    };
-    let import: Fmi2Import = fmi::import::from_path(&fmu).expect("rust-fmi imports the FMI 2.0 FMU");
+    let Some((import, compat)) = imported::<Fmi2Import>("dist/BipedWalker.fmu") else { return };
     let md = import.model_description();
     assert_eq!(md.fmi_version, "2.0");
     assert_eq!(md.co_simulation.as_ref().expect("a Co-Simulation FMU").model_identifier, "BipedWalker");
@@ -118,10 +118,7 @@ fn fmi2_fmu_through_rust_fmi_reproduces_the_reference_result() {
 
 #[test]
 fn fmi3_fmu_through_rust_fmi_reproduces_the_reference_result_and_returns_early() {
-    let (Some(fmu), Some(compat)) = (artefact("dist/BipedWalker3.fmu"), compatibility()) else {
-        return;
-    };
-    let import: Fmi3Import = fmi::import::from_path(&fmu).expect("rust-fmi imports the FMI 3.0 FMU");
+    let Some((import, compat)) = imported::<Fmi3Import>("dist/BipedWalker3.fmu") else { return };
     let md = import.model_description();
     assert_eq!(md.fmi_version, "3.0");
     let variable = |name: &str| {
