@@ -1,10 +1,11 @@
 //! Native speed reference of `tests/web/bench.mjs`: simulated seconds per second of the nominal PD
 //! walk, advanced in display frames (`biped_core::golden::nominal_walk`, the same loop the wasm
 //! package runs). Measures wall time and the process's CPU time (`clock_gettime`, exact to the
-//! nanosecond, as Node's `process.cpuUsage()` on the wasm side: robust on a loaded machine,
-//! where another process's time slices do not count). `/proc/thread-self/schedstat` would not
-//! do: it advances only at scheduler ticks (up to 4 ms here), a third of a 600 s sample.
-//! Prints one JSON line.
+//! nanosecond, as Node's `process.cpuUsage()` on the wasm side), and per run the lesser of the
+//! two (`seconds`, `sim_per_s`): each bounds the walking thread's CPU time from above, wall
+//! time on a quiet machine, CPU time where other processes take time slices (and, in Node, where
+//! V8's helper threads do not run). `/proc/thread-self/schedstat` would not do: it advances only
+//! at scheduler ticks (up to 4 ms here), a third of a 600 s sample. Prints one JSON line.
 //!
 //! `cargo run --release -p biped-core --example sim_speed -- [--seconds S] [--frame DT] [--repeat N]`
 
@@ -43,15 +44,19 @@ fn run() -> Result<String, String> {
     let repeat = arg(&args, "--repeat", 3.0)? as u32;
     let mut best = f64::INFINITY;
     let mut best_cpu = f64::INFINITY;
+    let mut best_bound = f64::INFINITY;
     let mut strikes = 0;
     for _ in 0..repeat.max(1) {
         let mut sim = Simulation::new(SimConfig::default()).map_err(|e| e.to_string())?;
         nominal_walk(&mut sim, 1.0, frame).map_err(|e| e.to_string())?; // warm-up
         let (t, c) = (Instant::now(), process_cpu());
         strikes = nominal_walk(&mut sim, seconds, frame).map_err(|e| e.to_string())?;
-        best = best.min(t.elapsed().as_secs_f64());
+        let wall = t.elapsed().as_secs_f64();
+        best = best.min(wall);
+        best_bound = best_bound.min(wall);
         if let (Some(c0), Some(c1)) = (c, process_cpu()) {
             best_cpu = best_cpu.min(c1 - c0);
+            best_bound = best_bound.min(wall.min(c1 - c0));
         }
     }
     let cpu = if best_cpu.is_finite() && best_cpu > 0.0 {
@@ -60,7 +65,8 @@ fn run() -> Result<String, String> {
         String::new()
     };
     Ok(format!(
-        "{{\"target\":\"native\",\"sim_seconds\":{seconds},\"frame\":{frame},\"wall_seconds\":{best},\"sim_per_wall\":{},{cpu}\"heel_strikes\":{strikes}}}",
+        "{{\"target\":\"native\",\"sim_seconds\":{seconds},\"frame\":{frame},\"seconds\":{best_bound},\"sim_per_s\":{},\"wall_seconds\":{best},\"sim_per_wall\":{},{cpu}\"heel_strikes\":{strikes}}}",
+        seconds / best_bound,
         seconds / best
     ))
 }

@@ -102,7 +102,10 @@ function wasmLoop() {
   return r;
 }
 const useCpu = Number.isFinite(processCpu());
-const cost = (r) => (useCpu ? r.cpu : r.wall);
+// Each of wall and process CPU time bounds the walking thread's own CPU time from above: wall
+// time on a quiet machine, CPU time while other processes run, unless V8's helper threads (a
+// tier-up compile, a concurrent GC) are busy. A run costs the lesser of the two.
+const cost = (r) => (useCpu ? Math.min(r.wall, r.cpu) : r.wall);
 const best = (f) => { let b = null; for (let i = 0; i < REPEAT; i++) { const r = f(); if (!b || cost(r) < cost(b)) b = r; } return b; };
 
 function native() {
@@ -134,10 +137,10 @@ const viaJsDraw = best(() => jsLoop(true));
 const viaAdvance = best(() => jsLoop(false, frameCalls.advance));
 const inWasm = best(wasmLoop);
 const nat2 = native();
-const natRate = (n) => (useCpu && n.sim_per_cpu ? n.sim_per_cpu : n.sim_per_wall);
+const natRate = (n) => (useCpu && n.sim_per_cpu ? n.sim_per_s : n.sim_per_wall);
 const nat = natRate(nat1) >= natRate(nat2) ? nat1 : nat2;
-const clock = useCpu && nat.sim_per_cpu ? 'process CPU time' : 'wall time';
-const rate = (r) => SECONDS / (useCpu && nat.sim_per_cpu ? r.cpu : r.wall);
+const clock = useCpu && nat.sim_per_cpu ? 'the lesser of wall and process CPU time' : 'wall time';
+const rate = (r) => SECONDS / (useCpu && nat.sim_per_cpu ? cost(r) : r.wall);
 const ratioJs = rate(viaJs) / natRate(nat);
 const ratioJsDraw = rate(viaJsDraw) / natRate(nat);
 const ratioWasm = rate(inWasm) / natRate(nat);

@@ -233,6 +233,25 @@ test('step(dt) advances as advance(dt) does and keeps the events for lastEvents(
   assert.deepEqual(viaStep.lastEvents(), [], 'a refused step leaves no events behind');
 });
 
+test('drawState and floorProfile read the live memory after it grows', () => {
+  const sim = new Simulation({ terrain: [{ position: 0.5, height: 0.01 }] });
+  const out = new Float64Array(Simulation.drawStateLength());
+  sim.step(0.5);
+  sim.drawState(out);
+  assert.equal(out[DrawIndex.Time], sim.time);
+  // A 1000-action by 2000-state Q-table and its traces: about 32 MB more wasm memory, which
+  // detaches the buffer the copy's cached view was made on.
+  const big = new Simulation({ learning: { state_min: 0, state_max: 2, state_step: 0.001, n_actions: 1000, action_step: 0.003 } });
+  sim.step(0.25);
+  assert.equal(sim.drawState(out), DrawIndex.Length);
+  assert.equal(out[DrawIndex.Time], sim.time);
+  assert.ok(out.every(Number.isFinite), 'every entry read from the grown memory');
+  const floor = new Float64Array(2);
+  assert.equal(sim.floorProfile(floor), 1);
+  assert.deepEqual(Array.from(floor), [0.5, -0.01]);
+  big.free();
+});
+
 test('snapshot bytes restore a simulation that continues identically', () => {
   const a = new Simulation({ mode: 'learning', trial_drops: [0.02], restart_after_fall: true });
   a.trainTrials(2);

@@ -245,13 +245,20 @@ extern "C" {
     fn copy_f64(memory: &JsValue, ptr: u32, len: u32, out: &JsValue) -> i32;
 }
 
+thread_local! {
+    /// The module's `WebAssembly.Memory`.
+    static MEMORY: JsValue = wasm_bindgen::memory();
+}
+
 /// Copies `values` into the caller's `Float64Array` `out` (no JS allocation); returns the count,
 /// or an `Error` naming `out` when it is not a `Float64Array` or is shorter than `min_len`.
 pub fn copy_to_f64_array(values: &[f64], min_len: usize, out: &JsValue) -> Result<usize, js_sys::Error> {
     let len = u32::try_from(values.len()).map_err(|_| error("too many values to copy", Some("out")))?;
-    // The values live in the wasm memory; JS reads them through a cached view of it.
+    // The values live in the wasm memory; JS reads them through a cached view of it. The
+    // memory object is fetched once per thread: `wasm_bindgen::memory()` is a JS call and an
+    // externref each time, most of a `drawState` call's cost.
     let ptr = values.as_ptr() as usize as u32;
-    match copy_f64(&wasm_bindgen::memory(), ptr, len, out) {
+    match MEMORY.with(|memory| copy_f64(memory, ptr, len, out)) {
         -1 => Err(error("invalid argument `out`: must be a Float64Array", Some("out"))),
         -2 => Err(error(&format!("invalid argument `out`: needs at least {min_len} entries"), Some("out"))),
         n => Ok(usize::try_from(n).unwrap_or(0)),
