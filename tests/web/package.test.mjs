@@ -88,6 +88,7 @@ test('the declarations type-check, and a typed program using the package and its
 
 test('TypeScript declarations cover the API and the configuration', () => {
   for (const s of ['export class Simulation', 'constructor(config?: SimConfigInput', 'advance(dt: number): SimEvent[]',
+    'step(dt: number): number', 'lastEvents(): SimEvent[]',
     'drawState(out: Float64Array): number', 'trainTrials(n: number): TrialSummary[]', 'pCurve(): Float64Array',
     'policy(): string', 'loadPolicy(json: string): void', 'snapshot(): Uint8Array',
     'static restore(bytes: Uint8Array', 'export enum DrawIndex', 'SimConfigInput',
