@@ -105,8 +105,8 @@ cargo run --release -q -p biped-fmu --example bench_do_step -- --stop 1 --repeat
 # strike, energy drift beyond 10 rtol, or a non-finite Q-table.
 cargo run --release -q -p biped-fmu --example endurance -- --cycles 2000 --seconds 20000 --trials 2000 --check
 
-step "wasm package and demo: Node, headless Chromium, build, end-to-end, size and speed"
-tests/web/run.sh
+step "wasm package and demo: Node, headless Chromium, build, end-to-end, size"
+tests/web/run.sh --no-bench
 
 step "Python studies and Gymnasium environment (pytest, run beside the two steps above)"
 if wait "$PYTHON_PYTEST"; then
@@ -116,6 +116,11 @@ else
   echo "[test] the Python studies suite (tests/python) failed" >&2
   exit 1
 fi
+
+step "wasm benchmark: size, speed ratios to native, determinism (tests/web/bench.mjs)"
+# After the background suites, so that native and wasm are timed on a quiet machine. The speed
+# ratios are figures; the golden digest and the heel strikes fail the run.
+node tests/web/bench.mjs
 
 step_done
 printf '\n[test] wall time per step:\n%s' "$STEP_TIMES"

@@ -76,11 +76,11 @@ const frameCalls = {
   step: (sim) => (sim.step(FRAME) > 0 ? sim.lastEvents().length : 0),
   advance: (sim) => sim.advance(FRAME).length,
 };
-function jsLoop(draw, call = frameCalls.step) {
+function jsLoop(draw, call = frameCalls.step, seconds = SECONDS) {
   const sim = new Simulation();
   const out = new Float64Array(Simulation.drawStateLength());
   for (let i = 0; i < 60; i++) call(sim); // warm-up (1 s)
-  const frames = Math.round(SECONDS / FRAME);
+  const frames = Math.round(seconds / FRAME);
   const r = timed(() => {
     let strikes = 0;
     for (let i = 0; i < frames; i++) {
@@ -94,10 +94,10 @@ function jsLoop(draw, call = frameCalls.step) {
   sim.free();
   return r;
 }
-function wasmLoop() {
+function wasmLoop(seconds = SECONDS) {
   const sim = new Simulation();
   benchNominalWalk(sim, 1, FRAME);
-  const r = timed(() => benchNominalWalk(sim, SECONDS, FRAME));
+  const r = timed(() => benchNominalWalk(sim, seconds, FRAME));
   sim.free();
   return r;
 }
@@ -117,28 +117,33 @@ function native() {
   return JSON.parse(out.trim().split('\n').pop());
 }
 
-// Warm up: V8 runs wasm in its baseline tier first and optimises hot functions in the background;
-// measure only the optimised code (about a second of work, on both paths).
+// Warm up: V8 runs wasm in its baseline tier first and optimises hot functions in the background,
+// and compiles the JS loops as they run; measure only the optimised code. The warm-up runs the
+// measured functions themselves (1.5 s of short runs): warmed through other code, the first
+// measured loop now and then ran at 0.5x of its speed through all of its five runs.
 {
-  const sim = new Simulation();
-  const out = new Float64Array(Simulation.drawStateLength());
   const w0 = performance.now();
   while (performance.now() - w0 < 1500) {
-    benchNominalWalk(sim, 20, FRAME);
-    for (let i = 0; i < 300; i++) { frameCalls.step(sim); sim.drawState(out); }
-    for (let i = 0; i < 300; i++) frameCalls.advance(sim);
+    jsLoop(false, frameCalls.step, 20);
+    jsLoop(true, frameCalls.step, 20);
+    jsLoop(false, frameCalls.advance, 20);
+    wasmLoop(20);
   }
-  sim.free();
 }
-// Interleave native and wasm so that both see the same machine load.
-const nat1 = native();
+// Interleave native and wasm so that both see the same machine load: native before, between
+// and after the wasm loops, each its best of 5, and the best of the three counts (as the best
+// of 5 does for each wasm loop). Speed is still only a figure: on a machine whose load comes and
+// goes, a ratio can land on either side of its target.
+const natives = [native()];
 const viaJs = best(() => jsLoop(false));
 const viaJsDraw = best(() => jsLoop(true));
+natives.push(native());
 const viaAdvance = best(() => jsLoop(false, frameCalls.advance));
 const inWasm = best(wasmLoop);
-const nat2 = native();
+natives.push(native());
 const natRate = (n) => (useCpu && n.sim_per_cpu ? n.sim_per_s : n.sim_per_wall);
-const nat = natRate(nat1) >= natRate(nat2) ? nat1 : nat2;
+const nat = natives.reduce((a, b) => (natRate(b) > natRate(a) ? b : a));
+const nativeSpread = natives.map((n) => natRate(n).toFixed(0)).join(', ');
 const clock = useCpu && nat.sim_per_cpu ? 'the lesser of wall and process CPU time' : 'wall time';
 const rate = (r) => SECONDS / (useCpu && nat.sim_per_cpu ? cost(r) : r.wall);
 const ratioJs = rate(viaJs) / natRate(nat);
@@ -162,7 +167,7 @@ console.log(`biped-wasm ${version()} (${path.relative(root, wasmPath)})`);
 console.log(`  size     .wasm ${bytes.length} B raw, ${kb(gz)} gzip -9, ${kb(br)} brotli; glue .js ${kb(js)} (${kb(jsGz)} gzip)`);
 console.log(`  speed    nominal PD walk, ${SECONDS} s simulated in ${FRAME.toFixed(4)} s frames, best of ${REPEAT}, ${clock}:`);
 const row = (label, r, note) => console.log(`           ${label.padEnd(16)} ${r.toFixed(0).padStart(6)} sim s per s${note}`);
-row('native', natRate(nat), '');
+row('native', natRate(nat), `  (best of ${nativeSpread})`);
 row('wasm, JS API', rate(viaJs), `  (${ratioJs.toFixed(2)}x native; step(1/60) per frame, as the demo)`);
 row('wasm, JS + draw', rate(viaJsDraw), `  (${ratioJsDraw.toFixed(2)}x native; step + drawState per frame)`);
 row('wasm, advance', rate(viaAdvance), `  (${ratioAdvance.toFixed(2)}x native; advance(1/60), an event array per frame)`);
@@ -177,7 +182,7 @@ for (const c of checks) {
 fs.mkdirSync(path.join(root, 'tests/artifacts'), { recursive: true });
 fs.writeFileSync(path.join(root, 'tests/artifacts/bench.json'), JSON.stringify({
   wasm_bytes: bytes.length, wasm_gzip: gz, wasm_brotli: br, js_bytes: js, js_gzip: jsGz,
-  seconds: SECONDS, frame: FRAME, clock, native: nat, wasm_js: { sim_per_s: rate(viaJs), ratio: ratioJs },
+  seconds: SECONDS, frame: FRAME, clock, native: nat, natives, wasm_js: { sim_per_s: rate(viaJs), ratio: ratioJs },
   wasm_js_draw: { sim_per_s: rate(viaJsDraw), ratio: ratioJsDraw },
   wasm_advance: { sim_per_s: rate(viaAdvance), ratio: ratioAdvance },
   wasm_inner: { sim_per_s: rate(inWasm), ratio: ratioWasm }, golden: { digest, committed, ms: goldenMs },

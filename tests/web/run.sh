@@ -11,21 +11,24 @@
 #   6. the example page outside wasm/www, using the package through its exports (example.test.mjs)
 #   7. the demo end to end in headless Chromium (e2e.mjs; screenshots in tests/artifacts/)
 #   8. the benchmark (bench.mjs): size and speed figures, ratios to native measured in the same
-#      run (printed, never a failure), determinism of the shipped .wasm
+#      run (printed, never a failure), determinism of the shipped .wasm      [skipped with --no-bench]
 #
-# usage: tests/web/run.sh [--no-build] [--small]
+# usage: tests/web/run.sh [--no-build] [--no-bench] [--small]
 #   --no-build  test the existing dist/web
+#   --no-bench  leave the benchmark to the caller (scripts/test.sh runs it once the suites it
+#               runs in the background are done, so that it measures a quiet machine)
 #   --small     also build the size-tuned package (dist/web-small) and benchmark it
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"
-build=1 small=0
+build=1 bench=1 small=0
 for a in "$@"; do
   case "$a" in
     --no-build) build=0 ;;
+    --no-bench) bench=0 ;;
     --small) small=1 ;;
-    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "unknown option $a (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -62,7 +65,9 @@ fi
 step "package: manifest, publint, attw, types, size, golden, errors, snapshots" node --test tests/web/package.test.mjs
 step "example page through the package's exports" node --test tests/web/example.test.mjs
 step "demo end to end (headless Chromium)" node --test tests/web/e2e.mjs
-step "benchmark: size and speed figures, determinism (bench.mjs)" node tests/web/bench.mjs
+if [ "$bench" = 1 ]; then
+  step "benchmark: size and speed figures, determinism (bench.mjs)" node tests/web/bench.mjs
+fi
 if [ "$small" = 1 ]; then
   step "cargo xtask wasm --small" cargo xtask wasm --small --no-policy --out dist/web-small
   step "benchmark of the size-tuned build" node tests/web/bench.mjs --pkg dist/web-small/pkg
