@@ -44,21 +44,19 @@ fn run() -> Result<String, String> {
     let repeat = arg(&args, "--repeat", 3.0)? as u32;
     let mut best = f64::INFINITY;
     let mut best_cpu = f64::INFINITY;
-    let mut best_bound = f64::INFINITY;
     let mut strikes = 0;
     for _ in 0..repeat.max(1) {
         let mut sim = Simulation::new(SimConfig::default()).map_err(|e| e.to_string())?;
         nominal_walk(&mut sim, 1.0, frame).map_err(|e| e.to_string())?; // warm-up
         let (t, c) = (Instant::now(), process_cpu());
         strikes = nominal_walk(&mut sim, seconds, frame).map_err(|e| e.to_string())?;
-        let wall = t.elapsed().as_secs_f64();
-        best = best.min(wall);
-        best_bound = best_bound.min(wall);
+        best = best.min(t.elapsed().as_secs_f64());
         if let (Some(c0), Some(c1)) = (c, process_cpu()) {
             best_cpu = best_cpu.min(c1 - c0);
-            best_bound = best_bound.min(wall.min(c1 - c0));
         }
     }
+    // The best run by the lesser of its two times is the lesser of the two bests.
+    let best_bound = best.min(best_cpu);
     let cpu = if best_cpu.is_finite() && best_cpu > 0.0 {
         format!("\"cpu_seconds\":{best_cpu},\"sim_per_cpu\":{},", seconds / best_cpu)
     } else {

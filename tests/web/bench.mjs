@@ -1,7 +1,8 @@
 // Size, speed and determinism of the built package (dist/web/pkg), under Node:
 //  - .wasm size raw, gzip -9 and brotli (budget: gzip <= 150 KB; the test that fails on it is
 //    package.test.mjs, this prints it);
-//  - simulated seconds per second (process CPU time) of the nominal PD walk through the JS API
+//  - simulated seconds per second (the lesser of wall and process CPU time per run, best of 5)
+//    of the nominal PD walk through the JS API
 //    (step(1/60) per frame, as the demo does; also with drawState, and advance(1/60), which
 //    returns an event array each frame) and inside wasm
 //    (benchNominalWalk), as ratios to the native build measured in the same run (`cargo run
