@@ -388,13 +388,6 @@ pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), Si
     Ok((heights, scenario))
 }
 
-/// The largest set-point pulse, rad, that greedy policy `q` gives after any step-down of
-/// 1–40 mm (1 mm steps) that PD alone already overcomes on `config`'s walker (0: it leaves every
-/// such disturbance to PD).
-pub fn pulse_after_absorbed(config: &SimConfig, q: &QTable) -> Result<f64, SimulationError> {
-    Ok(pulse_bound(config)?.check(config, q)?.largest)
-}
-
 /// Which of the heights 1–40 mm (1 mm steps) PD alone overcomes on `config`'s walker.
 fn absorbed_by_pd(config: &SimConfig) -> Result<Vec<bool>, SimulationError> {
     Ok(check_policy(config, None, &millimetre_heights(40))?.survived)
@@ -413,6 +406,15 @@ pub struct PulseCheck {
     /// Its largest pulse after the avoidable ones, rad (0: it pulses only where every policy
     /// over its state must).
     pub largest_avoidable: f64,
+}
+
+impl PulseCheck {
+    /// Whether the policy pulses after step-downs PD alone overcomes only where every policy over
+    /// its state must: "after disturbances PD absorbs, it does not pulse", as far as the state
+    /// allows. The shipped policy must (`cargo xtask fmu` refuses another); the report says which.
+    pub fn pulses_only_where_forced(&self) -> bool {
+        self.avoidable.is_empty()
+    }
 }
 
 /// What the step-downs of 1–40 mm (1 mm steps) force on any greedy policy over `config`'s
@@ -538,6 +540,9 @@ pub struct ShippedPolicy {
     pub experiment: u32,
     /// How many of the 20 keep both promises.
     pub keeping: u32,
+    /// How many of those pulse after step-downs PD alone overcomes only where every policy over
+    /// their state must ([`PulseCheck::pulses_only_where_forced`]).
+    pub forced_only: u32,
     /// Where it pulses after step-downs PD alone overcomes.
     pub pulses: PulseCheck,
     /// The bound on the walker and state it was judged by.
@@ -557,25 +562,27 @@ pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolic
 pub fn ship_from(config: &SimConfig, curve: &LearningCurve) -> Result<Option<ShippedPolicy>, SimulationError> {
     let bound = pulse_bound(config)?;
     let mut best: Option<ShippedPolicy> = None;
-    let mut keeping = 0;
+    let (mut keeping, mut forced_only) = (0, 0);
     for run in &curve.runs {
         if keeps_promises(config, &run.q)? != (true, true) {
             continue;
         }
         keeping += 1;
         let pulses = bound.check(config, &run.q)?;
+        forced_only += u32::from(pulses.pulses_only_where_forced());
         let key = |p: &PulseCheck| (p.largest_avoidable, p.largest);
         if best.as_ref().is_none_or(|b| key(&pulses) < key(&b.pulses)) {
             best = Some(ShippedPolicy {
                 q: run.q.clone(),
                 experiment: run.index,
                 keeping: 0,
+                forced_only: 0,
                 pulses,
                 bound: bound.clone(),
             });
         }
     }
-    Ok(best.map(|b| ShippedPolicy { keeping, ..b }))
+    Ok(best.map(|b| ShippedPolicy { keeping, forced_only, ..b }))
 }
 
 /// The recommended variant: among those keeping every promise, else among all, the one with
@@ -661,6 +668,7 @@ mod tests {
         let check = b.check(&v.config, &forced_only).unwrap();
         assert_eq!(check.pulsed, b.unavoidable_heights());
         assert!(check.avoidable.is_empty() && check.largest_avoidable == 0.0 && check.largest > 0.0);
+        assert!(check.pulses_only_where_forced());
         let rule = crate::experiments::feedback_rule_policy_from(&v.config, 1.5, 0.1);
         let rule_check = check_policy(&v.config, Some(&rule), &b.heights).unwrap();
         assert!(rule_check.survived.iter().all(|s| *s), "the hand rule overcomes 1–40 mm on this walker");
@@ -676,19 +684,20 @@ mod tests {
     /// A policy that never pulses leaves every absorbed step-down to PD; one that always pulses
     /// 0.3 rad above the trigger shows that pulse.
     #[test]
-    fn pulse_after_absorbed_reports_the_largest_pulse_on_heights_pd_overcomes() {
+    fn pulse_check_reports_the_largest_pulse_on_heights_pd_overcomes() {
         let v = shipped_variant();
         let (ns, na) = (v.config.learning.n_states(), v.config.learning.n_actions);
         let table = |action: u32| {
             let values = (0..ns * na).map(|i| if i % na == action { 1.0 } else { 0.0 }).collect();
             QTable::from_values(ns, na, values).unwrap()
         };
-        assert_eq!(pulse_after_absorbed(&v.config, &table(0)).unwrap(), 0.0);
-        let p = pulse_after_absorbed(&v.config, &table(3)).unwrap();
-        assert!((p - 0.3).abs() < 1e-12, "{p}");
-        // Pulsing wherever it is triggered, it also pulses where no policy needs to.
         let b = pulse_bound(&v.config).unwrap();
+        assert_eq!(b.check(&v.config, &table(0)).unwrap().largest, 0.0);
         let always = b.check(&v.config, &table(3)).unwrap();
+        assert!((always.largest - 0.3).abs() < 1e-12, "{}", always.largest);
+        // Pulsing wherever it is triggered, it also pulses where no policy needs to.
         assert!(!always.avoidable.is_empty() && (always.largest_avoidable - 0.3).abs() < 1e-12, "{always:?}");
+        assert!(!always.pulses_only_where_forced());
+        assert!(b.check(&v.config, &table(0)).unwrap().pulses_only_where_forced());
     }
 }

@@ -36,3 +36,15 @@ fn failure_enums_have_one_name_and_one_code() {
     assert_eq!(FailureKind::code_of(None), 0);
     assert_one_name_and_one_code(&FailureCause::ALL, FailureCause::name, |c| i64::from(c.code()), 0);
 }
+
+#[test]
+fn tie_break_rules_have_one_code() {
+    use biped_core::sarsa::TieBreak;
+    for (i, t) in TieBreak::ALL.into_iter().enumerate() {
+        assert_eq!(i64::from(t.code()), i as i64, "{t:?}");
+        assert_eq!(TieBreak::from_code(i as i64), Some(t));
+    }
+    assert_eq!(TieBreak::from_code(TieBreak::ALL.len() as i64), None);
+    assert_eq!(TieBreak::from_code(-1), None);
+    assert_eq!(TieBreak::default().code(), 0, "0 is the paper's reading");
+}

@@ -36,10 +36,7 @@ pub(crate) fn recommended_policy(seed: u64) -> Result<String, String> {
                 v.name
             )
         })?;
-    // Ship no policy that pulses after a step-down PD alone overcomes where some policy over the
-    // same state need not (`PulseBound`): "after disturbances PD absorbs, it does not pulse",
-    // as far as the state allows.
-    if shipped.pulses.largest_avoidable > 0.0 {
+    if !shipped.pulses.pulses_only_where_forced() {
         return Err(format!(
             "the recommended policy of `{}` (seed {seed}) pulses {:.1} rad after a step-down PD alone overcomes where no pulse is needed: nothing fit to ship",
             v.name, shipped.pulses.largest_avoidable
@@ -47,10 +44,11 @@ pub(crate) fn recommended_policy(seed: u64) -> Result<String, String> {
     }
     let q = shipped.q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
     println!(
-        "recommended policy: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm; largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
+        "recommended policy: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm ({} of them pulse only where every policy over their state must); largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
         v.name,
         shipped.experiment + 1,
         shipped.keeping,
+        shipped.forced_only,
         shipped.pulses.largest,
         biped_core::study::millimetre_list(&shipped.bound.unavoidable_heights()),
         t0.elapsed().as_secs_f64()
@@ -406,7 +404,6 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
     // The FMU starts as the recommended variant (`recommended.json`) with its policy; the paper's
     // walker is `paper.json` with `policy_paper.json`.
-    let recommended = recommended_policy(o.policy_seed)?;
     let policy = match &o.policy {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
@@ -415,7 +412,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
             println!("policy: {}", p.display());
             text
         }
-        None => recommended,
+        None => recommended_policy(o.policy_seed)?,
     };
     let t0 = std::time::Instant::now();
     let paper_policy = paper_policy_json(o.policy_seed)?;

@@ -500,7 +500,7 @@ fn pulses_after_absorbed(r: &Reproduction) -> String {
     use biped_core::study::millimetre_list;
     let column = |c: &Column| {
         let (b, p) = (&c.pulse_bound, &c.pulses);
-        let verdict = if p.avoidable.is_empty() {
+        let verdict = if p.pulses_only_where_forced() {
             "so none of its pulses there is avoidable".to_string()
         } else {
             format!("so its pulses after {} are avoidable", millimetre_list(&p.avoidable))

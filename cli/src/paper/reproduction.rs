@@ -239,7 +239,8 @@ fn column(
         Selection::Shipped => biped_core::study::ship_from(config, &random)?,
         Selection::MostRobust => None,
     };
-    let (scenario_policy, scenario_policy_index, scenario_policy_check, selection) = match shipped {
+    // The shipped choice was judged by the pulse bound; the most robust one is checked here.
+    let (scenario_policy, scenario_policy_index, scenario_policy_check, selection, judged) = match shipped {
         Some(s) => {
             let check = check_policy(config, Some(&s.q), &PAPER_HEIGHTS)?;
             let why = format!(
@@ -251,7 +252,7 @@ fn column(
                 s.pulses.largest_avoidable,
                 s.pulses.largest
             );
-            (s.q, s.experiment, check, why)
+            (s.q, s.experiment, check, why, Some((s.bound, s.pulses)))
         }
         None => {
             let (q, i, check) = biped_core::experiments::select_best_policy(config, &random)?;
@@ -261,7 +262,7 @@ fn column(
                     "no policy keeps both promises: the most robust on the paper's heights".to_string()
                 }
             };
-            (q, i, check, why)
+            (q, i, check, why, None)
         }
     };
     let sc = Scenario::default();
@@ -278,8 +279,14 @@ fn column(
     let flat_learned = run_scenario(config, Some(&scenario_policy), &flat)?;
     let flat_pd = run_scenario(config, None, &flat)?;
     let disturbed_energy = disturbed_energy(config, &scenario_policy, &millimetre_heights(40))?;
-    let pulse_bound = pulse_bound(config)?;
-    let pulses = pulse_bound.check(config, &scenario_policy)?;
+    let (pulse_bound, pulses) = match judged {
+        Some(judged) => judged,
+        None => {
+            let bound = pulse_bound(config)?;
+            let pulses = bound.check(config, &scenario_policy)?;
+            (bound, pulses)
+        }
+    };
     Ok(Column {
         name: name.to_string(),
         config: config.clone(),
