@@ -3,7 +3,7 @@
 
 use crate::error::CliError;
 use crate::params_file;
-use biped_core::presets::Preset;
+use biped_core::sim::presets::Preset;
 use biped_core::{ParamError, SimConfig};
 use clap::Args;
 use serde::Serialize;
@@ -16,14 +16,14 @@ const SOURCES: &str = "Parameter sources";
 
 /// Declares [`ParamArgs`] and its `apply_flags` from one list, so a flag, its help section and
 /// the configuration field it sets are written once. `real` entries are `Option<f64>` flags of
-/// `biped_core::spec` entries (their help text is generated from the table, see
+/// `biped_core::sim::spec` entries (their help text is generated from the table, see
 /// [`with_parameter_help`]); `switch` entries are `Option<bool>` flags (`--name` alone means true).
 /// The list is consumed one entry at a time, collecting the struct's fields.
 macro_rules! param_args {
     (@munch [$($fields:tt)*] [$($sets:tt)*]
         real $field:ident: $value_name:literal in $heading:ident => $($path:ident).+; $($rest:tt)*) => {
         param_args!(@munch [$($fields)*
-            #[doc = concat!("The `", stringify!($field), "` entry of `biped_core::spec` (its help text is generated from the table).")]
+            #[doc = concat!("The `", stringify!($field), "` entry of `biped_core::sim::spec` (its help text is generated from the table).")]
             #[arg(long, value_name = $value_name, allow_negative_numbers = true, help_heading = $heading)]
             pub $field: Option<f64>,
         ] [$($sets)* ($field, $($path).+)] $($rest)*);
@@ -119,16 +119,16 @@ impl ParamArgs {
 }
 
 /// The help text of each parameter flag, from the core's parameter table
-/// ([`biped_core::spec`]) and the defaults of `config`: (clap argument id, text).
+/// ([`biped_core::sim::spec`]) and the defaults of `config`: (clap argument id, text).
 pub fn parameter_help(config: &SimConfig) -> Vec<(&'static str, String)> {
     PARAMETERS
         .iter()
         .filter(|(_, flag, _)| !flag.is_empty())
         .filter_map(|(name, _, key)| {
-            let spec = biped_core::spec::find(name)?;
-            let default = biped_core::spec::value(config, key)?;
+            let spec = biped_core::sim::spec::find(name)?;
+            let default = biped_core::sim::spec::value(config, key)?;
             let unit = if spec.unit.is_empty() { String::new() } else { format!(", {}", spec.unit) };
-            Some((spec.name, format!("{}{unit} [default {}]", spec.doc, biped_core::spec::display(default))))
+            Some((spec.name, format!("{}{unit} [default {}]", spec.doc, biped_core::sim::spec::display(default))))
         })
         .collect()
 }
@@ -222,7 +222,7 @@ mod tests {
         let help = parameter_help(&d);
         let kp = |h: &[(&str, String)]| h.iter().find(|(id, _)| *id == "kp").unwrap().1.clone();
         assert_eq!(kp(&help), "Proportional gain kp of the PD hip controller, N·m/rad [default 3]");
-        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        let changed = biped_core::sim::spec::with_value(&d, "pd.kp", 3.5).unwrap();
         assert!(kp(&parameter_help(&changed)).ends_with("[default 3.5]"));
         assert!(help.iter().any(|(id, text)| *id == "rtol" && text.ends_with("[default 1e-9]")), "{help:?}");
         // Every flag of the table has a generated text.

@@ -1,7 +1,7 @@
 //! Flags of a (kp, kd) grid, shared by `stability-map`, `calibrate` and `bench`.
 
 use crate::error::CliError;
-use biped_core::analysis::grid;
+use biped_core::study::analysis::grid;
 use clap::Args;
 use serde::Serialize;
 
@@ -48,7 +48,7 @@ impl GainGridArgs {
     }
 }
 
-/// A checked axis of `n` evenly spaced values from `lo` to `hi` (`biped_core::analysis::grid`,
+/// A checked axis of `n` evenly spaced values from `lo` to `hi` (`biped_core::study::analysis::grid`,
 /// rounded to 1e-12).
 pub fn axis(name: &str, lo: f64, hi: f64, n: usize) -> Result<Vec<f64>, CliError> {
     if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {

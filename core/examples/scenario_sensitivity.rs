@@ -15,10 +15,13 @@
 //! state_step, state_max (rad/s), n_actions, action_step (rad), trigger (rad/s), pulse_duration (s),
 //! converge_steps,
 //! max_mm (training heights 1..=max_mm), min_height (m).
-use biped_core::experiments::{check_policy, feedback_rule_policy_from, millimetre_heights, run_scenario, Scenario};
-use biped_core::presets::Preset;
-use biped_core::simulation::SimConfig;
-use biped_core::study::{self, Protocol, Semantics, StudyVariant};
+use biped_core::sim::presets::Preset;
+use biped_core::sim::presets::Semantics;
+use biped_core::sim::simulation::SimConfig;
+use biped_core::study::experiments::{
+    check_policy, feedback_rule_policy_from, millimetre_heights, run_scenario, Scenario,
+};
+use biped_core::study::{self, Protocol, StudyVariant};
 
 fn main() {
     if let Err(e) = run() {
@@ -115,7 +118,7 @@ fn set(v: &mut StudyVariant, key: &str, x: f64) -> Result<(), String> {
 
 /// Where a policy breaks a promise: the scenario's drops met, and each height of 1–40 mm it does
 /// not overcome (fell, or walked on without returning to the cycle) with its largest pulse.
-fn print_detail(config: &SimConfig, q: &biped_core::sarsa::QTable) -> Result<(), String> {
+fn print_detail(config: &SimConfig, q: &biped_core::control::sarsa::QTable) -> Result<(), String> {
     let sc = run_scenario(config, Some(q), &Scenario::default()).map_err(|e| e.to_string())?;
     let hc = check_policy(config, Some(q), &millimetre_heights(40)).map_err(|e| e.to_string())?;
     let missed: Vec<String> = (0..hc.heights.len())

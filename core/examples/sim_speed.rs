@@ -1,5 +1,5 @@
 //! Native speed reference of `tests/web/bench.mjs`: simulated seconds per second of the nominal PD
-//! walk, advanced in display frames (`biped_core::golden::nominal_walk`, the same loop the wasm
+//! walk, advanced in display frames (`biped_core::sim::golden::nominal_walk`, the same loop the wasm
 //! package runs). Measures wall time and the process's CPU time (`clock_gettime`, exact to the
 //! nanosecond, as Node's `process.cpuUsage()` on the wasm side), and per run the lesser of the
 //! two (`seconds`, `sim_per_s`): each bounds the walking thread's CPU time from above, wall
@@ -9,7 +9,7 @@
 //!
 //! `cargo run --release -p biped-core --example sim_speed -- [--seconds S] [--frame DT] [--repeat N]`
 
-use biped_core::golden::nominal_walk;
+use biped_core::sim::golden::nominal_walk;
 use biped_core::{SimConfig, Simulation};
 use std::process::ExitCode;
 use std::time::Instant;

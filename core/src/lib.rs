@@ -3,29 +3,29 @@
 //! "Reinforcement Learning Control for Biped Robot Walking on Uneven Surfaces" (Delft).
 //!
 //! The crate knows nothing of FMI, JavaScript or the command line; adapters translate its API.
+//!
+//! Its modules are layers, each using only the layers listed before it (checked by
+//! `tests/layers.rs`):
+//!
+//! | layer | what lives there |
+//! |---|---|
+//! | [`util`] | the portable random draws, the hash, the versioned file envelope, bounded file reads |
+//! | [`physics`] | parameters, equations of motion, impact map, floor, integrator, the hybrid walker |
+//! | [`gait`] | limit cycles: the Poincaré map, Newton's method, the gait finder, continuation |
+//! | [`control`] | the Q-table and Sarsa(λ), the learning controller, trials |
+//! | [`sim`] | the simulation and its one snapshot, presets, the parameter table, the golden run |
+//! | [`study`] | the paper's experiments and analyses: maps, learning studies, the shipped policy |
+//!
+//! The adapters (FMU, wasm) use the layers up to [`sim`]; [`study`] is research code for the CLI
+//! and the build tasks.
 #![forbid(unsafe_code)]
 
-pub mod analysis;
-pub mod draw;
-pub mod dynamics;
-pub mod endurance;
-pub mod envelope;
-pub mod experiments;
+pub mod control;
 pub mod gait;
-pub mod golden;
-pub mod impact;
-pub mod integrator;
-pub mod learning;
-pub mod params;
-pub mod presets;
-pub mod sarsa;
-pub mod simulation;
-pub mod snapshot_postcard;
-pub mod spec;
+pub mod physics;
+pub mod sim;
 pub mod study;
-pub mod terrain;
-pub mod trial;
-pub mod walker;
+pub mod util;
 
-pub use params::{ParamError, PdParams, SimOptions, WalkerParams};
-pub use simulation::{ControllerMode, Observation, SimConfig, SimEvent, Simulation, SimulationError, Snapshot};
+pub use physics::params::{ParamError, PdParams, SimOptions, WalkerParams};
+pub use sim::simulation::{ControllerMode, Observation, SimConfig, SimEvent, Simulation, SimulationError, Snapshot};

@@ -3,8 +3,8 @@
 use biped_core::gait::continuation::{continue_gait, BifurcationKind, ContinuationOptions, ContinuationParam};
 use biped_core::gait::finder::{find_gait, GaitFinder, StartKind};
 use biped_core::gait::{step_map, GaitError, SectionState};
-use biped_core::presets::{simplest_walker, Preset};
-use biped_core::simulation::nominal_cycle;
+use biped_core::sim::presets::{simplest_walker, Preset};
+use biped_core::sim::simulation::nominal_cycle;
 use biped_core::{PdParams, SimConfig, SimOptions, WalkerParams};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -220,7 +220,7 @@ fn the_finder_succeeds_wherever_simulation_shows_a_steady_gait() {
 
 #[test]
 fn the_continuation_map_keeps_every_stable_point_of_the_fixed_guess_map_and_gains_some() {
-    use biped_core::analysis::{grid, stability_map, stability_map_gain, MapMethod};
+    use biped_core::study::analysis::{grid, stability_map, stability_map_gain, MapMethod};
     let (w, o) = (WalkerParams::default(), SimOptions::default());
     let (phi_ds, kps, kds) = ([0.3, 0.5, 1.0], grid(0.5, 20.0, 14), grid(0.05, 2.0, 14));
     let fixed = stability_map(&w, &o, &phi_ds, &kps, &kds, MapMethod::FixedGuesses, &|| {});

@@ -1,7 +1,7 @@
-//! Determinism reference: the digest of `biped_core::golden::reference_run` natively must equal
+//! Determinism reference: the digest of `biped_core::sim::golden::reference_run` natively must equal
 //! the committed value; the same check runs in wasm32 under Node and Chromium (`wasm/tests/`).
 
-use biped_core::golden::{reference_run, GOLDEN_DIGEST};
+use biped_core::sim::golden::{reference_run, GOLDEN_DIGEST};
 
 #[test]
 fn reference_run_matches_the_committed_digest() {

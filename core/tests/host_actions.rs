@@ -2,10 +2,10 @@
 //! running simulation one walking step at a time is scored by the core exactly as the core's own
 //! greedy controller in an offline trial.
 
-use biped_core::experiments::{feedback_rule_policy, policy_trial};
-use biped_core::sarsa::QTable;
-use biped_core::simulation::{ControllerMode, SimConfig, SimEvent, Simulation};
-use biped_core::trial::TrialEnd;
+use biped_core::control::sarsa::QTable;
+use biped_core::control::trial::TrialEnd;
+use biped_core::sim::simulation::{ControllerMode, SimConfig, SimEvent, Simulation};
+use biped_core::study::experiments::{feedback_rule_policy, policy_trial};
 
 /// Step records of one trial run by a host through `advance_to_next_step`/`set_step_action`:
 /// (reward, ω_dv, time) per step and the end, with the host choosing `policy(ω_dv)` rad.

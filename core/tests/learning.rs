@@ -1,7 +1,7 @@
 //! Tests of the learning experiments and the running simulation's snapshot.
 
-use biped_core::experiments::{check_policy, feedback_rule_policy, LearningExperiment};
-use biped_core::simulation::{ControllerMode, SimConfig, SimEvent, Simulation};
+use biped_core::sim::simulation::{ControllerMode, SimConfig, SimEvent, Simulation};
+use biped_core::study::experiments::{check_policy, feedback_rule_policy, LearningExperiment};
 
 fn small_fixed(seed: u64) -> LearningExperiment {
     LearningExperiment {
@@ -12,7 +12,7 @@ fn small_fixed(seed: u64) -> LearningExperiment {
     }
 }
 
-fn bits(curve: &biped_core::experiments::LearningCurve) -> Vec<u64> {
+fn bits(curve: &biped_core::study::experiments::LearningCurve) -> Vec<u64> {
     let mut out: Vec<u64> = curve.mean.iter().map(|x| x.to_bits()).collect();
     for r in &curve.runs {
         out.extend(r.q.values().iter().map(|x| x.to_bits()));
@@ -49,9 +49,9 @@ fn pd_alone_scores_the_same_every_trial_and_falls_at_36_mm() {
 fn the_hand_feedback_rule_rescues_every_paper_height() {
     let config = SimConfig::default();
     let q = feedback_rule_policy(&config, 1.25);
-    let check = check_policy(&config, Some(&q), &biped_core::analysis::PAPER_HEIGHTS).unwrap();
+    let check = check_policy(&config, Some(&q), &biped_core::study::analysis::PAPER_HEIGHTS).unwrap();
     assert!(check.survived.iter().all(|s| *s), "{check:?}");
-    let pd = check_policy(&config, None, &biped_core::analysis::PAPER_HEIGHTS).unwrap();
+    let pd = check_policy(&config, None, &biped_core::study::analysis::PAPER_HEIGHTS).unwrap();
     assert!(pd.survived[0] && pd.survived[1..].iter().all(|s| !s), "{pd:?}");
 }
 
@@ -98,7 +98,7 @@ fn garbage_and_truncated_snapshots_are_rejected() {
     let other = String::from_utf8(bytes.clone()).unwrap().replace("biped-rl/simulation", "something/else");
     assert!(Simulation::restore(other.as_bytes()).is_err());
     let newer = String::from_utf8(bytes).unwrap().replacen(
-        &format!("\"version\":{}", biped_core::simulation::SNAPSHOT_VERSION),
+        &format!("\"version\":{}", biped_core::sim::simulation::SNAPSHOT_VERSION),
         "\"version\":99",
         1,
     );
@@ -160,7 +160,7 @@ fn a_fallen_walker_and_a_chained_trial_snapshot_and_restore() {
     // Mid-way through chained drops, learning online, continuing where trials leave off.
     let mut config = learning_config();
     config.trial.drops_per_trial = 3;
-    config.trial.start = biped_core::trial::TrialStart::WhereLeft;
+    config.trial.start = biped_core::control::trial::TrialStart::WhereLeft;
     let mut a = Simulation::new(config).unwrap();
     digest(&mut a, 9.7, 0.01);
     let mut b = Simulation::restore(&a.snapshot()).unwrap();
@@ -174,11 +174,11 @@ fn chained_drops_land_a_gap_apart_and_trials_go_on_where_they_left_off() {
         SimConfig { mode: ControllerMode::Learning, trial_drops: vec![0.004], seed: 3, ..SimConfig::default() };
     // No exploration and lowest-index ties: the agent picks φ_act = 0 and PD alone absorbs 4 mm.
     config.learning.sarsa.epsilon = 0.0;
-    config.learning.sarsa.tie_break = biped_core::sarsa::TieBreak::LowestIndex;
+    config.learning.sarsa.tie_break = biped_core::control::sarsa::TieBreak::LowestIndex;
     config.trial.drops_per_trial = 3;
     config.trial.drop_gap_min = 1.0;
     config.trial.drop_gap_max = 1.0;
-    config.trial.start = biped_core::trial::TrialStart::WhereLeft;
+    config.trial.start = biped_core::control::trial::TrialStart::WhereLeft;
     let mut sim = Simulation::new(config).unwrap();
     let mut landings = Vec::new();
     let mut ended = None;

@@ -1,12 +1,12 @@
 //! Tests of the plant: equations of motion, impact, integrator accuracy, reference gaits.
 
-use biped_core::dynamics::{Joint, Model};
 use biped_core::gait::{limit_cycle, step_map, CycleSolver, DEFAULT_GUESS};
-use biped_core::impact::{angular_momenta, impact_momentum_balance, impact_projection};
-use biped_core::integrator::{Dop853, StepOutcome, Tolerances};
-use biped_core::presets;
-use biped_core::terrain::Terrain;
-use biped_core::walker::{Event, NoPulse, SwingOde, Walker};
+use biped_core::physics::dynamics::{Joint, Model};
+use biped_core::physics::impact::{angular_momenta, impact_momentum_balance, impact_projection};
+use biped_core::physics::integrator::{Dop853, StepOutcome, Tolerances};
+use biped_core::physics::terrain::Terrain;
+use biped_core::physics::walker::{Event, NoPulse, SwingOde, Walker};
+use biped_core::sim::presets;
 use biped_core::{PdParams, SimOptions, WalkerParams};
 
 fn states() -> Vec<Joint> {

@@ -2,7 +2,7 @@
 //! integer code counts up in `ALL` order, so the CLI, the FMU and the wasm package need no
 //! encodings of their own.
 
-use biped_core::walker::{FailureCause, FailureKind};
+use biped_core::physics::walker::{FailureCause, FailureKind};
 use biped_core::ControllerMode;
 use serde::Serialize;
 use std::fmt::Debug;
@@ -39,7 +39,7 @@ fn failure_enums_have_one_name_and_one_code() {
 
 #[test]
 fn tie_break_rules_have_one_code() {
-    use biped_core::sarsa::TieBreak;
+    use biped_core::control::sarsa::TieBreak;
     for (i, t) in TieBreak::ALL.into_iter().enumerate() {
         assert_eq!(i64::from(t.code()), i as i64, "{t:?}");
         assert_eq!(TieBreak::from_code(i as i64), Some(t));

@@ -115,7 +115,7 @@ fn main() {
     let mut best_native = f64::INFINITY;
     for _ in 0..repeat {
         // The FMU's start values: the recommended configuration.
-        let mut config = biped_core::study::recommended_config();
+        let mut config = biped_core::sim::presets::recommended_config();
         config.options.rtol = rtol;
         let mut sim = Simulation::new(config).expect("default simulation");
         let t0 = Instant::now();

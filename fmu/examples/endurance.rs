@@ -1,7 +1,7 @@
 //! Endurance figures (issue 15): 10⁴ FMU lifecycles with the resident memory measured, 10⁶
 //! simulated seconds of walking on a flat floor (falls, heel strikes against the limit cycle's
 //! period, energy at every heel strike) and a 10⁵-trial learning run (Q-table finite, memory).
-//! The tests run each shortened (fmu/tests/endurance.rs, biped_core::endurance).
+//! The tests run each shortened (fmu/tests/endurance.rs, biped_core::study::endurance).
 //!
 //! ```text
 //! cargo run --release -p biped-fmu --example endurance [-- --cycles 10000 --seconds 1e6 --trials 100000 --check]
@@ -11,7 +11,7 @@
 //! 1 MiB or more after the warm-up (lifecycles) or from the first chunk of trials to the last,
 //! a fall or a miscounted heel strike, energy drift beyond 10 rtol, a non-finite Q-table.
 
-use biped_core::endurance::{learn, walk_flat};
+use biped_core::study::endurance::{learn, walk_flat};
 use biped_core::SimConfig;
 use biped_fmu::host::{instantiate_step_free, resident_kib};
 use std::time::Instant;

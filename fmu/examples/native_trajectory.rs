@@ -15,8 +15,8 @@
 //! The mapping from the core's `Observation` to the output names is written out here on purpose
 //! (not taken from the FMU's variable table), so the comparison also checks that table.
 
-use biped_core::simulation::ControllerMode;
-use biped_core::terrain::StepDown;
+use biped_core::physics::terrain::StepDown;
+use biped_core::sim::simulation::ControllerMode;
 use biped_core::{Observation, SimConfig, Simulation};
 use std::collections::BTreeMap;
 
@@ -80,7 +80,7 @@ fn main() -> Result<(), String> {
     }
     let mode = ControllerMode::from_code(mode).ok_or("mode must be 0..3")?;
     // The FMU starts as the recommended variant of the learning study (its start values).
-    let config = SimConfig { mode, terrain, ..biped_core::study::recommended_config() };
+    let config = SimConfig { mode, terrain, ..biped_core::sim::presets::recommended_config() };
     let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
     if let Some(p) = policy {
         let text = std::fs::read_to_string(&p).map_err(|e| format!("{p}: {e}"))?;

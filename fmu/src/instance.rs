@@ -6,7 +6,7 @@ use crate::machine::State;
 use crate::model_description::guid;
 use crate::state::{decode, encode, Header};
 use crate::variables::{by_vr, fmu_name_of_core_param, Access, Causality, Values, VarType, Variable};
-use biped_core::simulation::ControllerMode;
+use biped_core::sim::simulation::ControllerMode;
 use biped_core::{Observation, SimEvent, Simulation, SimulationError};
 use fmi_sys::fmi2::{
     fmi2CallbackFunctions, fmi2Status, fmi2Status_fmi2Discard, fmi2Status_fmi2Error, fmi2Status_fmi2Warning,
@@ -1010,7 +1010,7 @@ mod tests {
             assert!(t < 10.0, "no fall");
         };
         let (at, fall) = stop;
-        assert_eq!(fall.cause, biped_core::walker::FailureCause::StepTimeLimit);
+        assert_eq!(fall.cause, biped_core::physics::walker::FailureCause::StepTimeLimit);
         assert_eq!((at, early.time()), (Some(fall.time), fall.time), "the step ended at the fall");
         assert!(fall.time < t + 1.0);
         // The same walk in full steps of 1 s reaches the next grid point with the same state.

@@ -3,7 +3,7 @@
 
 use crate::logging::CATEGORIES;
 use crate::variables::{default_config, index_of, Causality, Start, Values, Variable, UNITS, VARIABLES};
-use biped_core::golden::fnv1a64;
+use biped_core::util::hash::fnv1a64;
 use biped_core::SimConfig;
 use std::fmt::Write as _;
 
@@ -301,7 +301,7 @@ mod tests {
     #[test]
     fn a_changed_default_changes_the_model_description() {
         let d = default_config();
-        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        let changed = biped_core::sim::spec::with_value(&d, "pd.kp", 3.5).unwrap();
         let (before, after) = (model_description_xml_for(&d), model_description_xml_for(&changed));
         let kp_line = |xml: &str| {
             let at = xml.find("<ScalarVariable name=\"kp\"").expect("kp");
@@ -312,7 +312,7 @@ mod tests {
         assert_eq!(kp_line(&after), "      <Real unit=\"N.m/rad\" min=\"0.0\" start=\"3.5\"/>");
         assert_eq!(before, model_description_xml());
         assert!(!after.contains(&guid()), "another interface, another GUID");
-        let doc = biped_core::spec::find("kp").unwrap().doc;
+        let doc = biped_core::sim::spec::find("kp").unwrap().doc;
         assert!(before.contains(&format!("name=\"kp\" valueReference=\"10\" description=\"{doc}, N.m/rad\"")));
     }
 

@@ -17,7 +17,7 @@
 
 use crate::machine::State;
 use crate::variables::{Access, Values, VARIABLES};
-use biped_core::golden::fnv1a64;
+use biped_core::util::hash::fnv1a64;
 use biped_core::Simulation;
 
 /// Magic bytes at the start of a serialized state.

@@ -5,11 +5,11 @@
 //! are read from `Values::default()`, i.e. from biped-core's defaults, so the model description
 //! cannot drift from the core. Outputs are read from the core's [`Observation`].
 
-use biped_core::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
-use biped_core::sarsa::TieBreak;
-use biped_core::simulation::ControllerMode;
-use biped_core::spec::{Bound, ParamSpec, PARAMETERS};
-use biped_core::terrain::StepDown;
+use biped_core::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
+use biped_core::control::sarsa::TieBreak;
+use biped_core::physics::terrain::StepDown;
+use biped_core::sim::simulation::ControllerMode;
+use biped_core::sim::spec::{Bound, ParamSpec, PARAMETERS};
 use biped_core::{Observation, SimConfig};
 
 /// Number of terrain step-down slots (`step_down_<k>_position` / `step_down_<k>_height`).
@@ -41,10 +41,10 @@ pub struct Values {
 }
 
 /// The configuration behind the FMU's start values: the recommended variant of the learning
-/// study (`biped_core::study::recommended_config`), whose policy `resources/policy.json` ships.
+/// study (`biped_core::sim::presets::recommended_config`), whose policy `resources/policy.json` ships.
 /// The paper's walker is `resources/paper.json` with `resources/policy_paper.json`.
 pub fn default_config() -> SimConfig {
-    biped_core::study::recommended_config()
+    biped_core::sim::presets::recommended_config()
 }
 
 /// The start values that make the FMU start as `config` instead of [`default_config`]: every
@@ -216,7 +216,7 @@ pub struct Variable {
 /// A variable's unit, range and description.
 #[derive(Debug, Clone, Copy)]
 pub enum Meta {
-    /// A parameter of the core's table ([`biped_core::spec`]): name, unit, range, description
+    /// A parameter of the core's table ([`biped_core::sim::spec`]): name, unit, range, description
     /// and default (the start value) are the table's, with what the FMU adds in `note`.
     Spec {
         /// The table's entry.
@@ -252,7 +252,7 @@ const fn spec_of(key: &str) -> &'static ParamSpec {
         }
         i += 1;
     }
-    panic!("no parameter with this key in biped_core::spec::PARAMETERS")
+    panic!("no parameter with this key in biped_core::sim::spec::PARAMETERS")
 }
 
 /// `a == b` with the spaces of `b` skipped.
@@ -306,7 +306,7 @@ impl Variable {
     /// in `values.config`, read through the table's key), or `None` for outputs.
     pub fn start_in(&self, values: &Values) -> Option<Start> {
         if let Meta::Spec { spec, .. } = self.meta {
-            return biped_core::spec::value(&values.config, spec.key).map(Start::Real);
+            return biped_core::sim::spec::value(&values.config, spec.key).map(Start::Real);
         }
         match self.access {
             Access::Real(get, _) => Some(Start::Real(get(values))),
@@ -420,7 +420,7 @@ macro_rules! real_param {
 }
 
 /// A parameter of the core's table, by its field path in the configuration (= its dotted key):
-/// name, unit, range, description and start value come from [`biped_core::spec`]; an optional
+/// name, unit, range, description and start value come from [`biped_core::sim::spec`]; an optional
 /// note is what the FMU adds to the description.
 macro_rules! spec_param {
     ($vr:expr, $($field:ident).+ $(, $note:literal)?) => {
@@ -877,7 +877,7 @@ mod tests {
     /// key (set through the key, read through the variable, and back).
     #[test]
     fn the_core_table_parameters_are_variables_with_its_keys() {
-        for spec in biped_core::spec::PARAMETERS {
+        for spec in biped_core::sim::spec::PARAMETERS {
             let found: Vec<_> =
                 VARIABLES.iter().filter(|v| matches!(v.meta, Meta::Spec { spec: s, .. } if s == spec)).collect();
             assert_eq!(found.len(), 1, "{} is {} FMU variables", spec.name, found.len());
@@ -887,13 +887,13 @@ mod tests {
             assert_eq!((v.min(), v.max()), (spec.min.map(Bound::value), spec.max.map(Bound::value)), "{}", v.name);
             let Access::Real(get, set) = v.access else { panic!("{} is not a Real", v.name) };
             let d = default_config();
-            assert_eq!(v.start(), biped_core::spec::value(&d, spec.key).map(Start::Real), "{}", v.name);
-            let x = biped_core::spec::value(&d, spec.key).unwrap() + 0.125;
-            let config = biped_core::spec::with_value(&d, spec.key, x).unwrap();
+            assert_eq!(v.start(), biped_core::sim::spec::value(&d, spec.key).map(Start::Real), "{}", v.name);
+            let x = biped_core::sim::spec::value(&d, spec.key).unwrap() + 0.125;
+            let config = biped_core::sim::spec::with_value(&d, spec.key, x).unwrap();
             let mut values = Values { config, ..Values::default() };
             assert_eq!(get(&values), x, "{}: the getter reads {}", v.name, spec.key);
             set(&mut values, x + 1.0);
-            assert_eq!(biped_core::spec::value(&values.config, spec.key), Some(x + 1.0), "{}: the setter", v.name);
+            assert_eq!(biped_core::sim::spec::value(&values.config, spec.key), Some(x + 1.0), "{}: the setter", v.name);
         }
     }
 

@@ -3,9 +3,9 @@
 //! state round trip, errors, free), also from several threads at once.
 
 mod common;
-use biped_core::experiments::feedback_rule_policy;
-use biped_core::simulation::ControllerMode;
-use biped_core::terrain::StepDown;
+use biped_core::physics::terrain::StepDown;
+use biped_core::sim::simulation::ControllerMode;
+use biped_core::study::experiments::feedback_rule_policy;
 use biped_core::{SimConfig, Simulation};
 use common::library_path;
 use fmi_sys::fmi2::{self, Fmi2Binding};
@@ -163,7 +163,7 @@ fn load() -> Fmi2Binding {
 fn resources() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("biped-fmu-host-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let q = feedback_rule_policy(&biped_core::study::recommended_config(), 1.5);
+    let q = feedback_rule_policy(&biped_core::sim::presets::recommended_config(), 1.5);
     std::fs::write(dir.join("policy.json"), q.to_json().unwrap()).unwrap();
     dir
 }
@@ -207,10 +207,10 @@ fn rust_host_drives_the_fmu() {
     let config = SimConfig {
         mode: ControllerMode::Learned,
         terrain: vec![StepDown { position: 0.3, height: 0.036 }],
-        ..biped_core::study::recommended_config()
+        ..biped_core::sim::presets::recommended_config()
     };
     let mut native = Simulation::new(config).unwrap();
-    native.load_policy(feedback_rule_policy(&biped_core::study::recommended_config(), 1.5)).unwrap();
+    native.load_policy(feedback_rule_policy(&biped_core::sim::presets::recommended_config(), 1.5)).unwrap();
     for (k, y) in first.iter().enumerate() {
         native.advance(h).unwrap();
         let o = native.observe();

@@ -35,7 +35,7 @@ struct Args {
 }
 
 fn fnv(bytes: &[u8]) -> u64 {
-    biped_core::golden::fnv1a64(0xcbf2_9ce4_8422_2325, bytes)
+    biped_core::util::hash::fnv1a64(0xcbf2_9ce4_8422_2325, bytes)
 }
 
 fn main() {

@@ -1,11 +1,11 @@
 //! Conversions across the JS boundary: configuration objects in, events and summaries out,
 //! core errors as JS `Error`s that name the offending field. No logic of the model lives here.
 
-use biped_core::envelope::EnvelopeError;
-use biped_core::sarsa::{QTable, Q_TABLE_FORMAT, Q_TABLE_VERSION};
-use biped_core::simulation::{SimConfig, SimEvent, SimulationError, Snapshot};
-use biped_core::trial::TrialSummary;
-use biped_core::walker::{FailureCause, FailureKind, SimError};
+use biped_core::control::sarsa::{QTable, Q_TABLE_FORMAT, Q_TABLE_VERSION};
+use biped_core::control::trial::TrialSummary;
+use biped_core::physics::walker::{FailureCause, FailureKind, SimError};
+use biped_core::sim::simulation::{SimConfig, SimEvent, SimulationError, Snapshot};
+use biped_core::util::envelope::EnvelopeError;
 use biped_core::ParamError;
 use js_sys::{Array, Object, Reflect};
 use serde::Serialize;

@@ -10,8 +10,8 @@ pub mod shapes;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod typescript;
 
-use biped_core::golden;
-use biped_core::simulation::{ControllerMode, SimEvent};
+use biped_core::sim::golden;
+use biped_core::sim::simulation::{ControllerMode, SimEvent};
 use convert::{config_from_js, error, events_to_js, merge_into, param_error, sim_error, step_error, to_js};
 use wasm_bindgen::prelude::*;
 
@@ -462,7 +462,7 @@ impl Simulation {
     }
 }
 
-/// Digest of the cross-target determinism reference run (`biped_core::golden`), hex; equal to
+/// Digest of the cross-target determinism reference run (`biped_core::sim::golden`), hex; equal to
 /// `goldenExpected()` when this build computes bit-for-bit what the native build computes.
 #[wasm_bindgen(js_name = goldenDigest)]
 pub fn golden_digest() -> Result<String, js_sys::Error> {

@@ -3,8 +3,8 @@
 //! of the objects `to_js` builds, and the reference the event builders of `js/events.js` are
 //! tested against. Their contents are the core's; only the names are JS's.
 
-use biped_core::simulation::SimEvent;
-use biped_core::walker::{FailureCause, FailureKind};
+use biped_core::physics::walker::{FailureCause, FailureKind};
+use biped_core::sim::simulation::SimEvent;
 use serde::Serialize;
 
 /// One finished trial; `averageReward` is its P (paper eq. 6).
@@ -26,8 +26,8 @@ pub struct TrialSummary {
     pub converged: bool,
 }
 
-impl From<&biped_core::trial::TrialSummary> for TrialSummary {
-    fn from(t: &biped_core::trial::TrialSummary) -> Self {
+impl From<&biped_core::control::trial::TrialSummary> for TrialSummary {
+    fn from(t: &biped_core::control::trial::TrialSummary) -> Self {
         Self {
             index: t.index,
             drop: t.drop,

@@ -21,7 +21,7 @@ pub fn declarations() -> Result<String, String> {
 }
 
 /// The declarations with the defaults of `config` stated on the parameters of the core's
-/// parameter table (`biped_core::spec`), as the CLI's help and the FMU's start values state them.
+/// parameter table (`biped_core::sim::spec`), as the CLI's help and the FMU's start values state them.
 pub fn declarations_for(config: &biped_core::SimConfig) -> Result<String, String> {
     let registry = trace()?;
     let docs = read_docs()?;
@@ -63,7 +63,9 @@ fn trace() -> Result<Registry, String> {
             $(tracer.trace_simple_type::<$t>().map_err(|e| err(stringify!($t), e))?;)*
         };
     }
-    use biped_core::{learning, sarsa, simulation, trial, walker};
+    use biped_core::control::{learning, sarsa, trial};
+    use biped_core::physics::walker;
+    use biped_core::sim::simulation;
     trace!(
         simulation::ControllerMode,
         walker::FailureKind,
@@ -364,8 +366,8 @@ impl Defaults<'_> {
     fn note(&self, name: &str, field: &str) -> String {
         let Some(prefix) = self.prefixes.get(name) else { return String::new() };
         let key = format!("{prefix}.{field}");
-        match (biped_core::spec::find_key(&key), biped_core::spec::value(self.config, &key)) {
-            (Some(_), Some(v)) => format!(" [default {}]", biped_core::spec::display(v)),
+        match (biped_core::sim::spec::find_key(&key), biped_core::sim::spec::value(self.config, &key)) {
+            (Some(_), Some(v)) => format!(" [default {}]", biped_core::sim::spec::display(v)),
             _ => String::new(),
         }
     }
@@ -452,7 +454,7 @@ mod tests {
     #[test]
     fn a_changed_default_changes_the_declarations() {
         let d = biped_core::SimConfig::default();
-        let changed = biped_core::spec::with_value(&d, "pd.kp", 3.5).unwrap();
+        let changed = biped_core::sim::spec::with_value(&d, "pd.kp", 3.5).unwrap();
         let (before, after) = (declarations_for(&d).unwrap(), declarations_for(&changed).unwrap());
         let kp_docs = |text: &str| {
             text.lines().filter(|l| l.contains("Proportional gain")).map(str::to_string).collect::<Vec<_>>()

@@ -2,9 +2,9 @@
 //! headless Chromium (`WASM_BINDGEN_USE_BROWSER=1`, see `tests/web/run.sh`).
 #![cfg(target_arch = "wasm32")]
 
-use biped_core::experiments::feedback_rule_policy;
-use biped_core::golden::GOLDEN_DIGEST;
-use biped_core::sarsa::QTable;
+use biped_core::control::sarsa::QTable;
+use biped_core::sim::golden::GOLDEN_DIGEST;
+use biped_core::study::experiments::feedback_rule_policy;
 use biped_core::SimConfig;
 use biped_wasm::shapes::JsEvent;
 use biped_wasm::{golden_digest, DrawIndex, Simulation};

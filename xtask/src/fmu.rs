@@ -18,7 +18,8 @@ const DEFAULT_POLICY_SEED: u64 = 1;
 /// The policy of the paper's walker (`resources/policy_paper.json`, Q-table JSON): the default
 /// policy of the Fig. 9 protocol.
 fn paper_policy_json(seed: u64) -> Result<String, String> {
-    let q = biped_core::experiments::default_policy(seed).map_err(|e| format!("training the paper's policy: {e}"))?;
+    let q = biped_core::study::experiments::default_policy(seed)
+        .map_err(|e| format!("training the paper's policy: {e}"))?;
     q.to_json().map_err(|e| format!("writing the paper's policy: {e}"))
 }
 
@@ -44,13 +45,13 @@ pub(crate) fn recommended_policy(seed: u64) -> Result<String, String> {
     }
     let q = shipped.q.to_json().map_err(|e| format!("writing the recommended policy: {e}"))?;
     println!(
-        "recommended policy: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm ({} of them pulse only where every policy over their state must); largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} where every policy over its state must ({:.1} s)",
+        "recommended policy: `{}`, experiment {} of seed {seed}, one of {} of 20 that walk the scenario and overcome 1–40 mm ({} of them pulse only where every policy over their state must); largest pulse after step-downs PD alone overcomes {:.1} rad, only after {} mm where every policy over its state must ({:.1} s)",
         v.name,
         shipped.experiment + 1,
         shipped.keeping,
         shipped.forced_only,
         shipped.pulses.largest,
-        biped_core::study::millimetre_list(&shipped.bound.unavoidable_heights()),
+        shipped.bound.unavoidable_heights().iter().map(|h| format!("{:.0}", h * 1e3)).collect::<Vec<_>>().join(", "),
         t0.elapsed().as_secs_f64()
     );
     Ok(q)
@@ -207,7 +208,7 @@ fn parse(args: &[String]) -> Result<Options, String> {
                      Builds biped-fmu (release) for each platform and writes the FMI 2.0 FMU dist/{MODEL_IDENTIFIER}.fmu\n  \
                      (binaries/linux64, binaries/win64) and the FMI 3.0 FMU dist/{MODEL_IDENTIFIER}3.fmu (binaries/x86_64-linux,\n  \
                      binaries/x86_64-windows, binaries/aarch64-linux), each with its modelDescription.xml, resources/policy.json\n  \
-                     (the default policy, trained by biped_core::experiments::default_policy(seed), unless --policy is given)\n  \
+                     (the default policy, trained by biped_core::study::experiments::default_policy(seed), unless --policy is given)\n  \
                      and documentation/index.html.\n  \
                      --platforms: a comma-separated subset of x86_64-linux, x86_64-windows, aarch64-linux (default: all);\n  \
                      a platform whose cross toolchain is missing is an error (scripts/setup.sh installs them).\n  \
@@ -407,7 +408,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let policy = match &o.policy {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-            biped_core::sarsa::QTable::from_json(&text)
+            biped_core::control::sarsa::QTable::from_json(&text)
                 .map_err(|e| format!("{} is not a Q-table: {e}", p.display()))?;
             println!("policy: {}", p.display());
             text
@@ -417,12 +418,12 @@ pub fn run(args: &[String]) -> Result<(), String> {
     let t0 = std::time::Instant::now();
     let paper_policy = paper_policy_json(o.policy_seed)?;
     println!(
-        "paper's policy: biped_core::experiments::default_policy({}) ({:.1} s)",
+        "paper's policy: biped_core::study::experiments::default_policy({}) ({:.1} s)",
         o.policy_seed,
         t0.elapsed().as_secs_f64()
     );
     write(&res_dir, "policy.json", &policy)?;
-    write(&res_dir, "recommended.json", &config_json(&biped_core::study::recommended_config())?)?;
+    write(&res_dir, "recommended.json", &config_json(&biped_core::sim::presets::recommended_config())?)?;
     write(&res_dir, "policy_paper.json", &paper_policy)?;
     write(&res_dir, "paper.json", &config_json(&biped_core::SimConfig::default())?)?;
 

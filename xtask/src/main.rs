@@ -20,7 +20,7 @@ fn main() -> ExitCode {
         "wasm" => wasm::run(rest),
         "readme" => readme::run(rest),
         "help" | "--help" | "-h" => {
-            println!("usage: cargo xtask <fmu|wasm|readme> [options]\n  fmu     build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm    build dist/web (package + demo)\n  readme  write README.md's parameter table from biped_core::spec");
+            println!("usage: cargo xtask <fmu|wasm|readme> [options]\n  fmu     build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm    build dist/web (package + demo)\n  readme  write README.md's parameter table from biped_core::sim::spec");
             Ok(())
         }
         other => Err(format!("unknown task `{other}` (try `cargo xtask help`)")),

@@ -6,8 +6,8 @@
 //! (both installed by `scripts/setup.sh`; Debian's binaryen package is not used).
 
 use crate::command;
-use biped_core::experiments::{check_policy, default_policy};
-use biped_core::golden::GOLDEN_DIGEST;
+use biped_core::sim::golden::GOLDEN_DIGEST;
+use biped_core::study::experiments::{check_policy, default_policy};
 use biped_core::SimConfig;
 use std::fs;
 use std::path::{Path, PathBuf};

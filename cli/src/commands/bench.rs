@@ -5,7 +5,7 @@ use crate::error::CliError;
 use crate::grid_args::MapGridArgs;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
-use biped_core::analysis::{stability_map_gain, MapGain};
+use biped_core::study::analysis::{stability_map_gain, MapGain};
 use biped_core::{ControllerMode, SimEvent, Simulation};
 use clap::Args;
 use serde::Serialize;

@@ -7,7 +7,7 @@ use crate::grid_args::{check_list, GainGrid, GainGridArgs};
 use crate::output::{emit, ensure_dir, Global};
 use crate::progress;
 use crate::table::{num, TextTable};
-use biped_core::analysis::{calibration_candidate, par_map, CalibrationCandidate};
+use biped_core::study::analysis::{calibration_candidate, par_map, CalibrationCandidate};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -57,7 +57,7 @@ impl Rule {
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "\
 The search: for every (c, M_h, kp, kd) of the grid at φ_d = --phi-d (default 0.5), find the
-stable limit cycle (biped_core::analysis::calibration_candidate), run PD-only step-downs of the
+stable limit cycle (biped_core::study::analysis::calibration_candidate), run PD-only step-downs of the
 paper's heights 12, 16, ..., 40 mm and bisect the tolerance to 0.5 mm. A candidate meets the
 paper's fact when PD alone survives 12 mm and fails every height of 16-40 mm. Candidates are
 evaluated in parallel (--threads); the results do not depend on the thread count.

@@ -5,7 +5,7 @@
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::paper::reproduction::mm;
-use biped_core::experiments::derive_seed;
+use biped_core::study::experiments::derive_seed;
 use biped_core::study::{evaluate, experiment, recommend, study_variants, VariantResult};
 use biped_core::SimConfig;
 use clap::Args;

@@ -7,7 +7,7 @@ use crate::error::CliError;
 use crate::figures::{fig4, fig5, learning};
 use crate::output::{ensure_dir, write_file, Global};
 use crate::paper::reproduction::{explore_off, mm, reproduce, Claim, Column, ReproduceOptions, Reproduction};
-use biped_core::analysis::{grid, PAPER_HEIGHTS};
+use biped_core::study::analysis::{grid, PAPER_HEIGHTS};
 use clap::Args;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -135,7 +135,7 @@ fn write_column(dir: &Path, prefix: &str, col: &Column, o: &ReproduceOptions) ->
         &col.random_baseline,
         explore_off(o.trials_random, 130, 150),
     )?);
-    let sc = biped_core::experiments::Scenario::default();
+    let sc = biped_core::study::experiments::Scenario::default();
     let drops: Vec<f64> = (0..sc.heights.len()).map(|i| sc.first + sc.interval * i as f64).collect();
     files.extend(learning::write_scenario(dir, prefix, &col.scenario, &col.scenario_pd, &drops)?);
     files.extend(learning::write_policy(
@@ -231,7 +231,7 @@ fn column_section(s: &mut String, prefix: &str, col: &Column, o: &ReproduceOptio
         100.0 * rr.fell_over(off9, n9)
     );
     let sc = &col.scenario;
-    let fate = |r: &biped_core::experiments::ScenarioResult| {
+    let fate = |r: &biped_core::study::experiments::ScenarioResult| {
         r.fall.map_or(" and walked to the end".into(), |(t, k)| {
             format!(" and fell ({}) at t = {t:.2} s", failure_kind(k))
         })
@@ -363,7 +363,7 @@ pub fn report_markdown(r: &Reproduction, compute: f64, total: f64) -> String {
     );
     let _ = writeln!(s, "| step-down | back on the limit cycle (faithful) | failure | recommended walker | failure |\n|---|---|---|---|---|");
     for (i, h) in PAPER_HEIGHTS.iter().enumerate() {
-        let kind = |k: Option<biped_core::walker::FailureKind>| k.map_or("–", failure_kind);
+        let kind = |k: Option<biped_core::physics::walker::FailureKind>| k.map_or("–", failure_kind);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} |",
@@ -497,7 +497,7 @@ fn study_reading(r: &Reproduction) -> String {
 /// The bullet on pulses after step-downs PD alone overcomes: where each column's policy pulses,
 /// and where any policy over its state must ([`biped_core::study::PulseBound`]).
 fn pulses_after_absorbed(r: &Reproduction) -> String {
-    use biped_core::study::millimetre_list;
+    use crate::describe::millimetre_list;
     let column = |c: &Column| {
         let (b, p) = (&c.pulse_bound, &c.pulses);
         let verdict = if p.pulses_only_where_forced() {

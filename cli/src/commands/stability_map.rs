@@ -7,8 +7,8 @@ use crate::grid_args::{GainGrid, MapGridArgs};
 use crate::output::{emit, path_strings, Global};
 use crate::progress;
 use crate::table::TextTable;
-use biped_core::analysis::{stability_map, MapMethod, StabilityPoint};
 use biped_core::gait::finder::{find_gait, GaitFinder};
+use biped_core::study::analysis::{stability_map, MapMethod, StabilityPoint};
 use biped_core::PdParams;
 use biped_core::{SimOptions, WalkerParams};
 use clap::Args;
@@ -22,7 +22,7 @@ pub const DEFAULT_STEPS: (usize, usize) = (40, 40);
 /// Flags of `biped stability-map`.
 #[derive(Debug, Clone, Args)]
 #[command(after_help = "\
-The map is computed by continuation from converged neighbours (biped_core::analysis::
+The map is computed by continuation from converged neighbours (biped_core::study::analysis::
 stability_map): each point starts a short damped Newton solve from a neighbouring point's gait,
 falling back to the fixed guesses (settle 30 steps from each of gait::GUESSES, Newton-solve the
 period-1 cycle) where that finds no stable gait; then points are retried from every converged

@@ -6,7 +6,7 @@ use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
-use biped_core::analysis::{par_map, PdWalker, SurvivalRule, PAPER_HEIGHTS};
+use biped_core::study::analysis::{par_map, PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use biped_core::SimConfig;
 use clap::Args;
 use serde::Serialize;

@@ -5,9 +5,9 @@ use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
-use biped_core::experiments::policy_trial;
-use biped_core::sarsa::QTable;
-use biped_core::trial::StepRecord;
+use biped_core::control::sarsa::QTable;
+use biped_core::control::trial::StepRecord;
+use biped_core::study::experiments::policy_trial;
 use biped_core::SimulationError;
 use clap::Args;
 use serde::Serialize;
@@ -90,9 +90,9 @@ pub fn run(args: &TrialArgs, global: &Global) -> Result<(), CliError> {
         e => CliError::Runtime(e.to_string()),
     })?;
     let end = match summary.end() {
-        biped_core::trial::TrialEnd::Fell => "fell",
-        biped_core::trial::TrialEnd::Converged => "converged",
-        biped_core::trial::TrialEnd::Truncated => "truncated",
+        biped_core::control::trial::TrialEnd::Fell => "fell",
+        biped_core::control::trial::TrialEnd::Converged => "converged",
+        biped_core::control::trial::TrialEnd::Truncated => "truncated",
     };
     let report = TrialReport {
         step_down_m: args.step_down,

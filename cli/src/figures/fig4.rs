@@ -8,7 +8,7 @@ use super::plot_error;
 use crate::csv::CsvTable;
 use crate::error::CliError;
 use crate::plot::{Figure, HeatMap};
-use biped_core::analysis::StabilityPoint;
+use biped_core::study::analysis::StabilityPoint;
 use std::path::Path;
 
 /// The map as CSV (one row per grid point, in grid order).

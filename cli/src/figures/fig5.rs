@@ -13,9 +13,9 @@ use super::plot_error;
 use crate::csv::CsvTable;
 use crate::error::CliError;
 use crate::plot::{Colour, Figure, LegendPosition, LinePlot, LineStyle, Marker};
-use biped_core::dynamics::Joint;
 use biped_core::gait::{sample_cycle, step_map, CycleSample, LimitCycle};
-use biped_core::walker::HeelStrike;
+use biped_core::physics::dynamics::Joint;
+use biped_core::physics::walker::HeelStrike;
 use biped_core::SimConfig;
 use std::path::{Path, PathBuf};
 

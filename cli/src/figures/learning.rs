@@ -6,9 +6,9 @@ use crate::csv::{Cell, CsvTable};
 use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::plot::{Colour, Figure, LinePlot, LineStyle, Marker};
-use biped_core::experiments::{LearningCurve, ScenarioResult};
-use biped_core::learning::LearningParams;
-use biped_core::sarsa::QTable;
+use biped_core::control::learning::LearningParams;
+use biped_core::control::sarsa::QTable;
+use biped_core::study::experiments::{LearningCurve, ScenarioResult};
 use biped_core::study::VariantResult;
 use std::path::{Path, PathBuf};
 

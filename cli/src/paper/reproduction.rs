@@ -2,22 +2,23 @@
 //! the test scenario, the "40 mm question" variants, and the claim-by-claim comparison.
 //! The CLI renders the result as figures, `REPORT.md` and `summary.json`.
 
-use biped_core::analysis::{
+use biped_core::control::sarsa::QTable;
+use biped_core::control::trial::TrialStart;
+use biped_core::gait::{sample_cycle, CycleSample, LimitCycle};
+use biped_core::sim::presets::Preset;
+use biped_core::sim::presets::Semantics;
+use biped_core::sim::simulation::{nominal_cycle, SimConfig, SimulationError};
+use biped_core::study::analysis::{
     grid, stability_map, stability_map_gain, MapGain, MapMethod, PdWalker, StabilityPoint, SurvivalRule, PAPER_HEIGHTS,
 };
-use biped_core::experiments::{
+use biped_core::study::experiments::{
     check_policy, feedback_rule_policy, millimetre_heights, run_scenario, LearningCurve, LearningExperiment,
     PolicyCheck, Scenario, ScenarioResult,
 };
-use biped_core::gait::{sample_cycle, CycleSample, LimitCycle};
-use biped_core::presets::Preset;
-use biped_core::sarsa::QTable;
-use biped_core::simulation::{nominal_cycle, SimConfig, SimulationError};
 use biped_core::study::{
-    evaluate, keeps_promises, pulse_bound, recommend, variant, Protocol, PulseBound, PulseCheck, Semantics,
-    StudyVariant, VariantResult,
+    evaluate, keeps_promises, pulse_bound, recommend, variant, Protocol, PulseBound, PulseCheck, StudyVariant,
+    VariantResult,
 };
-use biped_core::trial::TrialStart;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -172,7 +173,7 @@ pub struct Reproduction {
     pub timings: Vec<PhaseTime>,
 }
 
-pub use biped_core::experiments::explore_off;
+pub use biped_core::study::experiments::explore_off;
 
 /// A hand feedback rule tried on both promises.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -255,7 +256,7 @@ fn column(
             (s.q, s.experiment, check, why, Some((s.bound, s.pulses)))
         }
         None => {
-            let (q, i, check) = biped_core::experiments::select_best_policy(config, &random)?;
+            let (q, i, check) = biped_core::study::experiments::select_best_policy(config, &random)?;
             let why = match selection {
                 Selection::MostRobust => "the most robust on the paper's heights".to_string(),
                 Selection::Shipped => {
@@ -423,7 +424,7 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
 pub use crate::describe::mm;
 
 /// The failure kind's one name (`fell_forward`, …).
-fn kind_name(kind: biped_core::walker::FailureKind) -> &'static str {
+fn kind_name(kind: biped_core::physics::walker::FailureKind) -> &'static str {
     kind.name()
 }
 

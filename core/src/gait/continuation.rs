@@ -10,7 +10,7 @@
 //! arclength condition, so folds (where p turns back) are passed.
 
 use super::{iterate_map, multipliers, step_map, CycleSolver, GaitError, SectionState};
-use crate::params::{PdParams, SimOptions, WalkerParams};
+use crate::physics::params::{PdParams, SimOptions, WalkerParams};
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -484,7 +484,7 @@ fn follow(
                 }
                 h = (h * 1.3).min(h_max);
             }
-            Err(GaitError::Sim(crate::walker::SimError::Param(e))) => {
+            Err(GaitError::Sim(crate::physics::walker::SimError::Param(e))) => {
                 // The branch runs into the edge of the valid parameters (e.g. a hip mass < 0):
                 // shorten the step to end close to it.
                 h *= 0.5;

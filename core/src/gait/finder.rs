@@ -15,94 +15,13 @@
 //! Every start ends in a damped Newton solve ([`super::newton`]). When none reaches a gait, the
 //! error lists what each start did.
 
+pub use super::error::{describe_starts, StartKind, StartOutcome, StartReport};
 use super::{limit_cycle, newton, step_map, CycleSolver, GaitError, LimitCycle, SectionState};
 use super::{DEFAULT_GUESS, GUESSES};
-use crate::dynamics::{Joint, Model};
-use crate::impact::impact_momentum_balance;
-use crate::params::{PdParams, SimOptions, WalkerParams};
+use crate::physics::dynamics::{Joint, Model};
+use crate::physics::impact::impact_momentum_balance;
+use crate::physics::params::{PdParams, SimOptions, WalkerParams};
 use serde::{Deserialize, Serialize};
-
-/// Which kind of start led to a gait (or failed).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StartKind {
-    /// The caller's guess.
-    Given,
-    /// The calibrated default gait, rates scaled by √(g/L).
-    Calibrated,
-    /// The passive small-slope approximation.
-    SmallSlope,
-    /// A state of the spread, simulated until the gait settled.
-    Settled,
-    /// Continuation from the default parameters.
-    Continuation,
-}
-
-impl StartKind {
-    /// A short human description.
-    pub fn describe(self) -> &'static str {
-        match self {
-            Self::Given => "the given guess",
-            Self::Calibrated => "the calibrated gait",
-            Self::SmallSlope => "the small-slope approximation",
-            Self::Settled => "a settled walk",
-            Self::Continuation => "continuation from the defaults",
-        }
-    }
-}
-
-/// What one start did.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct StartReport {
-    /// The kind of start.
-    pub kind: StartKind,
-    /// The start's section state (q1 rad, q1' rad/s, q2' rad/s) before settling.
-    pub guess: SectionState,
-    /// What became of it.
-    pub outcome: StartOutcome,
-}
-
-/// The end of one start.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StartOutcome {
-    /// A stable gait; its largest Floquet modulus.
-    Stable(f64),
-    /// An unstable gait; its largest Floquet modulus.
-    Unstable(f64),
-    /// No gait: why (the walker fell, Newton did not converge, ...).
-    Failed(String),
-    /// Not tried: why (e.g. the small-slope approximation needs a passive walker on a slope).
-    Skipped(String),
-}
-
-/// One line per start, for an error message.
-pub fn describe_starts(starts: &[StartReport]) -> String {
-    let mut out = String::new();
-    for s in starts {
-        let what = match &s.outcome {
-            StartOutcome::Stable(m) => format!("stable gait, |λ|max {m:.3}"),
-            StartOutcome::Unstable(m) => format!("unstable gait, |λ|max {m:.3}"),
-            StartOutcome::Failed(e) => e.clone(),
-            StartOutcome::Skipped(e) => format!("skipped: {e}"),
-        };
-        if !out.is_empty() {
-            out.push_str("; ");
-        }
-        if matches!(s.outcome, StartOutcome::Skipped(_)) {
-            out.push_str(&format!("{}: {what}", s.kind.describe()));
-            continue;
-        }
-        out.push_str(&format!(
-            "{} from ({:.4}, {:.4}, {:.4}): {what}",
-            s.kind.describe(),
-            s.guess[0],
-            s.guess[1],
-            s.guess[2]
-        ));
-    }
-    out
-}
 
 /// Settings of the gait finder.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,15 +5,19 @@
 //! map and `Simulation`'s start); [`continuation`] follows a gait through a parameter.
 
 pub mod continuation;
+mod error;
 pub mod finder;
+pub mod newton;
 
-use crate::dynamics::Joint;
-use crate::params::{PdParams, SimOptions, WalkerParams};
-use crate::terrain::Terrain;
-use crate::walker::{Event, HeelStrike, NoPulse, SimError, Walker};
-use nalgebra::{Matrix3, Vector3};
+pub use error::GaitError;
+pub use newton::{jacobian_of, multipliers, newton, newton_limited};
+
+use crate::physics::dynamics::Joint;
+use crate::physics::params::{PdParams, SimOptions, WalkerParams};
+use crate::physics::terrain::Terrain;
+use crate::physics::walker::{Event, HeelStrike, NoPulse, SimError, Walker};
+use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 /// State on the Poincaré section just after a heel strike: (q1, q1', q2'), with q2 = −q1.
 pub type SectionState = [f64; 3];
@@ -37,7 +41,7 @@ pub const GUESSES: [SectionState; 8] = [
 /// The fixed-guess search of earlier versions: the first stable period-1 cycle reached from
 /// [`GUESSES`] (walking `solver.settle_steps` from each before the Newton solve); else the first
 /// cycle found, stable or not. Kept because the calibration search and the reference Fig. 4 map
-/// ([`crate::analysis::MapMethod::FixedGuesses`]) are defined by it; new code should call
+/// (the study's fixed-guess map) are defined by it; new code should call
 /// [`finder::find_gait`], which tries these guesses and more.
 pub fn find_cycle(
     params: &WalkerParams,
@@ -58,27 +62,6 @@ pub fn find_cycle(
         }
     }
     first.unwrap_or(Err(GaitError::NoConvergence(f64::NAN)))
-}
-
-/// Why no limit cycle was found.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum GaitError {
-    /// The simulation was refused (bad parameters).
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// The walker fell while settling or during the Newton iteration.
-    #[error("the walker falls from the initial guess: {0}")]
-    Falls(String),
-    /// Newton's method did not converge.
-    #[error("Newton iteration did not converge (residual {0:e})")]
-    NoConvergence(f64),
-    /// A gait followed through a parameter was lost on the way (a fold, a fall, an edge of the
-    /// walking region).
-    #[error("{0}")]
-    Lost(String),
-    /// No start of the gait finder reached a period-1 gait; what each start did.
-    #[error("no period-1 walking gait found: {}", finder::describe_starts(.0))]
-    NoGait(Vec<finder::StartReport>),
 }
 
 /// A period-1 walking cycle and its figures.
@@ -214,104 +197,6 @@ pub fn analyse(
     })
 }
 
-/// Damped (trust-region) Newton solve of `map(x) = x`; returns the fixed point and |map(x) − x|.
-///
-/// A step longer than the trust radius is shortened to it, and a step that makes the residual
-/// grow or the walker fall is retried with a radius a quarter of its length: far from the gait a
-/// full Newton step leaves the walking region, near it the full step is taken (quadratic
-/// convergence). The radius starts at 0.1 (rad, rad/s) and doubles after a shortened step that
-/// was accepted, up to 1.
-pub fn newton(
-    map: &dyn Fn(&SectionState) -> Result<SectionState, GaitError>,
-    guess: SectionState,
-    solver: &CycleSolver,
-) -> Result<(SectionState, f64), GaitError> {
-    newton_limited(map, guess, solver, 40)
-}
-
-/// [`newton`] with at most `iterations` Newton steps (a cheap try from a neighbour's gait).
-pub fn newton_limited(
-    map: &dyn Fn(&SectionState) -> Result<SectionState, GaitError>,
-    guess: SectionState,
-    solver: &CycleSolver,
-    iterations: u32,
-) -> Result<(SectionState, f64), GaitError> {
-    let mut x = guess;
-    let px = map(&x)?;
-    let mut f = Vector3::new(px[0] - x[0], px[1] - x[1], px[2] - x[2]);
-    let mut residual = f.norm();
-    let mut radius: f64 = 0.1;
-    // Below this the residual is at the integrator's round-off: accept rather than fight noise.
-    let floor = solver.tolerance * 100.0;
-    for _ in 0..iterations {
-        if residual < solver.tolerance || !residual.is_finite() {
-            break;
-        }
-        let jac = jacobian_of(map, &x, solver.perturbation)? - Matrix3::identity();
-        let Some(dx) = jac.lu().solve(&(-f)) else {
-            return Err(GaitError::NoConvergence(residual));
-        };
-        let norm = dx.norm();
-        if !norm.is_finite() {
-            return Err(GaitError::NoConvergence(residual));
-        }
-        let mut accepted = false;
-        let mut last_err = None;
-        for _ in 0..10 {
-            let scale = (radius / norm).min(1.0);
-            let xt = [x[0] + scale * dx[0], x[1] + scale * dx[1], x[2] + scale * dx[2]];
-            match map(&xt) {
-                Ok(pxt) => {
-                    let ft = Vector3::new(pxt[0] - xt[0], pxt[1] - xt[1], pxt[2] - xt[2]);
-                    let rt = ft.norm();
-                    if rt < residual || rt < floor {
-                        x = xt;
-                        f = ft;
-                        residual = rt;
-                        if scale < 1.0 {
-                            radius = (2.0 * radius).min(1.0);
-                        }
-                        accepted = true;
-                        break;
-                    }
-                }
-                Err(e @ GaitError::Falls(_)) => last_err = Some(e),
-                Err(_) => {}
-            }
-            radius = 0.25 * scale * norm;
-        }
-        if !accepted {
-            // A fall says more than a residual that would not shrink.
-            return Err(last_err.unwrap_or(GaitError::NoConvergence(residual)));
-        }
-    }
-    if residual.is_nan() || residual >= floor {
-        return Err(GaitError::NoConvergence(residual));
-    }
-    Ok((x, residual))
-}
-
-/// Jacobian of `map` at `x` by central differences of half-width `delta`.
-pub fn jacobian_of(
-    map: &dyn Fn(&SectionState) -> Result<SectionState, GaitError>,
-    x: &SectionState,
-    delta: f64,
-) -> Result<Matrix3<f64>, GaitError> {
-    let mut jac = Matrix3::zeros();
-    for j in 0..3 {
-        let mut xp = *x;
-        let mut xm = *x;
-        xp[j] += delta;
-        xm[j] -= delta;
-        let fp = map(&xp)?;
-        let fm = map(&xm)?;
-        for i in 0..3 {
-            jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * delta);
-        }
-    }
-    Ok(jac)
-}
-
 /// The map applied `k` times (the return map of a period-`k` gait).
 pub fn iterate_map(
     params: &WalkerParams,
@@ -325,19 +210,6 @@ pub fn iterate_map(
         y = step_map(params, pd, options, &y)?.0;
     }
     Ok(y)
-}
-
-/// Floquet multipliers of a Jacobian as (re, im), largest modulus first, and their moduli.
-pub fn multipliers(jac: &Matrix3<f64>) -> (Vec<(f64, f64)>, Vec<f64>) {
-    let eig = jac.complex_eigenvalues();
-    let mut floquet: Vec<(f64, f64)> = eig.iter().map(|c| (c.re, c.im)).collect();
-    floquet.sort_by(|a, b| modulus(*b).total_cmp(&modulus(*a)));
-    let moduli = floquet.iter().map(|c| modulus(*c)).collect();
-    (floquet, moduli)
-}
-
-fn modulus(c: (f64, f64)) -> f64 {
-    libm::hypot(c.0, c.1)
 }
 
 /// Jacobian of the Poincaré map by central differences.

@@ -166,7 +166,7 @@ mod tests {
     #[test]
     fn a_changed_default_changes_the_model_description() {
         let d = default_config();
-        let changed = biped_core::spec::with_value(&d, "options.rtol", 1e-8).unwrap();
+        let changed = biped_core::sim::spec::with_value(&d, "options.rtol", 1e-8).unwrap();
         let rtol = |xml: &str| {
             let at = xml.find("<Float64 name=\"rtol\"").expect("rtol");
             xml[at..].lines().next().unwrap_or_default().to_string()

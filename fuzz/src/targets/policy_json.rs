@@ -4,8 +4,8 @@
 
 use crate::mutate::{self, Rng};
 use crate::{Target, Verdict};
-use biped_core::experiments::feedback_rule_policy;
-use biped_core::sarsa::{QTable, SarsaAgent};
+use biped_core::control::sarsa::{QTable, SarsaAgent};
+use biped_core::study::experiments::feedback_rule_policy;
 use biped_core::{SimConfig, Simulation};
 
 /// The target (one simulation to load policies into).

@@ -5,7 +5,7 @@
 
 use crate::mutate::{self, Rng};
 use crate::{Target, Verdict};
-use biped_core::simulation::ControllerMode;
+use biped_core::sim::simulation::ControllerMode;
 use biped_core::{SimConfig, Simulation, Snapshot};
 
 /// The target.

@@ -4,7 +4,7 @@
 //! the new contact point) and the momentum balance (angular momentum of the walker about the new
 //! contact point and of the trailing leg about the hip are conserved).
 
-use crate::dynamics::{Joint, Model, Vec2};
+use crate::physics::dynamics::{Joint, Model, Vec2};
 use libm::{cos, sin};
 use nalgebra::{Matrix2, Matrix4, Matrix4x2, Vector2, Vector4};
 

@@ -17,11 +17,11 @@ pub use state::*;
 pub use stepping::SwingOde;
 use stepping::SwingOde as Ode;
 
-use crate::dynamics::{Joint, Model, Vec2};
-use crate::impact::impact_momentum_balance;
-use crate::integrator::{find_root, Dop853, StepOutcome, System, Tolerances};
-use crate::params::{ParamError, PdParams, SimOptions, WalkerParams};
-use crate::terrain::{StepDown, Terrain};
+use crate::physics::dynamics::{Joint, Model, Vec2};
+use crate::physics::impact::impact_momentum_balance;
+use crate::physics::integrator::{find_root, Dop853, StepOutcome, System, Tolerances};
+use crate::physics::params::{ParamError, PdParams, SimOptions, WalkerParams};
+use crate::physics::terrain::{StepDown, Terrain};
 use libm::sin;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -66,12 +66,12 @@ impl Walker {
         joint: Joint,
         time: f64,
     ) -> Result<Self, SimError> {
-        crate::params::check("time", time, true, "must be finite")?;
+        crate::physics::params::check("time", time, true, "must be finite")?;
         let model = Model::new(params)?;
         pd.validate()?;
         options.validate()?;
         for (name, v) in [("q1", joint.q1), ("q2", joint.q2), ("q1d", joint.q1d), ("q2d", joint.q2d)] {
-            crate::params::check(name, v, v.abs() < 100.0, "initial state must be finite and |value| < 100")?;
+            crate::physics::params::check(name, v, v.abs() < 100.0, "initial state must be finite and |value| < 100")?;
         }
         let x0 = -params.foot_radius * joint.q1;
         let state = WalkerState {
@@ -189,7 +189,12 @@ impl Walker {
 
     /// Sets the external set-point offset, rad (takes effect now).
     pub fn set_external_offset(&mut self, offset: f64) -> Result<(), ParamError> {
-        crate::params::check("external_offset", offset, offset.abs() <= 3.0, "must be finite with |offset| <= 3 rad")?;
+        crate::physics::params::check(
+            "external_offset",
+            offset,
+            offset.abs() <= 3.0,
+            "must be finite with |offset| <= 3 rad",
+        )?;
         if offset != self.state.external_offset {
             self.state.external_offset = offset;
             self.restart_stepper();
@@ -202,10 +207,15 @@ impl Walker {
     pub fn set_pulse(&mut self, pulse: Option<Pulse>) -> Result<(), ParamError> {
         if let Some(p) = pulse {
             let amp = p.amplitude;
-            crate::params::check("pulse.amplitude", amp, amp.abs() <= 3.0, "must be finite with |phi_act| <= 3 rad")?;
+            crate::physics::params::check(
+                "pulse.amplitude",
+                amp,
+                amp.abs() <= 3.0,
+                "must be finite with |phi_act| <= 3 rad",
+            )?;
             // `until` may be +inf (the pulse lasts the whole step), never NaN.
             let until = if p.until.is_nan() { f64::NAN } else { 0.0 };
-            crate::params::check("pulse.until", until, true, "must be a time in s or +inf")?;
+            crate::physics::params::check("pulse.until", until, true, "must be a time in s or +inf")?;
         }
         if pulse != self.state.pulse {
             self.state.pulse = pulse;
@@ -216,7 +226,12 @@ impl Walker {
 
     /// Lowers the floor under the next landing foot by `height`, m (applied at the next heel strike).
     pub fn schedule_step_down(&mut self, height: f64) -> Result<(), ParamError> {
-        crate::params::check("step_down_height", height, (0.0..=0.5).contains(&height), "must be in [0, 0.5] m")?;
+        crate::physics::params::check(
+            "step_down_height",
+            height,
+            (0.0..=0.5).contains(&height),
+            "must be in [0, 0.5] m",
+        )?;
         self.state.pending_drop = height;
         self.restart_stepper();
         Ok(())

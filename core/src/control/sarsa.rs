@@ -54,11 +54,11 @@
 //! rounded, so `from_json(to_json(x))` is bit-exact. (Without that feature some 17-digit
 //! numbers come back one ulp off.) [`QTable::from_json`] and [`SarsaAgent::from_json`] check the
 //! `format` tag and `version` first, so a file of another format or version is reported as such
-//! ([`SarsaError::Envelope`], see [`crate::envelope`]) rather than as a structure
+//! ([`SarsaError::Envelope`], see [`crate::util::envelope`]) rather than as a structure
 //! error; malformed JSON, duplicate or unknown fields and wrong types are [`SarsaError::Json`].
 
-use crate::draw::{uniform01, uniform_index};
-use crate::envelope::EnvelopeError;
+use crate::util::draw::{uniform01, uniform_index};
+use crate::util::envelope::EnvelopeError;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{de, ser, Deserialize, Deserializer, Serialize, Serializer};
@@ -408,7 +408,7 @@ impl TryFrom<QTableFile> for QTable {
     type Error = SarsaError;
 
     fn try_from(file: QTableFile) -> Result<Self, SarsaError> {
-        crate::envelope::check_tags(&file.format, file.version, Q_TABLE_FORMAT, Q_TABLE_VERSION)
+        crate::util::envelope::check_tags(&file.format, file.version, Q_TABLE_FORMAT, Q_TABLE_VERSION)
             .map_err(SarsaError::Envelope)?;
         let (n_states, n_actions) = (file.n_states, file.n_actions);
         let len = table_len(n_states, n_actions)?;
@@ -458,9 +458,9 @@ impl<'de> Deserialize<'de> for QTable {
     }
 }
 
-/// Checks the versioned envelope of `text` (see [`crate::envelope`]).
+/// Checks the versioned envelope of `text` (see [`crate::util::envelope`]).
 fn check_header(text: &str, format: &'static str, version: u32) -> Result<(), SarsaError> {
-    crate::envelope::check(text, format, version).map_err(|e| match e {
+    crate::util::envelope::check(text, format, version).map_err(|e| match e {
         EnvelopeError::Json(e) => SarsaError::Json(e),
         e => SarsaError::Envelope(e),
     })
@@ -723,7 +723,7 @@ impl TryFrom<AgentFile> for SarsaAgent {
     type Error = SarsaError;
 
     fn try_from(file: AgentFile) -> Result<Self, SarsaError> {
-        crate::envelope::check_tags(&file.format, file.version, AGENT_FORMAT, AGENT_VERSION)
+        crate::util::envelope::check_tags(&file.format, file.version, AGENT_FORMAT, AGENT_VERSION)
             .map_err(SarsaError::Envelope)?;
         file.params.validate()?;
         if file.traces.len() != file.q.values.len() {

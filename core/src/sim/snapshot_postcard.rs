@@ -2,7 +2,7 @@
 //! `Simulation.snapshot()` bytes, decoded here so that the native fuzz target and the wasm
 //! binding run the same checks.
 
-use crate::simulation::{SimulationError, Snapshot, SNAPSHOT_FORMAT, SNAPSHOT_VERSION};
+use crate::sim::simulation::{SimulationError, Snapshot, SNAPSHOT_FORMAT, SNAPSHOT_VERSION};
 
 impl Snapshot {
     /// The snapshot as postcard bytes (the format tag and version come first).
@@ -16,7 +16,8 @@ impl Snapshot {
     pub fn from_postcard(bytes: &[u8]) -> Result<Self, SimulationError> {
         let foreign = |m: &dyn std::fmt::Display| SimulationError::Snapshot(format!("not a biped-rl snapshot: {m}"));
         let ((format, version), _) = postcard::take_from_bytes::<(String, u32)>(bytes).map_err(|e| foreign(&e))?;
-        crate::envelope::check_tags(&format, version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION).map_err(|e| foreign(&e))?;
+        crate::util::envelope::check_tags(&format, version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION)
+            .map_err(|e| foreign(&e))?;
         let (snapshot, rest) = postcard::take_from_bytes::<Snapshot>(bytes)
             .map_err(|e| SimulationError::Snapshot(format!("corrupt snapshot: {e}")))?;
         if !rest.is_empty() {

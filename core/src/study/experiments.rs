@@ -5,13 +5,14 @@
 //! Experiments run in parallel (rayon, via `analysis::par_map`); every experiment draws from its
 //! own seeded generators, so the results are bit-identical for any number of threads.
 
-use crate::analysis::{par_map, PdWalker, SurvivalRule, PAPER_HEIGHTS};
+use crate::control::learning::{AgentMode, LearningController};
+use crate::control::runner::{TrialContext, TrialRunner};
+use crate::control::sarsa::QTable;
+use crate::control::trial::{StepRecord, TrialSummary};
 use crate::gait::LimitCycle;
-use crate::learning::{AgentMode, LearningController};
-use crate::sarsa::QTable;
-use crate::simulation::{nominal_cycle, ControllerMode, SimConfig, SimEvent, Simulation, SimulationError};
-use crate::trial::{StepRecord, TrialContext, TrialRunner, TrialSummary};
-use crate::walker::FailureKind;
+use crate::physics::walker::FailureKind;
+use crate::sim::simulation::{nominal_cycle, ControllerMode, SimConfig, SimEvent, Simulation, SimulationError};
+use crate::study::analysis::{par_map, PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -299,7 +300,7 @@ pub fn policy_trial(
     q: Option<&QTable>,
     drop: f64,
 ) -> Result<(TrialSummary, Vec<StepRecord>), SimulationError> {
-    crate::params::check("step_down", drop, (0.0..=0.5).contains(&drop), "must be in [0, 0.5] m")?;
+    crate::physics::params::check("step_down", drop, (0.0..=0.5).contains(&drop), "must be in [0, 0.5] m")?;
     let nominal = nominal_cycle(config)?;
     let mode = if q.is_some() { AgentMode::Greedy } else { AgentMode::Off };
     let mut controller = LearningController::new(config.learning, nominal.omega_st, mode, config.seed)?;

@@ -1,6 +1,6 @@
 //! Floor profile: a flat floor with step-downs (edges where the floor drops).
 
-use crate::params::{check, ParamError};
+use crate::physics::params::{check, ParamError};
 use serde::{Deserialize, Serialize};
 
 /// One step-down: beyond `position` the floor is `height` lower.

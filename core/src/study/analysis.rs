@@ -1,11 +1,12 @@
 //! The paper's analyses of the PD controller: the stable (kp, kd) region (Fig. 4), step-down
 //! tolerance, and the calibration search for the open parameters.
 
+use crate::control::learning::{AgentMode, LearningController, LearningParams};
+use crate::control::runner::TrialContext;
+use crate::control::trial::{TrialSetup, TrialSummary};
 use crate::gait::{analyse, find_cycle, newton_limited, step_map, CycleSolver, LimitCycle, SectionState};
-use crate::learning::{AgentMode, LearningController, LearningParams};
-use crate::params::{PdParams, SimOptions, WalkerParams};
-use crate::trial::{TrialContext, TrialSetup, TrialSummary};
-use crate::walker::FailureKind;
+use crate::physics::params::{PdParams, SimOptions, WalkerParams};
+use crate::physics::walker::FailureKind;
 use serde::{Deserialize, Serialize};
 
 /// The paper's set of step-down heights, m.
@@ -27,7 +28,7 @@ pub struct SurvivalRule {
 
 impl SurvivalRule {
     /// The rule of a configuration: its convergence and trial settings.
-    pub fn of(config: &crate::simulation::SimConfig) -> Self {
+    pub fn of(config: &crate::sim::simulation::SimConfig) -> Self {
         Self {
             threshold: config.learning.converge_threshold,
             steps: config.learning.converge_steps,
@@ -307,13 +308,6 @@ pub enum MapMethod {
 /// The Fig. 4 map: every (φ_d, kp, kd) of the grids, in grid order (φ_d, then kp, then kd),
 /// by `method`; `progress` is called once per point (of the first sweep, for continuation),
 /// from any thread.
-///
-/// [`MapMethod::Continuation`]: first sweep (rows of constant φ_d and kp in parallel): each point starts a short Newton solve
-/// from its kd-neighbour's gait; where that gives no stable gait, the fixed guesses of
-/// [`stability_point`] are tried as well, so no stable point of the fixed-guess map is lost.
-/// Then, until nothing changes, every point without a stable gait is tried from each converged
-/// neighbour (kp ± 1, kd ± 1) of the previous round, in parallel: the stable region grows into
-/// the part the fixed guesses cannot reach. The result does not depend on the number of threads.
 pub fn stability_map(
     walker: &WalkerParams,
     options: &SimOptions,
@@ -323,21 +317,54 @@ pub fn stability_map(
     method: MapMethod,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<StabilityPoint> {
-    if method == MapMethod::FixedGuesses {
-        let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
-        for &phi_d in phi_ds {
-            for &kp in kps {
-                for &kd in kds {
-                    points.push((phi_d, kp, kd));
-                }
+    match method {
+        MapMethod::Continuation => continuation_map(walker, options, phi_ds, kps, kds, progress),
+        MapMethod::FixedGuesses => fixed_guess_map(walker, options, phi_ds, kps, kds, progress),
+    }
+}
+
+/// The Fig. 4 map from the fixed guesses alone, point by point ([`stability_point`]), in grid
+/// order; `progress` is called once per point, from any thread.
+pub fn fixed_guess_map(
+    walker: &WalkerParams,
+    options: &SimOptions,
+    phi_ds: &[f64],
+    kps: &[f64],
+    kds: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<StabilityPoint> {
+    let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
+    for &phi_d in phi_ds {
+        for &kp in kps {
+            for &kd in kds {
+                points.push((phi_d, kp, kd));
             }
         }
-        return par_map(&points, |&(phi_d, kp, kd)| {
-            let p = stability_point(walker, options, phi_d, kp, kd);
-            progress();
-            p
-        });
     }
+    par_map(&points, |&(phi_d, kp, kd)| {
+        let p = stability_point(walker, options, phi_d, kp, kd);
+        progress();
+        p
+    })
+}
+
+/// The Fig. 4 map by continuation, in grid order; `progress` is called once per point of the
+/// first sweep, from any thread.
+///
+/// First sweep (rows of constant φ_d and kp in parallel): each point starts a short Newton solve
+/// from its kd-neighbour's gait; where that gives no stable gait, the fixed guesses of
+/// [`stability_point`] are tried as well, so no stable point of the fixed-guess map is lost.
+/// Then, until nothing changes, every point without a stable gait is tried from each converged
+/// neighbour (kp ± 1, kd ± 1) of the previous round, in parallel: the stable region grows into
+/// the part the fixed guesses cannot reach. The result does not depend on the number of threads.
+pub fn continuation_map(
+    walker: &WalkerParams,
+    options: &SimOptions,
+    phi_ds: &[f64],
+    kps: &[f64],
+    kds: &[f64],
+    progress: &(dyn Fn() + Sync),
+) -> Vec<StabilityPoint> {
     let (nk, nd) = (kps.len(), kds.len());
     let rows: Vec<(f64, f64)> = phi_ds.iter().flat_map(|&phi_d| kps.iter().map(move |&kp| (phi_d, kp))).collect();
     let swept: Vec<Vec<Cell>> = par_map(&rows, |&(phi_d, kp)| {

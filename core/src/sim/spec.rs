@@ -6,7 +6,7 @@
 //! A test below holds the table to the validation: every bound is where `validate` starts to
 //! refuse, so the table cannot drift from the rules the core enforces.
 
-use crate::simulation::SimConfig;
+use crate::sim::simulation::SimConfig;
 use serde_json::Value;
 
 /// One end of a parameter's range.

@@ -4,7 +4,7 @@
 //! vector from a foot's arc centre up to the hip is `u(q) = (sin q, cos q)`. The stance foot rolls
 //! without slip. Positions are in the slope frame: x along the floor (downhill positive), y normal.
 
-use crate::params::{ParamError, WalkerParams};
+use crate::physics::params::{ParamError, WalkerParams};
 use libm::{cos, sin};
 use serde::{Deserialize, Serialize};
 

@@ -9,9 +9,10 @@
 //! If a change to the core is meant to change results, record the new value printed by
 //! `cargo test -p biped-core --test golden -- --nocapture`.
 
-use crate::simulation::{ControllerMode, SimConfig, SimEvent, Simulation, SimulationError};
-use crate::terrain::StepDown;
-use crate::walker::FailureKind;
+use crate::physics::terrain::StepDown;
+use crate::physics::walker::FailureKind;
+use crate::sim::simulation::{ControllerMode, SimConfig, SimEvent, Simulation, SimulationError};
+use crate::util::hash::Fnv1a;
 
 /// The committed digest of [`reference_run`] (trajectory part, then learning part; hex).
 pub const GOLDEN_DIGEST: &str = "ee8986ce20f19644-8832847660768bfd";
@@ -28,54 +29,6 @@ pub const GOLDEN_WALK_SECONDS: f64 = 5.0;
 pub const GOLDEN_SAMPLE_INTERVAL: f64 = 0.01;
 /// Learning trials with exploration (ε = 0.3), then greedy trials (ε = 0).
 pub const GOLDEN_TRIALS: (u32, u32) = (15, 5);
-
-/// 64-bit FNV-1a hash (offset basis 0xcbf29ce484222325, prime 0x100000001b3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Fnv1a(u64);
-
-impl Default for Fnv1a {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl Fnv1a {
-    /// A fresh hash.
-    pub const fn new() -> Self {
-        Self(0xcbf2_9ce4_8422_2325)
-    }
-    /// A fresh hash from another offset basis (for a second, independent 64-bit hash).
-    pub const fn with_basis(basis: u64) -> Self {
-        Self(basis)
-    }
-    /// Hashes bytes.
-    pub fn bytes(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.0 ^= u64::from(*b);
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    /// Hashes an integer (little-endian bytes).
-    pub fn u64(&mut self, v: u64) {
-        self.bytes(&v.to_le_bytes());
-    }
-    /// Hashes a float by its bits (`-0.0` and `0.0` differ, every NaN payload counts).
-    pub fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits());
-    }
-    /// The hash value.
-    pub fn finish(&self) -> u64 {
-        self.0
-    }
-}
-
-/// 64-bit FNV-1a of `bytes` from offset basis `basis` (the one hash of the project: digests,
-/// the FMU's GUID and its state checksum).
-pub fn fnv1a64(basis: u64, bytes: &[u8]) -> u64 {
-    let mut h = Fnv1a::with_basis(basis);
-    h.bytes(bytes);
-    h.finish()
-}
 
 /// What [`reference_run`] computed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -218,20 +171,4 @@ pub fn nominal_walk(sim: &mut Simulation, seconds: f64, frame: f64) -> Result<u3
         strikes += events.iter().filter(|e| matches!(e, SimEvent::HeelStrike { .. })).count() as u32;
     }
     Ok(strikes)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fnv1a_matches_the_reference_vectors() {
-        let mut h = Fnv1a::new();
-        assert_eq!(h.finish(), 0xcbf2_9ce4_8422_2325);
-        h.bytes(b"a");
-        assert_eq!(h.finish(), 0xaf63_dc4c_8601_ec8c);
-        let mut h = Fnv1a::new();
-        h.bytes(b"foobar");
-        assert_eq!(h.finish(), 0x8594_4171_f739_67e8);
-    }
 }

@@ -1,15 +1,15 @@
 //! The running simulation that adapters drive (FMU, wasm, CLI): plant, PD, learning controller,
 //! trials and their statistics, with one serde snapshot of everything.
 
+use crate::control::learning::{AgentMode, LearningController, LearningParams};
+use crate::control::runner::{TrialContext, TrialRunner};
+use crate::control::sarsa::QTable;
+use crate::control::trial::{TrialEnd, TrialPlan, TrialSetup, TrialStart, TrialSummary};
 use crate::gait::finder::{describe_starts, find_gait, GaitFinder};
 use crate::gait::LimitCycle;
-use crate::learning::{AgentMode, LearningController, LearningParams};
-use crate::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
-use crate::sarsa::QTable;
-use crate::terrain::{StepDown, Terrain};
-use crate::trial::{TrialContext, TrialSetup, TrialSummary};
-use crate::trial::{TrialEnd, TrialPlan, TrialRunner, TrialStart};
-use crate::walker::{Event, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
+use crate::physics::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
+use crate::physics::terrain::{StepDown, Terrain};
+use crate::physics::walker::{Event, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -165,7 +165,7 @@ pub enum SimEvent {
         phi_act: f64,
     },
     /// The walker fell.
-    Fall(crate::walker::Failure),
+    Fall(crate::physics::walker::Failure),
     /// A trial ended (fall, convergence or step cap) and its summary was recorded.
     TrialEnded(TrialSummary),
 }
@@ -507,7 +507,7 @@ impl Simulation {
             if self.walker.fallen().is_some() {
                 // Lying fallen: only time passes.
                 let remaining = t_end - self.walker.time();
-                self.walker.advance(remaining, &mut crate::walker::NoPulse, &mut self.scratch)?;
+                self.walker.advance(remaining, &mut crate::physics::walker::NoPulse, &mut self.scratch)?;
                 break;
             }
             self.walker.advance_until_event(t_end, &mut self.controller, &mut self.scratch)?;
@@ -666,7 +666,7 @@ impl Simulation {
     pub fn restore(bytes: &[u8]) -> Result<Self, SimulationError> {
         let text = std::str::from_utf8(bytes)
             .map_err(|e| SimulationError::Snapshot(format!("not a biped-rl snapshot: {e}")))?;
-        crate::envelope::check(text, SNAPSHOT_FORMAT, SNAPSHOT_VERSION)
+        crate::util::envelope::check(text, SNAPSHOT_FORMAT, SNAPSHOT_VERSION)
             .map_err(|e| SimulationError::Snapshot(format!("not a biped-rl snapshot: {e}")))?;
         let snap: Snapshot =
             serde_json::from_slice(bytes).map_err(|e| SimulationError::Snapshot(format!("corrupt snapshot: {e}")))?;
@@ -676,7 +676,7 @@ impl Simulation {
     /// A simulation from a decoded [`Snapshot`], with the checks of [`Simulation::restore`]: the
     /// format tag and version, the configuration, the plant state and the controller.
     pub fn from_snapshot(snap: Snapshot) -> Result<Self, SimulationError> {
-        crate::envelope::check_tags(&snap.format, snap.version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION)
+        crate::util::envelope::check_tags(&snap.format, snap.version, SNAPSHOT_FORMAT, SNAPSHOT_VERSION)
             .map_err(|e| SimulationError::Snapshot(format!("not a biped-rl snapshot: {e}")))?;
         snap.config.validate()?;
         let walker = Walker::from_parts(snap.config.walker, snap.config.pd, snap.config.options, snap.walker)?;

@@ -3,10 +3,10 @@
 //! energy at every heel strike, the Q-table's values). The `endurance` example of biped-fmu
 //! runs them at full size and adds the process's memory; the tests run them shortened.
 
-use crate::analysis::PAPER_HEIGHTS;
-use crate::experiments::LearningExperiment;
-use crate::learning::LearningController;
-use crate::simulation::{nominal_cycle, SimConfig, SimEvent, Simulation, SimulationError};
+use crate::control::learning::LearningController;
+use crate::sim::simulation::{nominal_cycle, SimConfig, SimEvent, Simulation, SimulationError};
+use crate::study::analysis::PAPER_HEIGHTS;
+use crate::study::experiments::LearningExperiment;
 
 /// Figures of a walk on a flat floor.
 #[derive(Debug, Clone, PartialEq)]

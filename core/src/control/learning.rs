@@ -7,10 +7,10 @@
 //! while ω_dv ≤ 0.1, and a pending transition is closed at the next decision (its reward is the
 //! one of the step right after the action), at a failure (−100) or at convergence.
 
-use crate::params::{check, check_count, ParamError};
-use crate::sarsa::{QTable, SarsaAgent, SarsaError, SarsaParams};
-use crate::trial::{StepRecord, Trial, TrialEnd, TrialPlan, TrialSetup};
-use crate::walker::{HeelStrike, HeelStrikeHook, Pulse};
+use crate::control::sarsa::{QTable, SarsaAgent, SarsaError, SarsaParams};
+use crate::control::trial::{StepRecord, Trial, TrialEnd, TrialPlan, TrialSetup};
+use crate::physics::params::{check, check_count, ParamError};
+use crate::physics::walker::{HeelStrike, HeelStrikeHook, Pulse};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the learning controller and of its reward.
@@ -627,7 +627,7 @@ impl HeelStrikeHook for LearningController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sarsa::SarsaParams;
+    use crate::control::sarsa::SarsaParams;
 
     #[test]
     fn discretization_edges_follow_the_paper() {
@@ -658,7 +658,7 @@ mod tests {
     }
 
     fn strike(time: f64, q1d: f64) -> HeelStrike {
-        let j = crate::dynamics::Joint { q1: -0.2, q2: 0.2, q1d, q2d: 1.0 };
+        let j = crate::physics::dynamics::Joint { q1: -0.2, q2: 0.2, q1d, q2d: 1.0 };
         HeelStrike {
             time,
             step: 1,
@@ -714,7 +714,8 @@ mod tests {
     /// terminal target is the reward; walking on adds γ·c/(1 − γ) = 0.9 · 50 = 45.
     /// A learner without exploration (lowest-index ties) in a trial that starts now.
     fn deterministic_learner(params: LearningParams) -> LearningController {
-        let sarsa = SarsaParams { epsilon: 0.0, tie_break: crate::sarsa::TieBreak::LowestIndex, ..params.sarsa };
+        let sarsa =
+            SarsaParams { epsilon: 0.0, tie_break: crate::control::sarsa::TieBreak::LowestIndex, ..params.sarsa };
         let mut c = LearningController::new(LearningParams { sarsa, ..params }, 1.0, AgentMode::Learning, 7).unwrap();
         c.begin_trial(TrialPlan::single(0.0), &TrialSetup { steps_before_drop: 0, ..TrialSetup::default() }, true);
         c
