@@ -16,6 +16,7 @@
 //! ```
 
 use crate::error::CliError;
+use biped_core::util::files::{read_text, FileKind};
 use biped_core::SimConfig;
 use serde_json::Value;
 use std::path::Path;
@@ -47,8 +48,7 @@ impl Format {
 /// Reads and checks the file, returning its document (as JSON values) for [`overlay`].
 pub fn read(path: &Path) -> Result<Value, CliError> {
     let format = Format::of(path)?;
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::Usage(format!("params file `{}`: cannot read it: {e}", path.display())))?;
+    let text = read_text(path, FileKind::Params).map_err(|e| CliError::Usage(format!("params file: {e}")))?;
     parse(&text, format).map_err(|msg| CliError::Usage(format!("params file `{}`: {msg}", path.display())))
 }
 

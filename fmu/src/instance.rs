@@ -7,6 +7,7 @@ use crate::model_description::guid;
 use crate::state::{decode, encode, Header};
 use crate::variables::{by_vr, fmu_name_of_core_param, Access, Causality, Values, VarType, Variable};
 use biped_core::sim::simulation::ControllerMode;
+use biped_core::util::files::{read_text, FileKind};
 use biped_core::{Observation, SimEvent, Simulation, SimulationError};
 use fmi_sys::fmi2::{
     fmi2CallbackFunctions, fmi2Status, fmi2Status_fmi2Discard, fmi2Status_fmi2Error, fmi2Status_fmi2Warning,
@@ -271,6 +272,14 @@ impl Instance {
         if p.is_absolute() {
             return Ok(p);
         }
+        // A relative path names a file of the FMU's own resources; `..` would leave them.
+        if p.components().any(|c| matches!(c, std::path::Component::ParentDir)) {
+            return Err(error(format!(
+                "policy_file `{file}` is relative and contains `..`: a relative path names a file \
+                 under the FMU's resources/ and may not leave it (give an absolute path or a file: URI \
+                 for a file elsewhere)"
+            )));
+        }
         match &self.resources.dir {
             Some(dir) => Ok(dir.join(p)),
             None => Err(error(format!(
@@ -281,8 +290,8 @@ impl Instance {
     }
 
     fn load_policy(&self, sim: &mut Simulation, path: &Path, what: &str) -> Res {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| error(format!("cannot read {what} `{}`: {e}", path.display())))?;
+        // Bounded: a device, a FIFO or a huge file is refused before it is read (issue 23).
+        let text = read_text(path, FileKind::Policy).map_err(|e| error(format!("{what}: {e}")))?;
         sim.load_policy_json(&text).map_err(|e| error(format!("{what} `{}`: {e}", path.display())))?;
         self.logger.debug(Category::Events, || format!("loaded the policy {}", path.display()));
         Ok(())

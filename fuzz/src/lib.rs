@@ -121,7 +121,10 @@ pub fn replay(target: &mut dyn Target, dir: &std::path::Path) -> Result<usize, S
         target.seeds().into_iter().enumerate().map(|(i, s)| (format!("seed {i}"), s)).collect();
     if let Ok(entries) = std::fs::read_dir(dir) {
         for e in entries.flatten() {
-            let bytes = std::fs::read(e.path()).map_err(|err| format!("{}: {err}", e.path().display()))?;
+            // Bounded like every file the project reads: a finding is an input of a target, so
+            // the policy limit (16 MiB) bounds it, and a stray FIFO in the folder cannot hang the replay.
+            let bytes = biped_core::util::files::read_bytes(&e.path(), biped_core::util::files::FileKind::Policy)
+                .map_err(|err| err.to_string())?;
             inputs.push((e.path().display().to_string(), bytes));
         }
     }

@@ -38,6 +38,8 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
+from . import files
+
 #: Environment variable that overrides the default FMU location.
 FMU_ENV = "BIPED_FMU"
 FMU_NAME = "BipedWalker.fmu"
@@ -177,7 +179,7 @@ class FmuModel:
             raise ValueError(f"configuration must be one of {CONFIGURATIONS}, got {configuration!r}")
         path = Path(self.unzipdir) / "resources" / "paper_start_values.json"
         try:
-            values = json.loads(path.read_text())
+            values = json.loads(files.read_text(path))
         except (OSError, ValueError) as e:
             raise ValueError(f"{self.path} has no readable resources/paper_start_values.json: {e}") from None
         return {n: coerce(self.var(n), x) for n, x in values.items()}

@@ -41,6 +41,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 import pandas as pd
 
+from . import files
 from .protocols import PAPER_HEIGHTS, PROTOCOL_KEYS
 
 STUDIES = tuple(PROTOCOL_KEYS)
@@ -166,7 +167,10 @@ def build_study(
 def load_study_file(path: str | os.PathLike, study: str | None = None) -> Study:
     """Reads a TOML (``.toml``) or JSON study file (see the module docstring)."""
     path = Path(path)
-    text = path.read_bytes()
+    try:
+        text = files.read_bytes(path)
+    except files.FileRefused as e:
+        raise ValueError(f"study file: {e}") from None
     try:
         doc = tomllib.loads(text.decode()) if path.suffix.lower() == ".toml" else json.loads(text)
     except (tomllib.TOMLDecodeError, json.JSONDecodeError, UnicodeDecodeError) as e:

@@ -150,7 +150,7 @@ def test_invalid_parameter_combinations_name_the_parameter(fmi, logs):
     fmi.set(s, "string", [("policy_file", "/nonexistent/policy.json")])
     with pytest.raises(FMICallException):
         s.exitInitializationMode()
-    assert "cannot read policy_file `/nonexistent/policy.json`" in logs.text()
+    assert "policy_file: cannot read `/nonexistent/policy.json`" in logs.text()
     fmi.set(s, "string", [("policy_file", "")])
     s.exitInitializationMode()  # fixed: initialisation succeeds
 

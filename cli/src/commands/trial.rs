@@ -8,6 +8,7 @@ use crate::table::TextTable;
 use biped_core::control::sarsa::QTable;
 use biped_core::control::trial::StepRecord;
 use biped_core::study::experiments::policy_trial;
+use biped_core::util::files::{read_text, FileKind};
 use biped_core::SimulationError;
 use clap::Args;
 use serde::Serialize;
@@ -79,7 +80,7 @@ pub fn run(args: &TrialArgs, global: &Global) -> Result<(), CliError> {
     config.seed = args.seed;
     let q = match &args.policy {
         Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| CliError::io("read", path, &e))?;
+            let text = read_text(path, FileKind::Policy).map_err(|e| CliError::Usage(format!("--policy: {e}")))?;
             Some(QTable::from_json(&text).map_err(|e| CliError::Usage(format!("--policy `{}`: {e}", path.display())))?)
         }
         None => None,

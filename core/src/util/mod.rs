@@ -3,4 +3,5 @@
 
 pub mod draw;
 pub mod envelope;
+pub mod files;
 pub mod hash;

@@ -69,7 +69,7 @@ impl Target for Params {
     fn check(&mut self, input: &[u8]) -> Result<Verdict, String> {
         let Some((&tag, body)) = input.split_first() else { return Ok(Verdict::Refused("empty".into())) };
         let Ok(text) = std::str::from_utf8(body) else {
-            return Ok(Verdict::Refused("not UTF-8 (read_to_string refuses it)".into()));
+            return Ok(Verdict::Refused("not UTF-8 (util::files::read_text refuses it)".into()));
         };
         let format = if tag % 2 == 1 { Format::Json } else { Format::Toml };
         let config = match read(text, format) {

@@ -95,7 +95,7 @@ impl Target for PolicyJson {
 
     fn check(&mut self, input: &[u8]) -> Result<Verdict, String> {
         let Ok(text) = std::str::from_utf8(input) else {
-            // A file is read as UTF-8 first (read_to_string): such bytes never reach the parser.
+            // A file is read as UTF-8 first (util::files::read_text): such bytes never reach the parser.
             return Ok(Verdict::Refused("not UTF-8".into()));
         };
         let q = self.q_table(text)?;
