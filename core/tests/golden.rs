@@ -11,6 +11,6 @@ fn reference_run_matches_the_committed_digest() {
     assert_eq!(
         report.digest(),
         GOLDEN_DIGEST,
-        "the reference run changed; if intended, set GOLDEN_DIGEST in core/src/golden.rs to the value printed above"
+        "the reference run changed; if intended, set GOLDEN_DIGEST in core/src/sim/golden.rs to the value printed above"
     );
 }
