@@ -6,7 +6,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 OUT="${1:-out}"
-scripts/setup.sh
+# Only what this job needs: no browser, emulator or Python test packages (those: --for test).
+scripts/setup.sh --for main
 cargo run --release -p biped-cli -- reproduce --out "$OUT"
 cargo xtask fmu
 cargo xtask wasm

@@ -1,25 +1,35 @@
 #!/usr/bin/env bash
-# scripts/setup.sh — install everything biped-rl needs on a fresh Debian 12 machine
-# (Rust via rustup, Python 3.11, Node 20 already present). Idempotent: every component
-# is checked first and installed only when missing, so a second run takes a few seconds.
+# scripts/setup.sh — install what biped-rl needs on a fresh Debian 12 machine (Rust via rustup,
+# Python 3.11, Node 20 already present). Idempotent: every component is checked first and
+# installed only when missing, so a second run takes a few seconds.
 #
-# Usage: scripts/setup.sh [--verify]
-#   --verify   also run the headless-Chromium smoke test (it runs anyway after chromium
-#              or the npm packages were installed by this run).
+# Usage: scripts/setup.sh [--for main|test] [--verify]
+#   --for main  what the main job (scripts/reproduce.sh) needs: the CLI, the FMUs for every
+#               platform (libclang for the FMI bindings, the win64 and aarch64 Rust targets and
+#               cross linkers) and the web package (wasm32 target, wasm-bindgen CLI, binaryen's
+#               wasm-opt from npm).
+#   --for test  (default) also what only the tests need: rustfmt and clippy, Chromium and its
+#               driver, wine and qemu-user with the wine prefix, the npm test tools and the
+#               Python packages of python/requirements.txt.
+#   --verify    also run the headless-Chromium smoke test (test set-up only; it runs anyway after
+#               chromium or the npm packages were installed by this run).
 #
 # Only the package registries are used (apt, crates.io, PyPI, npm); nothing downloads a
 # prebuilt binary or a browser build of its own.
 set -euo pipefail
 
 # Pinned wasm-bindgen CLI. MUST match the `wasm-bindgen` crate version in Cargo.toml
-# (workspace.dependencies); the CLI rejects .wasm files made by another crate version.
+# (workspace.dependencies); the CLI rejects .wasm files made by another crate version. It is
+# built from scripts/wasm-bindgen-cli (its Cargo.lock holds every dependency's version).
 WASM_BINDGEN_VERSION="0.2.130"
 
-APT_PACKAGES=(libclang-dev clang chromium chromium-driver zip unzip pkg-config
-  # Cross toolchains of the FMU binaries (win64, aarch64) and the emulators that test them.
-  gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user)
+# The main job: bindgen for the FMI headers, the FMU zip, and the cross linkers of the win64 and
+# aarch64 FMU binaries (`cargo xtask fmu` builds every platform).
+APT_MAIN=(libclang-dev clang zip unzip pkg-config gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross)
+# Tests only: the browser tests, and the emulators that run the win64 and aarch64 binaries.
+APT_TEST=(chromium chromium-driver wine64 qemu-user)
 RUST_TARGETS=(wasm32-unknown-unknown x86_64-pc-windows-gnu aarch64-unknown-linux-gnu)
-RUST_COMPONENTS=(rustfmt clippy)
+RUST_COMPONENTS_TEST=(rustfmt clippy)
 PY_IMPORTS=(fmpy libcosimpy distributed gymnasium pytest pyarrow matplotlib)
 CHROMIUM=/usr/bin/chromium
 
@@ -28,13 +38,25 @@ WEB_DIR="$ROOT/tests/web"
 PY_REQ="$ROOT/python/requirements.txt"
 
 VERIFY=0
-for arg in "$@"; do
-  case "$arg" in
+PURPOSE=test
+while [ "$#" -gt 0 ]; do
+  case "$1" in
     --verify) VERIFY=1 ;;
-    -h|--help) sed -n '2,12p' "${BASH_SOURCE[0]}"; exit 0 ;;
-    *) echo "setup.sh: unknown argument: $arg" >&2; exit 2 ;;
+    --for)
+      [ "$#" -ge 2 ] || { echo "setup.sh: --for needs main or test" >&2; exit 2; }
+      PURPOSE="$2"; shift ;;
+    --for=*) PURPOSE="${1#--for=}" ;;
+    -h|--help) sed -n '2,19p' "${BASH_SOURCE[0]}"; exit 0 ;;
+    *) echo "setup.sh: unknown argument: $1" >&2; exit 2 ;;
   esac
+  shift
 done
+case "$PURPOSE" in
+  main) APT_PACKAGES=("${APT_MAIN[@]}"); RUST_COMPONENTS=() ;;
+  test) APT_PACKAGES=("${APT_MAIN[@]}" "${APT_TEST[@]}"); RUST_COMPONENTS=("${RUST_COMPONENTS_TEST[@]}") ;;
+  *) echo "setup.sh: --for takes main or test, not '$PURPOSE'" >&2; exit 2 ;;
+esac
+[ "$VERIFY" -eq 0 ] || [ "$PURPOSE" = test ] || { echo "setup.sh: --verify needs the test set-up (Chromium)" >&2; exit 2; }
 
 START_NS=$(date +%s%N)
 INSTALLED=()          # components installed/changed by this run
@@ -67,7 +89,7 @@ else
   case " ${missing[*]} " in *" chromium "*) BROWSER_CHANGED=1 ;; esac
   log apt "installed ${missing[*]}"
 fi
-[ -x "$CHROMIUM" ] || die "$CHROMIUM not found after installing chromium"
+[ "$PURPOSE" = main ] || [ -x "$CHROMIUM" ] || die "$CHROMIUM not found after installing chromium"
 
 # ---------------------------------------------------------------- 2. rustup
 if ! command -v rustup >/dev/null 2>&1 && [ -f "$HOME/.cargo/env" ]; then
@@ -81,37 +103,33 @@ rust_added=()
 for t in "${RUST_TARGETS[@]}"; do
   grep -qx "$t" <<<"$installed_targets" || { rustup target add "$t" >/dev/null 2>&1; rust_added+=("$t"); }
 done
-for c in "${RUST_COMPONENTS[@]}"; do
+for c in ${RUST_COMPONENTS[@]+"${RUST_COMPONENTS[@]}"}; do
   grep -q "^$c-" <<<"$installed_components" || { rustup component add "$c" >/dev/null 2>&1; rust_added+=("$c"); }
 done
 if [ "${#rust_added[@]}" -eq 0 ]; then
-  log rustup "ok ($(rustc --version | cut -d' ' -f2); ${RUST_TARGETS[*]} ${RUST_COMPONENTS[*]})"
+  wanted="${RUST_TARGETS[*]}${RUST_COMPONENTS[*]+ ${RUST_COMPONENTS[*]}}"
+  log rustup "ok ($(rustc --version | cut -d' ' -f2); $wanted)"
 else
   INSTALLED+=(rustup)
   log rustup "added ${rust_added[*]}"
 fi
 
 # ---------------------------------------------------------------- 3. wasm-bindgen-cli
+grep -qx "wasm-bindgen-cli = { version = \"=$WASM_BINDGEN_VERSION\", default-features = false }" \
+  "$ROOT/scripts/wasm-bindgen-cli/Cargo.toml" || die "scripts/wasm-bindgen-cli/Cargo.toml does not pin wasm-bindgen-cli =$WASM_BINDGEN_VERSION"
 wb_version() { command -v wasm-bindgen >/dev/null 2>&1 && wasm-bindgen --version 2>/dev/null | awk '{print $2}' || true; }
 have="$(wb_version)"
 if [ "$have" = "$WASM_BINDGEN_VERSION" ]; then
   log wasm-bindgen "ok ($WASM_BINDGEN_VERSION)"
 else
   log wasm-bindgen "have '${have:-none}', installing $WASM_BINDGEN_VERSION (cargo build, ~3-4 min)"
-  # No TLS needed: the CLI only uses its HTTP client to talk to a local WebDriver.
-  wb_args=(install wasm-bindgen-cli --version "=$WASM_BINDGEN_VERSION" --no-default-features)
+  # The CLI crate's own Cargo.lock pins a webpki-roots release crates.io no longer serves, so
+  # `cargo install wasm-bindgen-cli --locked` cannot resolve; scripts/wasm-bindgen-cli builds the
+  # same binaries from crates.io with a committed lock instead (no TLS: the CLI talks only to a
+  # local WebDriver). --force: it replaces binaries of another version or install.
   wb_log="$(mktemp)"
-  if ! cargo "${wb_args[@]}" --locked >"$wb_log" 2>&1; then
-    # The crate's Cargo.lock can pin a dependency version the registry no longer serves
-    # (0.2.130 pins webpki-roots 1.0.11); then resolve afresh. The wasm-bindgen-* crates
-    # themselves are pinned with `=` by wasm-bindgen-cli, so the output is unchanged.
-    if grep -qE 'failed to select a version|could not find|no matching package' "$wb_log"; then
-      log wasm-bindgen "--locked could not be resolved; retrying without --locked"
-      cargo "${wb_args[@]}" >"$wb_log" 2>&1 || { tail -30 "$wb_log" >&2; rm -f "$wb_log"; die "cargo install wasm-bindgen-cli failed"; }
-    else
-      tail -30 "$wb_log" >&2; rm -f "$wb_log"; die "cargo install wasm-bindgen-cli failed"
-    fi
-  fi
+  cargo install --locked --force --path "$ROOT/scripts/wasm-bindgen-cli" >"$wb_log" 2>&1 ||
+    { tail -30 "$wb_log" >&2; rm -f "$wb_log"; die "cargo install --locked --path scripts/wasm-bindgen-cli failed"; }
   rm -f "$wb_log"
   have="$(wb_version)"
   [ "$have" = "$WASM_BINDGEN_VERSION" ] || die "wasm-bindgen on PATH is '$have' ($(command -v wasm-bindgen)), want $WASM_BINDGEN_VERSION"
@@ -120,6 +138,8 @@ else
 fi
 
 # ---------------------------------------------------------------- 4. npm (tests/web)
+# One lock file for both purposes: `cargo xtask wasm` runs binaryen's wasm-opt from it; the
+# other packages (playwright-core, publint, @arethetypeswrong/cli) are small and test-only.
 npm_state() {
   # prints "ok" when every devDependency in package.json is installed at its pinned version
   node -e '
@@ -152,6 +172,7 @@ fi
 wasm_opt_v="$("$WEB_DIR/node_modules/.bin/wasm-opt" --version)" || die "tests/web/node_modules/.bin/wasm-opt --version failed"
 log npm "$npm_msg (playwright-core, publint, @arethetypeswrong/cli, binaryen: $wasm_opt_v)"
 
+if [ "$PURPOSE" = test ]; then
 # ---------------------------------------------------------------- 5. Python
 py_check() {
   # exit 0 when every module imports and every pin in requirements.txt is the installed version
@@ -216,9 +237,12 @@ else
   INSTALLED+=(wine)
   log wine "created"
 fi
+fi  # test-only: Python packages and the wine prefix
 
 # ---------------------------------------------------------------- browser smoke test
-if [ "$VERIFY" -eq 1 ] || [ "$BROWSER_CHANGED" -eq 1 ]; then
+if [ "$PURPOSE" = main ]; then
+  log browser "not needed by the main job"
+elif [ "$VERIFY" -eq 1 ] || [ "$BROWSER_CHANGED" -eq 1 ]; then
   smoke_dir="$(mktemp -d)"
   trap 'rm -rf "$smoke_dir"' EXIT
   cat >"$smoke_dir/smoke.cjs" <<'EOF'
@@ -245,5 +269,6 @@ if [ "${#INSTALLED[@]}" -eq 0 ]; then
 else
   changed="installed: ${INSTALLED[*]}"
 fi
-printf '[setup] done in %d.%03ds: apt, rustup, wasm-bindgen %s, npm, python all OK (%s)\n' \
-  $((elapsed_ms / 1000)) $((elapsed_ms % 1000)) "$WASM_BINDGEN_VERSION" "$changed"
+if [ "$PURPOSE" = main ]; then parts="apt, rustup, wasm-bindgen $WASM_BINDGEN_VERSION, npm"; else parts="apt, rustup, wasm-bindgen $WASM_BINDGEN_VERSION, npm, python, wine"; fi
+printf '[setup] done in %d.%03ds (for %s): %s all OK (%s)\n' \
+  $((elapsed_ms / 1000)) $((elapsed_ms % 1000)) "$PURPOSE" "$parts" "$changed"

@@ -14,17 +14,40 @@ START=$(date +%s)
 STEP_START=$START
 STEP_NAME=""
 STEP_TIMES=""
-# Each step's wall time is printed when the next one starts, and all of them at the end, so the
-# CI time budget (20 minutes on a fresh clone) can be spent where it is measured.
+# Each step's wall time is printed when the next one starts and all of them at the end, so the
+# CI time budget (20 minutes on a fresh clone) can be spent where it is measured. They are also
+# an artefact of the run, written even when it fails: target/ci-timings.txt (seconds, a tab, the
+# step) and target/ci-timings.json. No README or doc holds CI timings.
+TIMINGS_TXT="$ROOT/target/ci-timings.txt"
+TIMINGS_JSON="$ROOT/target/ci-timings.json"
+mkdir -p "$ROOT/target"
+: >"$TIMINGS_TXT"
 step_done() {
   local now
   now=$(date +%s)
   if [ -n "$STEP_NAME" ]; then
     printf '[test] %4ds  %s\n' "$((now - STEP_START))" "$STEP_NAME"
     STEP_TIMES+="$(printf '%5ds  %s' "$((now - STEP_START))" "$STEP_NAME")"$'\n'
+    printf '%d\t%s\n' "$((now - STEP_START))" "$STEP_NAME" >>"$TIMINGS_TXT"
   fi
   STEP_START=$now
 }
+# On exit, pass or fail: the step that was running is timed too and named as the failed one.
+write_timings() {
+  local status=$? failed=""
+  if [ "$status" -ne 0 ] && [ -n "$STEP_NAME" ]; then failed="$STEP_NAME"; step_done; fi
+  python3 - "$TIMINGS_TXT" "$TIMINGS_JSON" "$status" "$(($(date +%s) - START))" "$failed" <<'PY' || true
+import json, sys
+txt, out, status, total, failed = sys.argv[1:]
+rows = [line.rstrip("\n").split("\t", 1) for line in open(txt, encoding="utf-8") if line.strip()]
+report = {"passed": status == "0", "exit_status": int(status), "failed_step": failed or None,
+          "total_seconds": int(total), "steps": [{"step": name, "seconds": int(sec)} for sec, name in rows]}
+with open(out, "w", encoding="utf-8") as f:
+    json.dump(report, f, indent=1, ensure_ascii=False)
+PY
+  printf '[test] step times written to %s and %s\n' "${TIMINGS_TXT#"$ROOT"/}" "${TIMINGS_JSON#"$ROOT"/}"
+}
+trap write_timings EXIT
 step() {
   step_done
   STEP_NAME="$*"
@@ -32,7 +55,7 @@ step() {
 }
 
 step "set-up"
-scripts/setup.sh
+scripts/setup.sh --for test
 
 step "formatting and lints"
 cargo fmt --all --check
@@ -107,6 +130,11 @@ cargo run --release -q -p biped-fmu --example endurance -- --cycles 2000 --secon
 
 step "wasm package and demo: Node, headless Chromium, build, end-to-end, size"
 tests/web/run.sh --no-bench
+
+step "README quick starts: every fenced block of README.md run (scripts/readme_blocks.py)"
+# Now that the FMUs (dist/), the web package (dist/web/pkg) and the Python package exist: the
+# fmpy and Gymnasium blocks with python3, the CLI block with bash -e, the page in headless Chromium.
+python3 scripts/readme_blocks.py README.md
 
 step "Python studies and Gymnasium environment (pytest, run beside the two steps above)"
 if wait "$PYTHON_PYTEST"; then

@@ -13,13 +13,12 @@ import os from 'node:os';
 import path from 'node:path';
 import { execFileSync } from 'node:child_process';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import { chromium } from 'playwright-core';
 import { staticServer } from './static-server.mjs';
+import { openWatchedPage } from './watched-page.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
 const pkg = path.join(root, 'dist/web/pkg');
-const CHROMIUM = process.env.CHROMIUM ?? '/usr/bin/chromium';
 let site, http, browser;
 
 before(() => {
@@ -71,13 +70,9 @@ test('the page runs a trial and five in the worker: the trial Node computes thro
     initSync({ module: fs.readFileSync(new URL(import.meta.resolve('biped-wasm/biped_wasm_bg.wasm'))) });
     console.log(JSON.stringify(new Simulation({ trial_drops: [0.036], seed: 7 }).trainTrials(1)[0]));`);
   http = await staticServer(site);
-  browser = await chromium.launch({ executablePath: CHROMIUM, headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking'] });
-  const page = await browser.newPage();
-  const problems = [];
-  page.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') problems.push(`console.${m.type()}: ${m.text()}`); });
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('response', (r) => { if (r.status() >= 400) problems.push(`HTTP ${r.status()}: ${r.url()}`); });
+  const watched = await openWatchedPage();
+  browser = watched.browser;
+  const { page, problems } = watched;
   await page.goto(http.url);
   await page.waitForFunction(() => document.body.dataset.status, null, { timeout: 60000 });
   const data = await page.evaluate(() => ({ ...document.body.dataset }));

@@ -3,8 +3,8 @@
 
 mod command;
 mod compat;
+mod docs;
 mod fmu;
-mod readme;
 mod wasm;
 
 use std::process::ExitCode;
@@ -18,9 +18,9 @@ fn main() -> ExitCode {
     let result = match task {
         "fmu" => fmu::run(rest),
         "wasm" => wasm::run(rest),
-        "readme" => readme::run(rest),
+        "docs" => docs::run(rest),
         "help" | "--help" | "-h" => {
-            println!("usage: cargo xtask <fmu|wasm|readme> [options]\n  fmu     build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm    build dist/web (package + demo)\n  readme  write README.md's parameter table from biped_core::sim::spec");
+            println!("usage: cargo xtask <fmu|wasm|docs> [options]\n  fmu     build dist/BipedWalker.fmu, dist/BipedWalker3.fmu and dist/compatibility\n  wasm    build dist/web (package + demo)\n  docs    write docs/parameters.md's parameter table from biped_core::sim::spec");
             Ok(())
         }
         other => Err(format!("unknown task `{other}` (try `cargo xtask help`)")),

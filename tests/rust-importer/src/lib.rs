@@ -5,6 +5,7 @@
 
 #![forbid(unsafe_code)]
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The repository's root directory.
@@ -12,20 +13,25 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The packaged file at `relative` (to the repository root), or `None` (the test is skipped)
-/// when it has not been built; with `BIPED_REQUIRE_ARTEFACTS` set (as scripts/test.sh does) a
-/// missing file fails the test.
+/// Whether a missing artefact fails the tests (`BIPED_REQUIRE_ARTEFACTS=1`, as scripts/test.sh
+/// sets it, and as tests/python reads it) instead of skipping them.
+pub fn artefacts_required() -> bool {
+    std::env::var_os("BIPED_REQUIRE_ARTEFACTS").is_some_and(|v| v == "1")
+}
+
+/// The packaged file at `relative` (to the repository root), or `None` when it has not been
+/// built: then the test is skipped, and says so on stderr; with `BIPED_REQUIRE_ARTEFACTS=1` a
+/// missing file fails the test instead.
 pub fn artefact(relative: &str) -> Option<PathBuf> {
     let path = root().join(relative);
     if path.is_file() {
         return Some(path);
     }
-    assert!(
-        std::env::var_os("BIPED_REQUIRE_ARTEFACTS").is_none(),
-        "{} is missing: run `cargo xtask fmu` first",
-        path.display()
-    );
-    eprintln!("skipped: {} is missing (run `cargo xtask fmu`)", path.display());
+    let missing = format!("{} is missing: build it with `cargo xtask fmu`", path.display());
+    assert!(!artefacts_required(), "{missing} (BIPED_REQUIRE_ARTEFACTS=1: a missing artefact is a failure)");
+    // Written to the process's stderr, not with eprintln!, which the test harness captures and
+    // shows only for failing tests: the skip must be visible in a passing run.
+    let _ = writeln!(std::io::stderr(), "SKIPPED (the harness reports it as ok): {missing}");
     None
 }
 

@@ -17,7 +17,8 @@ use fmi::schema::fmi3::VariableType;
 use fmi::traits::{FmiImport, FmiStatus as _};
 
 /// The packaged FMU at `relative`, imported by rust-fmi, and the compatibility package; `None`
-/// (the test is skipped) when they have not been built.
+/// when they have not been built: the test is then skipped (and says so on stderr), or fails
+/// under `BIPED_REQUIRE_ARTEFACTS=1` (see `biped_rust_importer::artefact`).
 fn imported<I: FmiImport>(relative: &str) -> Option<(I, Compatibility)> {
     let fmu = artefact(relative)?;
     let dir = artefact("dist/compatibility/BipedWalker_ref.csv")?.parent().unwrap().to_path_buf();
