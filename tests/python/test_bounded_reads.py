@@ -14,20 +14,28 @@ from biped_studies import files
 from biped_studies.study import load_study_file
 
 
-def test_bad_study_files_are_refused_at_once(tmp_path):
-    zero = tmp_path / "zero.json"
-    zero.symlink_to("/dev/zero")
-    fifo = tmp_path / "pipe.toml"
-    os.mkfifo(fifo)
-    sparse = tmp_path / "sparse.json"
-    with open(sparse, "wb") as f:
+def _fifo(p):
+    os.mkfifo(p)
+
+
+def _sparse_over_the_limit(p):
+    with open(p, "wb") as f:
         f.truncate(files.LIMIT + 1)
-    folder = tmp_path / "folder.json"
-    folder.mkdir()
+
+
+BAD_STUDY_FILES = {
+    "zero.json": (lambda p: p.symlink_to("/dev/zero"), "a character device"),
+    "pipe.toml": (_fifo, "a FIFO"),
+    "sparse.json": (_sparse_over_the_limit, f"{files.LIMIT + 1} bytes, more than the limit of {files.LIMIT} bytes"),
+    "folder.json": (lambda p: p.mkdir(), "a directory"),
+}
+
+
+def test_bad_study_files_are_refused_at_once(tmp_path):
     peak_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    for path, needle in [(zero, "a character device"), (fifo, "a FIFO"),
-                         (sparse, f"{files.LIMIT + 1} bytes, more than the limit of {files.LIMIT} bytes"),
-                         (folder, "a directory")]:
+    for name, (make, needle) in BAD_STUDY_FILES.items():
+        path = tmp_path / name
+        make(path)
         t0 = time.monotonic()
         with pytest.raises(ValueError) as e:
             load_study_file(path)

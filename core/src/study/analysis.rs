@@ -317,22 +317,32 @@ pub fn stability_map(
     method: MapMethod,
     progress: &(dyn Fn() + Sync),
 ) -> Vec<StabilityPoint> {
+    let grid = MapGrid { walker, options, phi_ds, kps, kds };
     match method {
-        MapMethod::Continuation => continuation_map(walker, options, phi_ds, kps, kds, progress),
-        MapMethod::FixedGuesses => fixed_guess_map(walker, options, phi_ds, kps, kds, progress),
+        MapMethod::Continuation => continuation_map(grid, progress),
+        MapMethod::FixedGuesses => fixed_guess_map(grid, progress),
     }
+}
+
+/// The walker, its options and the grids of a Fig. 4 map.
+#[derive(Debug, Clone, Copy)]
+pub struct MapGrid<'a> {
+    /// The walker.
+    pub walker: &'a WalkerParams,
+    /// Simulation options.
+    pub options: &'a SimOptions,
+    /// Set-points φ_d, rad (one panel each).
+    pub phi_ds: &'a [f64],
+    /// Gains kp, N·m/rad.
+    pub kps: &'a [f64],
+    /// Gains kd, N·m·s/rad.
+    pub kds: &'a [f64],
 }
 
 /// The Fig. 4 map from the fixed guesses alone, point by point ([`stability_point`]), in grid
 /// order; `progress` is called once per point, from any thread.
-pub fn fixed_guess_map(
-    walker: &WalkerParams,
-    options: &SimOptions,
-    phi_ds: &[f64],
-    kps: &[f64],
-    kds: &[f64],
-    progress: &(dyn Fn() + Sync),
-) -> Vec<StabilityPoint> {
+pub fn fixed_guess_map(grid: MapGrid, progress: &(dyn Fn() + Sync)) -> Vec<StabilityPoint> {
+    let MapGrid { walker, options, phi_ds, kps, kds } = grid;
     let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
     for &phi_d in phi_ds {
         for &kp in kps {
@@ -357,14 +367,8 @@ pub fn fixed_guess_map(
 /// Then, until nothing changes, every point without a stable gait is tried from each converged
 /// neighbour (kp ± 1, kd ± 1) of the previous round, in parallel: the stable region grows into
 /// the part the fixed guesses cannot reach. The result does not depend on the number of threads.
-pub fn continuation_map(
-    walker: &WalkerParams,
-    options: &SimOptions,
-    phi_ds: &[f64],
-    kps: &[f64],
-    kds: &[f64],
-    progress: &(dyn Fn() + Sync),
-) -> Vec<StabilityPoint> {
+pub fn continuation_map(grid: MapGrid, progress: &(dyn Fn() + Sync)) -> Vec<StabilityPoint> {
+    let MapGrid { walker, options, phi_ds, kps, kds } = grid;
     let (nk, nd) = (kps.len(), kds.len());
     let rows: Vec<(f64, f64)> = phi_ds.iter().flat_map(|&phi_d| kps.iter().map(move |&kp| (phi_d, kp))).collect();
     let swept: Vec<Vec<Cell>> = par_map(&rows, |&(phi_d, kp)| {
