@@ -15,16 +15,15 @@
 //! [`Simulation`]: biped_core::Simulation
 
 mod c_api;
-pub mod docs;
-pub mod ffi;
+pub mod fmi2;
 pub mod fmi3;
-pub mod host;
 pub mod instance;
 pub mod logging;
 pub mod machine;
-pub mod model_description;
 pub mod state;
 pub mod variables;
 
+// The move into fmi2/ keeps the old paths for one commit.
+pub use fmi2::{docs, ffi, model_description};
 pub use docs::documentation_html;
 pub use model_description::{guid, model_description_xml, MODEL_IDENTIFIER};
