@@ -13,8 +13,11 @@
 
 use biped_core::study::endurance::{learn, walk_flat};
 use biped_core::SimConfig;
-use biped_fmu::host::{instantiate_step_free, resident_kib};
+use biped_fmu_host::{fmi2_functions, instantiate_step_free, resident_kib, Fmi2Functions};
 use std::time::Instant;
+
+/// The FMU under test: biped-fmu's exported FMI 2.0 functions, linked in.
+const BIPED: Fmi2Functions = fmi2_functions!(biped_fmu::fmi2::ffi, biped_fmu::guid);
 
 fn arg(args: &[String], name: &str, default: f64) -> f64 {
     args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(default)
@@ -35,11 +38,11 @@ fn main() {
     let t = Instant::now();
     let warm = (cycles / 10).max(1);
     for _ in 0..warm {
-        instantiate_step_free();
+        instantiate_step_free(BIPED);
     }
     let before = resident_kib();
     for _ in warm..cycles {
-        instantiate_step_free();
+        instantiate_step_free(BIPED);
     }
     let after = resident_kib();
     lost.extend(grew(before, after, "lifecycles"));

@@ -1,9 +1,9 @@
 //! One FMU instance in safe Rust: variables, initialisation, communication steps, FMU states.
 //! The C functions (`ffi`, `fmi3::ffi`) check pointers and the state machine, then call these.
 
+use crate::fmi2::model_description::guid;
 use crate::logging::{Category, Logger};
 use crate::machine::State;
-use crate::model_description::guid;
 use crate::state::{decode, encode, Header};
 use crate::variables::{by_vr, fmu_name_of_core_param, Access, Causality, Values, VarType, Variable};
 use biped_core::sim::simulation::ControllerMode;

@@ -1,7 +1,8 @@
-//! The FMI 2.0 Co-Simulation state machine: the FMU's states and ONE table saying in which
-//! states each function may be called (bit masks, as the Reference FMUs do).
+//! The Co-Simulation state machine both versions share: the instance's states and the shape of
+//! a version's table saying in which states each function may be called (bit masks, as the
+//! Reference FMUs do). The tables themselves are [`crate::fmi2::machine`] and [`crate::fmi3::machine`].
 
-/// State of an FMU instance (FMI 2.0 Co-Simulation state machine).
+/// State of an FMU instance (FMI 2.0 names; FMI 3.0 words some of them its own way).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[repr(u8)]
 pub enum State {
@@ -76,17 +77,9 @@ pub(crate) mod bits {
     /// States in which values can be written (which variables: see `Instance::set_*`).
     pub const WRITABLE: u16 = INST | INIT | DONE;
 }
-use bits::*;
 
-/// Every state but Fatal.
-const ALIVE: u16 = INST | INIT | DONE | FAIL | CANC | TERM | ERR;
-/// States in which values can be read.
-const READABLE: u16 = INIT | DONE | FAIL | CANC | TERM | ERR;
-/// States in which the status functions answer.
-const STATUS: u16 = DONE | FAIL | CANC | TERM;
-
-/// One row of a call table (FMI 2.0's [`CALL_TABLE`] or FMI 3.0's
-/// `fmi3::machine::CALL_TABLE`, which depends on this module, not the other way round).
+/// One row of a call table ([`crate::fmi2::machine::CALL_TABLE`] or
+/// [`crate::fmi3::machine::CALL_TABLE`], which depend on this module, not the other way round).
 #[derive(Debug, Clone, Copy)]
 pub struct CallRule<C> {
     /// The function.
@@ -157,43 +150,6 @@ pub trait CallTable: Copy + 'static {
     }
 }
 
-call_table! {
-    /// An FMI 2.0 function.
-    "fmi2";
-    ALIVE | FATAL, "needs no instance" => GetTypesPlatform, GetVersion;
-    ALIVE, "" => SetDebugLogging;
-    0, "creates an instance" => Instantiate;
-    ALIVE | FATAL, "always allowed (also after fmi2Fatal, so memory is not leaked)" => FreeInstance;
-    INST, "only before fmi2EnterInitializationMode" => SetupExperiment;
-    INST, "only once after fmi2Instantiate or fmi2Reset" => EnterInitializationMode;
-    INIT, "only in initialization mode" => ExitInitializationMode;
-    DONE | FAIL | CANC, "only after initialization" => Terminate;
-    ALIVE, "" => Reset;
-    READABLE, "values exist from fmi2EnterInitializationMode on" => GetReal, GetInteger, GetBoolean, GetString;
-    WRITABLE, "parameters before fmi2ExitInitializationMode, inputs until the end" => SetReal;
-    WRITABLE, "parameters before fmi2ExitInitializationMode" => SetInteger, SetBoolean, SetString;
-    ALIVE, "" => GetFMUstate, SetFMUstate, FreeFMUstate, SerializedFMUstateSize, SerializeFMUstate, DeSerializeFMUstate;
-    READABLE, "not provided (providesDirectionalDerivative=false)" => GetDirectionalDerivative;
-    INST | INIT | DONE, "not supported (canInterpolateInputs=false)" => SetRealInputDerivatives;
-    DONE | FAIL | CANC | TERM | ERR, "not supported (maxOutputDerivativeOrder=0)" => GetRealOutputDerivatives;
-    DONE, "only in StepComplete (after fmi2ExitInitializationMode, before fmi2Terminate)" => DoStep;
-    0, "there is never a step in progress: fmi2DoStep is synchronous (canRunAsynchronuously=false)" => CancelStep;
-    STATUS, "only after fmi2DoStep" => GetStatus, GetRealStatus, GetIntegerStatus, GetBooleanStatus, GetStringStatus;
-    0, "Model Exchange is not supported by this Co-Simulation FMU" =>
-        EnterEventMode, NewDiscreteStates, EnterContinuousTimeMode, CompletedIntegratorStep, SetTime,
-        SetContinuousStates, GetDerivatives, GetEventIndicators, GetContinuousStates, GetNominalsOfContinuousStates;
-}
-
-impl CallTable for Call {
-    fn rule(self) -> &'static CallRule<Call> {
-        &CALL_TABLE[self as usize]
-    }
-
-    fn state_name(state: State) -> &'static str {
-        state.name()
-    }
-}
-
 /// Names (given by `name`) of the states in `mask`.
 pub fn names_of(mask: u16, name: fn(State) -> &'static str) -> Vec<&'static str> {
     State::ALL.iter().filter(|s| mask & s.bit() != 0).map(|s| name(*s)).collect()
@@ -230,16 +186,5 @@ pub fn table_rows<C: CallTable>(
 pub(crate) fn assert_indexed<C: CallTable>(table: &'static [CallRule<C>]) {
     for r in table {
         assert!(std::ptr::eq(r.call.rule(), r), "{} is not at its own index", r.name);
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn table_is_indexed_by_call() {
-        assert_indexed(&CALL_TABLE);
-        assert_eq!(Call::DeSerializeFMUstate.name(), "fmi2DeSerializeFMUstate");
     }
 }

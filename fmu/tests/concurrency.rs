@@ -3,10 +3,13 @@
 //! every serialized state equals the serial run's, bit for bit. The instances move between the
 //! threads (a shared queue hands out 100-step chunks), as a master with a thread pool does.
 
-use biped_fmu::host::{Fmu2, OK};
 use biped_fmu::variables::by_name;
+use biped_fmu_host::{fmi2_functions, Fmi2Functions, Fmu2, OK};
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
+
+/// The FMU under test: this crate's exported FMI 2.0 functions, linked in.
+const BIPED: Fmi2Functions = fmi2_functions!(biped_fmu::fmi2::ffi, biped_fmu::guid);
 
 const INSTANCES: usize = 8;
 const THREADS: usize = 4;
@@ -33,7 +36,7 @@ struct Job {
 
 impl Job {
     fn new(index: usize) -> Self {
-        let mut fmu = Fmu2::new(&format!("concurrent{index}"));
+        let mut fmu = Fmu2::new(BIPED, &format!("concurrent{index}"));
         // Different walkers: PD gains, a learning agent, a step-down input.
         assert_eq!(fmu.enter_init(), OK);
         let kp = 3.0 + 0.05 * index as f64;

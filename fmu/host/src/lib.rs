@@ -1,15 +1,89 @@
-//! A small in-process FMI 2.0 host over this crate's exported C functions (the same code the
-//! shared library exports), with the log messages captured: used by the concurrency and
-//! endurance tests, the `endurance` example and the fuzz targets (`fuzz/`).
+//! biped-fmu-host: a small in-process FMI 2.0 host over an FMU's exported C functions, linked in
+//! (the same code the shared library exports), with the log messages captured. Used by
+//! biped-fmu's unit and concurrency tests, its `endurance` example and the fuzz targets (`fuzz/`);
+//! a dev-only crate, so the shipped FMU does not contain it.
+//!
+//! The host knows no FMU: it calls the functions of an [`Fmi2Functions`] table, which
+//! [`fmi2_functions!`] fills from a module of exported functions, e.g.
+//! `fmi2_functions!(biped_fmu::fmi2::ffi, biped_fmu::guid)`.
 
-use crate::ffi::*;
-use fmi_sys::fmi2::{
-    fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Status, fmi2StatusKind_fmi2LastSuccessfulTime,
-    fmi2Type_fmi2CoSimulation,
-};
+use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CString};
 use std::ptr;
 use std::sync::Mutex;
+
+/// The FMI 2.0 functions the host calls (the fmi-sys typedefs of the standard's headers, so the
+/// compiler checks each signature) and the GUID to instantiate with. Fill it with
+/// [`fmi2_functions!`]; every entry is then `Some`.
+#[derive(Clone, Copy)]
+#[allow(missing_docs)] // the fields are the standard's functions of the same name
+pub struct Fmi2Functions {
+    /// The FMU's GUID (of its model description).
+    pub guid: fn() -> String,
+    pub instantiate: fmi2InstantiateTYPE,
+    pub free_instance: fmi2FreeInstanceTYPE,
+    pub setup_experiment: fmi2SetupExperimentTYPE,
+    pub enter_initialization_mode: fmi2EnterInitializationModeTYPE,
+    pub exit_initialization_mode: fmi2ExitInitializationModeTYPE,
+    pub reset: fmi2ResetTYPE,
+    pub get_real_status: fmi2GetRealStatusTYPE,
+    pub do_step: fmi2DoStepTYPE,
+    pub set_real: fmi2SetRealTYPE,
+    pub set_integer: fmi2SetIntegerTYPE,
+    pub set_boolean: fmi2SetBooleanTYPE,
+    pub set_string: fmi2SetStringTYPE,
+    pub get_real: fmi2GetRealTYPE,
+    pub get_integer: fmi2GetIntegerTYPE,
+    pub get_boolean: fmi2GetBooleanTYPE,
+    pub get_string: fmi2GetStringTYPE,
+    pub get_fmu_state: fmi2GetFMUstateTYPE,
+    pub set_fmu_state: fmi2SetFMUstateTYPE,
+    pub free_fmu_state: fmi2FreeFMUstateTYPE,
+    pub serialized_fmu_state_size: fmi2SerializedFMUstateSizeTYPE,
+    pub serialize_fmu_state: fmi2SerializeFMUstateTYPE,
+    pub deserialize_fmu_state: fmi2DeSerializeFMUstateTYPE,
+}
+
+/// An [`Fmi2Functions`] table of the `fmi2*` functions of module `$ffi` (a path such as
+/// `biped_fmu::fmi2::ffi`) and the GUID function `$guid` (`fn() -> String`).
+#[macro_export]
+macro_rules! fmi2_functions {
+    ($($ffi:ident)::+, $guid:expr) => {
+        $crate::Fmi2Functions {
+            guid: $guid,
+            instantiate: Some($($ffi)::+::fmi2Instantiate),
+            free_instance: Some($($ffi)::+::fmi2FreeInstance),
+            setup_experiment: Some($($ffi)::+::fmi2SetupExperiment),
+            enter_initialization_mode: Some($($ffi)::+::fmi2EnterInitializationMode),
+            exit_initialization_mode: Some($($ffi)::+::fmi2ExitInitializationMode),
+            reset: Some($($ffi)::+::fmi2Reset),
+            get_real_status: Some($($ffi)::+::fmi2GetRealStatus),
+            do_step: Some($($ffi)::+::fmi2DoStep),
+            set_real: Some($($ffi)::+::fmi2SetReal),
+            set_integer: Some($($ffi)::+::fmi2SetInteger),
+            set_boolean: Some($($ffi)::+::fmi2SetBoolean),
+            set_string: Some($($ffi)::+::fmi2SetString),
+            get_real: Some($($ffi)::+::fmi2GetReal),
+            get_integer: Some($($ffi)::+::fmi2GetInteger),
+            get_boolean: Some($($ffi)::+::fmi2GetBoolean),
+            get_string: Some($($ffi)::+::fmi2GetString),
+            get_fmu_state: Some($($ffi)::+::fmi2GetFMUstate),
+            set_fmu_state: Some($($ffi)::+::fmi2SetFMUstate),
+            free_fmu_state: Some($($ffi)::+::fmi2FreeFMUstate),
+            serialized_fmu_state_size: Some($($ffi)::+::fmi2SerializedFMUstateSize),
+            serialize_fmu_state: Some($($ffi)::+::fmi2SerializeFMUstate),
+            deserialize_fmu_state: Some($($ffi)::+::fmi2DeSerializeFMUstate),
+        }
+    };
+}
+
+/// The function `$field` of an [`Fmi2Functions`] table (tables come from [`fmi2_functions!`],
+/// so a missing entry is a bug of the caller's table: it panics with the entry's name).
+macro_rules! function {
+    ($table:expr, $field:ident) => {
+        $table.$field.expect(concat!("the host's FMI 2.0 table lacks ", stringify!($field)))
+    };
+}
 
 static LOGS: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
@@ -31,16 +105,17 @@ pub fn take_logs() -> Vec<String> {
 }
 
 /// fmi2OK.
-pub const OK: fmi2Status = fmi_sys::fmi2::fmi2Status_fmi2OK;
+pub const OK: fmi2Status = fmi2Status_fmi2OK;
 /// fmi2Error.
-pub const ERROR: fmi2Status = fmi_sys::fmi2::fmi2Status_fmi2Error;
+pub const ERROR: fmi2Status = fmi2Status_fmi2Error;
 /// fmi2Fatal.
-pub const FATAL: fmi2Status = fmi_sys::fmi2::fmi2Status_fmi2Fatal;
+pub const FATAL: fmi2Status = fmi2Status_fmi2Fatal;
 
 /// One FMI 2.0 instance (freed on drop).
 pub struct Fmu2 {
     /// The component.
     pub c: fmi2Component,
+    f: Fmi2Functions,
     _name: CString,
     _cb: Box<fmi2CallbackFunctions>,
 }
@@ -53,13 +128,13 @@ unsafe impl Send for Fmu2 {}
 // states first and refuses any other pointer (tested), so passing one is safe.
 #[allow(clippy::not_unsafe_ptr_arg_deref)]
 impl Fmu2 {
-    /// Instantiates without resources (errors are logged; debug logging off).
-    pub fn new(name: &str) -> Self {
+    /// Instantiates the FMU of `functions` without resources (errors are logged; debug logging off).
+    pub fn new(functions: Fmi2Functions, name: &str) -> Self {
         let _ = log::set_logger(&CAPTURE).map(|()| log::set_max_level(log::LevelFilter::Trace));
         let name = CString::new(name).expect("instance name");
-        let guid = CString::new(crate::guid()).expect("guid");
+        let guid = CString::new((functions.guid)()).expect("guid");
         let cb = Box::new(fmi2CallbackFunctions {
-            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+            logger: Some(logger::callback_logger_handler),
             allocateMemory: None,
             freeMemory: None,
             stepFinished: None,
@@ -67,32 +142,40 @@ impl Fmu2 {
         });
         // SAFETY: NUL-terminated strings and the callbacks outlive the call (the FMU copies them).
         let c = unsafe {
-            fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), ptr::null(), &*cb, 0, 0)
+            function!(functions, instantiate)(
+                name.as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                guid.as_ptr(),
+                ptr::null(),
+                &*cb,
+                0,
+                0,
+            )
         };
         assert!(!c.is_null(), "fmi2Instantiate failed: {:?}", take_logs());
-        Self { c, _name: name, _cb: cb }
+        Self { c, f: functions, _name: name, _cb: cb }
     }
 
     /// Setup, enter and exit initialisation with the start values.
     pub fn initialise(&mut self) -> fmi2Status {
         // SAFETY: live component.
         unsafe {
-            let s = fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0);
+            let s = function!(self.f, setup_experiment)(self.c, 0, 0.0, 0.0, 0, 0.0);
             if s != OK {
                 return s;
             }
-            let s = fmi2EnterInitializationMode(self.c);
+            let s = function!(self.f, enter_initialization_mode)(self.c);
             if s != OK {
                 return s;
             }
-            fmi2ExitInitializationMode(self.c)
+            function!(self.f, exit_initialization_mode)(self.c)
         }
     }
 
     /// A new instance ([`Fmu2::new`]) initialised with the start values and stepped `steps`
     /// times by `h` (s); panics if any of those calls does not return fmi2OK.
-    pub fn walking(name: &str, steps: u32, h: f64) -> Self {
-        let mut fmu = Self::new(name);
+    pub fn walking(functions: Fmi2Functions, name: &str, steps: u32, h: f64) -> Self {
+        let mut fmu = Self::new(functions, name);
         assert_eq!(fmu.initialise(), OK, "initialise {name}");
         for k in 0..steps {
             assert_eq!(fmu.step(h), OK, "step {k} of {name}");
@@ -103,19 +186,19 @@ impl Fmu2 {
     /// fmi2EnterInitializationMode.
     pub fn enter_init(&mut self) -> fmi2Status {
         // SAFETY: live component.
-        unsafe { fmi2EnterInitializationMode(self.c) }
+        unsafe { function!(self.f, enter_initialization_mode)(self.c) }
     }
 
     /// fmi2ExitInitializationMode.
     pub fn exit_init(&mut self) -> fmi2Status {
         // SAFETY: live component.
-        unsafe { fmi2ExitInitializationMode(self.c) }
+        unsafe { function!(self.f, exit_initialization_mode)(self.c) }
     }
 
     /// fmi2Reset.
     pub fn reset(&mut self) -> fmi2Status {
         // SAFETY: live component.
-        unsafe { fmi2Reset(self.c) }
+        unsafe { function!(self.f, reset)(self.c) }
     }
 
     /// fmi2DoStep from the FMU's own time (fmi2LastSuccessfulTime) over `h`, s.
@@ -123,41 +206,41 @@ impl Fmu2 {
         let mut t = 0.0;
         // SAFETY: live component; `t` is a valid out-pointer.
         unsafe {
-            fmi2GetRealStatus(self.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t);
-            fmi2DoStep(self.c, t, h, 1)
+            function!(self.f, get_real_status)(self.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut t);
+            function!(self.f, do_step)(self.c, t, h, 1)
         }
     }
 
     /// fmi2SetReal.
     pub fn set_real(&mut self, vr: &[u32], v: &[f64]) -> fmi2Status {
         // SAFETY: live component; arrays of the length passed (the shorter of the two).
-        unsafe { fmi2SetReal(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+        unsafe { function!(self.f, set_real)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
     }
 
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vr: &[u32], v: &[i32]) -> fmi2Status {
         // SAFETY: as for set_real.
-        unsafe { fmi2SetInteger(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+        unsafe { function!(self.f, set_integer)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
     }
 
     /// fmi2SetBoolean.
     pub fn set_boolean(&mut self, vr: &[u32], v: &[i32]) -> fmi2Status {
         // SAFETY: as for set_real.
-        unsafe { fmi2SetBoolean(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
+        unsafe { function!(self.f, set_boolean)(self.c, vr.as_ptr(), vr.len().min(v.len()), v.as_ptr()) }
     }
 
     /// fmi2SetString (each string NUL-terminated; any bytes otherwise).
     pub fn set_string(&mut self, vr: &[u32], v: &[CString]) -> fmi2Status {
         let ptrs: Vec<*const c_char> = v.iter().map(|s| s.as_ptr()).collect();
         // SAFETY: live component; `ptrs` point to NUL-terminated strings alive for the call.
-        unsafe { fmi2SetString(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr()) }
+        unsafe { function!(self.f, set_string)(self.c, vr.as_ptr(), vr.len().min(ptrs.len()), ptrs.as_ptr()) }
     }
 
     /// fmi2GetReal of one variable.
     pub fn get_real(&mut self, vr: u32) -> (fmi2Status, f64) {
         let mut x = 0.0;
         // SAFETY: live component; one-element arrays.
-        let s = unsafe { fmi2GetReal(self.c, &vr, 1, &mut x) };
+        let s = unsafe { function!(self.f, get_real)(self.c, &vr, 1, &mut x) };
         (s, x)
     }
 
@@ -165,7 +248,7 @@ impl Fmu2 {
     pub fn get_integer(&mut self, vr: u32) -> (fmi2Status, i32) {
         let mut x = 0;
         // SAFETY: live component; one-element arrays.
-        let s = unsafe { fmi2GetInteger(self.c, &vr, 1, &mut x) };
+        let s = unsafe { function!(self.f, get_integer)(self.c, &vr, 1, &mut x) };
         (s, x)
     }
 
@@ -173,7 +256,7 @@ impl Fmu2 {
     pub fn get_boolean(&mut self, vr: u32) -> (fmi2Status, i32) {
         let mut x = 0;
         // SAFETY: live component; one-element arrays.
-        let s = unsafe { fmi2GetBoolean(self.c, &vr, 1, &mut x) };
+        let s = unsafe { function!(self.f, get_boolean)(self.c, &vr, 1, &mut x) };
         (s, x)
     }
 
@@ -183,7 +266,7 @@ impl Fmu2 {
         // SAFETY: live component; one-element arrays; the returned string is valid until the
         // next fmi2GetString and copied at once.
         unsafe {
-            let s = fmi2GetString(self.c, &vr, 1, &mut p);
+            let s = function!(self.f, get_string)(self.c, &vr, 1, &mut p);
             let text = if p.is_null() { Vec::new() } else { std::ffi::CStr::from_ptr(p).to_bytes().to_vec() };
             (s, text)
         }
@@ -193,26 +276,26 @@ impl Fmu2 {
     pub fn get_state(&mut self) -> (fmi2Status, fmi2FMUstate) {
         let mut st: fmi2FMUstate = ptr::null_mut();
         // SAFETY: live component; `st` is a valid in/out pointer (NULL: a new state).
-        let s = unsafe { fmi2GetFMUstate(self.c, &mut st) };
+        let s = unsafe { function!(self.f, get_fmu_state)(self.c, &mut st) };
         (s, st)
     }
 
     /// fmi2GetFMUstate overwriting `st`.
     pub fn get_state_into(&mut self, st: &mut fmi2FMUstate) -> fmi2Status {
         // SAFETY: live component; `st` is a state of this instance.
-        unsafe { fmi2GetFMUstate(self.c, st) }
+        unsafe { function!(self.f, get_fmu_state)(self.c, st) }
     }
 
     /// fmi2SetFMUstate.
     pub fn set_state(&mut self, st: fmi2FMUstate) -> fmi2Status {
         // SAFETY: live component; the FMU checks that `st` is one of its states.
-        unsafe { fmi2SetFMUstate(self.c, st) }
+        unsafe { function!(self.f, set_fmu_state)(self.c, st) }
     }
 
     /// fmi2FreeFMUstate.
     pub fn free_state(&mut self, st: &mut fmi2FMUstate) -> fmi2Status {
         // SAFETY: live component; `st` is a valid in/out pointer.
-        unsafe { fmi2FreeFMUstate(self.c, st) }
+        unsafe { function!(self.f, free_fmu_state)(self.c, st) }
     }
 
     /// fmi2SerializedFMUstateSize and fmi2SerializeFMUstate into an exact buffer.
@@ -220,12 +303,12 @@ impl Fmu2 {
         let mut n = 0usize;
         // SAFETY: live component; `n` valid; `buf` has `n` bytes.
         unsafe {
-            let s = fmi2SerializedFMUstateSize(self.c, st, &mut n);
+            let s = function!(self.f, serialized_fmu_state_size)(self.c, st, &mut n);
             if s != OK {
                 return Err(s);
             }
             let mut buf = vec![0u8; n];
-            let s = fmi2SerializeFMUstate(self.c, st, buf.as_mut_ptr().cast(), n);
+            let s = function!(self.f, serialize_fmu_state)(self.c, st, buf.as_mut_ptr().cast(), n);
             if s != OK {
                 return Err(s);
             }
@@ -237,7 +320,8 @@ impl Fmu2 {
     pub fn deserialize(&mut self, bytes: &[u8]) -> (fmi2Status, fmi2FMUstate) {
         let mut st: fmi2FMUstate = ptr::null_mut();
         // SAFETY: live component; `bytes` valid for its length; `st` a valid in/out pointer.
-        let s = unsafe { fmi2DeSerializeFMUstate(self.c, bytes.as_ptr().cast(), bytes.len(), &mut st) };
+        let s =
+            unsafe { function!(self.f, deserialize_fmu_state)(self.c, bytes.as_ptr().cast(), bytes.len(), &mut st) };
         (s, st)
     }
 
@@ -256,14 +340,14 @@ impl Fmu2 {
 impl Drop for Fmu2 {
     fn drop(&mut self) {
         // SAFETY: frees the live component once.
-        unsafe { fmi2FreeInstance(self.c) };
+        unsafe { function!(self.f, free_instance)(self.c) };
     }
 }
 
 /// One lifecycle as a master runs it: instantiate, initialise, five 1 ms steps, take an FMU
 /// state and leave it for fmi2FreeInstance to free, free the instance.
-pub fn instantiate_step_free() {
-    let mut fmu = Fmu2::walking("cycle", 5, 1e-3);
+pub fn instantiate_step_free(functions: Fmi2Functions) {
+    let mut fmu = Fmu2::walking(functions, "cycle", 5, 1e-3);
     let (s, _left_for_free_instance) = fmu.get_state();
     assert_eq!(s, OK);
 }

@@ -1,63 +1,14 @@
-//! `documentation/index.html` of the FMU, generated from the same tables as the model description.
+//! `documentation/index.html` of the FMI 2.0 FMU, generated from the same tables as the model
+//! description (the parts both versions' pages share: [`crate::html`]).
 
+use super::machine::CALL_TABLE;
+use super::model_description::guid;
+use crate::html::{call_table, default_experiment, variables_table, STYLE};
 use crate::logging::CATEGORIES;
-use crate::machine::{table_rows, CallRule, CallTable, CALL_TABLE};
-use crate::model_description::{
-    fmt_f64, guid, xml_escape, DEFAULT_START_TIME, DEFAULT_STEP_SIZE, DEFAULT_STOP_TIME, MODEL_IDENTIFIER,
-};
-use crate::variables::{Causality, Start, VARIABLES};
+use crate::variables::Causality;
+use crate::xml::xml_escape;
+use crate::MODEL_IDENTIFIER;
 use std::fmt::Write as _;
-
-/// "Default experiment: start 0.0 s, stop 20.0 s, step 0.001 s" (both documentation pages).
-pub(crate) fn default_experiment() -> String {
-    format!(
-        "Default experiment: start {} s, stop {} s, step {} s",
-        fmt_f64(DEFAULT_START_TIME),
-        fmt_f64(DEFAULT_STOP_TIME),
-        fmt_f64(DEFAULT_STEP_SIZE)
-    )
-}
-
-/// The style sheet of both documentation pages.
-pub(crate) const STYLE: &str = "<style>
-body { font-family: system-ui, sans-serif; max-width: 70em; margin: 2em auto; padding: 0 1em; line-height: 1.45; }
-table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.92em; }
-th, td { border: 1px solid #ccc; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }
-th { background: #f0f0f0; } code { background: #f6f6f6; padding: 0 0.2em; }
-</style>";
-
-fn start_text(s: Option<Start>) -> String {
-    match s {
-        Some(Start::Real(x)) => fmt_f64(x),
-        Some(Start::Integer(x)) => x.to_string(),
-        Some(Start::Boolean(x)) => x.to_string(),
-        Some(Start::String(s)) if s.is_empty() => "\"\"".into(),
-        Some(Start::String(s)) => format!("\"{s}\""),
-        None => "calculated".into(),
-    }
-}
-
-pub(crate) fn variables_table(out: &mut String, causality: Causality) {
-    out.push_str(
-        "<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>variability</th><th>unit</th><th>start</th><th>range</th><th>description</th></tr>\n",
-    );
-    for v in VARIABLES.iter().filter(|v| v.causality == causality) {
-        let range = if v.min().is_some() || v.max().is_some() { v.range_text() } else { String::new() };
-        let _ = writeln!(
-            out,
-            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            v.name,
-            v.vr,
-            v.var_type().xml(),
-            v.variability.xml(),
-            v.unit().unwrap_or(""),
-            xml_escape(&start_text(v.start())),
-            range,
-            xml_escape(&v.description())
-        );
-    }
-    out.push_str("</table>\n");
-}
 
 /// The HTML documentation page.
 pub fn documentation_html() -> String {
@@ -205,12 +156,4 @@ Many instances can live in one process and in several threads (there is no globa
     );
     call_table(&mut o, &CALL_TABLE);
     o
-}
-
-/// The rows of a call table and the end of the page (shared by both versions' documentation).
-pub(crate) fn call_table<C: CallTable>(o: &mut String, table: &[CallRule<C>]) {
-    for (name, states, note) in table_rows(table) {
-        let _ = writeln!(o, "<tr><td><code>{name}</code></td><td>{states}</td><td>{}</td></tr>", xml_escape(note));
-    }
-    o.push_str("</table>\n</body></html>\n");
 }

@@ -1,6 +1,6 @@
 //! The exported FMI 2.0 C functions. Each one is written by the shared shapes of
 //! [`crate::c_api`]: the guard looks up the instance, checks the state machine (one table:
-//! [`crate::machine::CALL_TABLE`]), runs the safe implementation in [`crate::instance`] under
+//! [`super::machine::CALL_TABLE`]), runs the safe implementation in [`crate::instance`] under
 //! `catch_unwind`, and logs every failure through the host's logger.
 //!
 //! Signatures use the bindgen types of the official headers (`fmi-sys`), and a
@@ -8,14 +8,14 @@
 //! against the standard's typedefs.
 #![allow(non_snake_case)] // parameter names as in the standard's headers
 
+use super::machine::Call;
+use super::model_description::guid;
 use crate::c_api::{
     c_str, debug_logging_function, experiment_function, export, fmu_state_functions, get_strings, getter, instantiate,
     lifecycle_functions, set_strings, setter, write_out,
 };
 use crate::instance::{error, Fail, Instance, Res};
 use crate::logging::{Category, Logger};
-use crate::machine::Call;
-use crate::model_description::guid;
 use fmi_sys::fmi2::*;
 use std::ffi::c_char;
 use std::ptr;
@@ -303,12 +303,13 @@ crate::c_api::not_offered!(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::host::{take_logs, Fmu2};
+    use biped_fmu_host::{fmi2_functions, take_logs, Fmi2Functions, Fmu2};
     use std::ffi::CStr;
 
     #[test]
     fn a_panic_becomes_fatal_is_logged_and_only_free_instance_remains() {
-        let fmu = Fmu2::new("p");
+        const THIS_FMU: Fmi2Functions = fmi2_functions!(super, crate::guid);
+        let fmu = Fmu2::new(THIS_FMU, "p");
         let c = fmu.c;
         // SAFETY: `c` is the live instance just created.
         let status = unsafe { crate::c_api::guard::<Instance, _>(c, Call::Reset, String::new, |_| panic!("boom")) };

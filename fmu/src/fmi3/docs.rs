@@ -4,10 +4,11 @@
 use super::machine::CALL_TABLE;
 use super::model_description::{instantiation_token, TIME_VR};
 use super::names::fmi3_wording;
-use crate::docs::{variables_table, STYLE};
+use crate::html::{variables_table, STYLE};
 use crate::logging::CATEGORIES;
-use crate::model_description::{xml_escape, MODEL_IDENTIFIER};
 use crate::variables::Causality;
+use crate::xml::xml_escape;
+use crate::MODEL_IDENTIFIER;
 use std::fmt::Write as _;
 
 /// The HTML documentation page of the FMI 3.0 FMU.
@@ -53,7 +54,7 @@ FMI 2.0 FMU, another token), garbage or truncated bytes make <code>fmi3Deseriali
 "#,
         token = instantiation_token(),
         version = env!("CARGO_PKG_VERSION"),
-        experiment = crate::docs::default_experiment(),
+        experiment = crate::html::default_experiment(),
     );
     o.push_str(
         "<h2>Parameters</h2>\n<p>Types in the tables are the FMI 2.0 names: Real is Float64, Integer is Int32.</p>\n",
@@ -76,6 +77,6 @@ FMI 2.0 FMU, another token), garbage or truncated bytes make <code>fmi3Deseriali
         "</table>\n<h2>Calling sequence (state machine)</h2>\n<p>A call in a state not listed returns \
          <code>fmi3Error</code>, logs why, and changes nothing.</p>\n<table><tr><th>function</th><th>allowed in</th><th>note</th></tr>\n",
     );
-    crate::docs::call_table(&mut o, &CALL_TABLE);
+    crate::html::call_table(&mut o, &CALL_TABLE);
     o
 }

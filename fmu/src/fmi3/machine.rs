@@ -90,7 +90,8 @@ pub fn state_name(state: State) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::machine::{assert_indexed, Call as Call2};
+    use crate::fmi2::machine::Call as Call2;
+    use crate::machine::assert_indexed;
 
     #[test]
     fn table_is_indexed_by_call() {

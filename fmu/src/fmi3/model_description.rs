@@ -1,8 +1,9 @@
 //! The FMI 3.0 `modelDescription.xml`, generated from the same variable table as the FMI 2.0
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
-use crate::model_description::{guid_of, opening, range_attributes, start_attribute, xml_escape, MODEL_IDENTIFIER};
 use crate::variables::{default_config, Causality, Start, Values, VarType, Variable, VARIABLES};
+use crate::xml::{guid_of, opening, range_attributes, start_attribute, xml_escape};
+use crate::MODEL_IDENTIFIER;
 use biped_core::SimConfig;
 use std::fmt::Write as _;
 
@@ -135,7 +136,7 @@ pub fn model_description_xml() -> String {
 
 /// The FMI 3.0 `modelDescription.xml` of an FMU whose core defaults were `defaults`.
 pub fn model_description_xml_for(defaults: &SimConfig) -> String {
-    crate::model_description::with_own_hash(|id| render(id, defaults))
+    crate::xml::with_own_hash(|id| render(id, defaults))
 }
 
 #[cfg(test)]
@@ -195,6 +196,6 @@ mod tests {
     /// The committed copy must equal the generated one.
     #[test]
     fn committed_model_description_is_up_to_date() {
-        crate::model_description::assert_committed("BipedWalker3.xml", &model_description_xml());
+        crate::xml::assert_committed("BipedWalker3.xml", &model_description_xml());
     }
 }

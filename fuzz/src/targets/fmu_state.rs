@@ -3,12 +3,13 @@
 //! to the same bytes, can be set, stepped (never fmi2Fatal), and the state then taken
 //! round-trips (get, serialize, deserialize, set, get: the same bytes).
 
+use super::BIPED;
 use crate::mutate::{self, Rng, EDGE_F64};
 use crate::{Target, Verdict};
-use biped_fmu::host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use biped_fmu::machine::State;
 use biped_fmu::state::{decode, encode, reseal};
 use biped_fmu::variables::{Access, VARIABLES};
+use biped_fmu_host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use fmi_sys::fmi2::fmi2FMUstate;
 
 /// The target (one instance, set back to its baseline state after every accepted input).
@@ -21,7 +22,7 @@ pub struct FmuState {
 }
 
 fn started() -> (Fmu2, fmi2FMUstate, Vec<u8>) {
-    let mut fmu = Fmu2::walking("fuzz_state", 50, 1e-3);
+    let mut fmu = Fmu2::walking(BIPED, "fuzz_state", 50, 1e-3);
     let (s, baseline) = fmu.get_state();
     assert_eq!(s, OK);
     let bytes = fmu.serialize(baseline).expect("baseline state");
@@ -81,7 +82,7 @@ impl Default for FmuState {
 
 /// A state at another point: before initialisation, and learning with traces and a step-down.
 fn more_seeds() -> Vec<Vec<u8>> {
-    let mut fresh = Fmu2::new("fuzz_seed");
+    let mut fresh = Fmu2::new(BIPED, "fuzz_seed");
     let before = fresh.state_bytes().expect("state before initialisation");
     let vr = |n| biped_fmu::variables::by_name(n).expect("variable").vr;
     assert_eq!(fresh.enter_init(), OK);

@@ -5,11 +5,12 @@
 //! reads back as set, nothing else changed) or refused whole with fmi2Error and a message that
 //! names its element (nothing changed); no call is ever fmi2Fatal.
 
+use super::BIPED;
 use crate::mutate::{Rng, EDGE_F64};
 use crate::{Target, Verdict};
-use biped_fmu::host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use biped_fmu::state::decode;
 use biped_fmu::variables::{Access, VarType, Variable, VARIABLES};
+use biped_fmu_host::{take_logs, Fmu2, ERROR, FATAL, OK};
 use std::ffi::CString;
 
 /// The target (one instance, reset before every input).
@@ -20,7 +21,7 @@ pub struct Variables {
 impl Variables {
     /// A new target.
     pub fn new() -> Self {
-        Self { fmu: Fmu2::new("fuzz_vars") }
+        Self { fmu: Fmu2::new(BIPED, "fuzz_vars") }
     }
 }
 
@@ -222,7 +223,7 @@ impl Target for Variables {
 
     fn check(&mut self, input: &[u8]) -> Result<Verdict, String> {
         if self.fmu.reset() != OK {
-            self.fmu = Fmu2::new("fuzz_vars");
+            self.fmu = Fmu2::new(BIPED, "fuzz_vars");
         }
         take_logs();
         let mut c = Cursor { bytes: input, at: 0 };
@@ -242,7 +243,7 @@ impl Target for Variables {
             };
             if status == FATAL {
                 let logs = take_logs();
-                self.fmu = Fmu2::new("fuzz_vars");
+                self.fmu = Fmu2::new(BIPED, "fuzz_vars");
                 return Err(format!("fmi2Fatal: {logs:?}"));
             }
         }
