@@ -1,5 +1,9 @@
-"""Thin, typed access to the BipedWalker FMU (FMI 2.0 Co-Simulation) through fmpy's FMU2Slave.
+"""Thin, typed access to the BipedWalker FMUs through fmpy: the one Python FMU layer the studies,
+the Gymnasium environment and the FMU tests (tests/fmu) share.
 
+* :class:`Variables` — the model description of either FMU (FMI 2.0 or 3.0) as a lookup
+  name → :class:`VarInfo` (type, value reference, causality, start, range, unit), with typed
+  get/set through an fmpy slave of that version; :func:`instantiate` makes such a slave.
 * :class:`FmuModel` — the model description and the extracted FMU, cached per process and file
   (extracting and parsing once per worker, not once per run).
 * :class:`Walker` — one FMU instance that is reused across runs (``fmi2Reset`` between them):
@@ -101,11 +105,30 @@ class FmuError(RuntimeError):
         return any(m in msg for msg in self.messages for m in NO_GAIT_MARKERS)
 
 
+#: The Python kind (what :func:`coerce` converts to) of each declared type of either version.
+KINDS = {"Real": "real", "Float64": "real", "Integer": "int", "Int32": "int", "Int64": "int",
+         "Enumeration": "int", "Boolean": "bool", "String": "string"}
+
+#: fmpy's accessor of each declared type, per FMI major version: ``get<suffix>`` / ``set<suffix>``
+#: (an FMI 2.0 enumeration is read as Integer, an FMI 3.0 one as Int64).
+ACCESSORS = {
+    2: {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boolean": "Boolean", "String": "String"},
+    3: {"Float64": "Float64", "Int32": "Int32", "Int64": "Int64", "Enumeration": "Int64", "Boolean": "Boolean",
+        "String": "String"},
+}
+
+#: The accessor of each kind, per version, for access by value reference (no declared type at hand).
+KIND_ACCESSORS = {2: {"real": "Real", "int": "Integer", "bool": "Boolean", "string": "String"},
+                  3: {"real": "Float64", "int": "Int32", "bool": "Boolean", "string": "String"}}
+
+
 @dataclass(frozen=True)
 class VarInfo:
+    """One variable of a model description (``start`` as fmpy read it, a string or None)."""
+
     name: str
     vr: int
-    type: str  # Real | Integer | Boolean | String
+    type: str  # the declared type: Real | Integer | Boolean | String (FMI 2.0), Float64 | Int32 | ... (3.0)
     causality: str
     variability: str
     start: Any
@@ -113,6 +136,162 @@ class VarInfo:
     max: float | None
     unit: str | None
     description: str
+
+    @property
+    def kind(self) -> str:
+        """``real``, ``int``, ``bool`` or ``string``: the same for a variable in either version."""
+        try:
+            return KINDS[self.type]
+        except KeyError:
+            raise TypeError(f"`{self.name}` has the unsupported type {self.type}") from None
+
+
+def fmi_version(md: Any) -> int:
+    """The FMI major version (2 or 3) of an fmpy model description; ValueError for any other."""
+    version = int(str(md.fmiVersion).split(".")[0])
+    if version not in ACCESSORS:
+        raise ValueError(f"FMI {md.fmiVersion} is not supported (only 2.0 and 3.0)")
+    return version
+
+
+def _var_info(v: Any) -> VarInfo:
+    return VarInfo(
+        name=v.name,
+        vr=v.valueReference,
+        type=v.type,
+        causality=v.causality,
+        variability=v.variability,
+        start=v.start,
+        min=_float_or_none(getattr(v, "min", None)),
+        max=_float_or_none(getattr(v, "max", None)),
+        # FMI 3.0 carries the unit on the declared type, FMI 2.0 on the variable.
+        unit=getattr(v, "unit", None) or getattr(getattr(v, "declaredType", None), "unit", None),
+        description=v.description or "",
+    )
+
+
+class Variables(Mapping[str, VarInfo]):
+    """The variables of one model description (FMI 2.0 or 3.0, as fmpy reads it), by name, in the
+    description's order, and typed get/set of them through an fmpy slave of that version."""
+
+    def __init__(self, md: Any):
+        self.md = md
+        self.version = fmi_version(md)
+        self._by_name = {v.name: _var_info(v) for v in md.modelVariables}
+
+    def __getitem__(self, name: str) -> VarInfo:
+        try:
+            return self._by_name[name]
+        except KeyError:
+            close = [n for n in self._by_name if n.startswith(name[:3])][:6]
+            hint = f" (similar: {', '.join(close)})" if close else ""
+            raise KeyError(f"the FMU has no variable `{name}`{hint}") from None
+
+    def __iter__(self):
+        return iter(self._by_name)
+
+    def __len__(self) -> int:
+        return len(self._by_name)
+
+    def vrs(self) -> dict[str, int]:
+        """{name: value reference} of every variable."""
+        return {n: v.vr for n, v in self._by_name.items()}
+
+    def kinds(self) -> dict[str, str]:
+        """{name: kind} (``real``, ``int``, ``bool``, ``string``) of every variable."""
+        return {n: v.kind for n, v in self._by_name.items()}
+
+    def names(self, causality: str) -> list[str]:
+        """The names of the variables of ``causality`` (``parameter``, ``input``, ``output``, ...)."""
+        return [n for n, v in self._by_name.items() if v.causality == causality]
+
+    def outputs(self) -> list[str]:
+        return self.names("output")
+
+    def starts(self, causality: str | None = None) -> dict[str, Any]:
+        """The declared start values (of ``causality``, or all), converted to Python values."""
+        return {n: coerce(v, v.start) for n, v in self._by_name.items()
+                if v.start is not None and causality in (None, v.causality)}
+
+    def split(self, values: Mapping[str, Any]) -> dict[str, list[tuple[str, Any]]]:
+        """{kind: [(name, value converted to the kind), ...]} of ``values`` by name."""
+        out: dict[str, list[tuple[str, Any]]] = {}
+        for name, x in values.items():
+            info = self[name]
+            out.setdefault(info.kind, []).append((name, coerce(info, x)))
+        return out
+
+    def accessor(self, name: str) -> str:
+        """fmpy's accessor suffix of the variable ``name`` (``Real``, ``Float64``, ``Int64``, ...)."""
+        info = self[name]
+        try:
+            return ACCESSORS[self.version][info.type]
+        except KeyError:
+            raise TypeError(f"`{name}` has the type {info.type}, which FMI {self.version}.0 has no accessor for") from None
+
+    def getter(self, slave: Any, kind: str):
+        """The slave's getter of ``kind`` (by value references: ``getter(s, "real")([vr, ...])``)."""
+        return getattr(slave, "get" + KIND_ACCESSORS[self.version][kind])
+
+    def setter(self, slave: Any, kind: str):
+        """The slave's setter of ``kind`` (``setter(s, "real")([vr, ...], [x, ...])``)."""
+        return getattr(slave, "set" + KIND_ACCESSORS[self.version][kind])
+
+    def groups(self, names: Iterable[str]) -> dict[str, tuple[list[str], list[int]]]:
+        """``names`` grouped by accessor: {suffix: (names, value references)}, one call each."""
+        out: dict[str, tuple[list[str], list[int]]] = {}
+        for n in names:
+            g = out.setdefault(self.accessor(n), ([], []))
+            g[0].append(n)
+            g[1].append(self[n].vr)
+        return out
+
+    @staticmethod
+    def read_groups(slave: Any, groups: Mapping[str, tuple[list[str], list[int]]]) -> dict[str, Any]:
+        """The values of :meth:`groups`' variables, one fmpy call per accessor."""
+        out: dict[str, Any] = {}
+        for suffix, (names, vrs) in groups.items():
+            vals = getattr(slave, "get" + suffix)(vrs)
+            if suffix == "Boolean":
+                vals = [bool(x) for x in vals]
+            elif suffix == "String":
+                vals = [x.decode() if isinstance(x, bytes) else x for x in vals]
+            out.update(zip(names, vals))
+        return out
+
+    def get(self, slave: Any, names: Iterable[str]) -> dict[str, Any]:
+        """{name: value} of ``names``, read through ``slave`` with one call per type."""
+        return self.read_groups(slave, self.groups(names))
+
+    def set(self, slave: Any, values: Mapping[str, Any]) -> None:
+        """Sets {name: value} through ``slave``, one call per variable (so that an error names it);
+        values are passed as given (convert them with :func:`coerce` first where needed)."""
+        for name, x in values.items():
+            getattr(slave, "set" + self.accessor(name))([self[name].vr], [x])
+
+
+def instantiate(md: Any, unzipdir: str | os.PathLike, instance_name: str, *, logging_on: bool = False,
+                callbacks: Any = None, log_message: Any = None, early_return: bool = False) -> Any:
+    """An instantiated fmpy slave (``FMU2Slave`` or ``FMU3Slave``, by the description's version) of
+    the FMU extracted to ``unzipdir``. FMI 2.0 takes ``callbacks`` (an fmi2CallbackFunctions, its
+    logger included); FMI 3.0 takes ``log_message`` and ``early_return``. Raises fmpy's
+    FMICallException when the FMU refuses, ValueError for an option the version does not have."""
+    version = fmi_version(md)
+    where = dict(guid=md.guid, unzipDirectory=str(unzipdir), modelIdentifier=md.coSimulation.modelIdentifier,
+                 instanceName=instance_name)
+    if version == 2:
+        if log_message is not None or early_return:
+            raise ValueError("FMI 2.0 has no log_message callback nor early return (pass callbacks)")
+        slave = FMU2Slave(**where)
+        slave.instantiate(visible=False, callbacks=callbacks, loggingOn=logging_on)
+        return slave
+    if callbacks is not None:
+        raise ValueError("FMI 3.0 takes log_message, not FMI 2.0 callbacks")
+    from fmpy.fmi3 import FMU3Slave
+
+    slave = FMU3Slave(**where)
+    slave.instantiate(visible=False, loggingOn=logging_on, earlyReturnAllowed=early_return, logMessage=log_message)
+    return slave
 
 
 #: The configurations a :class:`Walker` can start from (see :meth:`FmuModel.start_values`).
@@ -131,30 +310,14 @@ class FmuModel:
         self.guid = self.md.guid
         self.model_identifier = self.md.coSimulation.modelIdentifier
         self.can_get_set_state = bool(getattr(self.md.coSimulation, "canGetAndSetFMUstate", False))
-        self.variables: dict[str, VarInfo] = {}
-        for v in self.md.modelVariables:
-            self.variables[v.name] = VarInfo(
-                name=v.name,
-                vr=v.valueReference,
-                type=v.type,
-                causality=v.causality,
-                variability=v.variability,
-                start=v.start,
-                min=_float_or_none(getattr(v, "min", None)),
-                max=_float_or_none(getattr(v, "max", None)),
-                unit=getattr(v, "unit", None) or getattr(getattr(v, "declaredType", None), "unit", None),
-                description=v.description or "",
-            )
+        self.variables = Variables(self.md)
+        self.version = self.variables.version
         self.unzipdir = extract(str(self.path))
         atexit.register(shutil.rmtree, self.unzipdir, True)
 
     def var(self, name: str) -> VarInfo:
-        try:
-            return self.variables[name]
-        except KeyError:
-            close = [n for n in self.variables if n.startswith(name[:3])][:6]
-            hint = f" (similar: {', '.join(close)})" if close else ""
-            raise KeyError(f"the FMU has no variable `{name}`{hint}") from None
+        """The variable ``name``; KeyError naming similar ones when there is none."""
+        return self.variables[name]
 
     def has(self, name: str) -> bool:
         return name in self.variables
@@ -164,7 +327,7 @@ class FmuModel:
 
     def defaults(self) -> dict[str, Any]:
         """Start values of the parameters, typed."""
-        return {n: coerce(v, v.start) for n, v in self.parameters().items() if v.start is not None}
+        return self.variables.starts("parameter")
 
     def start_values(self, configuration: str = "paper") -> dict[str, Any]:
         """Parameter values that make the FMU start as ``configuration``, typed: ``"paper"``, the
@@ -193,21 +356,22 @@ def _float_or_none(x: Any) -> float | None:
 
 
 def coerce(info: VarInfo, value: Any) -> Any:
-    """Converts ``value`` to the Python type of the variable; raises ValueError/TypeError."""
-    if info.type == "Real":
+    """Converts ``value`` to the Python type of the variable's kind; raises ValueError/TypeError."""
+    kind = info.kind
+    if kind == "real":
         if isinstance(value, bool):
-            raise TypeError(f"`{info.name}` is Real, got the boolean {value!r}")
+            raise TypeError(f"`{info.name}` is {info.type}, got the boolean {value!r}")
         return float(value)
-    if info.type == "Integer":
+    if kind == "int":
         if isinstance(value, bool):
-            raise TypeError(f"`{info.name}` is Integer, got the boolean {value!r}")
+            raise TypeError(f"`{info.name}` is {info.type}, got the boolean {value!r}")
         if isinstance(value, str):
             value = float(value)
         f = float(value)
         if not math.isfinite(f) or f != int(f):
-            raise ValueError(f"`{info.name}` is Integer, got {value!r}")
+            raise ValueError(f"`{info.name}` is {info.type}, got {value!r}")
         return int(f)
-    if info.type == "Boolean":
+    if kind == "bool":
         if isinstance(value, str):
             low = value.strip().lower()
             if low in ("true", "1", "yes", "on"):
@@ -218,9 +382,7 @@ def coerce(info: VarInfo, value: Any) -> Any:
         if isinstance(value, (int, float)) and value in (0, 1):
             return bool(value)
         raise TypeError(f"`{info.name}` is Boolean, got {value!r}")
-    if info.type == "String":
-        return "" if value is None else str(value)
-    raise TypeError(f"`{info.name}` has the unsupported type {info.type}")
+    return "" if value is None else str(value)
 
 
 _models: dict[tuple[str, int, int], FmuModel] = {}
@@ -275,6 +437,8 @@ class Walker:
     def __init__(self, model: FmuModel | str | os.PathLike, instance_name: str | None = None,
                  configuration: str = "paper"):
         self.model = model if isinstance(model, FmuModel) else load_model(model)
+        if self.model.version != 2:
+            raise ValueError(f"{self.model.path} is an FMI {self.model.version}.0 FMU; Walker drives the FMI 2.0 one")
         # Every start() sets these first, then its own parameters.
         self.configuration = configuration
         self.base_params = self.model.start_values(configuration)
@@ -316,13 +480,8 @@ class Walker:
         cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
         addLoggerProxy(ctypes.byref(cb))
         self._callbacks = cb
-        slave = FMU2Slave(
-            guid=self.model.guid,
-            unzipDirectory=self.model.unzipdir,
-            modelIdentifier=self.model.model_identifier,
-            instanceName=self.instance_name,
-        )
-        self._call("fmi2Instantiate", lambda: slave.instantiate(visible=False, callbacks=cb, loggingOn=False))
+        slave = self._call("fmi2Instantiate",
+                           lambda: instantiate(self.model.md, self.model.unzipdir, self.instance_name, callbacks=cb))
         self._slave = slave
         if self._event_log is not None:
             self._call("fmi2SetDebugLogging", lambda: slave.setDebugLogging(True, ["logEvents"]))
@@ -422,19 +581,11 @@ class Walker:
 
         Each value is set in its own call so that an error names the variable and value.
         """
-        s = self.slave
+        s, variables = self.slave, self.model.variables
         for name, value in values.items():
-            info = self.model.var(name)
-            v = coerce(info, value)
-            detail = f"{name} = {v!r}"
-            if info.type == "Real":
-                self._call("fmi2SetReal", lambda: s.setReal([info.vr], [v]), detail)
-            elif info.type == "Integer":
-                self._call("fmi2SetInteger", lambda: s.setInteger([info.vr], [v]), detail)
-            elif info.type == "Boolean":
-                self._call("fmi2SetBoolean", lambda: s.setBoolean([info.vr], [v]), detail)
-            else:
-                self._call("fmi2SetString", lambda: s.setString([info.vr], [v]), detail)
+            one = {name: coerce(variables[name], value)}
+            function = "fmi2Set" + variables.accessor(name)
+            self._call(function, lambda: variables.set(s, one), f"{name} = {one[name]!r}")
 
     def enable_event_log(self) -> None:
         """Asks the FMU for its event messages (heel strikes, falls, trials: category logEvents)."""
@@ -511,27 +662,10 @@ class Reader:
     def __init__(self, walker: Walker, names: list[str]):
         self.walker = walker
         self.names = names
-        self._groups: dict[str, tuple[list[str], list[int]]] = {}
-        for n in names:
-            info = walker.model.var(n)
-            g = self._groups.setdefault(info.type, ([], []))
-            g[0].append(n)
-            g[1].append(info.vr)
+        self._groups = walker.model.variables.groups(names)
 
     def read(self) -> dict[str, Any]:
-        s = self.walker.slave
-        out: dict[str, Any] = {}
-        for typ, (names, vrs) in self._groups.items():
-            if typ == "Real":
-                vals = s.getReal(vrs)
-            elif typ == "Integer":
-                vals = s.getInteger(vrs)
-            elif typ == "Boolean":
-                vals = [bool(x) for x in s.getBoolean(vrs)]
-            else:
-                vals = [x.decode() if isinstance(x, bytes) else x for x in s.getString(vrs)]
-            out.update(zip(names, vals))
-        return out
+        return Variables.read_groups(self.walker.slave, self._groups)
 
 
 # ----- per-process instance cache (used by the dask workers) -----
@@ -557,8 +691,10 @@ __all__ = [
     "FMU_ENV",
     "FmuError",
     "FmuModel",
+    "KINDS",
     "Reader",
     "VarInfo",
+    "Variables",
     "Walker",
     "cached_walker",
     "coerce",
@@ -566,6 +702,8 @@ __all__ = [
     "file_sha256",
     "find_fmu",
     "fmi2FMUstate",
+    "fmi_version",
+    "instantiate",
     "load_model",
     "repo_root",
 ]

@@ -14,6 +14,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import zipfile
 from ctypes import byref
@@ -22,6 +23,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+# The tests use the checkout's Python FMU layer (biped_studies.fmu), installed or not.
+sys.path.insert(0, str(ROOT / "python"))
+from biped_studies.fmu import Variables, instantiate  # noqa: E402
 FMU = ROOT / "dist" / "BipedWalker.fmu"
 FMU3 = ROOT / "dist" / "BipedWalker3.fmu"
 SOURCES = [ROOT / "fmu", ROOT / "core" / "src", ROOT / "core" / "Cargo.toml", ROOT / "xtask",
@@ -90,7 +94,7 @@ def _package_fixtures(suffix, fmu_fixture, binary):
 
     @pytest.fixture(scope="session", name=f"vr{suffix}")
     def vr(request):
-        return {v.name: v.valueReference for v in request.getfixturevalue(f"md{suffix}").modelVariables}
+        return Variables(request.getfixturevalue(f"md{suffix}")).vrs()
 
     @pytest.fixture(scope="session", name=f"so{suffix}_path")
     def so_path(request):
@@ -239,13 +243,10 @@ def _instances(create):
 @pytest.fixture
 def slave3(md3, unzipped3, logs):
     """Factory: slave3(name, logging_on=False, early_return=False) -> an instantiated FMU3Slave."""
-    from fmpy.fmi3 import FMU3Slave
 
     def create(name="biped3", logging_on=False, early_return=False):
-        s = FMU3Slave(guid=md3.guid, unzipDirectory=str(unzipped3),
-                      modelIdentifier=md3.coSimulation.modelIdentifier, instanceName=name)
-        s.instantiate(visible=False, loggingOn=logging_on, earlyReturnAllowed=early_return, logMessage=log_message3)
-        return s
+        return instantiate(md3, unzipped3, name, logging_on=logging_on, early_return=early_return,
+                           log_message=log_message3)
 
     yield from _instances(create)
 
@@ -253,13 +254,9 @@ def slave3(md3, unzipped3, logs):
 @pytest.fixture
 def slave(md, unzipped, logs):
     """Factory: slave(name, logging_on=False) -> an instantiated FMU2Slave with captured logs."""
-    from fmpy.fmi2 import FMU2Slave
 
     def create(name="biped", logging_on=False):
-        s = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped),
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        s.instantiate(visible=False, callbacks=logs.callbacks(), loggingOn=logging_on)
-        return s
+        return instantiate(md, unzipped, name, logging_on=logging_on, callbacks=logs.callbacks())
 
     yield from _instances(create)
 

@@ -17,6 +17,7 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
+from biped_studies.fmu import Variables
 from conftest import ROOT, fmi3_log_callback
 from versions import DROP, H, LEARNING, Fmi2, Fmi3, assert_identical, drop_input, outputs
 
@@ -24,8 +25,9 @@ TIME_VR = 999
 
 
 def getter3(s, md3):
-    kinds = {v.name: v.type for v in md3.modelVariables}
-    return lambda name, vr: {"Float64": s.getFloat64, "Int32": s.getInt32, "Boolean": s.getBoolean}[kinds[name]]([vr])[0]
+    """get(name): the value of one variable, read with its declared type."""
+    variables = Variables(md3)
+    return lambda name: variables.get(s, [name])[name]
 
 
 # --------------------------------------------------------------------------------------------
@@ -111,7 +113,7 @@ def test_learned_policy_over_a_step_down_input_fmi3_equals_fmi2(fmu_path, fmu3_p
 # Early return at heel strikes
 
 
-def test_early_return_stops_at_every_heel_strike(slave3, vr3, md3, fmu3_path):
+def test_early_return_stops_at_every_heel_strike(slave3, md3, fmu3_path):
     h = 0.05
     s = slave3("early", early_return=True)
     Fmi3(md3).init(s)
@@ -124,12 +126,11 @@ def test_early_return_stops_at_every_heel_strike(slave3, vr3, md3, fmu3_path):
         if early:
             assert t < reached < nxt
             # The step ended exactly at the heel strike it reports.
-            assert get("last_heel_strike_time", vr3["last_heel_strike_time"]) == reached
-            strikes.append((reached, get("heel_strike_count", vr3["heel_strike_count"]),
-                            get("omega_dv", vr3["omega_dv"])))
+            assert get("last_heel_strike_time") == reached
+            strikes.append((reached, get("heel_strike_count"), get("omega_dv")))
         else:
             assert reached == nxt
-            grid.append((nxt, get("q1", vr3["q1"]), get("hip_x", vr3["hip_x"])))
+            grid.append((nxt, get("q1"), get("hip_x")))
         t = reached
     assert len(strikes) >= 12
     assert [c for _, c, _ in strikes] == list(range(1, len(strikes) + 1)), "one return per heel strike"
@@ -143,9 +144,9 @@ def test_early_return_stops_at_every_heel_strike(slave3, vr3, md3, fmu3_path):
         nxt = round((k + 1) * h, 12)
         plain.doStep(currentCommunicationPoint=t, communicationStepSize=nxt - t)
         t = nxt
-        plain_grid.append((nxt, getp("q1", vr3["q1"]), getp("hip_x", vr3["hip_x"])))
-        c = getp("heel_strike_count", vr3["heel_strike_count"])
-        seen.append((getp("last_heel_strike_time", vr3["last_heel_strike_time"]), c))
+        plain_grid.append((nxt, getp("q1"), getp("hip_x")))
+        c = getp("heel_strike_count")
+        seen.append((getp("last_heel_strike_time"), c))
     first_seen = {}
     for ts, c in seen:
         first_seen.setdefault(c, ts)

@@ -8,7 +8,8 @@ import json
 import zipfile
 
 import numpy as np
-from fmpy import simulate_fmu
+from biped_studies.fmu import Variables
+from fmpy import read_model_description, simulate_fmu
 
 HEIGHTS = [0.012 + 0.002 * i for i in range(15)]
 STOP = 2.0 + 2.0 * 14 + 4.0
@@ -24,10 +25,7 @@ def scenario_input():
 
 
 def test_the_start_values_are_the_recommended_configuration(fmu_path, paper_start_values):
-    from fmpy import read_model_description
-    parse = {"Real": float, "Integer": int, "Boolean": lambda x: x == "true"}
-    starts = {v.name: parse[v.type](v.start) for v in read_model_description(fmu_path).modelVariables
-              if v.causality == "parameter" and v.type in parse}
+    starts = Variables(read_model_description(fmu_path)).starts("parameter")
     with zipfile.ZipFile(fmu_path) as z:
         c = json.loads(z.read("resources/recommended.json"))
     w, pd, lp = c["walker"], c["pd"], c["learning"]

@@ -1,11 +1,14 @@
 """The two FMUs, BipedWalker.fmu (FMI 2.0) and BipedWalker3.fmu (FMI 3.0), behind one small
 interface, so that a test whose logic holds for both is written once and runs for each version
-(the `fmi` fixture of conftest.py). Also the helpers every FMU test uses."""
+(the `fmi` fixture of conftest.py). Also the helpers every FMU test uses. The model description
+lookup, typed access and instantiation are biped_studies.fmu's (conftest.py puts the checkout's
+copy on the path)."""
 
 import ctypes
 from ctypes import byref, c_bool, c_char_p, c_double, c_int, c_size_t, c_uint, c_void_p
 
 import numpy as np
+from biped_studies.fmu import Variables, instantiate
 
 H = 1e-3
 DROP = 0.036
@@ -17,16 +20,13 @@ LEARNING = dict(reals=[("trial_step_down", 0.02), ("epsilon", 0.5)],
 
 def typed(md, values):
     """Splits {name: value} by the variables' declared types: (reals, ints, bools) as lists of
-    (name, value) pairs for Version.init."""
-    types = {v.name: v.type for v in md.modelVariables}
-    reals = [(k, float(x)) for k, x in values.items() if types[k] in ("Real", "Float64")]
-    ints = [(k, int(x)) for k, x in values.items() if types[k] in ("Integer", "Int32")]
-    bools = [(k, bool(x)) for k, x in values.items() if types[k] == "Boolean"]
-    return reals, ints, bools
+    (name, value) pairs for Version.init, each value converted to its type."""
+    kinds = Variables(md).split(values)
+    return kinds.get("real", []), kinds.get("int", []), kinds.get("bool", [])
 
 
 def outputs(md):
-    return [v.name for v in md.modelVariables if v.causality == "output"]
+    return Variables(md).outputs()
 
 
 def assert_identical(a, b, names, label=""):
@@ -56,12 +56,12 @@ class Version:
 
     def __init__(self, md, make=None, so_path=None):
         self.md, self.make, self.so_path = md, make, so_path
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        # The declared start values (the recommended configuration), as Python numbers.
-        self.start = {v.name: (float(v.start) if v.type in ("Real", "Float64") else v.start)
-                      for v in md.modelVariables if v.start is not None}
-        self.types = {v.name: self.TYPES[v.type] for v in md.modelVariables}
-        self.outputs = outputs(md)
+        self.variables = Variables(md)
+        self.vr = self.variables.vrs()
+        # The declared start values (the recommended configuration), as Python values.
+        self.start = self.variables.starts()
+        self.types = self.variables.kinds()
+        self.outputs = self.variables.outputs()
 
     def fn(self, name):
         """The C name of a function, e.g. fn("DoStep") is fmi2DoStep or fmi3DoStep."""
@@ -72,10 +72,10 @@ class Version:
 
     def get_refs(self, s, kind, vrs):
         """Values of kind real, int, bool or string by value reference."""
-        return getattr(s, self.GET[kind])(vrs)
+        return self.variables.getter(s, kind)(vrs)
 
     def set_refs(self, s, kind, vrs, xs):
-        return getattr(s, self.SET[kind])(vrs, xs)
+        return self.variables.setter(s, kind)(vrs, xs)
 
     def set(self, s, kind, pairs):
         """Sets (name, value) pairs, one call each."""
@@ -102,6 +102,10 @@ class Version:
             for name in names:
                 rec[name].append(self.values(s, self.types[name], [name])[0])
         return {k: np.array(v, dtype=float) for k, v in rec.items()}, t
+
+    def fresh(self, unzipped, name, logs):
+        """A slave that loads the library itself (freeInstance unloads it)."""
+        return instantiate(self.md, unzipped, name, **self.logging(logs))
 
     def state(self, s, op, *args, **kw):
         """An FMU-state function by its FMI 3.0 spelling (getFMUState, deserializeFMUState, ...)."""
@@ -136,9 +140,6 @@ class Fmi2(Version):
     PREFIX = "fmi2"
     NAMES = {"GetFMUState": "GetFMUstate", "DeserializeFMUState": "DeSerializeFMUstate", "GetFloat64": "GetReal",
              "SetFloat64": "SetReal", "GetInt32": "GetInteger"}
-    TYPES = {"Real": "real", "Integer": "int", "Boolean": "bool", "String": "string"}
-    GET = {"real": "getReal", "int": "getInteger", "bool": "getBoolean", "string": "getString"}
-    SET = {"real": "setReal", "int": "setInteger", "bool": "setBoolean", "string": "setString"}
     STATE_NAMES = {"getFMUState": "getFMUstate", "setFMUState": "setFMUstate", "freeFMUState": "freeFMUstate",
                    "serializeFMUState": "serializeFMUstate", "deserializeFMUState": "deSerializeFMUstate"}
     # Bytes no state can be: fmpy passes b"" as a zero-length array.
@@ -181,22 +182,15 @@ class Fmi2(Version):
     def raw_get_real(self, lib, c, vrs, out):
         return lib.fmi2GetReal(c, vrs, len(vrs), out)
 
-    def fresh(self, unzipped, name, logs):
-        """A slave that loads the library itself (freeInstance unloads it)."""
-        from fmpy.fmi2 import FMU2Slave
-        s = FMU2Slave(guid=self.md.guid, unzipDirectory=str(unzipped), modelIdentifier="BipedWalker",
-                      instanceName=name)
-        s.instantiate(callbacks=logs.callbacks())
-        return s
+    def logging(self, logs):
+        """How an instance of this version logs into `logs` (instantiate's keyword arguments)."""
+        return {"callbacks": logs.callbacks()}
 
 
 class Fmi3(Version):
     version = 3
     PREFIX = "fmi3"
     NAMES = {}
-    TYPES = {"Float64": "real", "Int32": "int", "Boolean": "bool", "String": "string"}
-    GET = {"real": "getFloat64", "int": "getInt32", "bool": "getBoolean", "string": "getString"}
-    SET = {"real": "setFloat64", "int": "setInt32", "bool": "setBoolean", "string": "setString"}
     STATE_NAMES = {}
     # fmpy's FMI 3.0 API cannot pass a zero-length array; one zero byte is no state either.
     EMPTY_STATE = b"\0"
@@ -242,10 +236,6 @@ class Fmi3(Version):
     def raw_get_real(self, lib, c, vrs, out):
         return lib.fmi3GetFloat64(c, vrs, len(vrs), out, len(out))
 
-    def fresh(self, unzipped, name, logs):
-        from fmpy.fmi3 import FMU3Slave
+    def logging(self, logs):
         from conftest import log_message3
-        s = FMU3Slave(guid=self.md.guid, unzipDirectory=str(unzipped), modelIdentifier="BipedWalker",
-                      instanceName=name)
-        s.instantiate(logMessage=log_message3)
-        return s
+        return {"log_message": log_message3}
