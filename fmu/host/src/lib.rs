@@ -14,7 +14,8 @@ use std::sync::Mutex;
 
 /// The FMI 2.0 functions the host calls (the fmi-sys typedefs of the standard's headers, so the
 /// compiler checks each signature) and the GUID to instantiate with. Fill it with
-/// [`fmi2_functions!`]; every entry is then `Some`.
+/// [`fmi2_functions!`]; every entry is then `Some`. The host's `unsafe` calls rely on the
+/// entries being one FMU's exported functions (as the macro fills them).
 #[derive(Clone, Copy)]
 #[allow(missing_docs)] // the fields are the standard's functions of the same name
 pub struct Fmi2Functions {
