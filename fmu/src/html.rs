@@ -66,3 +66,21 @@ pub(crate) fn call_table<C: CallTable>(o: &mut String, table: &[CallRule<C>]) {
     }
     o.push_str("</table>\n</body></html>\n");
 }
+
+/// The rules of `policy_file` paths (both versions): where a relative path resolves, what `..`
+/// does, and which files are read (biped_core::util::files); `exit` names the version's
+/// ExitInitializationMode function.
+pub(crate) fn policy_file_rules(exit: &str) -> String {
+    let limit_mib = biped_core::util::files::FileKind::Policy.limit() / (1024 * 1024);
+    format!(
+        r#"<h2>Policy files (<code>policy_file</code>)</h2>
+<p>A relative path names a file under the FMU's <code>resources/</code> directory (found through
+<code>fmuResourceLocation</code>, or FMI 3.0's <code>resourcePath</code>) and may not contain <code>..</code>: a
+relative path that would leave <code>resources/</code> is refused. An absolute path, or a <code>file:</code> URI, is the
+user's choice and is read wherever it points. Either way the file must be a regular file (links are followed) of at
+most {limit_mib} MiB: a directory, a FIFO, a socket, a device or a larger file is refused at once by
+<code>{exit}</code> with a message naming the path and the reason, before anything is read, and the
+instance stays in initialization mode, unchanged, so that another file can be set.</p>
+"#
+    )
+}

@@ -3,7 +3,7 @@
 
 use super::machine::CALL_TABLE;
 use super::model_description::guid;
-use crate::html::{call_table, default_experiment, variables_table, STYLE};
+use crate::html::{call_table, default_experiment, policy_file_rules, variables_table, STYLE};
 use crate::logging::CATEGORIES;
 use crate::variables::Causality;
 use crate::xml::xml_escape;
@@ -60,15 +60,7 @@ cycle (with <code>trial_step_down</code> after <code>steps_before_drop</code> st
 closes the loop.</td></tr>
 </table>
 
-<h2>Policy files (<code>policy_file</code>)</h2>
-<p>A relative path names a file under the FMU's <code>resources/</code> directory (found through
-<code>fmuResourceLocation</code>, or FMI 3.0's <code>resourcePath</code>) and may not contain <code>..</code>: a
-relative path that would leave <code>resources/</code> is refused. An absolute path, or a <code>file:</code> URI, is the
-user's choice and is read wherever it points. Either way the file must be a regular file (links are followed) of at
-most {policy_limit_mib} MiB: a directory, a FIFO, a socket, a device or a larger file is refused at once by
-<code>fmi2ExitInitializationMode</code> with a message naming the path and the reason, before anything is read, and the
-instance stays in initialization mode, unchanged, so that another file can be set.</p>
-
+{policy_rules}
 <h2>Step-downs</h2>
 <ul>
 <li><b>Terrain parameters</b> <code>step_down_k_position</code>/<code>step_down_k_height</code> (k = 1…4): beyond the edge the
@@ -121,7 +113,7 @@ parameters.</p>
         guid = guid(),
         version = env!("CARGO_PKG_VERSION"),
         experiment = default_experiment(),
-        policy_limit_mib = biped_core::util::files::FileKind::Policy.limit() / (1024 * 1024),
+        policy_rules = policy_file_rules("fmi2ExitInitializationMode"),
     );
     variables_table(&mut o, Causality::Parameter);
     o.push_str("<h2>Inputs</h2>\n");

@@ -4,7 +4,7 @@
 use super::machine::CALL_TABLE;
 use super::model_description::{instantiation_token, TIME_VR};
 use super::names::fmi3_wording;
-use crate::html::{variables_table, STYLE};
+use crate::html::{policy_file_rules, variables_table, STYLE};
 use crate::logging::CATEGORIES;
 use crate::variables::Causality;
 use crate::xml::xml_escape;
@@ -30,6 +30,7 @@ The FMI 2.0 and FMI 3.0 interfaces are generated from one variable table and sha
 <code>biped_core::Simulation</code>: for the same parameters and communication points both give bit-identical values.
 {experiment}.</p>
 
+{policy_rules}
 <h2>FMI 3.0 specifics</h2>
 <ul>
 <li>The independent variable <code>time</code> (value reference {TIME_VR}, s) can be read with <code>fmi3GetFloat64</code>.</li>
@@ -55,6 +56,7 @@ FMI 2.0 FMU, another token), garbage or truncated bytes make <code>fmi3Deseriali
         token = instantiation_token(),
         version = env!("CARGO_PKG_VERSION"),
         experiment = crate::html::default_experiment(),
+        policy_rules = policy_file_rules("fmi3ExitInitializationMode"),
     );
     o.push_str(
         "<h2>Parameters</h2>\n<p>Types in the tables are the FMI 2.0 names: Real is Float64, Integer is Int32.</p>\n",
