@@ -1,39 +1,5 @@
-//! Names and one-line descriptions of the core's result enums for tables and JSON.
-
-use biped_core::physics::walker::{FailureCause, FailureKind};
-
-/// The JSON/CSV name of a failure kind (the core's one name: `fell_forward`, …).
-pub fn failure_kind(kind: FailureKind) -> &'static str {
-    kind.name()
-}
-
-/// A human description of a failure kind.
-pub fn failure_kind_text(kind: FailureKind) -> &'static str {
-    match kind {
-        FailureKind::FellForward => "fell forward",
-        FailureKind::FellBackward => "fell backward",
-        FailureKind::Flight => "flight (\"running\")",
-    }
-}
-
-/// The JSON/CSV name of a failure cause (the core's one name).
-pub fn failure_cause(cause: FailureCause) -> &'static str {
-    cause.name()
-}
-
-/// A human description of a failure cause.
-pub fn failure_cause_text(cause: FailureCause) -> &'static str {
-    match cause {
-        FailureCause::StanceAngleLimit => "the stance angle passed the fall limit",
-        FailureCause::StepTimeLimit => "no heel strike within the step time limit",
-        FailureCause::StanceRateZero => "the stance leg stopped and turned back",
-        FailureCause::NegativeContactForce => "the vertical contact force turned negative",
-        FailureCause::ImpactPulls => "the impact impulse would pull the floor",
-        FailureCause::ImpactReverses => "after the impact the new stance leg rotates backwards",
-        FailureCause::TrailingFootStuck => "after the impact the trailing foot would move into the floor",
-        FailureCause::Scuffing => "the swing sole passed below the floor (scuffing)",
-    }
-}
+//! Text for tables: lengths as millimetres. (The result enums' names and descriptions are the
+//! core's: `FailureKind::name`, `FailureKind::description`, ….)
 
 /// A length in m as millimetres with one decimal.
 pub fn mm(x: f64) -> String {

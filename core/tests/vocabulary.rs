@@ -1,50 +1,70 @@
-//! One vocabulary per core enum that adapters expose: the serde name is `name()`, and the
-//! integer code counts up in `ALL` order, so the CLI, the FMU and the wasm package need no
-//! encodings of their own.
+//! One vocabulary per coded enum: every enum declared with `coded_enum!` keeps the convention of
+//! `biped_core::util::coded` (codes consecutive from 0, or from 1 after a `none`; names equal
+//! to the serde names; both round-trip), and the codes that hosts already see keep their values.
 
+use biped_core::control::sarsa::TieBreak;
+use biped_core::control::trial::TrialEnd;
+use biped_core::gait::continuation::ContinuationParam;
 use biped_core::physics::walker::{FailureCause, FailureKind};
+use biped_core::sim::presets::{Preset, Semantics};
+use biped_core::study::Protocol;
+use biped_core::util::coded::{vocabulary_problems, Coded};
 use biped_core::ControllerMode;
-use serde::Serialize;
-use std::fmt::Debug;
 
-/// Every value of `all` serializes to its `name`, and its `code` is `first` plus its position.
-fn assert_one_name_and_one_code<T: Serialize + Copy + Debug>(
-    all: &[T],
-    name: fn(T) -> &'static str,
-    code: fn(T) -> i64,
-    first: i64,
-) {
-    for (i, &v) in all.iter().enumerate() {
-        assert_eq!(serde_json::to_value(v).unwrap(), serde_json::json!(name(v)), "{v:?}");
-        assert_eq!(code(v), first + i as i64, "{v:?}");
-    }
+#[test]
+fn every_coded_enum_keeps_the_convention() {
+    let problems = [
+        vocabulary_problems::<ControllerMode>(),
+        vocabulary_problems::<TieBreak>(),
+        vocabulary_problems::<FailureKind>(),
+        vocabulary_problems::<FailureCause>(),
+        vocabulary_problems::<TrialEnd>(),
+        vocabulary_problems::<Preset>(),
+        vocabulary_problems::<Semantics>(),
+        vocabulary_problems::<ContinuationParam>(),
+        vocabulary_problems::<Protocol>(),
+    ]
+    .concat();
+    assert!(problems.is_empty(), "{problems:#?}");
 }
 
 #[test]
-fn controller_modes_have_one_name_and_one_code() {
-    assert_one_name_and_one_code(&ControllerMode::ALL, ControllerMode::name, |m| i64::from(m.code()), 0);
-    for m in ControllerMode::ALL {
-        assert_eq!(ControllerMode::from_name(m.name()), Some(m));
-        assert_eq!(ControllerMode::from_code(i64::from(m.code())), Some(m));
+fn the_checker_sees_a_broken_convention() {
+    biped_core::coded_enum! {
+        /// Codes with a gap and a name serde would not produce by itself.
+        pub enum Gappy {
+            /// First.
+            A = 0 => "a": "first",
+            /// Third code, second value.
+            C = 2 => "c": "second",
+        }
     }
-    assert_eq!(ControllerMode::from_name("PD"), None);
+    let problems = vocabulary_problems::<Gappy>();
+    assert!(problems.iter().any(|p| p.contains("Gappy::C has code 2, the convention gives 1")), "{problems:#?}");
+    assert!(problems.iter().any(|p| p.contains("code 2 is taken")), "{problems:#?}");
+    assert_eq!(problems.len(), 2, "{problems:#?}");
 }
 
 #[test]
-fn failure_enums_have_one_name_and_one_code() {
-    assert_one_name_and_one_code(&FailureKind::ALL, FailureKind::name, |k| i64::from(k.code()), 1);
-    assert_eq!(FailureKind::code_of(None), 0);
-    assert_one_name_and_one_code(&FailureCause::ALL, FailureCause::name, |c| i64::from(c.code()), 0);
-}
-
-#[test]
-fn tie_break_rules_have_one_code() {
-    use biped_core::control::sarsa::TieBreak;
-    for (i, t) in TieBreak::ALL.into_iter().enumerate() {
-        assert_eq!(i64::from(t.code()), i as i64, "{t:?}");
-        assert_eq!(TieBreak::from_code(i as i64), Some(t));
-    }
-    assert_eq!(TieBreak::from_code(TieBreak::ALL.len() as i64), None);
-    assert_eq!(TieBreak::from_code(-1), None);
+fn published_codes_keep_their_values() {
+    // FMU variables controller_mode and tie_break, the FMU output trial_end, the wasm draw
+    // state's failure kind: values hosts have seen since before the coded enums.
+    assert_eq!([0, 1, 2, 3], ControllerMode::ALL.map(ControllerMode::code));
+    assert_eq!(ControllerMode::default(), ControllerMode::Pd);
+    assert_eq!([0, 1, 2], TieBreak::ALL.map(TieBreak::code));
     assert_eq!(TieBreak::default().code(), 0, "0 is the paper's reading");
+    assert_eq!([1, 2, 3], TrialEnd::ALL.map(TrialEnd::code));
+    assert_eq!(TrialEnd::Truncated.name(), "truncated");
+    assert_eq!([1, 2, 3], FailureKind::ALL.map(FailureKind::code));
+    assert_eq!(FailureKind::code_of(None), 0);
+    assert_eq!(<FailureCause as Coded>::NONE, Some("none"));
+    assert_eq!(ControllerMode::from_name("PD"), None, "names are exact");
+}
+
+#[test]
+fn protocols_have_one_name() {
+    // Serde once said "millimetres" where name() said "every-mm".
+    assert_eq!(serde_json::to_value(Protocol::Millimetres).unwrap(), serde_json::json!("every-mm"));
+    assert_eq!(serde_json::from_value::<Protocol>(serde_json::json!("millimetres")).ok(), None);
+    assert_eq!(Protocol::from_name("every-mm-from-1"), Some(Protocol::MillimetresFrom1));
 }

@@ -1,63 +1,33 @@
 //! The FMI 2.0 Co-Simulation state machine: the FMU's states and ONE table saying in which
 //! states each function may be called (bit masks, as the Reference FMUs do).
 
-/// State of an FMU instance (FMI 2.0 Co-Simulation state machine).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum State {
-    /// After fmi2Instantiate or fmi2Reset: parameters may be set.
-    Instantiated = 0,
-    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
-    InitializationMode = 1,
-    /// Ready for fmi2DoStep.
-    StepComplete = 2,
-    /// fmi2DoStep returned fmi2Discard (a fall with stop_on_fall): values can be read, no more steps.
-    StepFailed = 3,
-    /// A step was cancelled (never reached: this FMU has no asynchronous steps).
-    StepCanceled = 4,
-    /// After fmi2Terminate.
-    Terminated = 5,
-    /// A model computation failed (fmi2Error from fmi2DoStep): only reading, reset, free, state set.
-    Error = 6,
-    /// An internal panic: only fmi2FreeInstance.
-    Fatal = 7,
+biped_core::coded_enum! {
+    /// State of an FMU instance (FMI 2.0 Co-Simulation state machine); its name is the one in log
+    /// messages and the documentation.
+    pub enum State {
+        /// After fmi2Instantiate or fmi2Reset: parameters may be set.
+        Instantiated = 0 => "Instantiated": "after instantiation or reset: parameters may be set",
+        /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+        InitializationMode = 1 => "InitializationMode": "between entering and leaving initialization mode",
+        /// Ready for fmi2DoStep.
+        StepComplete = 2 => "StepComplete": "ready for the next step",
+        /// fmi2DoStep returned fmi2Discard (a fall with stop_on_fall): values can be read, no more steps.
+        StepFailed = 3 => "StepFailed": "a step was discarded: values can be read, no more steps",
+        /// A step was cancelled (never reached: this FMU has no asynchronous steps).
+        StepCanceled = 4 => "StepCanceled": "a step was cancelled (never reached)",
+        /// After fmi2Terminate.
+        Terminated = 5 => "Terminated": "after termination",
+        /// A model computation failed (fmi2Error from fmi2DoStep): only reading, reset, free, state set.
+        Error = 6 => "Error": "a model computation failed: only reading, reset, free, state set",
+        /// An internal panic: only fmi2FreeInstance.
+        Fatal = 7 => "Fatal": "an internal panic: only freeing the instance",
+    }
 }
 
 impl State {
     /// The state's bit in an allowed-states mask.
     pub const fn bit(self) -> u16 {
         1 << self as u16
-    }
-
-    /// All states, in discriminant order.
-    pub const ALL: [State; 8] = [
-        State::Instantiated,
-        State::InitializationMode,
-        State::StepComplete,
-        State::StepFailed,
-        State::StepCanceled,
-        State::Terminated,
-        State::Error,
-        State::Fatal,
-    ];
-
-    /// The state with discriminant `code`.
-    pub fn from_code(code: u8) -> Option<Self> {
-        Self::ALL.get(usize::from(code)).copied()
-    }
-
-    /// Name used in log messages and the documentation.
-    pub fn name(self) -> &'static str {
-        match self {
-            State::Instantiated => "Instantiated",
-            State::InitializationMode => "InitializationMode",
-            State::StepComplete => "StepComplete",
-            State::StepFailed => "StepFailed",
-            State::StepCanceled => "StepCanceled",
-            State::Terminated => "Terminated",
-            State::Error => "Error",
-            State::Fatal => "Fatal",
-        }
     }
 }
 

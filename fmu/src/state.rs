@@ -184,7 +184,7 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
             if g.len() > 80 { "…" } else { "" }
         ));
     }
-    let state = State::from_code(r.u8("the state")?).ok_or("invalid state-machine state")?;
+    let state = State::from_code(i64::from(r.u8("the state")?)).ok_or("invalid state-machine state")?;
     if state == State::Fatal {
         return Err("a state in Fatal cannot be restored".into());
     }

@@ -3,8 +3,9 @@
 
 use biped_core::control::sarsa::{QTable, Q_TABLE_FORMAT, Q_TABLE_VERSION};
 use biped_core::control::trial::TrialSummary;
-use biped_core::physics::walker::{FailureCause, FailureKind, SimError};
+use biped_core::physics::walker::{FailureKind, SimError};
 use biped_core::sim::simulation::{SimConfig, SimEvent, SimulationError, Snapshot};
+use biped_core::util::coded::Coded;
 use biped_core::util::envelope::EnvelopeError;
 use biped_core::ParamError;
 use js_sys::{Array, Object, Reflect};
@@ -171,13 +172,25 @@ pub fn kind_code(k: Option<FailureKind>) -> f64 {
     f64::from(FailureKind::code_of(k))
 }
 
-fn cause_code(c: FailureCause) -> u32 {
-    u32::from(c.code())
-}
-
-/// Index of a failure kind in `js/events.js` (its code − 1).
-fn kind_index(k: FailureKind) -> i32 {
-    i32::from(k.code()) - 1
+/// The core's names, codes and descriptions of a coded enum as `[{ name, code, description }]`
+/// in code order (code 0 first when it means "none"), for the page's texts.
+pub fn vocabulary_of<T: Coded>() -> Array {
+    let entry = |name: &str, code: i32, description: &str| {
+        let o = Object::new();
+        // Setting properties on a fresh plain object cannot fail; ignore the impossible case.
+        let _ = Reflect::set(&o, &"name".into(), &name.into());
+        let _ = Reflect::set(&o, &"code".into(), &code.into());
+        let _ = Reflect::set(&o, &"description".into(), &description.into());
+        JsValue::from(o)
+    };
+    let out = Array::new();
+    if let Some(none) = T::NONE {
+        out.push(&entry(none, 0, "none"));
+    }
+    for &v in T::all() {
+        out.push(&entry(v.name(), v.code(), v.description()));
+    }
+    out
 }
 
 // The event objects are built by a small JS module from numbers: one call per event, no JSON.
@@ -202,14 +215,14 @@ extern "C" {
         friction_needed: f64,
     ) -> JsValue;
     #[wasm_bindgen(js_name = fallEvent)]
-    fn fall_event(time: f64, kind: i32, cause: u32, stance_angle: f64, stance_rate: f64) -> JsValue;
+    fn fall_event(time: f64, kind: &str, cause: &str, stance_angle: f64, stance_rate: f64) -> JsValue;
     #[wasm_bindgen(js_name = trialEndEvent)]
     fn trial_end_event(
         index: u32,
         drop_height: f64,
         steps: u32,
         average_reward: f64,
-        failure: i32,
+        failure: Option<&str>,
         converged: bool,
     ) -> JsValue;
 }
@@ -232,9 +245,9 @@ fn event_to_js(e: &SimEvent) -> JsValue {
             s.scuff_depth,
             s.friction_needed,
         ),
-        SimEvent::Fall(f) => fall_event(f.time, kind_index(f.kind), cause_code(f.cause), f.state.q1, f.state.q1d),
+        SimEvent::Fall(f) => fall_event(f.time, f.kind.name(), f.cause.name(), f.state.q1, f.state.q1d),
         SimEvent::TrialEnded(t) => {
-            trial_end_event(t.index, t.drop, t.steps, t.average_reward, t.failure.map_or(-1, kind_index), t.converged)
+            trial_end_event(t.index, t.drop, t.steps, t.average_reward, t.failure.map(FailureKind::name), t.converged)
         }
     }
 }

@@ -464,6 +464,32 @@ impl Simulation {
 
 /// Digest of the cross-target determinism reference run (`biped_core::sim::golden`), hex; equal to
 /// `goldenExpected()` when this build computes bit-for-bit what the native build computes.
+/// The keys of [`vocabulary`]'s object, in its order (also its TypeScript declaration's).
+pub const VOCABULARY_KEYS: [&str; 5] = ["controllerMode", "tieBreak", "failureKind", "failureCause", "trialEnd"];
+
+/// The core's names of the coded values the package reports, each as `[{ name, code,
+/// description }]` in code order: `{ controllerMode, tieBreak, failureKind, failureCause,
+/// trialEnd }` (code 0 of the last three is "none"). Pages take their texts from here.
+#[wasm_bindgen(unchecked_return_type = "Vocabulary")]
+pub fn vocabulary() -> JsValue {
+    use biped_core::control::{sarsa::TieBreak, trial::TrialEnd};
+    use biped_core::physics::walker::{FailureCause, FailureKind};
+    use convert::vocabulary_of;
+    let out = js_sys::Object::new();
+    let lists = [
+        vocabulary_of::<ControllerMode>(),
+        vocabulary_of::<TieBreak>(),
+        vocabulary_of::<FailureKind>(),
+        vocabulary_of::<FailureCause>(),
+        vocabulary_of::<TrialEnd>(),
+    ];
+    for (key, list) in VOCABULARY_KEYS.into_iter().zip(lists) {
+        // Setting a property on a fresh plain object cannot fail; ignore the impossible case.
+        let _ = js_sys::Reflect::set(&out, &key.into(), &list);
+    }
+    out.into()
+}
+
 #[wasm_bindgen(js_name = goldenDigest)]
 pub fn golden_digest() -> Result<String, js_sys::Error> {
     golden::reference_run().map(|r| r.digest()).map_err(|e| sim_error("goldenDigest", &e))

@@ -270,10 +270,7 @@ export interface TrialSummary {
   converged: boolean;
 }
 
-/**
- * How a walk failed. Every adapter uses its one serde name (`FailureKind::name`) and its one
- * integer code (`FailureKind::code`).
- */
+/** How a walk failed (the paper's three kinds). Code 0 stands for no failure. */
 export type FailureKind =
   /** Fell forward: stance angle beyond the limit, or no heel strike within the time limit. */
   | "fell_forward"
@@ -332,10 +329,7 @@ export interface FallEvent {
   stanceRate: number;
 }
 
-/**
- * The detail behind a failure. One serde name (`FailureCause::name`) and one integer code
- * (`FailureCause::code`) for every adapter.
- */
+/** The detail behind a failure. Code 0 stands for no failure. */
 export type FailureCause =
   /** The stance angle passed `SimOptions::fall_angle`. */
   | "stance_angle_limit"
@@ -594,3 +588,19 @@ export type TrialEndEvent = { type: "trialEnd" } & TrialSummary;
 
 /** An event of `Simulation.advance` and `Simulation.lastEvents`, told apart by `type`. */
 export type SimEvent = HeelStrikeEvent | FallEvent | TrialEndEvent;
+
+/** One coded value of the core: its name, its stable code and a short description. */
+export interface VocabularyEntry {
+  name: string;
+  code: number;
+  description: string;
+}
+
+/** What `vocabulary()` returns: each list in code order (code 0 first where it means none). */
+export interface Vocabulary {
+  controllerMode: VocabularyEntry[];
+  tieBreak: VocabularyEntry[];
+  failureKind: VocabularyEntry[];
+  failureCause: VocabularyEntry[];
+  trialEnd: VocabularyEntry[];
+}

@@ -140,6 +140,13 @@ fn items_docs(items: &[syn::Item], out: &mut BTreeMap<String, Vec<ItemDocs>>) {
                 let members = e.variants.iter().map(|v| (doc_of(&v.attrs), false)).collect();
                 (e.ident.to_string(), ItemDocs { doc: doc_of(&e.attrs), members, default: false })
             }
+            // An enum declared by `coded_enum!` (core::util::coded): read its docs from the body.
+            syn::Item::Macro(m) if m.mac.path.segments.last().is_some_and(|s| s.ident == "coded_enum") => {
+                match m.mac.parse_body_with(coded_enum_docs) {
+                    Ok(found) => found,
+                    Err(_) => continue,
+                }
+            }
             syn::Item::Mod(m) => {
                 if let Some((_, inner)) = &m.content {
                     items_docs(inner, out);
@@ -150,6 +157,40 @@ fn items_docs(items: &[syn::Item], out: &mut BTreeMap<String, Vec<ItemDocs>>) {
         };
         out.entry(name).or_default().push(docs);
     }
+}
+
+/// The name and docs of a `coded_enum!` body: `#[..] vis enum Name (none = "..")? { #[..] Variant
+/// = code => "name": "description", .. }`.
+fn coded_enum_docs(input: syn::parse::ParseStream) -> syn::Result<(String, ItemDocs)> {
+    let attrs = input.call(syn::Attribute::parse_outer)?;
+    let _: syn::Visibility = input.parse()?;
+    let _: syn::Token![enum] = input.parse()?;
+    let ident: syn::Ident = input.parse()?;
+    if input.peek(syn::token::Paren) {
+        let none;
+        syn::parenthesized!(none in input);
+        let _: syn::Ident = none.parse()?;
+        let _: syn::Token![=] = none.parse()?;
+        let _: syn::LitStr = none.parse()?;
+    }
+    let body;
+    syn::braced!(body in input);
+    let mut members = Vec::new();
+    while !body.is_empty() {
+        let variant_attrs = body.call(syn::Attribute::parse_outer)?;
+        let _: syn::Ident = body.parse()?;
+        let _: syn::Token![=] = body.parse()?;
+        let _: syn::LitInt = body.parse()?;
+        let _: syn::Token![=>] = body.parse()?;
+        let _: syn::LitStr = body.parse()?;
+        let _: syn::Token![:] = body.parse()?;
+        let _: syn::LitStr = body.parse()?;
+        if body.peek(syn::Token![,]) {
+            let _: syn::Token![,] = body.parse()?;
+        }
+        members.push((doc_of(&variant_attrs), false));
+    }
+    Ok((ident.to_string(), ItemDocs { doc: doc_of(&attrs), members, default: false }))
 }
 
 /// The `///` lines of an item, joined with newlines, trimmed.
@@ -352,6 +393,20 @@ fn render(registry: &Registry, docs: &BTreeMap<String, Vec<ItemDocs>>, config: &
     let _ =
         writeln!(out, "\n/** An event of `Simulation.advance` and `Simulation.lastEvents`, told apart by `type`. */");
     let _ = writeln!(out, "export type {union} = {};", members.join(" | "));
+    let _ = writeln!(out, "\n/** One coded value of the core: its name, its stable code and a short description. */");
+    let _ = writeln!(
+        out,
+        "export interface VocabularyEntry {{\n  name: string;\n  code: number;\n  description: string;\n}}"
+    );
+    let _ = writeln!(
+        out,
+        "\n/** What `vocabulary()` returns: each list in code order (code 0 first where it means none). */"
+    );
+    let _ = writeln!(out, "export interface Vocabulary {{");
+    for key in crate::VOCABULARY_KEYS {
+        let _ = writeln!(out, "  {key}: VocabularyEntry[];");
+    }
+    out.push_str("}\n");
     out
 }
 

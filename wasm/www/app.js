@@ -1,7 +1,7 @@
 // The biped-rl demo: a walker simulated in WebAssembly, drawn in real time, learning in a Web
 // Worker (the package's `biped-wasm/worker` entry). No network beyond this page's own files; no
 // libraries.
-import init, { Simulation, DrawIndex as I } from './pkg/biped_wasm.js';
+import init, { Simulation, DrawIndex as I, vocabulary } from './pkg/biped_wasm.js';
 import { startTraining } from './pkg/worker.js';
 import { Camera, drawWalker } from './render.js';
 import { drawPCurve, drawPolicy } from './plots.js';
@@ -16,17 +16,13 @@ const ui = {
   policySummary: $('policy-summary'), readout: $('readout'),
 };
 
-const KIND = { fell_forward: 'Fell forward', fell_backward: 'Fell backward', flight: 'Fell forward (flight)' };
-const CAUSE = {
-  negative_contact_force: 'the vertical contact force turned negative: the stance foot would leave the floor',
-  stance_angle_limit: 'the stance leg passed the fall angle',
-  step_time_limit: 'no heel strike within the step time limit',
-  stance_rate_zero: 'the stance leg stopped and rolled back',
-  impact_pulls: 'the landing impulse would pull the floor',
-  impact_reverses: 'after the landing the new stance leg would turn backwards',
-  trailing_foot_stuck: 'the trailing foot could not leave the floor',
-  scuffing: 'the swing foot scuffed the floor',
-};
+// The core's description of a coded value (its name when the core has none), e.g. "fell forward".
+let texts = null;
+function describe(list, name) {
+  texts ??= vocabulary();
+  return texts[list].find((v) => v.name === name)?.description ?? name;
+}
+const capitalised = (text) => text.charAt(0).toUpperCase() + text.slice(1);
 const RECOVERED_STEPS = 4; // heel strikes after the landing with the last |ω_dv| < 0.1 rad/s
 const RESTART_AFTER = 2.0; // s of wall time lying fallen before standing up again
 const PLOT_INTERVAL = 100; // ms between two redraws of the plots while the worker trains
@@ -102,8 +98,8 @@ function onHeelStrike(e) {
 }
 
 function onFall(e) {
-  const kind = KIND[e.kind] ?? 'Fell';
-  const cause = CAUSE[e.cause] ?? e.cause;
+  const kind = capitalised(describe('failureKind', e.kind));
+  const cause = describe('failureCause', e.cause);
   if (app.drop) {
     const d = app.drop;
     const pulse = d.pulses.length ? `the φ_act = ${d.pulses.join(', ')} rad pulse was not enough` :

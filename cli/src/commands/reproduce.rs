@@ -2,11 +2,11 @@
 //! tolerance, the learning experiments, the test scenario, the 40 mm question — written as
 //! figures (SVG), data (CSV/JSON), `REPORT.md` and `summary.json`.
 
-use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::figures::{fig4, fig5, learning};
 use crate::output::{ensure_dir, write_file, Global};
 use crate::paper::reproduction::{explore_off, mm, reproduce, Claim, Column, ReproduceOptions, Reproduction};
+use biped_core::physics::walker::FailureKind;
 use biped_core::study::analysis::{grid, PAPER_HEIGHTS};
 use clap::Args;
 use std::fmt::Write as _;
@@ -232,9 +232,7 @@ fn column_section(s: &mut String, prefix: &str, col: &Column, o: &ReproduceOptio
     );
     let sc = &col.scenario;
     let fate = |r: &biped_core::study::experiments::ScenarioResult| {
-        r.fall.map_or(" and walked to the end".into(), |(t, k)| {
-            format!(" and fell ({}) at t = {t:.2} s", failure_kind(k))
-        })
+        r.fall.map_or(" and walked to the end".into(), |(t, k)| format!(" and fell ({}) at t = {t:.2} s", k.name()))
     };
     let _ = writeln!(s, "### Test scenario (Figs. 10–12)\n\n![Figs. 10-12]({prefix}fig10_12.svg)\n");
     let _ = writeln!(
@@ -363,7 +361,7 @@ pub fn report_markdown(r: &Reproduction, compute: f64, total: f64) -> String {
     );
     let _ = writeln!(s, "| step-down | back on the limit cycle (faithful) | failure | recommended walker | failure |\n|---|---|---|---|---|");
     for (i, h) in PAPER_HEIGHTS.iter().enumerate() {
-        let kind = |k: Option<biped_core::physics::walker::FailureKind>| k.map_or("–", failure_kind);
+        let kind = |k: Option<biped_core::physics::walker::FailureKind>| k.map_or("–", FailureKind::name);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {} |",

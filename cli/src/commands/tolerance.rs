@@ -2,10 +2,10 @@
 //! heights (the paper: PD alone overcomes only the 12 mm step-down).
 
 use crate::args::{ParamArgs, Resolved};
-use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
+use biped_core::physics::walker::FailureKind;
 use biped_core::study::analysis::{par_map, PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use biped_core::SimConfig;
 use clap::Args;
@@ -93,7 +93,7 @@ pub fn run(args: &ToleranceArgs, global: &Global) -> Result<(), CliError> {
         .map(|o| HeightOutcome {
             height_m: o.height,
             survived: o.survived,
-            failure: o.failure.map(failure_kind),
+            failure: o.failure.map(FailureKind::name),
             steps: o.steps,
         })
         .collect();

@@ -1,12 +1,12 @@
 //! `biped trial`: one step-down trial of the paper's protocol (no learning), step by step.
 
 use crate::args::{param_error, ParamArgs, Resolved};
-use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
 use biped_core::control::sarsa::QTable;
 use biped_core::control::trial::StepRecord;
+use biped_core::physics::walker::FailureKind;
 use biped_core::study::experiments::policy_trial;
 use biped_core::SimulationError;
 use clap::Args;
@@ -98,7 +98,7 @@ pub fn run(args: &TrialArgs, global: &Global) -> Result<(), CliError> {
         step_down_m: args.step_down,
         at_step: args.at_step,
         end,
-        failure: summary.failure.map(failure_kind),
+        failure: summary.failure.map(FailureKind::name),
         steps: summary.steps,
         average_reward: summary.average_reward,
         records,

@@ -2,7 +2,6 @@
 
 use crate::args::{ParamArgs, Resolved};
 use crate::csv::CsvTable;
-use crate::describe::{failure_cause, failure_cause_text, failure_kind, failure_kind_text};
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
@@ -212,10 +211,10 @@ pub fn run(args: &WalkArgs, global: &Global) -> Result<(), CliError> {
                 SimEvent::Fall(f) => {
                     failure = Some(FailureRow {
                         time: f.time,
-                        kind: failure_kind(f.kind),
-                        cause: failure_cause(f.cause),
+                        kind: f.kind.name(),
+                        cause: f.cause.name(),
                         after_steps: strikes.len() as u32,
-                        description: format!("{}: {}", failure_kind_text(f.kind), failure_cause_text(f.cause)),
+                        description: format!("{}: {}", f.kind.description(), f.cause.description()),
                     });
                 }
                 SimEvent::TrialEnded(_) => {}

@@ -3,7 +3,6 @@
 
 use super::plot_error;
 use crate::csv::{Cell, CsvTable};
-use crate::describe::failure_kind;
 use crate::error::CliError;
 use crate::plot::{Colour, Figure, LinePlot, LineStyle, Marker};
 use biped_core::control::learning::LearningParams;
@@ -73,9 +72,8 @@ pub fn write_scenario(
         let t: Vec<f64> = s.strikes.iter().map(|h| h.time).collect();
         let x: Vec<f64> = s.strikes.iter().map(|h| h.contact[0]).collect();
         let y: Vec<f64> = s.strikes.iter().map(|h| h.contact[1] * 1e3).collect();
-        let fate = s.fall.map_or("walked the whole scenario".to_string(), |(t, k)| {
-            format!("fell ({}) at {t:.2} s", failure_kind(k))
-        });
+        let fate =
+            s.fall.map_or("walked the whole scenario".to_string(), |(t, k)| format!("fell ({}) at {t:.2} s", k.name()));
         let contacts = LinePlot::new(
             format!("Fig. 10 ({label}): foot contacts — {fate}"),
             "contact position x [m]",

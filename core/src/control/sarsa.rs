@@ -168,32 +168,18 @@ pub enum TraceKind {
     Accumulating,
 }
 
-/// How ties between greedy actions are broken.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TieBreak {
-    /// Uniformly among the tied actions, with one draw from the agent's RNG.
-    #[default]
-    Random,
-    /// The lowest tied action index; no draw.
-    LowestIndex,
-    /// A row never updated (all zero) gives action 0 (for the walker: no pulse, PD alone);
-    /// other ties are broken uniformly as `Random`.
-    UnvisitedZero,
-}
-
-impl TieBreak {
-    /// Every rule in its FMU integer order (0 random, 1 lowest index, 2 unvisited zero).
-    pub const ALL: [TieBreak; 3] = [Self::Random, Self::LowestIndex, Self::UnvisitedZero];
-
-    /// The rule of an integer code.
-    pub fn from_code(code: i64) -> Option<Self> {
-        usize::try_from(code).ok().and_then(|i| Self::ALL.get(i).copied())
-    }
-
-    /// Integer code of the rule.
-    pub fn code(self) -> i32 {
-        Self::ALL.iter().position(|t| *t == self).unwrap_or(0) as i32
+crate::coded_enum! {
+    /// How ties between greedy actions are broken.
+    #[derive(Default)]
+    pub enum TieBreak {
+        /// Uniformly among the tied actions, with one draw from the agent's RNG.
+        #[default]
+        Random = 0 => "random": "a random tied action (the paper's reading)",
+        /// The lowest tied action index; no draw.
+        LowestIndex = 1 => "lowest_index": "the lowest tied action",
+        /// A row never updated (all zero) gives action 0 (for the walker: no pulse, PD alone);
+        /// other ties are broken uniformly as `Random`.
+        UnvisitedZero = 2 => "unvisited_zero": "a row never updated gives action 0 (PD alone), other ties random",
     }
 }
 

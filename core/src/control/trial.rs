@@ -104,26 +104,15 @@ impl TrialPlan {
     }
 }
 
-/// How a trial ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TrialEnd {
-    /// The walker fell (terminated).
-    Fell,
-    /// Back on the limit cycle after the last drop (terminated, or valued as walking on).
-    Converged,
-    /// The step cap was reached (truncated: the trial was cut, not finished).
-    Truncated,
-}
-
-impl TrialEnd {
-    /// Integer code of the end (FMU output `trial_end`; 0 means no trial has ended).
-    pub fn code(self) -> i32 {
-        match self {
-            Self::Fell => 1,
-            Self::Converged => 2,
-            Self::Truncated => 3,
-        }
+crate::coded_enum! {
+    /// How a trial ended (FMU output `trial_end`: code 0 means no trial has ended).
+    pub enum TrialEnd (none = "none") {
+        /// The walker fell (terminated).
+        Fell = 1 => "fell": "the walker fell",
+        /// Back on the limit cycle after the last drop (terminated, or valued as walking on).
+        Converged = 2 => "converged": "back on the limit cycle",
+        /// The step cap was reached (truncated: the trial was cut, not finished).
+        Truncated = 3 => "truncated": "cut at the step cap (trial_max_steps)",
     }
 }
 

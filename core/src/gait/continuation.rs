@@ -14,44 +14,27 @@ use crate::physics::params::{PdParams, SimOptions, WalkerParams};
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
-/// A parameter a gait can be followed in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ContinuationParam {
-    /// Floor slope γ, rad.
-    Slope,
-    /// Proportional gain kp, N·m/rad.
-    Kp,
-    /// Derivative gain kd, N·m·s/rad.
-    Kd,
-    /// Set-point φ_d, rad.
-    PhiD,
-    /// Hip mass M_h, kg.
-    HipMass,
-    /// Leg centre of mass c from the hip, m.
-    LegCom,
-    /// Foot radius R, m.
-    FootRadius,
+crate::coded_enum! {
+    /// A parameter a gait can be followed in (its name: the CLI flag without dashes, snake case).
+    pub enum ContinuationParam {
+        /// Floor slope γ, rad.
+        Slope = 0 => "slope": "floor slope γ, rad",
+        /// Proportional gain kp, N·m/rad.
+        Kp = 1 => "kp": "proportional gain kp, N·m/rad",
+        /// Derivative gain kd, N·m·s/rad.
+        Kd = 2 => "kd": "derivative gain kd, N·m·s/rad",
+        /// Set-point φ_d, rad.
+        PhiD = 3 => "phi_d": "set-point φ_d, rad",
+        /// Hip mass M_h, kg.
+        HipMass = 4 => "hip_mass": "hip mass M_h, kg",
+        /// Leg centre of mass c from the hip, m.
+        LegCom = 5 => "leg_com": "leg centre of mass c from the hip, m",
+        /// Foot radius R, m.
+        FootRadius = 6 => "foot_radius": "foot radius R, m",
+    }
 }
 
 impl ContinuationParam {
-    /// Every parameter.
-    pub const ALL: [Self; 7] =
-        [Self::Slope, Self::Kp, Self::Kd, Self::PhiD, Self::HipMass, Self::LegCom, Self::FootRadius];
-
-    /// The name (as the CLI flag without dashes, snake case).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Slope => "slope",
-            Self::Kp => "kp",
-            Self::Kd => "kd",
-            Self::PhiD => "phi_d",
-            Self::HipMass => "hip_mass",
-            Self::LegCom => "leg_com",
-            Self::FootRadius => "foot_radius",
-        }
-    }
-
     /// The SI unit.
     pub fn unit(self) -> &'static str {
         match self {

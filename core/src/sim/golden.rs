@@ -59,7 +59,7 @@ impl GoldenReport {
 }
 
 fn failure_code(kind: Option<FailureKind>) -> u64 {
-    u64::from(FailureKind::code_of(kind))
+    u64::from(FailureKind::code_of(kind).unsigned_abs())
 }
 
 /// Walks `seconds` in steps of [`GOLDEN_SAMPLE_INTERVAL`], hashing the observation after each

@@ -7,7 +7,6 @@ use crate::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, 
 use crate::control::sarsa::TieBreak;
 use crate::physics::params::{PdParams, WalkerParams};
 use crate::sim::simulation::SimConfig;
-use serde::{Deserialize, Serialize};
 
 /// Garcia et al.'s simplest walker (1998) on slope `slope` (rad) in the general model: point
 /// feet, massless legs (1e-10 kg at the foot, no inertia), hip mass 1 kg, L = 1 m, g = 1 m/s².
@@ -24,41 +23,28 @@ pub fn simplest_walker(slope: f64) -> WalkerParams {
     }
 }
 
-/// A named parameter set.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Preset {
-    /// The calibrated default: c 0.11 m, M_h 2.75 kg, kp 3, kd 0.3, pulse 0.1 s.
-    #[default]
-    Paper,
-    /// The "uniform rod" reading of the paper: c = L/2 = 0.2 m, no hip mass, default gains (its
-    /// gait is reached by continuation from the calibrated walker; the fixed guesses miss it).
-    UniformRod,
-    /// Alternative B: c 0.10 m, M_h 3.0 kg, kp 3, kd 0.2, pulse 0.05 s.
-    B,
-    /// Alternative C: c 0.05 m, no hip mass, kp 2, kd 0.25, pulse 0.1 s (needs friction 1.5–1.8).
-    C,
-    /// Garcia et al.'s simplest walking model (1998): point feet, leg mass → 0 (1e-10 kg, at the
-    /// foot), hip mass 1 kg, L = 1 m, g = 1 m/s², passive, slope 0.009 rad (its parameter),
-    /// step time limit 10 s (a step lasts ≈ 3.9 s in these units).
-    SimplestWalker,
+crate::coded_enum! {
+    /// A named parameter set.
+    #[derive(Default)]
+    pub enum Preset {
+        /// The calibrated default: c 0.11 m, M_h 2.75 kg, kp 3, kd 0.3, pulse 0.1 s.
+        #[default]
+        Paper = 0 => "paper": "the calibrated default: c 0.11 m, M_h 2.75 kg, kp 3, kd 0.3, pulse 0.1 s",
+        /// The "uniform rod" reading of the paper: c = L/2 = 0.2 m, no hip mass, default gains (its
+        /// gait is reached by continuation from the calibrated walker; the fixed guesses miss it).
+        UniformRod = 1 => "uniform-rod": "the uniform-rod reading: c = L/2 = 0.2 m, no hip mass",
+        /// Alternative B: c 0.10 m, M_h 3.0 kg, kp 3, kd 0.2, pulse 0.05 s.
+        B = 2 => "b": "alternative B: c 0.10 m, M_h 3.0 kg, kp 3, kd 0.2, pulse 0.05 s",
+        /// Alternative C: c 0.05 m, no hip mass, kp 2, kd 0.25, pulse 0.1 s (needs friction 1.5–1.8).
+        C = 3 => "c": "alternative C: c 0.05 m, no hip mass, kp 2, kd 0.25, pulse 0.1 s",
+        /// Garcia et al.'s simplest walking model (1998): point feet, leg mass → 0 (1e-10 kg, at the
+        /// foot), hip mass 1 kg, L = 1 m, g = 1 m/s², passive, slope 0.009 rad (its parameter),
+        /// step time limit 10 s (a step lasts ≈ 3.9 s in these units).
+        SimplestWalker = 4 => "simplest-walker": "Garcia et al.'s simplest walking model (1998), passive",
+    }
 }
 
 impl Preset {
-    /// Every preset.
-    pub const ALL: [Preset; 5] = [Self::Paper, Self::UniformRod, Self::B, Self::C, Self::SimplestWalker];
-
-    /// The preset's name (`paper`, `uniform-rod`, `b`, `c`, `simplest-walker`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::UniformRod => "uniform-rod",
-            Self::B => "b",
-            Self::C => "c",
-            Self::SimplestWalker => "simplest-walker",
-        }
-    }
-
     /// (leg centre of mass m, hip mass kg, kp N·m/rad, kd N·m·s/rad, pulse duration s).
     fn values(self) -> (f64, f64, f64, f64, f64) {
         match self {
@@ -100,55 +86,32 @@ pub const COARSE_STATE_STEP: f64 = 0.25;
 /// Learning rate α of [`Semantics::WalkOnChainedCoarse`].
 pub const COARSE_ALPHA: f64 = 0.3;
 
-/// Learning semantics of the study, from the faithful reading to the full set of corrections.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Semantics {
-    /// The paper's reading: terminal convergence, skipped untriggered steps, random ties.
-    Faithful,
-    /// Convergence valued as walking on; the step cap bootstraps.
-    WalkOn,
-    /// Walk-on plus untriggered steps chained into semi-Markov transitions.
-    WalkOnChained,
-    /// Walk-on chained, |ω_dv| in the reward, unvisited rows leave PD alone.
-    Full,
-    /// Walk-on with the step duration as a second state feature (3 bins: < 0.40, 0.40–0.47,
-    /// > 0.47 s) — a named extension beyond the paper's state.
-    WalkOnDuration,
-    /// Full with the step-duration feature.
-    FullDuration,
-    /// Walk-on chained with a coarser state: ω_dv in bins of 0.25 rad/s (16 over ±2 rad/s; the
-    /// paper's are 0.1 rad/s, 40 bins) and learning rate α = 0.3 (the paper's 0.5) — a named
-    /// extension: each state is visited 2.5 times as often in the same trials, so the greedy
-    /// policy settles.
-    WalkOnChainedCoarse,
+crate::coded_enum! {
+    /// Learning semantics of the study, from the faithful reading to the full set of corrections.
+    pub enum Semantics {
+        /// The paper's reading: terminal convergence, skipped untriggered steps, random ties.
+        Faithful = 0 => "faithful": "terminal convergence, untriggered steps skipped, random ties",
+        /// Convergence valued as walking on; the step cap bootstraps.
+        WalkOn = 1 => "walk-on": "convergence worth walking on, step cap and chained drops bootstrapped",
+        /// Walk-on plus untriggered steps chained into semi-Markov transitions.
+        WalkOnChained = 2 => "walk-on-chained": "walk-on, untriggered steps chained (semi-Markov)",
+        /// Walk-on chained, |ω_dv| in the reward, unvisited rows leave PD alone.
+        Full = 3 => "full": "walk-on chained, |ω_dv| in the reward, unvisited rows leave PD alone",
+        /// Walk-on with the step duration as a second state feature (3 bins: < 0.40, 0.40–0.47,
+        /// > 0.47 s) — a named extension beyond the paper's state.
+        WalkOnDuration = 4 => "walk-on-duration": "walk-on, the step duration as a second state feature (3 bins)",
+        /// Full with the step-duration feature.
+        FullDuration = 5 => "full-duration": "full, the step duration as a second state feature (3 bins)",
+        /// Walk-on chained with a coarser state: ω_dv in bins of 0.25 rad/s (16 over ±2 rad/s; the
+        /// paper's are 0.1 rad/s, 40 bins) and learning rate α = 0.3 (the paper's 0.5) — a named
+        /// extension: each state is visited 2.5 times as often in the same trials, so the greedy
+        /// policy settles.
+        WalkOnChainedCoarse = 6 => "walk-on-chained-coarse":
+            "walk-on chained, ω_dv in 0.25 rad/s bins (16, not 40), α = 0.3",
+    }
 }
 
 impl Semantics {
-    /// Every semantics, faithful first.
-    pub const ALL: [Semantics; 7] = [
-        Self::Faithful,
-        Self::WalkOn,
-        Self::WalkOnChained,
-        Self::Full,
-        Self::WalkOnDuration,
-        Self::FullDuration,
-        Self::WalkOnChainedCoarse,
-    ];
-
-    /// Short name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Faithful => "faithful",
-            Self::WalkOn => "walk-on",
-            Self::WalkOnChained => "walk-on-chained",
-            Self::Full => "full",
-            Self::WalkOnDuration => "walk-on-duration",
-            Self::FullDuration => "full-duration",
-            Self::WalkOnChainedCoarse => "walk-on-chained-coarse",
-        }
-    }
-
     /// Sets the learning options of `config`.
     pub fn apply(self, config: &mut SimConfig) {
         let l = &mut config.learning;
@@ -166,19 +129,6 @@ impl Semantics {
         }
         if self == Self::WalkOnChainedCoarse {
             (l.state_step, l.sarsa.alpha) = (COARSE_STATE_STEP, COARSE_ALPHA);
-        }
-    }
-
-    /// What the semantics changes, in a few words.
-    pub fn description(self) -> &'static str {
-        match self {
-            Self::Faithful => "terminal convergence, untriggered steps skipped, random ties",
-            Self::WalkOn => "convergence worth walking on, step cap and chained drops bootstrapped",
-            Self::WalkOnChained => "walk-on, untriggered steps chained (semi-Markov)",
-            Self::Full => "walk-on chained, |ω_dv| in the reward, unvisited rows leave PD alone",
-            Self::WalkOnDuration => "walk-on, the step duration as a second state feature (3 bins)",
-            Self::FullDuration => "full, the step duration as a second state feature (3 bins)",
-            Self::WalkOnChainedCoarse => "walk-on chained, ω_dv in 0.25 rad/s bins (16, not 40), α = 0.3",
         }
     }
 }

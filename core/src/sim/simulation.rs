@@ -15,50 +15,23 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// Which controller drives the hip set-point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerMode {
-    /// The PD controller alone.
-    #[default]
-    Pd,
-    /// PD plus the learned policy, greedy (no exploration, no learning).
-    Learned,
-    /// PD plus Sarsa(λ) learning online (exploring, updating).
-    Learning,
-    /// PD plus an offset set from outside (host-side controller).
-    External,
+crate::coded_enum! {
+    /// Which controller drives the hip set-point.
+    #[derive(Default)]
+    pub enum ControllerMode {
+        /// The PD controller alone.
+        #[default]
+        Pd = 0 => "pd": "the PD controller alone",
+        /// PD plus the learned policy, greedy (no exploration, no learning).
+        Learned = 1 => "learned": "PD plus the learned policy, greedy",
+        /// PD plus Sarsa(λ) learning online (exploring, updating).
+        Learning = 2 => "learning": "PD plus Sarsa(lambda) learning online",
+        /// PD plus an offset set from outside (host-side controller).
+        External = 3 => "external": "PD plus an external set-point offset (input set_point_offset)",
+    }
 }
 
 impl ControllerMode {
-    /// All modes in their FMU/JS integer order.
-    pub const ALL: [ControllerMode; 4] = [Self::Pd, Self::Learned, Self::Learning, Self::External];
-
-    /// Mode from its integer code (0 PD, 1 learned, 2 learning, 3 external).
-    pub fn from_code(code: i64) -> Option<Self> {
-        usize::try_from(code).ok().and_then(|i| Self::ALL.get(i).copied())
-    }
-
-    /// Integer code of the mode.
-    pub fn code(self) -> i32 {
-        Self::ALL.iter().position(|m| *m == self).unwrap_or(0) as i32
-    }
-
-    /// The serde name (`pd`, `learned`, `learning`, `external`), the one every adapter uses.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Pd => "pd",
-            Self::Learned => "learned",
-            Self::Learning => "learning",
-            Self::External => "external",
-        }
-    }
-
-    /// The mode of a serde name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|m| m.name() == name)
-    }
-
     fn agent_mode(self) -> AgentMode {
         match self {
             Self::Pd | Self::External => AgentMode::Off,

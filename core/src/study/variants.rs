@@ -156,48 +156,26 @@ fn median_and_max(xs: &[f64]) -> (f64, f64) {
     (sorted.get(sorted.len() / 2).copied().unwrap_or(0.0), sorted.last().copied().unwrap_or(0.0))
 }
 
-/// Training protocols of the study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Protocol {
-    /// One drop per trial from the paper's heights {12, 16, …, 40} mm.
-    PaperHeights,
-    /// One drop per trial from every millimetre of 12–40 mm.
-    Millimetres,
-    /// One drop per trial from every millimetre of 1–40 mm.
-    MillimetresFrom1,
-    /// Chained drops from every millimetre of 12–40 mm: five per trial, each scheduled 1.5–3 s
-    /// after the previous landing, the next trial going on from where the last one ended.
-    Chained,
-    /// The same from every millimetre of 1–40 mm.
-    ChainedFrom1,
-    /// Five chained drops of 1–40 mm per trial, 2–6 s apart (time to settle, or not).
-    ChainedLongFrom1,
+crate::coded_enum! {
+    /// Training protocols of the study.
+    pub enum Protocol {
+        /// One drop per trial from the paper's heights {12, 16, …, 40} mm.
+        PaperHeights = 0 => "paper-heights": "the paper's 8 heights",
+        /// One drop per trial from every millimetre of 12–40 mm.
+        Millimetres = 1 => "every-mm": "every mm of 12–40",
+        /// One drop per trial from every millimetre of 1–40 mm.
+        MillimetresFrom1 = 2 => "every-mm-from-1": "every mm of 1–40",
+        /// Chained drops from every millimetre of 12–40 mm: five per trial, each scheduled 1.5–3 s
+        /// after the previous landing, the next trial going on from where the last one ended.
+        Chained = 3 => "chained": "5 chained drops of 12–40 mm per trial, 1.5–3 s apart",
+        /// The same from every millimetre of 1–40 mm.
+        ChainedFrom1 = 4 => "chained-from-1": "5 chained drops of 1–40 mm per trial, 1.5–3 s apart",
+        /// Five chained drops of 1–40 mm per trial, 2–6 s apart (time to settle, or not).
+        ChainedLongFrom1 = 5 => "chained-long-from-1": "5 chained drops of 1–40 mm per trial, 2–6 s apart",
+    }
 }
 
 impl Protocol {
-    /// Every protocol, the paper's first.
-    pub const ALL: [Protocol; 6] = [
-        Self::PaperHeights,
-        Self::Millimetres,
-        Self::MillimetresFrom1,
-        Self::Chained,
-        Self::ChainedFrom1,
-        Self::ChainedLongFrom1,
-    ];
-
-    /// Short name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::PaperHeights => "paper-heights",
-            Self::Millimetres => "every-mm",
-            Self::MillimetresFrom1 => "every-mm-from-1",
-            Self::Chained => "chained",
-            Self::ChainedFrom1 => "chained-from-1",
-            Self::ChainedLongFrom1 => "chained-long-from-1",
-        }
-    }
-
     /// The training heights, m, and the trial set-up changes of `config`.
     pub fn apply(self, config: &mut SimConfig) -> Vec<f64> {
         let mm = |lo: u32| (lo..=40).map(|mm| f64::from(mm) * 1e-3).collect::<Vec<f64>>();
@@ -223,17 +201,6 @@ impl Protocol {
                 chain(2.0, 6.0);
                 mm(1)
             }
-        }
-    }
-
-    fn description(self) -> &'static str {
-        match self {
-            Self::PaperHeights => "the paper's 8 heights",
-            Self::Millimetres => "every mm of 12–40",
-            Self::MillimetresFrom1 => "every mm of 1–40",
-            Self::Chained => "5 chained drops of 12–40 mm per trial, 1.5–3 s apart",
-            Self::ChainedFrom1 => "5 chained drops of 1–40 mm per trial, 1.5–3 s apart",
-            Self::ChainedLongFrom1 => "5 chained drops of 1–40 mm per trial, 2–6 s apart",
         }
     }
 }

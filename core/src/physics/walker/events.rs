@@ -2,100 +2,38 @@
 
 use super::*;
 
-/// How a walk failed. Every adapter uses its one serde name ([`FailureKind::name`]) and its one
-/// integer code ([`FailureKind::code`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FailureKind {
-    /// Fell forward: stance angle beyond the limit, or no heel strike within the time limit.
-    FellForward,
-    /// Fell backward: the stance leg stopped and turned back before the heel strike.
-    FellBackward,
-    /// "Running": the vertical contact force turned negative (the stance foot would lift off).
-    Flight,
-}
-
-impl FailureKind {
-    /// Every kind, in code order (codes 1, 2, 3).
-    pub const ALL: [FailureKind; 3] = [Self::FellForward, Self::FellBackward, Self::Flight];
-
-    /// The serde name: `fell_forward`, `fell_backward`, `flight`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::FellForward => "fell_forward",
-            Self::FellBackward => "fell_backward",
-            Self::Flight => "flight",
-        }
-    }
-
-    /// The integer code: 1 fell forward, 2 fell backward, 3 flight (0 stands for no failure).
-    pub fn code(self) -> u8 {
-        match self {
-            Self::FellForward => 1,
-            Self::FellBackward => 2,
-            Self::Flight => 3,
-        }
-    }
-
-    /// The code of an optional failure (0: none).
-    pub fn code_of(kind: Option<Self>) -> u8 {
-        kind.map_or(0, Self::code)
+crate::coded_enum! {
+    /// How a walk failed (the paper's three kinds). Code 0 stands for no failure.
+    pub enum FailureKind (none = "none") {
+        /// Fell forward: stance angle beyond the limit, or no heel strike within the time limit.
+        FellForward = 1 => "fell_forward": "fell forward",
+        /// Fell backward: the stance leg stopped and turned back before the heel strike.
+        FellBackward = 2 => "fell_backward": "fell backward",
+        /// "Running": the vertical contact force turned negative (the stance foot would lift off).
+        Flight = 3 => "flight": "fell in flight (the stance foot would lift off)",
     }
 }
 
-/// The detail behind a failure. One serde name ([`FailureCause::name`]) and one integer code
-/// ([`FailureCause::code`]) for every adapter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FailureCause {
-    /// The stance angle passed `SimOptions::fall_angle`.
-    StanceAngleLimit,
-    /// No heel strike within `SimOptions::step_time_limit`.
-    StepTimeLimit,
-    /// The stance rate crossed zero.
-    StanceRateZero,
-    /// The normal contact force crossed zero during the swing.
-    NegativeContactForce,
-    /// The impact impulse would pull the floor (it must push).
-    ImpactPulls,
-    /// After the impact the new stance leg rotates backwards.
-    ImpactReverses,
-    /// After the impact the trailing foot would move into the floor.
-    TrailingFootStuck,
-    /// The swing sole passed below the floor (only with `scuff_is_failure`).
-    Scuffing,
-}
-
-impl FailureCause {
-    /// Every cause, in code order (codes 0–7).
-    pub const ALL: [FailureCause; 8] = [
-        Self::StanceAngleLimit,
-        Self::StepTimeLimit,
-        Self::StanceRateZero,
-        Self::NegativeContactForce,
-        Self::ImpactPulls,
-        Self::ImpactReverses,
-        Self::TrailingFootStuck,
-        Self::Scuffing,
-    ];
-
-    /// The serde name (`stance_angle_limit`, …).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::StanceAngleLimit => "stance_angle_limit",
-            Self::StepTimeLimit => "step_time_limit",
-            Self::StanceRateZero => "stance_rate_zero",
-            Self::NegativeContactForce => "negative_contact_force",
-            Self::ImpactPulls => "impact_pulls",
-            Self::ImpactReverses => "impact_reverses",
-            Self::TrailingFootStuck => "trailing_foot_stuck",
-            Self::Scuffing => "scuffing",
-        }
-    }
-
-    /// The integer code: the position in [`FailureCause::ALL`].
-    pub fn code(self) -> u8 {
-        Self::ALL.iter().position(|c| *c == self).map_or(0, |i| i as u8)
+crate::coded_enum! {
+    /// The detail behind a failure. Code 0 stands for no failure.
+    pub enum FailureCause (none = "none") {
+        /// The stance angle passed `SimOptions::fall_angle`.
+        StanceAngleLimit = 1 => "stance_angle_limit": "the stance angle passed the fall limit",
+        /// No heel strike within `SimOptions::step_time_limit`.
+        StepTimeLimit = 2 => "step_time_limit": "no heel strike within the step time limit",
+        /// The stance rate crossed zero.
+        StanceRateZero = 3 => "stance_rate_zero": "the stance leg stopped and turned back",
+        /// The normal contact force crossed zero during the swing.
+        NegativeContactForce = 4 => "negative_contact_force":
+            "the vertical contact force turned negative: the stance foot would leave the floor",
+        /// The impact impulse would pull the floor (it must push).
+        ImpactPulls = 5 => "impact_pulls": "the impact impulse would pull the floor",
+        /// After the impact the new stance leg rotates backwards.
+        ImpactReverses = 6 => "impact_reverses": "after the impact the new stance leg rotates backwards",
+        /// After the impact the trailing foot would move into the floor.
+        TrailingFootStuck = 7 => "trailing_foot_stuck": "after the impact the trailing foot would move into the floor",
+        /// The swing sole passed below the floor (only with `scuff_is_failure`).
+        Scuffing = 8 => "scuffing": "the swing sole passed below the floor (scuffing)",
     }
 }
 
