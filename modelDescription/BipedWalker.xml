@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{309a1d73-0cf6-8883-9d76-dfa09fbd0ab8}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{5e0b5896-eba5-84b0-946c-adba8868864d}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -38,6 +38,52 @@
       <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="ControllerMode">
+      <Enumeration>
+        <Item name="pd" value="0" description="the PD controller alone"/>
+        <Item name="learned" value="1" description="PD plus the learned policy, greedy"/>
+        <Item name="learning" value="2" description="PD plus Sarsa(lambda) learning online"/>
+        <Item name="external" value="3" description="PD plus an external set-point offset (input set_point_offset)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TieBreak">
+      <Enumeration>
+        <Item name="random" value="0" description="a random tied action (the paper&apos;s reading)"/>
+        <Item name="lowest_index" value="1" description="the lowest tied action"/>
+        <Item name="unvisited_zero" value="2" description="a row never updated gives action 0 (PD alone), other ties random"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="TrialEnd">
+      <Enumeration>
+        <Item name="none" value="0" description="none"/>
+        <Item name="fell" value="1" description="the walker fell"/>
+        <Item name="converged" value="2" description="back on the limit cycle"/>
+        <Item name="truncated" value="3" description="cut at the step cap (trial_max_steps)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="FailureKind">
+      <Enumeration>
+        <Item name="none" value="0" description="none"/>
+        <Item name="fell_forward" value="1" description="fell forward"/>
+        <Item name="fell_backward" value="2" description="fell backward"/>
+        <Item name="flight" value="3" description="fell in flight (the stance foot would lift off)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="FailureCause">
+      <Enumeration>
+        <Item name="none" value="0" description="none"/>
+        <Item name="stance_angle_limit" value="1" description="the stance angle passed the fall limit"/>
+        <Item name="step_time_limit" value="2" description="no heel strike within the step time limit"/>
+        <Item name="stance_rate_zero" value="3" description="the stance leg stopped and turned back"/>
+        <Item name="negative_contact_force" value="4" description="the vertical contact force turned negative: the stance foot would leave the floor"/>
+        <Item name="impact_pulls" value="5" description="the impact impulse would pull the floor"/>
+        <Item name="impact_reverses" value="6" description="after the impact the new stance leg rotates backwards"/>
+        <Item name="trailing_foot_stuck" value="7" description="after the impact the trailing foot would move into the floor"/>
+        <Item name="scuffing" value="8" description="the swing sole passed below the floor (scuffing)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Calls that return fmi2Warning (always reported unless disabled by name)"/>
     <Category name="logStatusDiscard" description="Calls that return fmi2Discard, e.g. a fall with stop_on_fall (always reported unless disabled by name)"/>
@@ -186,8 +232,8 @@
       <Real unit="rad/s" start="0.25"/>
     </ScalarVariable>
     <!-- index 35 -->
-    <ScalarVariable name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="3" start="0"/>
+    <ScalarVariable name="controller_mode" valueReference="50" description="Which controller drives the hip set-point (pd, learned greedy policy, learning online with Sarsa(lambda), external set-point from input set_point_offset)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ControllerMode" min="0" max="3" start="0"/>
     </ScalarVariable>
     <!-- index 36 -->
     <ScalarVariable name="seed" valueReference="51" description="Seed of every random draw (exploration, greedy tie-breaks)" causality="parameter" variability="fixed" initial="exact">
@@ -274,8 +320,8 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- index 57 -->
-    <ScalarVariable name="tie_break" valueReference="75" description="Greedy ties: 0 a random tied action (the paper&apos;s reading) / 1 the lowest tied action / 2 a row never updated gives action 0 (PD alone), other ties random" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="2" start="0"/>
+    <ScalarVariable name="tie_break" valueReference="75" description="How greedy ties between actions are broken" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="TieBreak" min="0" max="2" start="0"/>
     </ScalarVariable>
     <!-- index 58 -->
     <ScalarVariable name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous">
@@ -374,8 +420,8 @@
       <Integer/>
     </ScalarVariable>
     <!-- index 82 -->
-    <ScalarVariable name="trial_end" valueReference="221" description="How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps" causality="output" variability="discrete" initial="calculated">
-      <Integer/>
+    <ScalarVariable name="trial_end" valueReference="221" description="How the last finished trial ended (core trial state machine; none before the first)" causality="output" variability="discrete" initial="calculated">
+      <Enumeration declaredType="TrialEnd" min="0" max="3"/>
     </ScalarVariable>
     <!-- index 83 -->
     <ScalarVariable name="last_heel_strike_time" valueReference="222" description="Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)" causality="output" variability="discrete" initial="calculated">
@@ -388,6 +434,14 @@
     <!-- index 85 -->
     <ScalarVariable name="trial_steps_done" valueReference="224" description="Steps (rewards, the failure included) of the last finished trial (0 before)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
+    </ScalarVariable>
+    <!-- index 86 -->
+    <ScalarVariable name="failure_kind" valueReference="225" description="How the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated">
+      <Enumeration declaredType="FailureKind" min="0" max="3"/>
+    </ScalarVariable>
+    <!-- index 87 -->
+    <ScalarVariable name="failure_cause" valueReference="226" description="What was detected when the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated">
+      <Enumeration declaredType="FailureCause" min="0" max="8"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -417,6 +471,8 @@
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="61"/>
@@ -444,6 +500,8 @@
       <Unknown index="83"/>
       <Unknown index="84"/>
       <Unknown index="85"/>
+      <Unknown index="86"/>
+      <Unknown index="87"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

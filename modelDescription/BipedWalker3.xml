@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{c2ec92ee-7367-8c24-b63c-0000409d31bd}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{305f378f-0622-80c4-af30-5b13cdc4b2b7}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -50,6 +50,40 @@
     <Float64Type name="RotationalStiffness" quantity="RotationalStiffness" unit="N.m/rad"/>
     <Float64Type name="RotationalDamping" quantity="RotationalDamping" unit="N.m.s/rad"/>
     <Float64Type name="Energy" quantity="Energy" unit="J"/>
+    <EnumerationType name="ControllerMode">
+      <Item name="pd" value="0" description="the PD controller alone"/>
+      <Item name="learned" value="1" description="PD plus the learned policy, greedy"/>
+      <Item name="learning" value="2" description="PD plus Sarsa(lambda) learning online"/>
+      <Item name="external" value="3" description="PD plus an external set-point offset (input set_point_offset)"/>
+    </EnumerationType>
+    <EnumerationType name="TieBreak">
+      <Item name="random" value="0" description="a random tied action (the paper&apos;s reading)"/>
+      <Item name="lowest_index" value="1" description="the lowest tied action"/>
+      <Item name="unvisited_zero" value="2" description="a row never updated gives action 0 (PD alone), other ties random"/>
+    </EnumerationType>
+    <EnumerationType name="TrialEnd">
+      <Item name="none" value="0" description="none"/>
+      <Item name="fell" value="1" description="the walker fell"/>
+      <Item name="converged" value="2" description="back on the limit cycle"/>
+      <Item name="truncated" value="3" description="cut at the step cap (trial_max_steps)"/>
+    </EnumerationType>
+    <EnumerationType name="FailureKind">
+      <Item name="none" value="0" description="none"/>
+      <Item name="fell_forward" value="1" description="fell forward"/>
+      <Item name="fell_backward" value="2" description="fell backward"/>
+      <Item name="flight" value="3" description="fell in flight (the stance foot would lift off)"/>
+    </EnumerationType>
+    <EnumerationType name="FailureCause">
+      <Item name="none" value="0" description="none"/>
+      <Item name="stance_angle_limit" value="1" description="the stance angle passed the fall limit"/>
+      <Item name="step_time_limit" value="2" description="no heel strike within the step time limit"/>
+      <Item name="stance_rate_zero" value="3" description="the stance leg stopped and turned back"/>
+      <Item name="negative_contact_force" value="4" description="the vertical contact force turned negative: the stance foot would leave the floor"/>
+      <Item name="impact_pulls" value="5" description="the impact impulse would pull the floor"/>
+      <Item name="impact_reverses" value="6" description="after the impact the new stance leg rotates backwards"/>
+      <Item name="trailing_foot_stuck" value="7" description="after the impact the trailing foot would move into the floor"/>
+      <Item name="scuffing" value="8" description="the swing sole passed below the floor (scuffing)"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logStatusWarning" description="Calls that return fmi3Warning (always reported unless disabled by name)"/>
@@ -97,7 +131,7 @@
     <Int32 name="converge_steps" valueReference="44" description="Consecutive heel strikes with |omega_dv| &lt; converge_threshold that end a trial as converged (back on the limit cycle)" causality="parameter" variability="fixed" initial="exact" min="1" max="1000" start="10"/>
     <Float64 name="converge_threshold" valueReference="45" description="A trial converges after consecutive steps with |ω_dv| below this, rad/s, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" min="0.0" start="0.1"/>
     <Float64 name="state_step" valueReference="46" description="Width of the omega_dv intervals of the agent&apos;s state over [-2, 2] rad/s (the paper: 0.1, 40 intervals; the recommended policy: 0.25, 16); a policy file must have as many rows" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" start="0.25"/>
-    <Int32 name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
+    <Enumeration name="controller_mode" valueReference="50" description="Which controller drives the hip set-point (pd, learned greedy policy, learning online with Sarsa(lambda), external set-point from input set_point_offset)" causality="parameter" variability="fixed" initial="exact" declaredType="ControllerMode" min="0" max="3" start="0"/>
     <Int32 name="seed" valueReference="51" description="Seed of every random draw (exploration, greedy tie-breaks)" causality="parameter" variability="fixed" initial="exact" min="0" max="2147483647" start="1"/>
     <Boolean name="passive" valueReference="52" description="No hip torque at all (passive dynamic walking, e.g. down a slope)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="scuff_is_failure" valueReference="53" description="Count the swing sole passing below the floor mid-swing (scuffing) as a fall" causality="parameter" variability="fixed" initial="exact" start="false"/>
@@ -121,7 +155,7 @@
     <Boolean name="chain_untriggered" valueReference="72" description="Heel strikes at which the agent is not triggered are chained into the pending transition as one semi-Markov step (sum of gamma^j r_j, bootstrap gamma^n); false: skipped, the paper&apos;s reading" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Boolean name="episode_per_drop" valueReference="73" description="With several drops per trial, each drop starts a learning episode (the pending action is bootstrapped when the next drop comes); false: the trial is one episode" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Boolean name="reward_absolute_deviation" valueReference="74" description="The step reward charges |omega_dv| instead of omega_dv (paper eq. 5: signed)" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <Int32 name="tie_break" valueReference="75" description="Greedy ties: 0 a random tied action (the paper&apos;s reading) / 1 the lowest tied action / 2 a row never updated gives action 0 (PD alone), other ties random" causality="parameter" variability="fixed" initial="exact" min="0" max="2" start="0"/>
+    <Enumeration name="tie_break" valueReference="75" description="How greedy ties between actions are broken" causality="parameter" variability="fixed" initial="exact" declaredType="TieBreak" min="0" max="2" start="0"/>
     <Float64 name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
     <Float64 name="step_down_height" valueReference="101" description="Step-down under the next landing foot, m: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike" causality="input" variability="discrete" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
     <Float64 name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi3DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi3DoStep that begins at a heel strike" causality="input" variability="discrete" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
@@ -146,10 +180,12 @@
     <Float64 name="trial_average_reward" valueReference="218" description="Average reward per step of the last finished trial (0 before)" causality="output" variability="continuous" initial="calculated"/>
     <Float64 name="energy" valueReference="219" description="Mechanical energy (kinetic + potential), J" causality="output" variability="continuous" initial="calculated" declaredType="Energy"/>
     <Int32 name="stance_leg" valueReference="220" description="Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)" causality="output" variability="discrete" initial="calculated"/>
-    <Int32 name="trial_end" valueReference="221" description="How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps" causality="output" variability="discrete" initial="calculated"/>
+    <Enumeration name="trial_end" valueReference="221" description="How the last finished trial ended (core trial state machine; none before the first)" causality="output" variability="discrete" initial="calculated" declaredType="TrialEnd" min="0" max="3"/>
     <Float64 name="last_heel_strike_time" valueReference="222" description="Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)" causality="output" variability="discrete" initial="calculated" declaredType="Time"/>
     <Int32 name="heel_strike_count" valueReference="223" description="Heel strikes since the start, over all trials" causality="output" variability="discrete" initial="calculated"/>
     <Int32 name="trial_steps_done" valueReference="224" description="Steps (rewards, the failure included) of the last finished trial (0 before)" causality="output" variability="discrete" initial="calculated"/>
+    <Enumeration name="failure_kind" valueReference="225" description="How the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureKind" min="0" max="3"/>
+    <Enumeration name="failure_cause" valueReference="226" description="What was detected when the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureCause" min="0" max="8"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="200"/>
@@ -177,6 +213,8 @@
     <Output valueReference="222"/>
     <Output valueReference="223"/>
     <Output valueReference="224"/>
+    <Output valueReference="225"/>
+    <Output valueReference="226"/>
     <InitialUnknown valueReference="200"/>
     <InitialUnknown valueReference="201"/>
     <InitialUnknown valueReference="202"/>
@@ -202,5 +240,7 @@
     <InitialUnknown valueReference="222"/>
     <InitialUnknown valueReference="223"/>
     <InitialUnknown valueReference="224"/>
+    <InitialUnknown valueReference="225"/>
+    <InitialUnknown valueReference="226"/>
   </ModelStructure>
 </fmiModelDescription>

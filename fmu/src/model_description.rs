@@ -2,7 +2,9 @@
 //! GUID derived from it.
 
 use crate::logging::CATEGORIES;
-use crate::variables::{default_config, index_of, Causality, Start, Values, Variable, UNITS, VARIABLES};
+use crate::variables::{
+    default_config, enum_types, index_of, Causality, EnumType, Start, Values, Variable, UNITS, VARIABLES,
+};
 use biped_core::util::hash::fnv1a64;
 use biped_core::SimConfig;
 use std::fmt::Write as _;
@@ -89,6 +91,32 @@ fn unit_definitions(out: &mut String) {
     out.push_str("  </UnitDefinitions>\n");
 }
 
+/// The `<Item>` lines of an Enumeration type at `indent` (the same element in FMI 2.0 and 3.0).
+pub(crate) fn enumeration_items(out: &mut String, ty: &EnumType, indent: &str) {
+    for item in (ty.items)() {
+        let _ = writeln!(
+            out,
+            "{indent}<Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+            xml_escape(item.name),
+            item.value,
+            xml_escape(item.description)
+        );
+    }
+}
+
+/// FMI 2.0 `<TypeDefinitions>`: one `<SimpleType>` with an `<Enumeration>` per coded enum the
+/// variables use.
+fn type_definitions() -> String {
+    let mut out = String::from("  <TypeDefinitions>\n");
+    for ty in enum_types() {
+        let _ = writeln!(out, "    <SimpleType name=\"{}\">\n      <Enumeration>", ty.name);
+        enumeration_items(&mut out, &ty, "        ");
+        out.push_str("      </Enumeration>\n    </SimpleType>\n");
+    }
+    out.push_str("  </TypeDefinitions>\n");
+    out
+}
+
 /// `<LogCategories>`, each description worded by `describe` (FMI 3.0 names its functions).
 fn log_categories(out: &mut String, describe: impl Fn(&str) -> String) {
     out.push_str("  <LogCategories>\n");
@@ -125,7 +153,14 @@ fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
         }
         _ => attrs.push_str(&start_attribute(v, values).unwrap_or_default()),
     }
-    let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
+    match v.enumeration() {
+        Some(ty) => {
+            let _ = writeln!(out, "      <Enumeration declaredType=\"{}\"{attrs}/>", ty.name);
+        }
+        None => {
+            let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
+        }
+    }
     let _ = writeln!(out, "    </ScalarVariable>");
 }
 
@@ -134,8 +169,8 @@ fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
 /// descriptions worded by `describe`) and the default experiment. `file` is the committed copy's
 /// name, `attributes` are `fmiVersion`, `modelName` and the identity (`guid` or
 /// `instantiationToken`), `trailing` the attributes after the shared ones (with a leading space),
-/// `cosimulation` the capabilities, `type_definitions` what follows the unit definitions (FMI 3.0's
-/// declared types; empty for FMI 2.0).
+/// `cosimulation` the capabilities, `type_definitions` what follows the unit definitions (the
+/// declared types).
 pub(crate) fn opening(
     file: &str,
     attributes: &str,
@@ -192,8 +227,14 @@ const COSIMULATION: &str = "canHandleVariableCommunicationStepSize=\"true\" canI
 fn render(guid: &str, defaults: &SimConfig) -> String {
     let values = Values { config: defaults.clone(), ..Values::default() };
     let attributes = format!("fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\"");
-    let mut out =
-        opening("BipedWalker.xml", &attributes, " numberOfEventIndicators=\"0\"", COSIMULATION, "", str::to_string);
+    let mut out = opening(
+        "BipedWalker.xml",
+        &attributes,
+        " numberOfEventIndicators=\"0\"",
+        COSIMULATION,
+        &type_definitions(),
+        str::to_string,
+    );
     out.push_str("  <ModelVariables>\n");
     for (i, v) in VARIABLES.iter().enumerate() {
         let _ = writeln!(out, "    <!-- index {} -->", i + 1);

@@ -7,9 +7,12 @@
 
 use biped_core::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
 use biped_core::control::sarsa::TieBreak;
+use biped_core::control::trial::TrialEnd;
 use biped_core::physics::terrain::StepDown;
+use biped_core::physics::walker::{FailureCause, FailureKind};
 use biped_core::sim::simulation::ControllerMode;
 use biped_core::sim::spec::{Bound, ParamSpec, PARAMETERS};
+use biped_core::util::coded::Coded;
 use biped_core::{Observation, SimConfig};
 
 /// Number of terrain step-down slots (`step_down_<k>_position` / `step_down_<k>_height`).
@@ -224,6 +227,14 @@ pub enum Meta {
         /// What the FMU adds to the description (empty: nothing).
         note: &'static str,
     },
+    /// An FMI Enumeration variable (read and written as an Integer in FMI 2.0, as an Int64 in
+    /// FMI 3.0): its type, whose item values are its range.
+    Coded {
+        /// The Enumeration type.
+        ty: EnumType,
+        /// Human-readable description.
+        description: &'static str,
+    },
     /// A variable only the FMU has.
     Own {
         /// Unit (one of [`UNITS`]), if the quantity has one.
@@ -235,6 +246,58 @@ pub enum Meta {
         /// Human-readable description.
         description: &'static str,
     },
+}
+
+/// An FMI Enumeration type (FMI 2.0 `SimpleType`, FMI 3.0 `EnumerationType`), generated from a
+/// coded enum of the core, so its item names and values are the core's.
+#[derive(Debug, Clone, Copy)]
+pub struct EnumType {
+    /// The type's name (the core enum's), e.g. `ControllerMode`.
+    pub name: &'static str,
+    /// Its items in value order.
+    pub items: fn() -> Vec<EnumItem>,
+}
+
+/// One item of an [`EnumType`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EnumItem {
+    /// The core's name of the value.
+    pub name: &'static str,
+    /// Its code.
+    pub value: i32,
+    /// The core's description of the value.
+    pub description: &'static str,
+}
+
+/// The Enumeration type of the core's coded enum `T` (code 0 as an item `none` where `T` has it).
+pub const fn enum_type<T: Coded>() -> EnumType {
+    EnumType { name: T::TYPE_NAME, items: enum_items::<T> }
+}
+
+fn enum_items<T: Coded>() -> Vec<EnumItem> {
+    let none = T::NONE.map(|name| EnumItem { name, value: 0, description: "none" });
+    none.into_iter()
+        .chain(T::all().iter().map(|v| EnumItem { name: v.name(), value: v.code(), description: v.description() }))
+        .collect()
+}
+
+impl EnumType {
+    /// The smallest and largest item value.
+    pub fn value_range(&self) -> (i32, i32) {
+        let values = (self.items)().into_iter().map(|i| i.value);
+        (values.clone().min().unwrap_or(0), values.max().unwrap_or(0))
+    }
+}
+
+/// Every Enumeration type the variables use, in order of first use (the `TypeDefinitions`).
+pub fn enum_types() -> Vec<EnumType> {
+    let mut out: Vec<EnumType> = Vec::new();
+    for t in VARIABLES.iter().filter_map(Variable::enumeration) {
+        if !out.iter().any(|o| o.name == t.name) {
+            out.push(t);
+        }
+    }
+    out
 }
 
 /// The [`Meta`] of a variable only the FMU has.
@@ -317,9 +380,18 @@ impl Variable {
         }
     }
 
+    /// The Enumeration type, for an Enumeration variable.
+    pub fn enumeration(&self) -> Option<EnumType> {
+        match self.meta {
+            Meta::Coded { ty, .. } => Some(ty),
+            _ => None,
+        }
+    }
+
     /// Unit (one of [`UNITS`]), if the quantity has one.
     pub fn unit(&self) -> Option<&'static str> {
         match self.meta {
+            Meta::Coded { .. } => None,
             Meta::Spec { spec, .. } if spec.unit.is_empty() => None,
             Meta::Spec { spec, .. } => {
                 let ascii = spec.unit_ascii();
@@ -334,6 +406,7 @@ impl Variable {
     pub fn min(&self) -> Option<f64> {
         match self.meta {
             Meta::Spec { spec, .. } => spec.min.map(Bound::value),
+            Meta::Coded { ty, .. } => Some(f64::from(ty.value_range().0)),
             Meta::Own { min, .. } => min,
         }
     }
@@ -342,6 +415,7 @@ impl Variable {
     pub fn max(&self) -> Option<f64> {
         match self.meta {
             Meta::Spec { spec, .. } => spec.max.map(Bound::value),
+            Meta::Coded { ty, .. } => Some(f64::from(ty.value_range().1)),
             Meta::Own { max, .. } => max,
         }
     }
@@ -351,7 +425,7 @@ impl Variable {
     /// FMU's note.
     pub fn description(&self) -> std::borrow::Cow<'static, str> {
         let (spec, note) = match self.meta {
-            Meta::Own { description, .. } => return description.into(),
+            Meta::Own { description, .. } | Meta::Coded { description, .. } => return description.into(),
             Meta::Spec { spec, note } => (spec, note),
         };
         let mut text = spec.doc.to_string();
@@ -493,6 +567,20 @@ macro_rules! count_out {
             causality: Causality::Output,
             variability: Variability::Discrete,
             meta: own(None, None, None, $desc),
+            access: Access::IntegerOut($get),
+        }
+    };
+}
+
+/// A discrete Enumeration output: the code of one of the core's coded enums.
+macro_rules! coded_out {
+    ($name:literal, $vr:expr, $ty:ty, $desc:literal, $get:expr) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            meta: Meta::Coded { ty: enum_type::<$ty>(), description: $desc },
             access: Access::IntegerOut($get),
         }
     };
@@ -669,7 +757,7 @@ const TABLE: &[Variable] = &[
         vr: 50,
         causality: P,
         variability: FIXED,
-        meta: own(None, ZERO, Some(3.0), "0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)"),
+        meta: Meta::Coded { ty: enum_type::<ControllerMode>(), description: "Which controller drives the hip set-point (pd, learned greedy policy, learning online with Sarsa(lambda), external set-point from input set_point_offset)" },
         access: Access::Integer(|v| v.config.mode.code(), |v, x| {
             v.config.mode = ControllerMode::from_code(i64::from(x)).unwrap_or_default()
         }),
@@ -716,7 +804,7 @@ const TABLE: &[Variable] = &[
         vr: 75,
         causality: P,
         variability: FIXED,
-        meta: own(None, ZERO, Some(2.0), "Greedy ties: 0 a random tied action (the paper's reading) / 1 the lowest tied action / 2 a row never updated gives action 0 (PD alone), other ties random"),
+        meta: Meta::Coded { ty: enum_type::<TieBreak>(), description: "How greedy ties between actions are broken" },
         access: Access::Integer(|v| v.config.learning.sarsa.tie_break.code(), |v, x| {
             v.config.learning.sarsa.tie_break = TieBreak::from_code(i64::from(x)).unwrap_or_default()
         }),
@@ -760,7 +848,7 @@ const TABLE: &[Variable] = &[
     }),
     real_out!("energy", 219, Some("J"), "Mechanical energy (kinetic + potential), J", |o| o.energy),
     count_out!("stance_leg", 220, "Physical leg (0 or 1) in stance; flips at each heel strike (for drawing)", |o| i32::from(o.stance_leg)),
-    count_out!("trial_end", 221, "How the last finished trial ended (core trial state machine): 0 none yet, 1 fell, 2 converged, 3 truncated by trial_max_steps", |o| o.last_trial_end),
+    coded_out!("trial_end", 221, TrialEnd, "How the last finished trial ended (core trial state machine; none before the first)", |o| o.last_trial_end),
     Variable {
         name: "last_heel_strike_time",
         vr: 222,
@@ -771,6 +859,8 @@ const TABLE: &[Variable] = &[
     },
     count_out!("heel_strike_count", 223, "Heel strikes since the start, over all trials", |o| i32::try_from(o.heel_strikes).unwrap_or(i32::MAX)),
     count_out!("trial_steps_done", 224, "Steps (rewards, the failure included) of the last finished trial (0 before)", |o| i32::try_from(o.last_trial_steps).unwrap_or(i32::MAX)),
+    coded_out!("failure_kind", 225, FailureKind, "How the walker lying fallen fell (none while it walks)", |o| o.failure_kind),
+    coded_out!("failure_cause", 226, FailureCause, "What was detected when the walker lying fallen fell (none while it walks)", |o| o.failure_cause),
 ];
 
 /// The variable with value reference `vr`.

@@ -9,7 +9,7 @@ use crate::gait::finder::{describe_starts, find_gait, GaitFinder};
 use crate::gait::LimitCycle;
 use crate::physics::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
 use crate::physics::terrain::{StepDown, Terrain};
-use crate::physics::walker::{Event, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
+use crate::physics::walker::{Event, FailureCause, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -183,8 +183,12 @@ pub struct Observation {
     pub last_reward: f64,
     /// Average reward of the last finished trial.
     pub last_trial_average_reward: f64,
-    /// How the last finished trial ended: 0 none yet, 1 fell, 2 converged, 3 truncated.
+    /// How the last finished trial ended: the [`TrialEnd`] code (0 none yet).
     pub last_trial_end: i32,
+    /// How the walker lying fallen fell: the [`FailureKind`] code (0 while it walks).
+    pub failure_kind: i32,
+    /// What was detected at that fall: the `FailureCause` code (0 while it walks).
+    pub failure_cause: i32,
     /// Steps (rewards, the failure included) of the last finished trial (0 before).
     pub last_trial_steps: u32,
     /// Time of the last heel strike, s (the walk starts just after one at t = 0).
@@ -409,6 +413,8 @@ impl Simulation {
             last_reward: self.book.last_reward,
             last_trial_average_reward: self.book.trials.last().map_or(0.0, |t| t.average_reward),
             last_trial_end: self.book.trials.last().map_or(0, |t| t.end().code()),
+            failure_kind: FailureKind::code_of(s.fallen.map(|f| f.kind)),
+            failure_cause: FailureCause::code_of(s.fallen.map(|f| f.cause)),
             last_trial_steps: self.book.trials.last().map_or(0, |t| t.steps),
             last_heel_strike_time: self.book.last_heel_strike_time,
             heel_strikes: self.book.heel_strikes,

@@ -8,7 +8,7 @@
 #![allow(non_snake_case)] // parameter names as in the standard's headers
 
 use super::machine::Call;
-use super::model_description::{instantiation_token, type_name, TIME_VR};
+use super::model_description::{instantiation_token, variable_type, TIME_VR};
 use crate::c_api::{
     c_str, check_counts, debug_logging_function, experiment_function, export, fmu_state_functions, get_strings, getter,
     guarded, instantiate, lifecycle_functions, log_refs, lookup, not_offered, refused_instantiation, set_arrays,
@@ -71,8 +71,7 @@ impl crate::c_api::Boxed for Instance3 {
 
 /// What value reference `vr` is, for a call of another type `ty`.
 fn not_of_type(vr: u32, ty: &str) -> String {
-    let found =
-        if vr == TIME_VR { Some(("Float64", "time")) } else { by_vr(vr).map(|v| (type_name(v.var_type()), v.name)) };
+    let found = if vr == TIME_VR { Some(("Float64", "time")) } else { by_vr(vr).map(|v| (variable_type(v), v.name)) };
     match found {
         Some((t, name)) => format!("value reference {vr} is the {t} variable `{name}`, not a {ty} variable"),
         None => format!("unknown value reference {vr}"),
@@ -210,7 +209,8 @@ lifecycle_functions!(
 );
 
 // ---------------------------------------------------------------------------------------------
-// Getting and setting the types this FMU has: Float64 (with `time`), Int32, Boolean, String
+// Getting and setting the types this FMU has: Float64 (with `time`), Int32, Enumeration (as
+// Int64), Boolean, String
 // (the strings a get returns stay valid until the next fmi3GetString on the instance)
 
 /// Float64 values, `time` (FMI 3.0's independent variable) among the table's variables.
@@ -248,12 +248,71 @@ fn set_float64(i: &mut Instance, vr: &[u32], vals: &[f64]) -> Res {
     i.set_real(vr, vals)
 }
 
+/// Checks that every reference of a batch of `func` is (`enumerations`) or is not an
+/// Enumeration variable: FMI 3.0 reads and writes Enumerations with the Int64 functions only,
+/// Int32 variables with the Int32 functions only.
+fn check_enumerations(func: &str, vr: &[u32], enumerations: bool) -> Res {
+    for (k, &r) in vr.iter().enumerate() {
+        match by_vr(r) {
+            Some(v) if v.enumeration().is_some() != enumerations => {
+                let ty = if enumerations { "Enumeration" } else { "Int32" };
+                return Err(error(format!("{func}: element {k}: {}", not_of_type(r, ty))));
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Int32 values (no Enumeration among them).
+fn get_int32(i: &mut Instance, vr: &[u32], out: &mut [i32]) -> Res {
+    check_enumerations("fmi3GetInt32", vr, false)?;
+    i.get_integer(vr, out)
+}
+
+/// Int32 values (no Enumeration among them).
+fn set_int32(i: &mut Instance, vr: &[u32], vals: &[i32]) -> Res {
+    check_enumerations("fmi3SetInt32", vr, false)?;
+    i.set_integer(vr, vals)
+}
+
+/// Enumeration values as Int64 (the shared instance keeps them as Integers).
+fn get_enumerations(i: &mut Instance, vr: &[u32], out: &mut [i64]) -> Res {
+    check_enumerations("fmi3GetInt64", vr, true)?;
+    let mut read = vec![0i32; vr.len()];
+    i.get_integer(vr, &mut read)?;
+    for (slot, x) in out.iter_mut().zip(read) {
+        *slot = i64::from(x);
+    }
+    Ok(())
+}
+
+/// Enumeration values from Int64; a value no item has is refused before anything changes.
+fn set_enumerations(i: &mut Instance, vr: &[u32], vals: &[i64]) -> Res {
+    check_enumerations("fmi3SetInt64", vr, true)?;
+    let mut narrow = Vec::with_capacity(vals.len());
+    for (k, (&r, &x)) in vr.iter().zip(vals).enumerate() {
+        match (by_vr(r), i32::try_from(x)) {
+            (Some(v), Ok(n)) if v.in_range(f64::from(n)) => narrow.push(n),
+            (v, _) => {
+                let (name, range) = v.map_or(("?", String::new()), |v| (v.name, v.range_text()));
+                return Err(error(format!(
+                    "fmi3SetInt64: element {k}: value {x} for `{name}` is outside its range {range}; no value was changed"
+                )));
+            }
+        }
+    }
+    i.set_integer(vr, &narrow)
+}
+
 getter!(fmi3GetFloat64 -> GetFloat64: fmi3GetFloat64TYPE, fmi3Float64, nValues => get_float64);
-getter!(fmi3GetInt32 -> GetInt32: fmi3GetInt32TYPE, fmi3Int32, nValues => Instance::get_integer);
+getter!(fmi3GetInt32 -> GetInt32: fmi3GetInt32TYPE, fmi3Int32, nValues => get_int32);
+getter!(fmi3GetInt64 -> GetInt64: fmi3GetInt64TYPE, fmi3Int64, nValues => get_enumerations);
 getter!(fmi3GetBoolean -> GetBoolean: fmi3GetBooleanTYPE, fmi3Boolean, nValues => get_boolean);
 getter!(fmi3GetString -> GetString: fmi3GetStringTYPE, fmi3String, nValues => get_strings);
 setter!(fmi3SetFloat64 -> SetFloat64: fmi3SetFloat64TYPE, fmi3Float64, nValues => set_float64);
-setter!(fmi3SetInt32 -> SetInt32: fmi3SetInt32TYPE, fmi3Int32, nValues => Instance::set_integer);
+setter!(fmi3SetInt32 -> SetInt32: fmi3SetInt32TYPE, fmi3Int32, nValues => set_int32);
+setter!(fmi3SetInt64 -> SetInt64: fmi3SetInt64TYPE, fmi3Int64, nValues => set_enumerations);
 setter!(fmi3SetString -> SetString: fmi3SetStringTYPE, fmi3String, nValues => |i, vr, s| set_strings(i, vr, s));
 
 export! {
@@ -286,7 +345,6 @@ other_type!(fmi3GetUInt8 -> GetUInt8: fmi3GetUInt8TYPE, fmi3SetUInt8 -> SetUInt8
 other_type!(fmi3GetInt16 -> GetInt16: fmi3GetInt16TYPE, fmi3SetInt16 -> SetInt16: fmi3SetInt16TYPE, "Int16", fmi3Int16);
 other_type!(fmi3GetUInt16 -> GetUInt16: fmi3GetUInt16TYPE, fmi3SetUInt16 -> SetUInt16: fmi3SetUInt16TYPE, "UInt16", fmi3UInt16);
 other_type!(fmi3GetUInt32 -> GetUInt32: fmi3GetUInt32TYPE, fmi3SetUInt32 -> SetUInt32: fmi3SetUInt32TYPE, "UInt32", fmi3UInt32);
-other_type!(fmi3GetInt64 -> GetInt64: fmi3GetInt64TYPE, fmi3SetInt64 -> SetInt64: fmi3SetInt64TYPE, "Int64", fmi3Int64);
 other_type!(fmi3GetUInt64 -> GetUInt64: fmi3GetUInt64TYPE, fmi3SetUInt64 -> SetUInt64: fmi3SetUInt64TYPE, "UInt64", fmi3UInt64);
 
 /// A Binary batch: the counts must agree; an empty one is fine, any reference an error.

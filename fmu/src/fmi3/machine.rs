@@ -37,11 +37,11 @@ call_table! {
     0, NO_EVENT_MODE => EnterEventMode;
     STEP | STOP, "only in Step Mode (after fmi3ExitInitializationMode)" => Terminate;
     ALIVE, "" => Reset;
-    READABLE, VALUES => GetFloat64, GetInt32, GetBoolean, GetString;
-    READABLE, NO_TYPE => GetFloat32, GetInt8, GetUInt8, GetInt16, GetUInt16, GetUInt32, GetInt64, GetUInt64, GetBinary;
+    READABLE, VALUES => GetFloat64, GetInt32, GetInt64, GetBoolean, GetString;
+    READABLE, NO_TYPE => GetFloat32, GetInt8, GetUInt8, GetInt16, GetUInt16, GetUInt32, GetUInt64, GetBinary;
     WRITABLE, "parameters before fmi3ExitInitializationMode, inputs until the end" => SetFloat64;
-    WRITABLE, PARAMETERS => SetInt32, SetBoolean, SetString;
-    WRITABLE, NO_TYPE => SetFloat32, SetInt8, SetUInt8, SetInt16, SetUInt16, SetUInt32, SetInt64, SetUInt64, SetBinary;
+    WRITABLE, PARAMETERS => SetInt32, SetInt64, SetBoolean, SetString;
+    WRITABLE, NO_TYPE => SetFloat32, SetInt8, SetUInt8, SetInt16, SetUInt16, SetUInt32, SetUInt64, SetBinary;
     0, "not provided (providesPerElementDependencies=false)" => GetNumberOfVariableDependencies, GetVariableDependencies;
     ALIVE, "" => GetFMUState, SetFMUState, FreeFMUState, SerializedFMUStateSize, SerializeFMUState, DeserializeFMUState;
     0, "not provided (providesDirectionalDerivatives=false)" => GetDirectionalDerivative;

@@ -1,8 +1,10 @@
 //! The FMI 3.0 `modelDescription.xml`, generated from the same variable table as the FMI 2.0
 //! one ([`VARIABLES`]), and the instantiation token derived from it.
 
-use crate::model_description::{guid_of, opening, range_attributes, start_attribute, xml_escape, MODEL_IDENTIFIER};
-use crate::variables::{default_config, Causality, Start, Values, VarType, Variable, VARIABLES};
+use crate::model_description::{
+    enumeration_items, guid_of, opening, range_attributes, start_attribute, xml_escape, MODEL_IDENTIFIER,
+};
+use crate::variables::{default_config, enum_types, Causality, Start, Values, VarType, Variable, VARIABLES};
 use biped_core::SimConfig;
 use std::fmt::Write as _;
 
@@ -34,7 +36,8 @@ fn quantity_of(unit: &str) -> &'static str {
     QUANTITIES.iter().find(|(u, _)| *u == unit).map(|(_, q)| *q).expect("every unit has a declared type")
 }
 
-/// `<TypeDefinitions>`: one `<Float64Type>` per unit.
+/// `<TypeDefinitions>`: one `<Float64Type>` per unit, one `<EnumerationType>` per coded enum
+/// the variables use.
 fn type_definitions(out: &mut String) {
     out.push_str("  <TypeDefinitions>\n");
     for (unit, quantity) in QUANTITIES {
@@ -43,6 +46,11 @@ fn type_definitions(out: &mut String) {
             "    <Float64Type name=\"{quantity}\" quantity=\"{quantity}\" unit=\"{}\"/>",
             xml_escape(unit)
         );
+    }
+    for ty in enum_types() {
+        let _ = writeln!(out, "    <EnumerationType name=\"{}\">", ty.name);
+        enumeration_items(out, &ty, "      ");
+        out.push_str("    </EnumerationType>\n");
     }
     out.push_str("  </TypeDefinitions>\n");
 }
@@ -57,13 +65,23 @@ pub fn type_name(t: VarType) -> &'static str {
     }
 }
 
+/// The FMI 3.0 type of a variable: `Enumeration` (read and written with fmi3GetInt64 and
+/// fmi3SetInt64) for an Enumeration variable, else [`type_name`] of its base type.
+pub fn variable_type(v: &Variable) -> &'static str {
+    if v.enumeration().is_some() {
+        "Enumeration"
+    } else {
+        type_name(v.var_type())
+    }
+}
+
 fn variable(out: &mut String, v: &Variable, values: &Values) {
     let initial = match v.causality {
         Causality::Parameter => " initial=\"exact\"",
         Causality::Input => "",
         Causality::Output => " initial=\"calculated\"",
     };
-    let ty = type_name(v.var_type());
+    let ty = variable_type(v);
     let _ = write!(
         out,
         "    <{ty} name=\"{}\" valueReference=\"{}\" description=\"{}\" causality=\"{}\" variability=\"{}\"{initial}",
@@ -75,6 +93,9 @@ fn variable(out: &mut String, v: &Variable, values: &Values) {
     );
     if let Some(unit) = v.unit() {
         let _ = write!(out, " declaredType=\"{}\"", quantity_of(unit));
+    }
+    if let Some(enumeration) = v.enumeration() {
+        let _ = write!(out, " declaredType=\"{}\"", enumeration.name);
     }
     out.push_str(&range_attributes(v));
     if let Some(Start::String(start)) = v.start_in(values) {
@@ -157,7 +178,7 @@ mod tests {
     fn every_table_variable_appears_once_with_its_fmi3_type() {
         let xml = model_description_xml();
         for v in VARIABLES {
-            let tag = format!("<{} name=\"{}\" valueReference=\"{}\"", type_name(v.var_type()), v.name, v.vr);
+            let tag = format!("<{} name=\"{}\" valueReference=\"{}\"", variable_type(v), v.name, v.vr);
             assert_eq!(xml.matches(&tag).count(), 1, "{tag}");
         }
         assert!(VARIABLES.iter().all(|v| v.vr != TIME_VR));
