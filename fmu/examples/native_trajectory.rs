@@ -20,7 +20,7 @@ use biped_core::sim::simulation::ControllerMode;
 use biped_core::{Observation, SimConfig, Simulation};
 use std::collections::BTreeMap;
 
-fn columns(o: &Observation) -> [(&'static str, f64); 25] {
+fn columns(o: &Observation) -> [(&'static str, f64); 27] {
     [
         ("q1", o.q1),
         ("q2", o.q2),
@@ -47,6 +47,8 @@ fn columns(o: &Observation) -> [(&'static str, f64); 25] {
         ("last_heel_strike_time", o.last_heel_strike_time),
         ("heel_strike_count", o.heel_strikes as f64),
         ("trial_steps_done", f64::from(o.last_trial_steps)),
+        ("failure_kind", f64::from(o.failure_kind)),
+        ("failure_cause", f64::from(o.failure_cause)),
     ]
 }
 

@@ -132,11 +132,18 @@ class FmuModel:
         self.model_identifier = self.md.coSimulation.modelIdentifier
         self.can_get_set_state = bool(getattr(self.md.coSimulation, "canGetAndSetFMUstate", False))
         self.variables: dict[str, VarInfo] = {}
+        #: Item names by value of each Enumeration variable, from its declared type (the core's
+        #: names, e.g. ``trial_end``: 0 "none", 1 "fell", 2 "converged", 3 "truncated").
+        self.enumerations: dict[str, dict[int, str]] = {
+            v.name: {int(item.value): item.name for item in v.declaredType.items}
+            for v in self.md.modelVariables if v.type == "Enumeration"
+        }
         for v in self.md.modelVariables:
             self.variables[v.name] = VarInfo(
                 name=v.name,
                 vr=v.valueReference,
-                type=v.type,
+                # FMI 2.0 reads and writes an Enumeration through the Integer functions.
+                type="Integer" if v.type == "Enumeration" else v.type,
                 causality=v.causality,
                 variability=v.variability,
                 start=v.start,
@@ -155,6 +162,13 @@ class FmuModel:
             close = [n for n in self.variables if n.startswith(name[:3])][:6]
             hint = f" (similar: {', '.join(close)})" if close else ""
             raise KeyError(f"the FMU has no variable `{name}`{hint}") from None
+
+    def item_names(self, name: str) -> dict[int, str]:
+        """The item names by value of the Enumeration variable `name` (KeyError if it is none)."""
+        try:
+            return self.enumerations[name]
+        except KeyError:
+            raise KeyError(f"the FMU variable `{name}` is not an Enumeration") from None
 
     def has(self, name: str) -> bool:
         return name in self.variables

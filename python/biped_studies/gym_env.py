@@ -67,7 +67,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from .fmu import FmuModel, Walker, find_fmu, load_model
-from .protocols import PAPER_HEIGHTS
+from .protocols import PAPER_HEIGHTS, trial_ends
 
 ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
@@ -76,8 +76,6 @@ MAX_EPISODE_STEPS = 200
 #: Outputs read after every step (one fmi2GetReal and one fmi2GetInteger).
 REAL_OUTPUTS = ("omega_dv", "last_reward", "last_heel_strike_time", "q1", "q2", "q1d", "q2d", "hip_y", "hip_x")
 INTEGER_OUTPUTS = ("trial_count", "trial_end")
-#: ``trial_end`` codes of the core's trial state machine.
-OUTCOMES = {1: "fell", 2: "converged", 3: "truncated"}
 
 _FMI_OK, _FMI_WARNING, _FMI_DISCARD = 0, 1, 2
 _LAST_SUCCESSFUL_TIME = 2  # fmi2StatusKind fmi2LastSuccessfulTime
@@ -101,6 +99,8 @@ class _FmuSteps:
         self.real = (ctypes.c_double * len(REAL_OUTPUTS))()
         self._int_vr = (ctypes.c_uint * len(INTEGER_OUTPUTS))(*[vr(n) for n in INTEGER_OUTPUTS])
         self.integer = (ctypes.c_int * len(INTEGER_OUTPUTS))()
+        #: ``trial_end`` codes → the core's names, from the model description.
+        self.outcomes = trial_ends(model)
         self._stop_time = ctypes.c_double(0.0)
         # Longest possible step: the core fails a step that lasts step_time_limit.
         self.horizon = 1.5 * float(self.walker.get(["step_time_limit"])["step_time_limit"]) + 1.0
@@ -338,7 +338,7 @@ class BipedStepDownEnv(gym.Env):
         self._k += 1
         trials = int(fmu.integer[0])
         if trials != self._trials:  # the core ended the trial at this step (and started the next)
-            outcome = OUTCOMES.get(int(fmu.integer[1]))
+            outcome = fmu.outcomes.get(int(fmu.integer[1]))
             if outcome is None:
                 raise RuntimeError(f"the FMU started a new trial without a trial_end code ({fmu.integer[1]})")
             self._trials = trials

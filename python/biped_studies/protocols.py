@@ -31,10 +31,14 @@ OUT_TRIAL_P = "trial_average_reward"
 OUT_TRIAL_END = "trial_end"
 OUT_TRIAL_STEPS = "trial_steps_done"
 
-#: The core's trial ends (FMU output ``trial_end``) as the studies name them.
-TRIAL_ENDS = {1: "fell", 2: "converged", 3: "cap"}
 IN_OFFSET = "set_point_offset"
 IN_STEP_DOWN = "step_down_height"
+
+
+def trial_ends(model) -> dict[int, str]:
+    """The core's trial ends by ``trial_end`` code ("fell", "converged", "truncated"), read from
+    the FMU's model description (its Enumeration type; code 0, "none", left out)."""
+    return {code: name for code, name in model.item_names(OUT_TRIAL_END).items() if code != 0}
 
 
 class ProtocolError(RuntimeError):
@@ -175,7 +179,7 @@ def tolerance(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, 
     heel strikes on the level floor, then the floor under the next landing foot is ``height`` m
     lower (the 3rd landing). The FMU's ``trial_end`` output says how the trial ended:
     **survived** (converged: ``converge_steps`` consecutive heel strikes with |ω_dv| <
-    ``converge_threshold``), **fell**, or **cap** (``max_steps`` heel strikes, not survived);
+    ``converge_threshold``), **fell**, or **truncated** (``max_steps`` heel strikes, not survived);
     ``steps`` is its ``trial_steps_done`` (heel strikes, plus one for the fall). This function
     only reads ω_dv at each heel strike for the table.
 
@@ -214,7 +218,7 @@ def tolerance(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, 
         walker.step(dt)
         o = rd.read()
         if o[OUT_TRIAL_END] != 0:
-            # The trial ended at a heel strike (converged, cap) or a fall; a new one may have begun.
+            # The trial ended at a heel strike (converged, truncated) or a fall; a new one may have begun.
             if o[OUT_TRIAL_END] != 1:
                 omegas.append(o[OUT_OMEGA])
             break
@@ -229,7 +233,7 @@ def tolerance(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, 
                 walker.set_real(vr_drop, height)
         if walker.time - last_strike_time > max_step_time:
             raise ProtocolError(f"no heel strike and no fall for {max_step_time} s at t = {walker.time:.3f} s")
-    end = TRIAL_ENDS.get(int(o[OUT_TRIAL_END]))
+    end = trial_ends(walker.model).get(int(o[OUT_TRIAL_END]))
     if end is None:
         raise ProtocolError(f"unknown trial_end {o[OUT_TRIAL_END]!r}")
     outcome = "survived" if end == "converged" else end
@@ -258,7 +262,7 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
     Per trial it records what the core's trial state machine reports at the communication point
     where ``trial_count`` increments: ``trial_average_reward`` (r̄_a, paper eq. 6; the P curve is
     its mean over seeds), ``trial_steps_done`` (rewarded steps) and ``trial_end`` (``fell``,
-    ``converged`` or ``cap``).
+    ``converged`` or ``truncated``).
 
     Exploration: the FMU's ``epsilon`` is a fixed parameter, so ε stays constant over the
     experiment unless the FMU offers an exploration schedule parameter (``explore_trials``:
@@ -285,6 +289,7 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
     # lasting longer than step_time_limit is a fall.
     max_time = float(_get(protocol, "max_time", n_trials * (max_steps + 1) * float(got["step_time_limit"])))
     rd = walker.reader([OUT_TRIALS, OUT_TRIAL_P, OUT_TRIAL_END, OUT_TRIAL_STEPS])
+    ends = trial_ends(walker.model)
     o = rd.read()
     prev_trial = o[OUT_TRIALS]
     rewards: list[float] = []
@@ -305,7 +310,7 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
                 )
             # The core's trial state machine says how the trial ended and how many steps it had.
             rewards.append(o[OUT_TRIAL_P])
-            outcomes.append(TRIAL_ENDS.get(int(o[OUT_TRIAL_END]), "unknown"))
+            outcomes.append(ends.get(int(o[OUT_TRIAL_END]), "unknown"))
             steps.append(int(o[OUT_TRIAL_STEPS]))
             end_times.append(walker.time)
         prev_trial = tc

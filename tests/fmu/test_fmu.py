@@ -57,11 +57,43 @@ def test_model_description_content(md):
     cats = {c.name for c in md.logCategories}
     assert {"logStatusError", "logStatusWarning", "logEvents", "logCalls", "logAll"} <= cats
     by = {v.name: v for v in md.modelVariables}
-    assert by["controller_mode"].type == "Integer" and "3 external" in by["controller_mode"].description
+    assert by["controller_mode"].type == "Enumeration" and by["controller_mode"].declaredType.name == "ControllerMode"
     assert by["kp"].unit == "N.m/rad" and by["kp"].variability == "fixed"
     assert by["set_point_offset"].causality == "input" and by["step_down_height"].causality == "input"
     assert by["fallen"].type == "Boolean" and by["fallen"].causality == "output"
     assert len(md.outputs) == len(outputs(md)) == len(md.initialUnknowns)
+
+
+def test_the_coded_values_are_enumerations_named_by_the_core(md, md3):
+    """controller_mode, tie_break, trial_end and the failure outputs carry the core's names as
+    Enumeration items (the core's codes as their values), the same in both descriptions, and
+    the Python layer reads its names from there."""
+    from biped_studies.fmu import FmuModel
+    from biped_studies.protocols import trial_ends
+
+    expected = {
+        "controller_mode": ("ControllerMode", ["pd", "learned", "learning", "external"], 0),
+        "tie_break": ("TieBreak", ["random", "lowest_index", "unvisited_zero"], 0),
+        "trial_end": ("TrialEnd", ["none", "fell", "converged", "truncated"], 0),
+        "failure_kind": ("FailureKind", ["none", "fell_forward", "fell_backward", "flight"], 0),
+        "failure_cause": ("FailureCause", ["none", "stance_angle_limit", "step_time_limit", "stance_rate_zero",
+                                           "negative_contact_force", "impact_pulls", "impact_reverses",
+                                           "trailing_foot_stuck", "scuffing"], 0),
+    }
+    for description in (md, md3):
+        by = {v.name: v for v in description.modelVariables}
+        assert {n for n, v in by.items() if v.type == "Enumeration"} == set(expected)
+        for name, (type_name, items, first) in expected.items():
+            v = by[name]
+            assert v.declaredType.name == type_name, name
+            assert [(i.name, int(i.value)) for i in v.declaredType.items] == \
+                   [(n, first + k) for k, n in enumerate(items)], name
+            assert all(i.description for i in v.declaredType.items), name
+            assert (int(v.min), int(v.max)) == (first, first + len(items) - 1), name
+    model = FmuModel(ROOT / "dist" / "BipedWalker.fmu")
+    assert trial_ends(model) == {1: "fell", 2: "converged", 3: "truncated"}
+    assert model.item_names("failure_cause")[4] == "negative_contact_force"
+    assert model.var("controller_mode").type == "Integer"  # FMI 2.0 reads it with fmi2GetInteger
 
 
 # --------------------------------------------------------------------------------------------
@@ -193,7 +225,7 @@ def test_two_instances_in_one_process_do_not_interfere(slave, vr, md, native):
         t = nxt
         for n in names:
             v = md.modelVariables[[x.name for x in md.modelVariables].index(n)]
-            get = {"Real": a.getReal, "Integer": a.getInteger, "Boolean": a.getBoolean}[v.type]
+            get = {"Real": a.getReal, "Integer": a.getInteger, "Enumeration": a.getInteger, "Boolean": a.getBoolean}[v.type]
             rec[n].append(get([vr[n]])[0])
     nat = native("--stop", 5, "--h", H)
     assert_identical({k: np.array(v, dtype=float) for k, v in rec.items()}, {k: v[1:] for k, v in nat.items()}, names)

@@ -25,7 +25,8 @@ TIME_VR = 999
 
 def getter3(s, md3):
     kinds = {v.name: v.type for v in md3.modelVariables}
-    return lambda name, vr: {"Float64": s.getFloat64, "Int32": s.getInt32, "Boolean": s.getBoolean}[kinds[name]]([vr])[0]
+    return lambda name, vr: {"Float64": s.getFloat64, "Int32": s.getInt32, "Enumeration": s.getInt64,
+                             "Boolean": s.getBoolean}[kinds[name]]([vr])[0]
 
 
 # --------------------------------------------------------------------------------------------
@@ -62,7 +63,7 @@ def test_same_variable_table_in_both_descriptions(md, md3):
     two = {v.name: v for v in md.modelVariables}
     three = {v.name: v for v in md3.modelVariables}
     assert set(three) == set(two) | {"time"}
-    kinds = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
+    kinds = {"Real": "Float64", "Integer": "Int32", "Enumeration": "Enumeration", "Boolean": "Boolean", "String": "String"}
     for name, v in two.items():
         w = three[name]
         # FMI 3.0 carries the unit on the declared type (<Float64Type>), never on the variable.
@@ -392,7 +393,7 @@ def test_both_fmus_reproduce_the_reference_result_bit_for_bit(fmu_path, fmu3_pat
     assert float(opt["RelTol"]) == 1e-9 and list(inputs.dtype.names) == ["time", "step_down_height"]
     assert inputs["step_down_height"].max() > 0, "the input is a step-down"
     names = [n for n in ref.dtype.names if n != "time"]
-    assert len(names) == 25 and len(ref) == 1001
+    assert len(names) == 27 and len(ref) == 1001
     for path in (fmu_path, fmu3_path):
         res = simulate_fmu(path, start_time=float(opt["StartTime"]), stop_time=float(opt["StopTime"]),
                            output_interval=float(opt["StepSize"]), input=inputs, output=names)

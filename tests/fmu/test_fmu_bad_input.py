@@ -7,7 +7,7 @@ to one that never saw the bad input), and the next valid call works."""
 import ctypes
 import json
 import math
-from ctypes import byref, c_void_p, c_double, c_int, c_uint, c_size_t, c_char_p, c_bool
+from ctypes import byref, c_void_p, c_double, c_int, c_int64, c_uint, c_size_t, c_char_p, c_bool
 
 import numpy as np
 import pytest
@@ -199,7 +199,7 @@ def test_a_resource_location_that_is_not_a_local_file_uri(raw, md, vr, logs, shi
 def test_fmi3_malformed_or_wrong_shape_policy_file_is_refused_by_name(slave3, vr3, logs, tmp_path, shipped_policy):
     s = slave3("policy3")
     s.enterInitializationMode(startTime=0.0)
-    s.setInt32([vr3["controller_mode"]], [1])
+    s.setInt64([vr3["controller_mode"]], [1])  # an Enumeration: FMI 3.0 sets it with fmi3SetInt64
     refuse_each_bad_policy_file(
         s,
         logs,
@@ -320,7 +320,7 @@ def test_fmi3_a_resource_path_the_fmu_cannot_use(lib3, md3, vr3, logs, shipped_p
     try:
         assert "resourcePath" in logs.text()
         assert lib3.fmi3EnterInitializationMode(c, False, 0.0, 0.0, False, 0.0) == 0
-        assert lib3.fmi3SetInt32(c, (c_uint * 1)(vr3["controller_mode"]), 1, (c_int * 1)(1), 1) == 0
+        assert lib3.fmi3SetInt64(c, (c_uint * 1)(vr3["controller_mode"]), 1, (c_int64 * 1)(1), 1) == 0
         logs.clear()
         assert lib3.fmi3ExitInitializationMode(c) == 3
         assert "resourcePath" in logs.text() and "policy_file" in logs.text()

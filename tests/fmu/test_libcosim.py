@@ -51,17 +51,17 @@ def test_libcosim_walks_like_the_native_core(fmu_path, native):
 
 def test_libcosim_36_mm_step_down_with_parameters_and_inputs(fmu_path):
     from libcosimpy.CosimManipulator import CosimManipulator
-    results = {}
-    for mode in (0, 1):
-        ex, idx, obs, _ts, vr, _slave = _execution(fmu_path, f"biped_mode{mode}")
-        man = CosimManipulator.create_override()
-        assert ex.add_manipulator(manipulator=man)
-        assert ex.integer_initial_value(idx, vr["controller_mode"], mode)
-        assert ex.simulate_until(target_time=2 * NS)
-        assert man.slave_real_values(idx, [vr["step_down_height"]], [0.036])  # the input, at t = 2 s
-        assert ex.simulate_until(target_time=8 * NS)
-        fallen, = obs.last_boolean_values(slave_index=idx, variable_references=[vr["fallen"]])
-        steps, = obs.last_integer_values(slave_index=idx, variable_references=[vr["step_count"]])
-        results[mode] = (fallen, steps)
-    assert results[0][0], "PD alone falls"
-    assert not results[1][0] and results[1][1] > 15, f"the learned policy recovers: {results[1]}"
+    ex, idx, obs, _ts, vr, _slave = _execution(fmu_path, "biped_pd")
+    # libcosim ignores FMI 2.0 Enumeration variables ("Enumeration variable type not supported"):
+    # controller_mode, tie_break, trial_end and the failure outputs are not among its variables,
+    # so under libcosim the FMU runs with their start values (controller_mode 0, PD alone).
+    assert {"controller_mode", "tie_break", "trial_end", "failure_kind", "failure_cause"}.isdisjoint(vr)
+    man = CosimManipulator.create_override()
+    assert ex.add_manipulator(manipulator=man)
+    assert ex.integer_initial_value(idx, vr["seed"], 7)  # an Integer parameter still can be set
+    assert ex.simulate_until(target_time=2 * NS)
+    assert man.slave_real_values(idx, [vr["step_down_height"]], [0.036])  # the input, at t = 2 s
+    assert ex.simulate_until(target_time=8 * NS)
+    fallen, = obs.last_boolean_values(slave_index=idx, variable_references=[vr["fallen"]])
+    steps, = obs.last_integer_values(slave_index=idx, variable_references=[vr["step_count"]])
+    assert fallen and steps > 4, f"PD alone falls after the 36 mm step-down: {(fallen, steps)}"

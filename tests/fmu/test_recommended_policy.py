@@ -25,7 +25,7 @@ def scenario_input():
 
 def test_the_start_values_are_the_recommended_configuration(fmu_path, paper_start_values):
     from fmpy import read_model_description
-    parse = {"Real": float, "Integer": int, "Boolean": lambda x: x == "true"}
+    parse = {"Real": float, "Integer": int, "Enumeration": int, "Boolean": lambda x: x == "true"}
     starts = {v.name: parse[v.type](v.start) for v in read_model_description(fmu_path).modelVariables
               if v.causality == "parameter" and v.type in parse}
     with zipfile.ZipFile(fmu_path) as z:

@@ -20,7 +20,7 @@ def typed(md, values):
     (name, value) pairs for Version.init."""
     types = {v.name: v.type for v in md.modelVariables}
     reals = [(k, float(x)) for k, x in values.items() if types[k] in ("Real", "Float64")]
-    ints = [(k, int(x)) for k, x in values.items() if types[k] in ("Integer", "Int32")]
+    ints = [(k, int(x)) for k, x in values.items() if types[k] in ("Integer", "Int32", "Enumeration")]
     bools = [(k, bool(x)) for k, x in values.items() if types[k] == "Boolean"]
     return reals, ints, bools
 
@@ -68,6 +68,9 @@ class Version:
         return self.PREFIX + self.NAMES.get(name, name)
 
     def values(self, s, kind, names):
+        if kind == "int" and any(self.types[n] == "enum" for n in names):
+            # An Enumeration among Int32s (FMI 3.0 reads it with fmi3GetInt64): one call each.
+            return [self.get_refs(s, self.types[n], [self.vr[n]])[0] for n in names]
         return self.get_refs(s, kind, [self.vr[n] for n in names])
 
     def get_refs(self, s, kind, vrs):
@@ -80,7 +83,7 @@ class Version:
     def set(self, s, kind, pairs):
         """Sets (name, value) pairs, one call each."""
         for name, x in pairs:
-            self.set_refs(s, kind, [self.vr[name]], [x])
+            self.set_refs(s, self.types.get(name, kind), [self.vr[name]], [x])
 
     def init(self, s, reals=(), ints=(), bools=(), strings=(), start=0.0, stop=None):
         self.enter_initialization(s, start, stop)
@@ -136,7 +139,8 @@ class Fmi2(Version):
     PREFIX = "fmi2"
     NAMES = {"GetFMUState": "GetFMUstate", "DeserializeFMUState": "DeSerializeFMUstate", "GetFloat64": "GetReal",
              "SetFloat64": "SetReal", "GetInt32": "GetInteger"}
-    TYPES = {"Real": "real", "Integer": "int", "Boolean": "bool", "String": "string"}
+    # An Enumeration is read and written with the Integer functions.
+    TYPES = {"Real": "real", "Integer": "int", "Enumeration": "int", "Boolean": "bool", "String": "string"}
     GET = {"real": "getReal", "int": "getInteger", "bool": "getBoolean", "string": "getString"}
     SET = {"real": "setReal", "int": "setInteger", "bool": "setBoolean", "string": "setString"}
     STATE_NAMES = {"getFMUState": "getFMUstate", "setFMUState": "setFMUstate", "freeFMUState": "freeFMUstate",
@@ -194,9 +198,10 @@ class Fmi3(Version):
     version = 3
     PREFIX = "fmi3"
     NAMES = {}
-    TYPES = {"Float64": "real", "Int32": "int", "Boolean": "bool", "String": "string"}
-    GET = {"real": "getFloat64", "int": "getInt32", "bool": "getBoolean", "string": "getString"}
-    SET = {"real": "setFloat64", "int": "setInt32", "bool": "setBoolean", "string": "setString"}
+    # An Enumeration is read and written with the Int64 functions.
+    TYPES = {"Float64": "real", "Int32": "int", "Enumeration": "enum", "Boolean": "bool", "String": "string"}
+    GET = {"real": "getFloat64", "int": "getInt32", "enum": "getInt64", "bool": "getBoolean", "string": "getString"}
+    SET = {"real": "setFloat64", "int": "setInt32", "enum": "setInt64", "bool": "setBoolean", "string": "setString"}
     STATE_NAMES = {}
     # fmpy's FMI 3.0 API cannot pass a zero-length array; one zero byte is no state either.
     EMPTY_STATE = b"\0"
