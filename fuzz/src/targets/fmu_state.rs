@@ -122,7 +122,7 @@ impl Target for FmuState {
                 Ok(mut d) => {
                     let mut core = d.sim.as_ref().map(|s| s.snapshot());
                     match rng.below(4) {
-                        0 => d.header.state = State::from_code(rng.below(9) as u8).unwrap_or(State::Fatal),
+                        0 => d.header.state = State::from_code(i64::from(rng.below(9) as u8)).unwrap_or(State::Fatal),
                         1 => {
                             let x = *rng.pick(&EDGE_F64);
                             match rng.below(5) {
