@@ -32,7 +32,10 @@ The FMI 2.0 and FMI 3.0 interfaces are generated from one variable table and sha
 <h2>FMI 3.0 specifics</h2>
 <ul>
 <li>The independent variable <code>time</code> (value reference {TIME_VR}, s) can be read with <code>fmi3GetFloat64</code>.</li>
-<li>Types: every Real of the table is a <code>Float64</code>, every Integer an <code>Int32</code>; there are no arrays, so
+<li>Types: every Real of the table is a <code>Float64</code>, every Integer an <code>Int32</code>, and
+<code>controller_mode</code>, <code>tie_break</code>, <code>trial_end</code>, <code>failure_kind</code> and
+<code>failure_cause</code> are Enumerations (their items are the core's names), read and written with
+<code>fmi3GetInt64</code> / <code>fmi3SetInt64</code>; there are no arrays, so
 <code>nValues</code> must equal <code>nValueReferences</code>. The other types' get/set functions accept only empty batches.</li>
 <li><code>resourcePath</code> is the directory of <code>resources/</code> (the shipped policy); it may be NULL when
 <code>policy_file</code> is absolute or no policy is needed.</li>
