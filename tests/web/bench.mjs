@@ -9,7 +9,7 @@
 //    --release -p biped-core --example sim_speed`); targets: inner loop >= 0.9x, JS API >= 0.6x.
 //    Speed is a figure, never a failure: a miss prints MISS;
 //  - the determinism reference digest computed by the shipped .wasm equals the committed value
-//    in core/src/golden.rs, and the walk takes native's heel strikes (these fail the run).
+//    in core/src/sim/golden.rs, and the walk takes native's heel strikes (these fail the run).
 // Prints a table, writes tests/artifacts/bench.json.
 //
 //   node tests/web/bench.mjs [--pkg DIR] [--native-json FILE] [--seconds S]
@@ -50,7 +50,7 @@ const js = fs.statSync(path.join(pkg, 'biped_wasm.js')).size;
 const jsGz = zlib.gzipSync(fs.readFileSync(path.join(pkg, 'biped_wasm.js')), { level: 9 }).length;
 
 // ---- determinism ----
-const committed = fs.readFileSync(path.join(root, 'core/src/golden.rs'), 'utf8')
+const committed = fs.readFileSync(path.join(root, 'core/src/sim/golden.rs'), 'utf8')
   .match(/pub const GOLDEN_DIGEST: &str = "([0-9a-f]{16}-[0-9a-f]{16})";/)?.[1];
 const t0 = performance.now();
 const digest = goldenDigest();

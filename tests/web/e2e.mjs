@@ -134,7 +134,8 @@ test('PD alone falls after a 36 mm step-down', async () => {
   await setRange(page, '#drop', 36);
   await stepDownAfterReset(page);
   const s = await waitOutcome(page, 'fell');
-  assert.match(s.text, /^Fell (forward|backward)( \(flight\))? \d+\.\d\d s after a 36 mm step-down$/);
+  // The kind's text is the core's FailureKind description (vocabulary()), capitalised.
+  assert.match(s.text, /^Fell (forward|backward|in flight \(the stance foot would lift off\)) \d+\.\d\d s after a 36 mm step-down$/);
   const detail = await page.locator('#detail').textContent();
   assert.match(detail, /PD alone/);
   await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-pd-fall.png') });

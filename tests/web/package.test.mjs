@@ -35,9 +35,9 @@ test(`the shipped .wasm is at most ${MAX_GZIP / 1024} KB gzipped`, () => {
 });
 
 test('the shipped .wasm computes the golden digest committed natively', () => {
-  const committed = fs.readFileSync(path.join(root, 'core/src/golden.rs'), 'utf8')
+  const committed = fs.readFileSync(path.join(root, 'core/src/sim/golden.rs'), 'utf8')
     .match(/pub const GOLDEN_DIGEST: &str = "([0-9a-f]{16}-[0-9a-f]{16})";/)?.[1];
-  assert.ok(committed, 'core/src/golden.rs holds GOLDEN_DIGEST');
+  assert.ok(committed, 'core/src/sim/golden.rs holds GOLDEN_DIGEST');
   assert.equal(mod.goldenDigest(), committed);
   assert.equal(mod.goldenExpected(), committed);
 });
