@@ -56,7 +56,8 @@ fn fmi2_fmu_through_rust_fmi_reproduces_the_reference_result() {
                     cs.get_real(&[*vr], &mut v).unwrap();
                     v[0]
                 }
-                ScalarVariableElement::Integer(_) => {
+                // FMI 2.0 reads an Enumeration with fmi2GetInteger.
+                ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration => {
                     let mut v = [0];
                     cs.get_integer(&[*vr], &mut v).unwrap();
                     f64::from(v[0])
