@@ -155,6 +155,19 @@ pub(crate) fn with_own_hash(render: impl Fn(&str) -> String) -> String {
 }
 
 /// The committed copy `modelDescription/<file>` must equal `generated`.
+/// The `<Item>` lines of an Enumeration type at `indent` (the same element in FMI 2.0 and 3.0).
+pub(crate) fn enumeration_items(out: &mut String, ty: &crate::variables::EnumType, indent: &str) {
+    for item in (ty.items)() {
+        let _ = writeln!(
+            out,
+            "{indent}<Item name=\"{}\" value=\"{}\" description=\"{}\"/>",
+            xml_escape(item.name),
+            item.value,
+            xml_escape(item.description)
+        );
+    }
+}
+
 #[cfg(test)]
 pub(crate) fn assert_committed(file: &str, generated: &str) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../modelDescription").join(file);

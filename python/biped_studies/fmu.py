@@ -108,8 +108,10 @@ class FmuError(RuntimeError):
 
 
 #: The Python kind (what :func:`coerce` converts to) of each declared type of either version.
+#: An Enumeration is its own kind, ``enum`` (an integer code), since FMI 3.0 reads it with the Int64
+#: functions where an Integer parameter is Int32.
 KINDS = {"Real": "real", "Float64": "real", "Integer": "int", "Int32": "int", "Int64": "int",
-         "Enumeration": "int", "Boolean": "bool", "String": "string"}
+         "Enumeration": "enum", "Boolean": "bool", "String": "string"}
 
 #: fmpy's accessor of each declared type, per FMI major version: ``get<suffix>`` / ``set<suffix>``
 #: (an FMI 2.0 enumeration is read as Integer, an FMI 3.0 one as Int64).
@@ -120,8 +122,8 @@ ACCESSORS = {
 }
 
 #: The accessor of each kind, per version, for access by value reference (no declared type at hand).
-KIND_ACCESSORS = {2: {"real": "Real", "int": "Integer", "bool": "Boolean", "string": "String"},
-                  3: {"real": "Float64", "int": "Int32", "bool": "Boolean", "string": "String"}}
+KIND_ACCESSORS = {2: {"real": "Real", "int": "Integer", "enum": "Integer", "bool": "Boolean", "string": "String"},
+                  3: {"real": "Float64", "int": "Int32", "enum": "Int64", "bool": "Boolean", "string": "String"}}
 
 
 @dataclass(frozen=True)
@@ -141,7 +143,7 @@ class VarInfo:
 
     @property
     def kind(self) -> str:
-        """``real``, ``int``, ``bool`` or ``string``: the same for a variable in either version."""
+        """``real``, ``int``, ``enum``, ``bool`` or ``string``: the same for a variable in either version."""
         try:
             return KINDS[self.type]
         except KeyError:
@@ -314,12 +316,25 @@ class FmuModel:
         self.can_get_set_state = bool(getattr(self.md.coSimulation, "canGetAndSetFMUstate", False))
         self.variables = Variables(self.md)
         self.version = self.variables.version
+        #: Item names by value of each Enumeration variable, from its declared type (the core's
+        #: names, e.g. ``trial_end``: 0 "none", 1 "fell", 2 "converged", 3 "truncated").
+        self.enumerations: dict[str, dict[int, str]] = {
+            v.name: {int(item.value): item.name for item in v.declaredType.items}
+            for v in self.md.modelVariables if v.type == "Enumeration"
+        }
         self.unzipdir = extract(str(self.path))
         atexit.register(shutil.rmtree, self.unzipdir, True)
 
     def var(self, name: str) -> VarInfo:
         """The variable ``name``; KeyError naming similar ones when there is none."""
         return self.variables[name]
+
+    def item_names(self, name: str) -> dict[int, str]:
+        """The item names by value of the Enumeration variable `name` (KeyError if it is none)."""
+        try:
+            return self.enumerations[name]
+        except KeyError:
+            raise KeyError(f"the FMU variable `{name}` is not an Enumeration") from None
 
     def has(self, name: str) -> bool:
         return name in self.variables
@@ -364,7 +379,7 @@ def coerce(info: VarInfo, value: Any) -> Any:
         if isinstance(value, bool):
             raise TypeError(f"`{info.name}` is {info.type}, got the boolean {value!r}")
         return float(value)
-    if kind == "int":
+    if kind in ("int", "enum"):
         if isinstance(value, bool):
             raise TypeError(f"`{info.name}` is {info.type}, got the boolean {value!r}")
         if isinstance(value, str):

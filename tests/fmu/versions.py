@@ -22,7 +22,7 @@ def typed(md, values):
     """Splits {name: value} by the variables' declared types: (reals, ints, bools) as lists of
     (name, value) pairs for Version.init, each value converted to its type."""
     kinds = Variables(md).split(values)
-    return kinds.get("real", []), kinds.get("int", []), kinds.get("bool", [])
+    return kinds.get("real", []), kinds.get("int", []) + kinds.get("enum", []), kinds.get("bool", [])
 
 
 def outputs(md):
@@ -68,6 +68,9 @@ class Version:
         return self.PREFIX + self.NAMES.get(name, name)
 
     def values(self, s, kind, names):
+        if kind == "int" and any(self.types[n] == "enum" for n in names):
+            # An Enumeration among Int32s (FMI 3.0 reads it with fmi3GetInt64): one call each.
+            return [self.get_refs(s, self.types[n], [self.vr[n]])[0] for n in names]
         return self.get_refs(s, kind, [self.vr[n] for n in names])
 
     def get_refs(self, s, kind, vrs):
@@ -80,7 +83,7 @@ class Version:
     def set(self, s, kind, pairs):
         """Sets (name, value) pairs, one call each."""
         for name, x in pairs:
-            self.set_refs(s, kind, [self.vr[name]], [x])
+            self.set_refs(s, self.types.get(name, kind), [self.vr[name]], [x])
 
     def init(self, s, reals=(), ints=(), bools=(), strings=(), start=0.0, stop=None):
         self.enter_initialization(s, start, stop)

@@ -9,56 +9,29 @@ use crate::gait::finder::{describe_starts, find_gait, GaitFinder};
 use crate::gait::LimitCycle;
 use crate::physics::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
 use crate::physics::terrain::{StepDown, Terrain};
-use crate::physics::walker::{Event, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
+use crate::physics::walker::{Event, FailureCause, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// Which controller drives the hip set-point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerMode {
-    /// The PD controller alone.
-    #[default]
-    Pd,
-    /// PD plus the learned policy, greedy (no exploration, no learning).
-    Learned,
-    /// PD plus Sarsa(λ) learning online (exploring, updating).
-    Learning,
-    /// PD plus an offset set from outside (host-side controller).
-    External,
+crate::coded_enum! {
+    /// Which controller drives the hip set-point.
+    #[derive(Default)]
+    pub enum ControllerMode {
+        /// The PD controller alone.
+        #[default]
+        Pd = 0 => "pd": "the PD controller alone",
+        /// PD plus the learned policy, greedy (no exploration, no learning).
+        Learned = 1 => "learned": "PD plus the learned policy, greedy",
+        /// PD plus Sarsa(λ) learning online (exploring, updating).
+        Learning = 2 => "learning": "PD plus Sarsa(lambda) learning online",
+        /// PD plus an offset set from outside (host-side controller).
+        External = 3 => "external": "PD plus an external set-point offset (input set_point_offset)",
+    }
 }
 
 impl ControllerMode {
-    /// All modes in their FMU/JS integer order.
-    pub const ALL: [ControllerMode; 4] = [Self::Pd, Self::Learned, Self::Learning, Self::External];
-
-    /// Mode from its integer code (0 PD, 1 learned, 2 learning, 3 external).
-    pub fn from_code(code: i64) -> Option<Self> {
-        usize::try_from(code).ok().and_then(|i| Self::ALL.get(i).copied())
-    }
-
-    /// Integer code of the mode.
-    pub fn code(self) -> i32 {
-        Self::ALL.iter().position(|m| *m == self).unwrap_or(0) as i32
-    }
-
-    /// The serde name (`pd`, `learned`, `learning`, `external`), the one every adapter uses.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Pd => "pd",
-            Self::Learned => "learned",
-            Self::Learning => "learning",
-            Self::External => "external",
-        }
-    }
-
-    /// The mode of a serde name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|m| m.name() == name)
-    }
-
     fn agent_mode(self) -> AgentMode {
         match self {
             Self::Pd | Self::External => AgentMode::Off,
@@ -210,8 +183,12 @@ pub struct Observation {
     pub last_reward: f64,
     /// Average reward of the last finished trial.
     pub last_trial_average_reward: f64,
-    /// How the last finished trial ended: 0 none yet, 1 fell, 2 converged, 3 truncated.
+    /// How the last finished trial ended: the [`TrialEnd`] code (0 none yet).
     pub last_trial_end: i32,
+    /// How the walker lying fallen fell: the [`FailureKind`] code (0 while it walks).
+    pub failure_kind: i32,
+    /// What was detected at that fall: the `FailureCause` code (0 while it walks).
+    pub failure_cause: i32,
     /// Steps (rewards, the failure included) of the last finished trial (0 before).
     pub last_trial_steps: u32,
     /// Time of the last heel strike, s (the walk starts just after one at t = 0).
@@ -436,6 +413,8 @@ impl Simulation {
             last_reward: self.book.last_reward,
             last_trial_average_reward: self.book.trials.last().map_or(0.0, |t| t.average_reward),
             last_trial_end: self.book.trials.last().map_or(0, |t| t.end().code()),
+            failure_kind: FailureKind::code_of(s.fallen.map(|f| f.kind)),
+            failure_cause: FailureCause::code_of(s.fallen.map(|f| f.cause)),
             last_trial_steps: self.book.trials.last().map_or(0, |t| t.steps),
             last_heel_strike_time: self.book.last_heel_strike_time,
             heel_strikes: self.book.heel_strikes,

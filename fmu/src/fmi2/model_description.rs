@@ -1,8 +1,8 @@
 //! FMI 2.0's `modelDescription.xml`, generated from [`VARIABLES`](crate::variables::VARIABLES),
 //! and the GUID derived from it (the parts both versions write: [`crate::xml`]).
 
-use crate::variables::{default_config, index_of, Causality, Start, Values, Variable, VARIABLES};
-use crate::xml::{opening, range_attributes, start_attribute, with_own_hash, xml_escape};
+use crate::variables::{default_config, enum_types, index_of, Causality, Start, Values, Variable, VARIABLES};
+use crate::xml::{enumeration_items, opening, range_attributes, start_attribute, with_own_hash, xml_escape};
 use crate::MODEL_IDENTIFIER;
 use biped_core::SimConfig;
 use std::fmt::Write as _;
@@ -15,6 +15,19 @@ pub(crate) fn unit_and_range_attributes(v: &Variable) -> String {
     }
     attrs.push_str(&range_attributes(v));
     attrs
+}
+
+/// FMI 2.0 `<TypeDefinitions>`: one `<SimpleType>` with an `<Enumeration>` per coded enum the
+/// variables use.
+fn type_definitions() -> String {
+    let mut out = String::from("  <TypeDefinitions>\n");
+    for ty in enum_types() {
+        let _ = writeln!(out, "    <SimpleType name=\"{}\">\n      <Enumeration>", ty.name);
+        enumeration_items(&mut out, &ty, "        ");
+        out.push_str("      </Enumeration>\n    </SimpleType>\n");
+    }
+    out.push_str("  </TypeDefinitions>\n");
+    out
 }
 
 fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
@@ -39,7 +52,14 @@ fn scalar_variable(out: &mut String, v: &Variable, values: &Values) {
         }
         _ => attrs.push_str(&start_attribute(v, values).unwrap_or_default()),
     }
-    let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
+    match v.enumeration() {
+        Some(ty) => {
+            let _ = writeln!(out, "      <Enumeration declaredType=\"{}\"{attrs}/>", ty.name);
+        }
+        None => {
+            let _ = writeln!(out, "      <{}{attrs}/>", v.var_type().xml());
+        }
+    }
     let _ = writeln!(out, "    </ScalarVariable>");
 }
 
@@ -53,8 +73,14 @@ const COSIMULATION: &str = "canHandleVariableCommunicationStepSize=\"true\" canI
 fn render(guid: &str, defaults: &SimConfig) -> String {
     let values = Values { config: defaults.clone(), ..Values::default() };
     let attributes = format!("fmiVersion=\"2.0\" modelName=\"{MODEL_IDENTIFIER}\" guid=\"{guid}\"");
-    let mut out =
-        opening("BipedWalker.xml", &attributes, " numberOfEventIndicators=\"0\"", COSIMULATION, "", str::to_string);
+    let mut out = opening(
+        "BipedWalker.xml",
+        &attributes,
+        " numberOfEventIndicators=\"0\"",
+        COSIMULATION,
+        &type_definitions(),
+        str::to_string,
+    );
     out.push_str("  <ModelVariables>\n");
     for (i, v) in VARIABLES.iter().enumerate() {
         let _ = writeln!(out, "    <!-- index {} -->", i + 1);
