@@ -9,8 +9,9 @@
 
 use crate::control::sarsa::{QTable, SarsaAgent, SarsaError, SarsaParams};
 use crate::control::trial::{StepRecord, Trial, TrialEnd, TrialPlan, TrialSetup};
-use crate::physics::params::{check, check_count, ParamError};
+use crate::physics::params::{check, ParamError};
 use crate::physics::walker::{HeelStrike, HeelStrikeHook, Pulse};
+use crate::util::spec as table;
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the learning controller and of its reward.
@@ -153,31 +154,35 @@ impl LearningParams {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.sarsa.validate().map_err(|e| match e {
-            SarsaError::InvalidParam { field, value, rule } => ParamError { name: field, value, rule },
-            _ => ParamError { name: "sarsa", value: f64::NAN, rule: "invalid Sarsa parameters" },
+            SarsaError::InvalidParam { field, value, rule } => {
+                ParamError { name: field, value, rule: format!("must be {rule}").into() }
+            }
+            _ => ParamError { name: "sarsa", value: f64::NAN, rule: "invalid Sarsa parameters".into() },
         })?;
+        table::STATE_MIN.check(self.state_min)?;
         check("state_min", self.state_min, self.state_min < self.state_max, "must be finite and below state_max")?;
-        check("state_max", self.state_max, true, "must be finite")?;
-        check("state_step", self.state_step, self.state_step > 0.0, "must be finite and > 0")?;
+        table::STATE_MAX.check(self.state_max)?;
+        table::STATE_STEP.check(self.state_step)?;
         let n = (self.state_max - self.state_min) / self.state_step;
         check("state_step", self.state_step, (1.0..=10_000.0).contains(&n), "must give 1..10000 intervals")?;
-        check_count("n_actions", self.n_actions, 1..=1000, "must be in 1..=1000")?;
-        check("action_step", self.action_step, self.action_step >= 0.0, "must be finite and >= 0")?;
+        table::N_ACTIONS.check_count(self.n_actions)?;
+        table::ACTION_STEP.check(self.action_step)?;
+        let largest = self.action_step * f64::from(self.n_actions - 1);
         check(
             "action_step",
             self.action_step,
-            self.action_step * f64::from(self.n_actions - 1) <= 3.0,
-            "largest action must be <= 3 rad",
+            table::PULSE_AMPLITUDE.admits(largest),
+            "the largest action (n_actions - 1)·action_step must be a set-point pulse the walker accepts",
         )?;
-        check("trigger", self.trigger, true, "must be finite")?;
-        check("pulse_duration", self.pulse_duration, self.pulse_duration <= 10.0, "must be finite and <= 10 s")?;
-        check("reward_constant", self.reward_constant, true, "must be finite")?;
-        check("failure_reward", self.failure_reward, true, "must be finite")?;
-        check("converge_threshold", self.converge_threshold, self.converge_threshold > 0.0, "must be finite and > 0")?;
-        check_count("converge_steps", self.converge_steps, 1..=1000, "must be in 1..=1000")?;
-        check_count("duration_bins", self.duration_bins, 1..=20, "must be in 1..=20")?;
-        check("duration_min", self.duration_min, self.duration_min > 0.0, "must be finite and > 0 s")?;
-        check("duration_step", self.duration_step, self.duration_step > 0.0, "must be finite and > 0 s")?;
+        table::TRIGGER.check(self.trigger)?;
+        table::PULSE_DURATION.check(self.pulse_duration)?;
+        table::REWARD_CONSTANT.check(self.reward_constant)?;
+        table::FAILURE_REWARD.check(self.failure_reward)?;
+        table::CONVERGE_THRESHOLD.check(self.converge_threshold)?;
+        table::CONVERGE_STEPS.check_count(self.converge_steps)?;
+        table::DURATION_BINS.check_count(self.duration_bins)?;
+        table::DURATION_MIN.check(self.duration_min)?;
+        table::DURATION_STEP.check(self.duration_step)?;
         Ok(())
     }
 
@@ -318,7 +323,7 @@ impl LearningController {
         params.validate()?;
         check("omega_star", omega_star, true, "must be finite")?;
         let agent = SarsaAgent::new(params.n_states(), params.n_actions, params.sarsa, seed)
-            .map_err(|_| ParamError { name: "learning", value: f64::NAN, rule: "cannot build the Q-table" })?;
+            .map_err(|_| ParamError { name: "learning", value: f64::NAN, rule: "cannot build the Q-table".into() })?;
         Ok(Self {
             params,
             omega_star,
@@ -343,7 +348,7 @@ impl LearningController {
         c.set_q_table(q, seed).map_err(|_| ParamError {
             name: "policy",
             value: f64::NAN,
-            rule: "Q-table shape must match the learning parameters",
+            rule: "Q-table shape must match the learning parameters".into(),
         })?;
         Ok(c)
     }

@@ -62,6 +62,7 @@ use crate::util::envelope::EnvelopeError;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{de, ser, Deserialize, Deserializer, Serialize, Serializer};
+use std::borrow::Cow;
 use thiserror::Error;
 
 /// Format tag of the Q-table JSON file.
@@ -87,7 +88,7 @@ pub enum SarsaError {
         /// The rejected value.
         value: f64,
         /// The range the value must lie in.
-        rule: &'static str,
+        rule: Cow<'static, str>,
     },
     /// The table dimensions are zero or too large, or the data does not match them.
     #[error("invalid table shape ({n_states} states x {n_actions} actions): {reason}")]
@@ -232,7 +233,7 @@ impl Default for SarsaParams {
     }
 }
 
-fn check_param(field: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<(), SarsaError> {
+fn check_param(field: &'static str, value: f64, ok: bool, rule: Cow<'static, str>) -> Result<(), SarsaError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
@@ -243,11 +244,16 @@ fn check_param(field: &'static str, value: f64, ok: bool, rule: &'static str) ->
 impl SarsaParams {
     /// Checks every field; the error names the first bad one (in declaration order).
     pub fn validate(&self) -> Result<(), SarsaError> {
-        check_param("alpha", self.alpha, self.alpha > 0.0 && self.alpha <= 1.0, "in (0, 1]")?;
-        check_param("gamma", self.gamma, (0.0..=1.0).contains(&self.gamma), "in [0, 1]")?;
-        check_param("lambda", self.lambda, (0.0..=1.0).contains(&self.lambda), "in [0, 1]")?;
-        check_param("epsilon", self.epsilon, (0.0..=1.0).contains(&self.epsilon), "in [0, 1]")?;
-        check_param("temperature", self.temperature, self.temperature > 0.0, "finite and > 0")?;
+        use crate::util::spec::{ALPHA, EPSILON, GAMMA, LAMBDA, TEMPERATURE};
+        for (spec, value) in [
+            (ALPHA, self.alpha),
+            (GAMMA, self.gamma),
+            (LAMBDA, self.lambda),
+            (EPSILON, self.epsilon),
+            (TEMPERATURE, self.temperature),
+        ] {
+            check_param(spec.name, value, spec.admits(value), spec.rule().into())?;
+        }
         Ok(())
     }
 }
@@ -614,7 +620,7 @@ impl SarsaAgent {
             return Err(SarsaError::NonFiniteReward(reward));
         }
         if !(discount.is_finite() && (0.0..=1.0).contains(&discount)) {
-            return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]" });
+            return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]".into() });
         }
         let row = self.q.row(next_state)?;
         let mut rng = self.rng.clone();
@@ -647,7 +653,7 @@ impl SarsaAgent {
             return Err(SarsaError::NonFiniteReward(reward + tail));
         }
         if !(discount.is_finite() && (0.0..=1.0).contains(&discount)) {
-            return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]" });
+            return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]".into() });
         }
         let current = self.q.index(state, action)?;
         // `reward + 0.0` is exact, so a terminal close equals the plain `r − Q` update.

@@ -7,9 +7,10 @@
 //! Python studies all follow it. It is owned by the [`crate::control::learning::LearningController`], which feeds it every
 //! heel strike and failure.
 
-use crate::physics::params::{check, check_count, ParamError};
+use crate::physics::params::{check, ParamError};
 use crate::physics::walker::FailureKind;
 use crate::util::draw::{pick, uniform01};
+use crate::util::spec as table;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
@@ -64,16 +65,13 @@ impl Default for TrialSetup {
 impl TrialSetup {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check_count("steps_before_drop", self.steps_before_drop, 0..=1000, "must be <= 1000")?;
-        check_count("max_steps", self.max_steps, 1..=100_000, "must be in 1..=100000")?;
-        check_count("drops_per_trial", self.drops_per_trial, 1..=1000, "must be in 1..=1000")?;
-        check("drop_gap_min", self.drop_gap_min, (0.0..=100.0).contains(&self.drop_gap_min), "must be in [0, 100] s")?;
-        check(
-            "drop_gap_max",
-            self.drop_gap_max,
-            (self.drop_gap_min..=100.0).contains(&self.drop_gap_max),
-            "must be in [drop_gap_min, 100] s",
-        )?;
+        table::STEPS_BEFORE_DROP.check_count(self.steps_before_drop)?;
+        table::MAX_STEPS.check_count(self.max_steps)?;
+        table::EXPLORE_TRIALS.check_count(self.explore_trials)?;
+        table::DROPS_PER_TRIAL.check_count(self.drops_per_trial)?;
+        table::DROP_GAP_MIN.check(self.drop_gap_min)?;
+        table::DROP_GAP_MAX.check(self.drop_gap_max)?;
+        check("drop_gap_max", self.drop_gap_max, self.drop_gap_max >= self.drop_gap_min, "must be >= drop_gap_min")?;
         Ok(())
     }
 

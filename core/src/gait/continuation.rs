@@ -52,15 +52,9 @@ impl ContinuationParam {
         }
     }
 
-    /// The SI unit.
+    /// The SI unit, the parameter table's ([`crate::util::spec`]).
     pub fn unit(self) -> &'static str {
-        match self {
-            Self::Slope | Self::PhiD => "rad",
-            Self::Kp => "N·m/rad",
-            Self::Kd => "N·m·s/rad",
-            Self::HipMass => "kg",
-            Self::LegCom | Self::FootRadius => "m",
-        }
+        crate::util::spec::find(self.name()).map_or("", |p| p.unit)
     }
 
     /// Its value in a parameter set.

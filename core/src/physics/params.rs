@@ -4,36 +4,18 @@
 //! gives them and the calibrated defaults of the model notes (§4, "paper" preset) where it does not.
 
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
-/// A parameter that failed validation: which one, its value, and the rule it broke.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[error("invalid parameter `{name}` = {value}: {rule}")]
-pub struct ParamError {
-    /// Name of the parameter (the CLI flag / FMU variable name without prefix).
-    pub name: &'static str,
-    /// The rejected value.
-    pub value: f64,
-    /// What the value must satisfy.
-    pub rule: &'static str,
-}
+use crate::util::spec as table;
+pub use crate::util::spec::ParamError;
 
+/// A relation between parameters that one row of the table cannot state (`foot_radius <
+/// leg_length`): `ok` must hold and `value` be finite; `rule` says the relation in words.
 pub(crate) fn check(name: &'static str, value: f64, ok: bool, rule: &'static str) -> Result<(), ParamError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(ParamError { name, value, rule })
+        Err(ParamError { name, value, rule: rule.into() })
     }
-}
-
-/// [`check`] for a count: `value` must lie in `range`, which `rule` states in words.
-pub(crate) fn check_count(
-    name: &'static str,
-    value: u32,
-    range: std::ops::RangeInclusive<u32>,
-    rule: &'static str,
-) -> Result<(), ParamError> {
-    check(name, f64::from(value), range.contains(&value), rule)
 }
 
 /// Mechanical parameters of the planar two-link walker with circular feet.
@@ -76,20 +58,21 @@ impl Default for WalkerParams {
 impl WalkerParams {
     /// Checks every field; the error names the first bad parameter.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check("leg_length", self.leg_length, self.leg_length > 0.0, "must be a finite length > 0")?;
-        check("foot_radius", self.foot_radius, self.foot_radius >= 0.0, "must be finite and >= 0")?;
+        table::LEG_LENGTH.check(self.leg_length)?;
+        table::FOOT_RADIUS.check(self.foot_radius)?;
         check(
             "foot_radius",
             self.foot_radius,
             self.foot_radius < self.leg_length,
             "must be smaller than leg_length (the hip must lie above the foot's arc centre)",
         )?;
-        check("leg_mass", self.leg_mass, self.leg_mass > 0.0, "must be a finite mass > 0")?;
-        check("leg_inertia", self.leg_inertia, self.leg_inertia >= 0.0, "must be finite and >= 0")?;
+        table::LEG_MASS.check(self.leg_mass)?;
+        table::LEG_INERTIA.check(self.leg_inertia)?;
+        table::LEG_COM.check(self.leg_com)?;
         check(
             "leg_com",
             self.leg_com,
-            (0.0..=self.leg_length).contains(&self.leg_com),
+            self.leg_com <= self.leg_length,
             "must lie on the leg: 0 <= leg_com <= leg_length",
         )?;
         check(
@@ -98,9 +81,9 @@ impl WalkerParams {
             self.leg_inertia + self.leg_mass * self.leg_com * self.leg_com > 0.0,
             "the swing leg needs inertia about the hip: leg_inertia + leg_mass*leg_com^2 must be > 0",
         )?;
-        check("hip_mass", self.hip_mass, self.hip_mass >= 0.0, "must be a finite mass >= 0")?;
-        check("slope", self.slope, self.slope.abs() < 0.5, "must be finite with |slope| < 0.5 rad")?;
-        check("gravity", self.gravity, self.gravity > 0.0, "must be a finite acceleration > 0")?;
+        table::HIP_MASS.check(self.hip_mass)?;
+        table::SLOPE.check(self.slope)?;
+        table::GRAVITY.check(self.gravity)?;
         Ok(())
     }
 
@@ -138,9 +121,9 @@ impl PdParams {
 
     /// Checks every field; the error names the first bad parameter.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check("kp", self.kp, self.kp >= 0.0, "must be a finite gain >= 0")?;
-        check("kd", self.kd, self.kd >= 0.0, "must be a finite gain >= 0")?;
-        check("phi_d", self.phi_d, self.phi_d.abs() <= 3.0, "must be a finite angle with |phi_d| <= 3 rad")?;
+        table::KP.check(self.kp)?;
+        table::KD.check(self.kd)?;
+        table::PHI_D.check(self.phi_d)?;
         Ok(())
     }
 
@@ -193,17 +176,12 @@ impl Default for SimOptions {
 impl SimOptions {
     /// Checks every field; the error names the first bad parameter.
     pub fn validate(&self) -> Result<(), ParamError> {
-        check("phi_min", self.phi_min, (0.0..1.5).contains(&self.phi_min), "must be in [0, 1.5) rad")?;
-        check(
-            "fall_angle",
-            self.fall_angle,
-            self.fall_angle > 0.0 && self.fall_angle < 1.5,
-            "must be in (0, 1.5) rad",
-        )?;
-        check("step_time_limit", self.step_time_limit, self.step_time_limit > 0.0, "must be a finite time > 0")?;
-        check("rtol", self.rtol, self.rtol >= 1e-14 && self.rtol <= 1e-2, "must be in [1e-14, 1e-2]")?;
-        check("atol", self.atol, self.atol > 0.0 && self.atol <= 1e-2, "must be in (0, 1e-2]")?;
-        check("max_step", self.max_step, self.max_step >= 1e-6 && self.max_step <= 1.0, "must be in [1e-6, 1] s")?;
+        table::PHI_MIN.check(self.phi_min)?;
+        table::FALL_ANGLE.check(self.fall_angle)?;
+        table::STEP_TIME_LIMIT.check(self.step_time_limit)?;
+        table::RTOL.check(self.rtol)?;
+        table::ATOL.check(self.atol)?;
+        table::MAX_STEP.check(self.max_step)?;
         Ok(())
     }
 }

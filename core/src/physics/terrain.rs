@@ -1,6 +1,7 @@
 //! Floor profile: a flat floor with step-downs (edges where the floor drops).
 
-use crate::physics::params::{check, ParamError};
+use crate::physics::params::ParamError;
+use crate::util::spec as table;
 use serde::{Deserialize, Serialize};
 
 /// One step-down: beyond `position` the floor is `height` lower.
@@ -29,8 +30,8 @@ impl Terrain {
     /// A floor with the given step-downs (any order); each must be finite with height ≥ 0.
     pub fn new(mut edges: Vec<StepDown>) -> Result<Self, ParamError> {
         for e in &edges {
-            check("step_down.position", e.position, true, "must be finite")?;
-            check("step_down.height", e.height, (0.0..=0.5).contains(&e.height), "must be in [0, 0.5] m")?;
+            table::STEP_DOWN_POSITION.check(e.position)?;
+            table::STEP_DOWN_HEIGHT.check(e.height)?;
         }
         edges.sort_by(|a, b| a.position.total_cmp(&b.position));
         Ok(Self { edges })

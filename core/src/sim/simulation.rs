@@ -7,7 +7,7 @@ use crate::control::sarsa::QTable;
 use crate::control::trial::{TrialEnd, TrialPlan, TrialSetup, TrialStart, TrialSummary};
 use crate::gait::finder::{describe_starts, find_gait, GaitFinder};
 use crate::gait::LimitCycle;
-use crate::physics::params::{check, ParamError, PdParams, SimOptions, WalkerParams};
+use crate::physics::params::{ParamError, PdParams, SimOptions, WalkerParams};
 use crate::physics::terrain::{StepDown, Terrain};
 use crate::physics::walker::{Event, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
 use rand::SeedableRng;
@@ -126,7 +126,7 @@ impl SimConfig {
         self.trial.validate()?;
         Terrain::new(self.terrain.clone())?;
         for d in &self.trial_drops {
-            check("trial_drops", *d, (0.0..=0.5).contains(d), "each must be in [0, 0.5] m")?;
+            crate::util::spec::TRIAL_DROPS.check(*d)?;
         }
         Ok(())
     }
@@ -384,7 +384,7 @@ impl Simulation {
     /// Sets the external set-point offset, rad (used in `External` mode; ignored otherwise).
     pub fn set_external_offset(&mut self, offset: f64) -> Result<(), ParamError> {
         let effective = if self.config.mode == ControllerMode::External { offset } else { 0.0 };
-        check("external_offset", offset, offset.abs() <= 3.0, "must be finite with |offset| <= 3 rad")?;
+        crate::util::spec::EXTERNAL_OFFSET.check(offset)?;
         self.walker.set_external_offset(effective)
     }
 
@@ -477,15 +477,19 @@ impl Simulation {
     /// step's reward 5 − φ_act − ω_dv. The trial state machine thus scores a host's actions
     /// exactly as its own. 0 means no pulse.
     pub fn set_step_action(&mut self, phi_act: f64) -> Result<(), ParamError> {
-        check("step_action", phi_act, phi_act.abs() <= 3.0, "must be finite with |phi_act| <= 3 rad")?;
+        crate::util::spec::STEP_ACTION.check(phi_act)?;
         if self.config.mode != ControllerMode::External {
-            return Err(ParamError { name: "step_action", value: phi_act, rule: "needs controller mode external (3)" });
+            return Err(ParamError {
+                name: "step_action",
+                value: phi_act,
+                rule: "needs controller mode external (3)".into(),
+            });
         }
         if !self.at_heel_strike() {
             return Err(ParamError {
                 name: "step_action",
                 value: phi_act,
-                rule: "can only be set while the walker stands at a heel strike (stop at each step)",
+                rule: "can only be set while the walker stands at a heel strike (stop at each step)".into(),
             });
         }
         let start = self.walker.state().step_start;
@@ -639,7 +643,7 @@ impl Simulation {
         self.controller.set_epsilon(epsilon).map_err(|_| ParamError {
             name: "epsilon",
             value: epsilon,
-            rule: "must be in [0, 1]",
+            rule: format!("must be {}", crate::util::spec::EPSILON.rule()).into(),
         })
     }
 

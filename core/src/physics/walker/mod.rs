@@ -189,12 +189,7 @@ impl Walker {
 
     /// Sets the external set-point offset, rad (takes effect now).
     pub fn set_external_offset(&mut self, offset: f64) -> Result<(), ParamError> {
-        crate::physics::params::check(
-            "external_offset",
-            offset,
-            offset.abs() <= 3.0,
-            "must be finite with |offset| <= 3 rad",
-        )?;
+        crate::util::spec::EXTERNAL_OFFSET.check(offset)?;
         if offset != self.state.external_offset {
             self.state.external_offset = offset;
             self.restart_stepper();
@@ -207,12 +202,7 @@ impl Walker {
     pub fn set_pulse(&mut self, pulse: Option<Pulse>) -> Result<(), ParamError> {
         if let Some(p) = pulse {
             let amp = p.amplitude;
-            crate::physics::params::check(
-                "pulse.amplitude",
-                amp,
-                amp.abs() <= 3.0,
-                "must be finite with |phi_act| <= 3 rad",
-            )?;
+            crate::util::spec::PULSE_AMPLITUDE.check(amp)?;
             // `until` may be +inf (the pulse lasts the whole step), never NaN.
             let until = if p.until.is_nan() { f64::NAN } else { 0.0 };
             crate::physics::params::check("pulse.until", until, true, "must be a time in s or +inf")?;
@@ -226,12 +216,7 @@ impl Walker {
 
     /// Lowers the floor under the next landing foot by `height`, m (applied at the next heel strike).
     pub fn schedule_step_down(&mut self, height: f64) -> Result<(), ParamError> {
-        crate::physics::params::check(
-            "step_down_height",
-            height,
-            (0.0..=0.5).contains(&height),
-            "must be in [0, 0.5] m",
-        )?;
+        crate::util::spec::SCHEDULED_STEP_DOWN.check(height)?;
         self.state.pending_drop = height;
         self.restart_stepper();
         Ok(())
