@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{309a1d73-0cf6-8883-9d76-dfa09fbd0ab8}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{afcf0744-fea4-808c-8fcc-b0bde10c71cb}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -146,32 +146,32 @@
       <Real unit="rad/s" start="0.1"/>
     </ScalarVariable>
     <!-- index 25 -->
-    <ScalarVariable name="duration_min" valueReference="37" description="Second state feature (extension, with duration_bins &gt; 1): upper edge of the first step-duration bin, s" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.4"/>
+    <ScalarVariable name="duration_min" valueReference="37" description="Second state feature (extension, with duration_bins &gt; 1): upper edge of the first step-duration bin, s, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="0.4"/>
     </ScalarVariable>
     <!-- index 26 -->
-    <ScalarVariable name="duration_step" valueReference="38" description="Second state feature: width of the middle step-duration bins, s" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" start="0.05"/>
+    <ScalarVariable name="duration_step" valueReference="38" description="Second state feature: width of the middle step-duration bins, s, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0.0" start="0.05"/>
     </ScalarVariable>
     <!-- index 27 -->
-    <ScalarVariable name="duration_bins" valueReference="39" description="Second state feature (extension): the last step&apos;s duration in this many bins; 1 = the paper&apos;s state (omega_dv only). The Q-table has (4 rad/s / state_step) x duration_bins rows" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="duration_bins" valueReference="39" description="Second state feature (extension): the last step&apos;s duration in this many bins; 1 = the paper&apos;s state (omega_dv only). The Q-table has (state_max - state_min) / state_step x duration_bins rows" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="20" start="1"/>
     </ScalarVariable>
     <!-- index 28 -->
-    <ScalarVariable name="steps_before_drop" valueReference="40" description="Heel strikes of a trial before trial_step_down is applied (&gt;= 1 for the first trial)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="steps_before_drop" valueReference="40" description="Heel strikes of a trial before its step-down is applied (&gt;= 1 for the first trial)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="1000" start="2"/>
     </ScalarVariable>
     <!-- index 29 -->
-    <ScalarVariable name="trial_max_steps" valueReference="41" description="In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="trial_max_steps" valueReference="41" description="A trial that neither falls nor converges ends after this many steps (truncated)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="100000" start="200"/>
     </ScalarVariable>
     <!-- index 30 -->
-    <ScalarVariable name="trial_step_down" valueReference="42" description="Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="trial_step_down" valueReference="42" description="Step-down met by every (re)started trial after steps_before_drop steps, m; 0 = none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 31 -->
-    <ScalarVariable name="explore_trials" valueReference="43" description="In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="100000" start="0"/>
+    <ScalarVariable name="explore_trials" valueReference="43" description="While learning, exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" start="0"/>
     </ScalarVariable>
     <!-- index 32 -->
     <ScalarVariable name="converge_steps" valueReference="44" description="Consecutive heel strikes with |omega_dv| &lt; converge_threshold that end a trial as converged (back on the limit cycle)" causality="parameter" variability="fixed" initial="exact">
@@ -182,8 +182,8 @@
       <Real unit="rad/s" min="0.0" start="0.1"/>
     </ScalarVariable>
     <!-- index 34 -->
-    <ScalarVariable name="state_step" valueReference="46" description="Width of the omega_dv intervals of the agent&apos;s state over [-2, 2] rad/s (the paper: 0.1, 40 intervals; the recommended policy: 0.25, 16); a policy file must have as many rows" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="rad/s" start="0.25"/>
+    <ScalarVariable name="state_step" valueReference="46" description="Width of the omega_dv intervals of the agent&apos;s state over [state_min, state_max] (the paper: 0.1, 40 intervals; the recommended policy: 0.25, 16); a policy file must have as many rows, rad/s, range &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" min="0.0" start="0.25"/>
     </ScalarVariable>
     <!-- index 35 -->
     <ScalarVariable name="controller_mode" valueReference="50" description="0 PD only / 1 learned policy (greedy) / 2 learning online (Sarsa(lambda)) / 3 external set-point (input set_point_offset)" causality="parameter" variability="fixed" initial="exact">
@@ -222,35 +222,35 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- index 44 -->
-    <ScalarVariable name="step_down_1_position" valueReference="60" description="Terrain slot 1: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_1_position" valueReference="60" description="Position of a terrain edge along the walk (x of the landing foot), m; terrain slot 1, unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="1.0"/>
     </ScalarVariable>
     <!-- index 45 -->
-    <ScalarVariable name="step_down_1_height" valueReference="61" description="Terrain slot 1: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_1_height" valueReference="61" description="How much lower the floor is beyond a terrain edge, m; terrain slot 1 (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 46 -->
-    <ScalarVariable name="step_down_2_position" valueReference="62" description="Terrain slot 2: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_2_position" valueReference="62" description="Position of a terrain edge along the walk (x of the landing foot), m; terrain slot 2, unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="2.0"/>
     </ScalarVariable>
     <!-- index 47 -->
-    <ScalarVariable name="step_down_2_height" valueReference="63" description="Terrain slot 2: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_2_height" valueReference="63" description="How much lower the floor is beyond a terrain edge, m; terrain slot 2 (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 48 -->
-    <ScalarVariable name="step_down_3_position" valueReference="64" description="Terrain slot 3: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_3_position" valueReference="64" description="Position of a terrain edge along the walk (x of the landing foot), m; terrain slot 3, unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="3.0"/>
     </ScalarVariable>
     <!-- index 49 -->
-    <ScalarVariable name="step_down_3_height" valueReference="65" description="Terrain slot 3: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_3_height" valueReference="65" description="How much lower the floor is beyond a terrain edge, m; terrain slot 3 (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 50 -->
-    <ScalarVariable name="step_down_4_position" valueReference="66" description="Terrain slot 4: position of the edge along the walk (x of the landing foot), m; unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_4_position" valueReference="66" description="Position of a terrain edge along the walk (x of the landing foot), m; terrain slot 4, unused while its height is 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" start="4.0"/>
     </ScalarVariable>
     <!-- index 51 -->
-    <ScalarVariable name="step_down_4_height" valueReference="67" description="Terrain slot 4: how much lower the floor is beyond the edge, m (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="step_down_4_height" valueReference="67" description="How much lower the floor is beyond a terrain edge, m; terrain slot 4 (0 = slot unused)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 52 -->
@@ -278,15 +278,15 @@
       <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <!-- index 58 -->
-    <ScalarVariable name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only" causality="input" variability="continuous">
+    <ScalarVariable name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d; used in controller_mode 3 only, rad" causality="input" variability="continuous">
       <Real unit="rad" min="-3.0" max="3.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 59 -->
-    <ScalarVariable name="step_down_height" valueReference="101" description="Step-down under the next landing foot, m: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike" causality="input" variability="discrete">
+    <ScalarVariable name="step_down_height" valueReference="101" description="Step-down under the next landing foot: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike, m" causality="input" variability="discrete">
       <Real unit="m" min="0.0" max="0.5" start="0.0"/>
     </ScalarVariable>
     <!-- index 60 -->
-    <ScalarVariable name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi2DoStep that begins at a heel strike" causality="input" variability="discrete">
+    <ScalarVariable name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike): applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi2DoStep that begins at a heel strike, rad" causality="input" variability="discrete">
       <Real unit="rad" min="-3.0" max="3.0" start="0.0"/>
     </ScalarVariable>
     <!-- index 61 -->

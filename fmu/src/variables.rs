@@ -9,7 +9,7 @@ use biped_core::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviat
 use biped_core::control::sarsa::TieBreak;
 use biped_core::physics::terrain::StepDown;
 use biped_core::sim::simulation::ControllerMode;
-use biped_core::sim::spec::{Bound, ParamSpec, PARAMETERS};
+use biped_core::sim::spec::{self as table, Bound, Kind, ParamSpec, PARAMETERS};
 use biped_core::{Observation, SimConfig};
 
 /// Number of terrain step-down slots (`step_down_<k>_position` / `step_down_<k>_height`).
@@ -302,12 +302,9 @@ impl Variable {
         self.start_in(&Values::default())
     }
 
-    /// Start value when the FMU starts from `values` (a parameter of the core's table: its value
-    /// in `values.config`, read through the table's key), or `None` for outputs.
+    /// Start value when the FMU starts from `values` (read by the accessor; for a parameter of
+    /// the core's table that is its value in `values.config`), or `None` for outputs.
     pub fn start_in(&self, values: &Values) -> Option<Start> {
-        if let Meta::Spec { spec, .. } = self.meta {
-            return biped_core::sim::spec::value(&values.config, spec.key).map(Start::Real);
-        }
         match self.access {
             Access::Real(get, _) => Some(Start::Real(get(values))),
             Access::Integer(get, _) => Some(Start::Integer(get(values))),
@@ -406,15 +403,18 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
 const P: Causality = Causality::Parameter;
 const FIXED: Variability = Variability::Fixed;
 
-macro_rules! real_param {
-    ($name:literal, $vr:expr, $unit:expr, $min:expr, $max:expr, $desc:literal, $($field:tt)+) => {
+/// A variable of the core's table row `$spec` (name, unit, range, description from the row;
+/// a parameter, or an input of `$variability`) with accessor `$access`; `$note` is what the FMU
+/// adds to the description.
+macro_rules! table_var {
+    ($vr:expr, $spec:expr, $variability:expr, $note:expr, $access:expr) => {
         Variable {
-            name: $name,
+            name: $spec.fmu,
             vr: $vr,
-            causality: P,
-            variability: FIXED,
-            meta: own($unit, $min, $max, $desc),
-            access: Access::Real(|v| v.$($field)+, |v, x| v.$($field)+ = x),
+            causality: if matches!($spec.kind, Kind::Input) { Causality::Input } else { P },
+            variability: $variability,
+            meta: Meta::Spec { spec: $spec, note: $note },
+            access: $access,
         }
     };
 }
@@ -424,28 +424,27 @@ macro_rules! real_param {
 /// note is what the FMU adds to the description.
 macro_rules! spec_param {
     ($vr:expr, $($field:ident).+ $(, $note:literal)?) => {
-        Variable {
-            name: spec_of(stringify!($($field).+)).name,
-            vr: $vr,
-            causality: P,
-            variability: FIXED,
-            meta: Meta::Spec { spec: spec_of(stringify!($($field).+)), note: concat!($($note)?) },
-            access: Access::Real(|v| v.config.$($field).+, |v, x| v.config.$($field).+ = x),
-        }
+        table_var!(
+            $vr,
+            spec_of(stringify!($($field).+)),
+            FIXED,
+            concat!($($note)?),
+            Access::Real(|v| v.config.$($field).+, |v, x| v.config.$($field).+ = x)
+        )
     };
 }
 
-/// A whole-number parameter stored as `u32` in the configuration (FMI Integer).
+/// A whole-number parameter of the core's table, stored as `u32` in the configuration (FMI
+/// Integer; the host's value is range-checked before the setter runs).
 macro_rules! count_param {
-    ($name:literal, $vr:expr, $min:expr, $max:expr, $desc:literal, $($field:ident).+) => {
-        Variable {
-            name: $name,
-            vr: $vr,
-            causality: P,
-            variability: FIXED,
-            meta: own(None, $min, $max, $desc),
-            access: Access::Integer(|v| v.$($field).+ as i32, |v, x| v.$($field).+ = x as u32),
-        }
+    ($vr:expr, $($field:ident).+) => {
+        table_var!(
+            $vr,
+            spec_of(stringify!($($field).+)),
+            FIXED,
+            "",
+            Access::Integer(|v| v.config.$($field).+ as i32, |v, x| v.config.$($field).+ = x as u32)
+        )
     };
 }
 
@@ -463,10 +462,23 @@ macro_rules! bool_param {
     };
 }
 
-/// A Boolean parameter.
+/// A Boolean parameter only the FMU has.
 macro_rules! flag_param {
     ($name:literal, $vr:expr, $desc:literal, $($field:ident).+) => {
         bool_param!($name, $vr, $desc, |v| v.$($field).+, |v, x| v.$($field).+ = x)
+    };
+}
+
+/// A Boolean parameter of the core's table.
+macro_rules! table_flag {
+    ($vr:expr, $($field:ident).+) => {
+        table_var!(
+            $vr,
+            spec_of(stringify!($($field).+)),
+            FIXED,
+            "",
+            Access::Boolean(|v| v.config.$($field).+, |v, x| v.config.$($field).+ = x)
+        )
     };
 }
 
@@ -498,17 +510,11 @@ macro_rules! count_out {
     };
 }
 
-/// A Real input the host sets between communication steps (a field of [`Values`]).
+/// A Real input of the core's table the host sets between communication steps (a field of
+/// [`Values`]).
 macro_rules! real_input {
-    ($name:literal, $vr:expr, $variability:ident, $unit:expr, $min:expr, $max:expr, $desc:literal, $field:ident) => {
-        Variable {
-            name: $name,
-            vr: $vr,
-            causality: Causality::Input,
-            variability: Variability::$variability,
-            meta: own($unit, $min, $max, $desc),
-            access: Access::Real(|v| v.$field, |v, x| v.$field = x),
-        }
+    ($vr:expr, $spec:expr, $variability:ident, $field:ident) => {
+        table_var!($vr, $spec, Variability::$variability, "", Access::Real(|v| v.$field, |v, x| v.$field = x))
     };
 }
 
@@ -533,11 +539,10 @@ macro_rules! slot {
                 vr: $vr,
                 causality: P,
                 variability: FIXED,
-                meta: own(Some("m"), None, None, concat!(
-                    "Terrain slot ",
-                    $k,
-                    ": position of the edge along the walk (x of the landing foot), m; unused while its height is 0"
-                )),
+                meta: Meta::Spec {
+                    spec: table::STEP_DOWN_POSITION,
+                    note: concat!("terrain slot ", $k, ", unused while its height is 0"),
+                },
                 access: Access::Real(|v| v.step_downs[$k - 1].position, |v, x| v.step_downs[$k - 1].position = x),
             },
             Variable {
@@ -545,11 +550,10 @@ macro_rules! slot {
                 vr: $vr + 1,
                 causality: P,
                 variability: FIXED,
-                meta: own(Some("m"), Some(0.0), Some(0.5), concat!(
-                    "Terrain slot ",
-                    $k,
-                    ": how much lower the floor is beyond the edge, m (0 = slot unused)"
-                )),
+                meta: Meta::Spec {
+                    spec: table::STEP_DOWN_HEIGHT,
+                    note: concat!("terrain slot ", $k, " (0 = slot unused)"),
+                },
                 access: Access::Real(|v| v.step_downs[$k - 1].height, |v, x| v.step_downs[$k - 1].height = x),
             },
         ]
@@ -562,7 +566,6 @@ const RADS: Option<&str> = Some("rad/s");
 const S: Option<&str> = Some("s");
 const NONE: Option<&str> = None;
 const ZERO: Option<f64> = Some(0.0);
-const ONE: Option<f64> = Some(1.0);
 
 /// Value references: parameters 0–99, inputs 100–199, outputs 200–299.
 const SLOT1: [Variable; 2] = slot!(1, 60);
@@ -620,49 +623,23 @@ const TABLE: &[Variable] = &[
     spec_param!(34, learning.sarsa.temperature, "used in controller_mode 2"),
     spec_param!(35, learning.pulse_duration),
     spec_param!(36, learning.trigger),
-    real_param!(
-        "duration_min",
-        37,
-        S,
-        None,
-        None,
-        "Second state feature (extension, with duration_bins > 1): upper edge of the first step-duration bin, s",
-        config.learning.duration_min
-    ),
-    real_param!(
-        "duration_step",
-        38,
-        S,
-        None,
-        None,
-        "Second state feature: width of the middle step-duration bins, s",
-        config.learning.duration_step
-    ),
-    count_param!("duration_bins", 39, ONE, Some(20.0), "Second state feature (extension): the last step's duration in this many bins; 1 = the paper's state (omega_dv only). The Q-table has (4 rad/s / state_step) x duration_bins rows", config.learning.duration_bins),
+    spec_param!(37, learning.duration_min),
+    spec_param!(38, learning.duration_step),
+    count_param!(39, learning.duration_bins),
     // --- trials ---
-    count_param!("steps_before_drop", 40, ZERO, Some(1000.0), "Heel strikes of a trial before trial_step_down is applied (>= 1 for the first trial)", config.trial.steps_before_drop),
-    count_param!("trial_max_steps", 41, ONE, Some(100_000.0), "In mode 2 (or with end_trials) a trial that neither falls nor converges ends after this many steps (truncated)", config.trial.max_steps),
-    real_param!(
-        "trial_step_down",
+    count_param!(40, trial.steps_before_drop),
+    count_param!(41, trial.max_steps),
+    table_var!(
         42,
-        M,
-        ZERO,
-        Some(0.5),
-        "Step-down met by every trial (the first and each restarted one) after steps_before_drop steps, m (0 = none)",
-        trial_step_down
+        table::TRIAL_DROPS,
+        FIXED,
+        "0 = none",
+        Access::Real(|v| v.trial_step_down, |v, x| v.trial_step_down = x)
     ),
-    count_param!("explore_trials", 43, ZERO, Some(100_000.0), "In mode 2 exploration epsilon is set to 0 once this many trials have finished (0 = keep exploring)", config.trial.explore_trials),
-    count_param!("converge_steps", 44, ONE, Some(1000.0), "Consecutive heel strikes with |omega_dv| < converge_threshold that end a trial as converged (back on the limit cycle)", config.learning.converge_steps),
+    count_param!(43, trial.explore_trials),
+    count_param!(44, learning.converge_steps),
     spec_param!(45, learning.converge_threshold),
-    real_param!(
-        "state_step",
-        46,
-        RADS,
-        None,
-        None,
-        "Width of the omega_dv intervals of the agent's state over [-2, 2] rad/s (the paper: 0.1, 40 intervals; the recommended policy: 0.25, 16); a policy file must have as many rows",
-        config.learning.state_step
-    ),
+    spec_param!(46, learning.state_step),
     // --- controller mode, seed, flags, policy ---
     Variable {
         name: "controller_mode",
@@ -682,9 +659,9 @@ const TABLE: &[Variable] = &[
         meta: own(None, ZERO, Some(2_147_483_647.0), "Seed of every random draw (exploration, greedy tie-breaks)"),
         access: Access::Integer(|v| v.config.seed as i32, |v, x| v.config.seed = x as u64),
     },
-    flag_param!("passive", 52, "No hip torque at all (passive dynamic walking, e.g. down a slope)", config.pd.passive),
-    flag_param!("scuff_is_failure", 53, "Count the swing sole passing below the floor mid-swing (scuffing) as a fall", config.options.scuff_is_failure),
-    flag_param!("restart_after_fall", 54, "After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall", config.restart_after_fall),
+    table_flag!(52, pd.passive),
+    table_flag!(53, options.scuff_is_failure),
+    table_flag!(54, restart_after_fall),
     flag_param!("stop_on_fall", 55, "A fall stops the simulation: fmi2DoStep returns fmi2Discard and fmi2GetBooleanStatus(fmi2Terminated) is true", stop_on_fall),
     Variable {
         name: "policy_file",
@@ -694,7 +671,7 @@ const TABLE: &[Variable] = &[
         meta: own(None, None, None, "Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2"),
         access: Access::String(|v| v.policy_file.as_str(), |v, x| v.policy_file = x),
     },
-    flag_param!("end_trials", 57, "Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle", config.end_trials),
+    table_flag!(57, end_trials),
     flag_param!("stop_at_heel_strike", 58, "fmi2DoStep returns early right after the next heel strike or fall: fmi2Discard with fmi2GetRealStatus(fmi2LastSuccessfulTime) = its exact time, the outputs hold that step's omega_dv, last_reward and trial_end, and the FMU stays in StepComplete so the next fmi2DoStep starts there (FMI 3 early return in FMI 2 terms). One call per walking step", stop_at_heel_strike),
     // --- terrain slots ---
     SLOT1[0],
@@ -722,9 +699,9 @@ const TABLE: &[Variable] = &[
         }),
     },
     // --- inputs ---
-    real_input!("set_point_offset", 100, Continuous, RAD, Some(-3.0), Some(3.0), "Offset added to the hip set-point phi_d, rad; used in controller_mode 3 only", set_point_offset),
-    real_input!("step_down_height", 101, Discrete, M, ZERO, Some(0.5), "Step-down under the next landing foot, m: a change to a value > 0 (seen at the start of a doStep) lowers the floor at the next heel strike", step_down_height),
-    real_input!("step_action", 102, Discrete, RAD, Some(-3.0), Some(3.0), "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike), rad: applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike", step_action),
+    real_input!(100, table::EXTERNAL_OFFSET, Continuous, set_point_offset),
+    real_input!(101, table::SCHEDULED_STEP_DOWN, Discrete, step_down_height),
+    real_input!(102, table::STEP_ACTION, Discrete, step_action),
     // --- outputs ---
     real_out!("q1", 200, RAD, "Stance leg angle from the floor normal, rad", |o| o.q1),
     real_out!("q2", 201, RAD, "Swing leg angle from the floor normal, rad", |o| o.q2),
@@ -789,16 +766,10 @@ pub fn index_of(var: &Variable) -> usize {
     VARIABLES.iter().position(|v| v.vr == var.vr).map_or(0, |i| i + 1)
 }
 
-/// Maps a core parameter name (from `ParamError::name`) to the FMU variable(s) that set it.
+/// Maps a core parameter name (from `ParamError::name`) to the FMU variable(s) that set it
+/// (the core table's FMU names).
 pub fn fmu_name_of_core_param(name: &str) -> &str {
-    match name {
-        "max_steps" => "trial_max_steps",
-        "trial_drops" => "trial_step_down",
-        "step_down.position" => "step_down_<k>_position",
-        "step_down.height" => "step_down_<k>_height",
-        "external_offset" => "set_point_offset",
-        other => other,
-    }
+    table::fmu_name_of(name)
 }
 
 #[cfg(test)]
@@ -872,28 +843,65 @@ mod tests {
         }
     }
 
-    /// Every parameter of the core's table is one FMU variable, named, ranged and started as
-    /// the table says, and its accessors read and write the configuration field of the table's
-    /// key (set through the key, read through the variable, and back).
+    /// Every row of the core's table with an FMU name is that FMU variable (four for a terrain
+    /// slot's), named, ranged and started as the table says; the rows with a key in the
+    /// configuration read and write its field (set through the key, read through the variable,
+    /// and back). The enumerations' rows are the enum declarations' (their variables are coded
+    /// by the enum).
     #[test]
     fn the_core_table_parameters_are_variables_with_its_keys() {
-        for spec in biped_core::sim::spec::PARAMETERS {
+        let d = default_config();
+        for spec in PARAMETERS.iter().filter(|p| !p.fmu.is_empty() && p.kind != Kind::Enumeration) {
             let found: Vec<_> =
                 VARIABLES.iter().filter(|v| matches!(v.meta, Meta::Spec { spec: s, .. } if s == spec)).collect();
-            assert_eq!(found.len(), 1, "{} is {} FMU variables", spec.name, found.len());
+            let slots = spec.fmu.contains("<k>");
+            assert_eq!(
+                found.len(),
+                if slots { STEP_DOWN_SLOTS } else { 1 },
+                "{} is {} FMU variables",
+                spec.name,
+                found.len()
+            );
+            for (k, v) in found.iter().enumerate() {
+                let name = spec.fmu.replace("<k>", &(k + 1).to_string());
+                assert_eq!(v.name, name);
+                assert_eq!(
+                    v.unit().map(str::to_string),
+                    (!spec.unit.is_empty()).then(|| spec.unit_ascii()),
+                    "{}",
+                    v.name
+                );
+                assert_eq!((v.min(), v.max()), (spec.min.map(Bound::value), spec.max.map(Bound::value)), "{}", v.name);
+                assert_eq!(v.causality == Causality::Input, spec.kind == Kind::Input, "{}", v.name);
+            }
             let v = found[0];
-            assert_eq!(v.name, spec.name);
-            assert_eq!(v.unit().map(str::to_string), (!spec.unit.is_empty()).then(|| spec.unit_ascii()), "{}", v.name);
-            assert_eq!((v.min(), v.max()), (spec.min.map(Bound::value), spec.max.map(Bound::value)), "{}", v.name);
-            let Access::Real(get, set) = v.access else { panic!("{} is not a Real", v.name) };
-            let d = default_config();
-            assert_eq!(v.start(), biped_core::sim::spec::value(&d, spec.key).map(Start::Real), "{}", v.name);
-            let x = biped_core::sim::spec::value(&d, spec.key).unwrap() + 0.125;
-            let config = biped_core::sim::spec::with_value(&d, spec.key, x).unwrap();
-            let mut values = Values { config, ..Values::default() };
-            assert_eq!(get(&values), x, "{}: the getter reads {}", v.name, spec.key);
-            set(&mut values, x + 1.0);
-            assert_eq!(biped_core::sim::spec::value(&values.config, spec.key), Some(x + 1.0), "{}: the setter", v.name);
+            match (spec.kind, v.access) {
+                (Kind::Real, Access::Real(get, set)) if !spec.key.contains('[') && spec.name != "trial_drops" => {
+                    assert_eq!(v.start(), table::value(&d, spec.key).map(Start::Real), "{}", v.name);
+                    let x = table::value(&d, spec.key).unwrap() + 0.125;
+                    let config = table::with_value(&d, spec.key, x).unwrap();
+                    let mut values = Values { config, ..Values::default() };
+                    assert_eq!(get(&values), x, "{}: the getter reads {}", v.name, spec.key);
+                    set(&mut values, x + 1.0);
+                    assert_eq!(table::value(&values.config, spec.key), Some(x + 1.0), "{}: the setter", v.name);
+                }
+                (Kind::Integer, Access::Integer(get, set)) => {
+                    let x = table::value(&d, spec.key).unwrap();
+                    assert_eq!(v.start(), Some(Start::Integer(x as i32)), "{}", v.name);
+                    let mut values = Values::default();
+                    set(&mut values, x as i32 + 1);
+                    assert_eq!(table::value(&values.config, spec.key), Some(x + 1.0), "{}: the setter", v.name);
+                    assert_eq!(get(&values), x as i32 + 1, "{}", v.name);
+                }
+                (Kind::Flag, Access::Boolean(get, set)) => {
+                    let mut values = Values::default();
+                    let was = get(&values);
+                    set(&mut values, !was);
+                    assert_eq!(table::default_text(&values.config, spec), (!was).to_string(), "{}: the setter", v.name);
+                }
+                (Kind::Real | Kind::Input, Access::Real(..)) => {}
+                (kind, access) => panic!("{}: a {kind:?} row with a {access:?} variable", v.name),
+            }
         }
     }
 
@@ -904,6 +912,11 @@ mod tests {
         let leg = by_name("leg_length").unwrap();
         assert_eq!(leg.description(), "Leg length from hip to sole L, m, range > 0", "an exclusive bound is named");
         assert!(by_name("rtol").unwrap().description().ends_with("; fmi2SetupExperiment's tolerance is not used"));
+        let slot = by_name("step_down_2_height").unwrap();
+        assert_eq!(
+            slot.description(),
+            "How much lower the floor is beyond a terrain edge, m; terrain slot 2 (0 = slot unused)"
+        );
     }
 
     #[test]
