@@ -1,11 +1,13 @@
 //! The parameter flags shared by every subcommand, and their resolution into a validated
-//! `biped_core::SimConfig`: defaults < `--preset` < `--params FILE` < individual flags.
+//! `biped_core::SimConfig`: defaults < `--preset` < `--params FILE` < individual flags. The flags
+//! are the rows of the core's parameter table (`biped_core::sim::spec`) marked as CLI flags.
 
 use crate::error::CliError;
 use crate::params_file;
 use biped_core::sim::presets::Preset;
+use biped_core::sim::spec::{self as table, Kind, ParamSpec};
 use biped_core::{ParamError, SimConfig};
-use clap::Args;
+use clap::{Arg, ArgMatches};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -14,81 +16,151 @@ const PD: &str = "PD controller parameters";
 const SIM: &str = "Simulation parameters";
 const SOURCES: &str = "Parameter sources";
 
-/// Declares [`ParamArgs`] and its `apply_flags` from one list, so a flag, its help section and
-/// the configuration field it sets are written once. `real` entries are `Option<f64>` flags of
-/// `biped_core::sim::spec` entries (their help text is generated from the table, see
-/// [`with_parameter_help`]); `switch` entries are `Option<bool>` flags (`--name` alone means true).
-/// The list is consumed one entry at a time, collecting the struct's fields.
-macro_rules! param_args {
-    (@munch [$($fields:tt)*] [$($sets:tt)*]
-        real $field:ident: $value_name:literal in $heading:ident => $($path:ident).+; $($rest:tt)*) => {
-        param_args!(@munch [$($fields)*
-            #[doc = concat!("The `", stringify!($field), "` entry of `biped_core::sim::spec` (its help text is generated from the table).")]
-            #[arg(long, value_name = $value_name, allow_negative_numbers = true, help_heading = $heading)]
-            pub $field: Option<f64>,
-        ] [$($sets)* ($field, $($path).+)] $($rest)*);
-    };
-    (@munch [$($fields:tt)*] [$($sets:tt)*]
-        $(#[doc = $doc:literal])* switch $field:ident: $value_name:literal in $heading:ident => $($path:ident).+; $($rest:tt)*) => {
-        param_args!(@munch [$($fields)*
-            $(#[doc = $doc])*
-            #[arg(long, value_name = $value_name, num_args = 0..=1, require_equals = true, default_missing_value = "true", help_heading = $heading)]
-            pub $field: Option<bool>,
-        ] [$($sets)* ($field, $($path).+)] $($rest)*);
-    };
-    (@munch [$($fields:tt)*] [$(($field:ident, $($path:ident).+))*]) => {
-        /// Every plant, controller and integrator parameter as an optional flag (unset flags keep the
-        /// value from the preset or the parameter file).
-        #[derive(Debug, Clone, Default, PartialEq, Args)]
-        pub struct ParamArgs {
-            /// Named parameter set applied before the file and the flags.
-            #[arg(long, value_name = "NAME", value_parser = preset_parser(), help_heading = SOURCES)]
-            pub preset: Option<Preset>,
-            /// TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...).
-            #[arg(long, value_name = "FILE", help_heading = SOURCES)]
-            pub params: Option<PathBuf>,
-            $($fields)*
-        }
-
-        impl ParamArgs {
-            /// Overwrites the fields whose flags were given.
-            pub fn apply_flags(&self, c: &mut SimConfig) {
-                $(
-                    if let Some(v) = self.$field {
-                        c.$($path).+ = v;
-                    }
-                )*
-            }
-        }
-    };
-    ($($entries:tt)*) => {
-        param_args!(@munch [] [] $($entries)*);
-    };
+/// A value given by a parameter flag.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FlagValue {
+    /// `--name X` of a real parameter.
+    Real(f64),
+    /// `--name` or `--name=BOOL` of a switch.
+    Switch(bool),
 }
 
-param_args! {
-    real leg_length: "M" in WALKER => walker.leg_length;
-    real foot_radius: "M" in WALKER => walker.foot_radius;
-    real leg_mass: "KG" in WALKER => walker.leg_mass;
-    real leg_inertia: "KGM2" in WALKER => walker.leg_inertia;
-    real leg_com: "M" in WALKER => walker.leg_com;
-    real hip_mass: "KG" in WALKER => walker.hip_mass;
-    real slope: "RAD" in WALKER => walker.slope;
-    real gravity: "M/S2" in WALKER => walker.gravity;
-    real kp: "NM/RAD" in PD => pd.kp;
-    real kd: "NMS/RAD" in PD => pd.kd;
-    real phi_d: "RAD" in PD => pd.phi_d;
-    /// No hip torque at all (passive walking, e.g. down a slope); `--passive=false` turns it off.
-    switch passive: "BOOL" in PD => pd.passive;
-    real pulse_duration: "S" in PD => learning.pulse_duration;
-    real rtol: "TOL" in SIM => options.rtol;
-    real atol: "TOL" in SIM => options.atol;
-    real max_step: "S" in SIM => options.max_step;
-    real phi_min: "RAD" in SIM => options.phi_min;
-    real fall_angle: "RAD" in SIM => options.fall_angle;
-    real step_time_limit: "S" in SIM => options.step_time_limit;
-    /// Count scuffing (swing sole below the floor mid-swing) as a failure [default false].
-    switch scuff_is_failure: "BOOL" in SIM => options.scuff_is_failure;
+/// The plant, controller and integrator parameters as optional flags, one for each row of the
+/// core's table ([`biped_core::sim::spec`]) marked as a CLI flag: the flag, its value name,
+/// help section and help text come from the row (unset flags keep the value from the preset or
+/// the parameter file).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ParamArgs {
+    /// Named parameter set applied before the file and the flags.
+    pub preset: Option<Preset>,
+    /// TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...).
+    pub params: Option<PathBuf>,
+    /// The parameter flags given, in the table's order: (row, value).
+    pub flags: Vec<(&'static ParamSpec, FlagValue)>,
+}
+
+/// The rows of the core's table that are CLI flags.
+pub fn flag_rows() -> impl Iterator<Item = &'static ParamSpec> {
+    table::PARAMETERS.iter().filter(|p| p.cli_flag)
+}
+
+/// The flag of a row (`--leg-length`), if it is one.
+pub fn flag_of(p: &ParamSpec) -> Option<String> {
+    p.cli_flag.then(|| format!("--{}", p.name.replace('_', "-")))
+}
+
+/// The help section of a row: by the part of the configuration its key is in.
+fn heading(p: &ParamSpec) -> &'static str {
+    match p.key.split('.').next() {
+        Some("walker") => WALKER,
+        Some("options") => SIM,
+        _ => PD,
+    }
+}
+
+/// The value name of a row's flag, from its unit: `N·m/rad` → `NM/RAD`, dimensionless `VALUE`.
+fn value_name(p: &ParamSpec) -> String {
+    match (p.kind, p.unit) {
+        (Kind::Flag, _) => "BOOL".into(),
+        (_, "") => "VALUE".into(),
+        _ => p.unit_ascii().replace('.', "").to_uppercase(),
+    }
+}
+
+impl clap::Args for ParamArgs {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        let help = parameter_help(&SimConfig::default());
+        let command = command
+            .arg(
+                Arg::new("preset")
+                    .long("preset")
+                    .value_name("NAME")
+                    .value_parser(preset_parser())
+                    .help("Named parameter set applied before the file and the flags")
+                    .help_heading(SOURCES),
+            )
+            .arg(
+                Arg::new("params")
+                    .long("params")
+                    .value_name("FILE")
+                    .value_parser(clap::value_parser!(PathBuf))
+                    .help("TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...)")
+                    .help_heading(SOURCES),
+            );
+        flag_rows().zip(help).fold(command, |command, (p, (_, text))| {
+            let arg = Arg::new(p.name)
+                .long(p.name.replace('_', "-"))
+                .value_name(value_name(p))
+                .help(text)
+                .help_heading(heading(p));
+            let arg = match p.kind {
+                Kind::Flag => arg
+                    .num_args(0..=1)
+                    .require_equals(true)
+                    .default_missing_value("true")
+                    .value_parser(clap::value_parser!(bool)),
+                _ => arg.allow_negative_numbers(true).value_parser(clap::value_parser!(f64)),
+            };
+            command.arg(arg)
+        })
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        Self::augment_args(command)
+    }
+}
+
+impl clap::FromArgMatches for ParamArgs {
+    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = Self::default();
+        args.update_from_arg_matches(matches)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
+        if let Some(p) = matches.get_one::<Preset>("preset") {
+            self.preset = Some(*p);
+        }
+        if let Some(p) = matches.get_one::<PathBuf>("params") {
+            self.params = Some(p.clone());
+        }
+        for p in flag_rows() {
+            let given = match p.kind {
+                Kind::Flag => matches.get_one::<bool>(p.name).map(|b| FlagValue::Switch(*b)),
+                _ => matches.get_one::<f64>(p.name).map(|x| FlagValue::Real(*x)),
+            };
+            if let Some(v) = given {
+                self.flags.retain(|(q, _)| q.name != p.name);
+                self.flags.push((p, v));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl ParamArgs {
+    /// Overwrites the fields whose flags were given (each at its row's key).
+    pub fn apply_flags(&self, c: &mut SimConfig) -> Result<(), CliError> {
+        for (p, v) in &self.flags {
+            let value = match v {
+                FlagValue::Real(x) => serde_json::Number::from_f64(*x).map(serde_json::Value::Number),
+                FlagValue::Switch(b) => Some(serde_json::Value::Bool(*b)),
+            };
+            let flag = flag_of(p).unwrap_or_default();
+            let invalid = || CliError::Usage(format!("invalid {flag}: {v:?} is not a value of {}", p.key));
+            let mut tree = serde_json::to_value(&*c).map_err(|_| invalid())?;
+            let slot = p.key.split('.').try_fold(&mut tree, |t, k| t.get_mut(k)).ok_or_else(invalid)?;
+            *slot = value.ok_or_else(invalid)?;
+            *c = serde_json::from_value(tree).map_err(|_| invalid())?;
+        }
+        Ok(())
+    }
+}
+
+/// `Ok` when `v`, given by `flag`, lies in the range of the table's row `p`; otherwise a usage
+/// error that names the flag and the range.
+pub fn check_flag(flag: &str, p: &ParamSpec, v: f64) -> Result<(), CliError> {
+    p.check(v).map_err(|e| CliError::Usage(format!("invalid {flag} {v}: {}", e.rule)))
 }
 
 /// A validated configuration and where it came from.
@@ -112,7 +184,7 @@ impl ParamArgs {
             config = params_file::overlay(&config, &doc)
                 .map_err(|e| CliError::Usage(format!("params file `{}`: {e}", path.display())))?;
         }
-        self.apply_flags(&mut config);
+        self.apply_flags(&mut config)?;
         config.validate().map_err(|e| param_error(&e))?;
         Ok(Resolved { preset, params_file: self.params.as_ref().map(|p| p.display().to_string()), config })
     }
@@ -121,14 +193,10 @@ impl ParamArgs {
 /// The help text of each parameter flag, from the core's parameter table
 /// ([`biped_core::sim::spec`]) and the defaults of `config`: (clap argument id, text).
 pub fn parameter_help(config: &SimConfig) -> Vec<(&'static str, String)> {
-    PARAMETERS
-        .iter()
-        .filter(|(_, flag, _)| !flag.is_empty())
-        .filter_map(|(name, _, key)| {
-            let spec = biped_core::sim::spec::find(name)?;
-            let default = biped_core::sim::spec::value(config, key)?;
-            let unit = if spec.unit.is_empty() { String::new() } else { format!(", {}", spec.unit) };
-            Some((spec.name, format!("{}{unit} [default {}]", spec.doc, biped_core::sim::spec::display(default))))
+    flag_rows()
+        .map(|p| {
+            let unit = if p.unit.is_empty() { String::new() } else { format!(", {}", p.unit) };
+            (p.name, format!("{}{unit}{}", p.doc, table::help_note(config, p)))
         })
         .collect()
 }
@@ -149,56 +217,14 @@ pub fn with_parameter_help(command: clap::Command, config: &SimConfig) -> clap::
     })
 }
 
-/// Where a parameter can be set: (core name, flag or "" when only a file sets it, params-file key).
-pub const PARAMETERS: &[(&str, &str, &str)] = &[
-    ("leg_length", "--leg-length", "walker.leg_length"),
-    ("foot_radius", "--foot-radius", "walker.foot_radius"),
-    ("leg_mass", "--leg-mass", "walker.leg_mass"),
-    ("leg_inertia", "--leg-inertia", "walker.leg_inertia"),
-    ("leg_com", "--leg-com", "walker.leg_com"),
-    ("hip_mass", "--hip-mass", "walker.hip_mass"),
-    ("slope", "--slope", "walker.slope"),
-    ("gravity", "--gravity", "walker.gravity"),
-    ("kp", "--kp", "pd.kp"),
-    ("kd", "--kd", "pd.kd"),
-    ("phi_d", "--phi-d", "pd.phi_d"),
-    ("pulse_duration", "--pulse-duration", "learning.pulse_duration"),
-    ("rtol", "--rtol", "options.rtol"),
-    ("atol", "--atol", "options.atol"),
-    ("max_step", "--max-step", "options.max_step"),
-    ("phi_min", "--phi-min", "options.phi_min"),
-    ("fall_angle", "--fall-angle", "options.fall_angle"),
-    ("step_time_limit", "--step-time-limit", "options.step_time_limit"),
-    ("steps_before_drop", "", "trial.steps_before_drop"),
-    ("max_steps", "", "trial.max_steps"),
-    ("state_min", "", "learning.state_min"),
-    ("state_max", "", "learning.state_max"),
-    ("state_step", "", "learning.state_step"),
-    ("n_actions", "", "learning.n_actions"),
-    ("action_step", "", "learning.action_step"),
-    ("trigger", "", "learning.trigger"),
-    ("reward_constant", "", "learning.reward_constant"),
-    ("failure_reward", "", "learning.failure_reward"),
-    ("converge_threshold", "", "learning.converge_threshold"),
-    ("converge_steps", "", "learning.converge_steps"),
-    ("alpha", "", "learning.sarsa.alpha"),
-    ("gamma", "", "learning.sarsa.gamma"),
-    ("lambda", "", "learning.sarsa.lambda"),
-    ("epsilon", "", "learning.sarsa.epsilon"),
-    ("temperature", "", "learning.sarsa.temperature"),
-    ("step_down.position", "", "terrain[].position"),
-    ("step_down.height", "", "terrain[].height"),
-    ("trial_drops", "", "trial_drops"),
-];
-
-/// A usage error for a parameter the core rejected, with the flag and file key that set it.
+/// A usage error for a parameter the core rejected, with the flag and file key that set it
+/// (from the core's table).
 pub fn param_error(e: &ParamError) -> CliError {
-    let hint = PARAMETERS
-        .iter()
-        .find(|(name, _, _)| *name == e.name)
-        .map(|(_, flag, key)| match *flag {
-            "" => format!(" (params-file key {key})"),
-            flag => format!(" (flag {flag}, params-file key {key})"),
+    let hint = table::find(e.name)
+        .filter(|p| !p.key.is_empty())
+        .map(|p| match flag_of(p) {
+            None => format!(" (params-file key {})", p.key),
+            Some(flag) => format!(" (flag {flag}, params-file key {})", p.key),
         })
         .unwrap_or_default();
     CliError::Usage(format!("{e}{hint}"))
@@ -221,12 +247,12 @@ mod tests {
         let d = SimConfig::default();
         let help = parameter_help(&d);
         let kp = |h: &[(&str, String)]| h.iter().find(|(id, _)| *id == "kp").unwrap().1.clone();
-        assert_eq!(kp(&help), "Proportional gain kp of the PD hip controller, N·m/rad [default 3]");
+        assert_eq!(kp(&help), "Proportional gain kp of the PD hip controller, N·m/rad, range ≥ 0 [default 3]");
         let changed = biped_core::sim::spec::with_value(&d, "pd.kp", 3.5).unwrap();
         assert!(kp(&parameter_help(&changed)).ends_with("[default 3.5]"));
         assert!(help.iter().any(|(id, text)| *id == "rtol" && text.ends_with("[default 1e-9]")), "{help:?}");
         // Every flag of the table has a generated text.
-        let flags = PARAMETERS.iter().filter(|(_, flag, _)| !flag.is_empty()).count();
+        let flags = flag_rows().count();
         assert_eq!(help.len(), flags);
         let command = with_parameter_help(<crate::Cli as clap::CommandFactory>::command(), &changed);
         let cycle = command.find_subcommand("cycle").unwrap();

@@ -117,6 +117,8 @@ pub struct MapGridArgs {
 impl MapGridArgs {
     /// Checks the set-points.
     pub fn check_phi_d(&self) -> Result<(), CliError> {
-        check_list("--phi-d-list", &self.phi_d_list, |v| v.abs() <= 3.0, "each φ_d must satisfy |φ_d| <= 3 rad")
+        let phi_d = biped_core::sim::spec::PHI_D;
+        let rule = format!("each φ_d must be {}", phi_d.rule());
+        check_list("--phi-d-list", &self.phi_d_list, |v| phi_d.admits(v), &rule)
     }
 }

@@ -301,14 +301,15 @@ fn bench_reports_real_time_factor() {
 }
 
 /// Every `[default …]` the help states for a parameter flag is the core's default (the help
-/// is hand-written; this keeps it from drifting).
+/// is generated from the core's table; this checks the binary says so).
 #[test]
 fn help_defaults_are_the_cores_defaults() {
     let o = biped(&["cycle", "--help"]);
     let help = stdout(&o);
     let config = serde_json::to_value(biped_core::SimConfig::default()).unwrap();
     let mut checked = 0;
-    for (_, flag, key) in biped_cli::args::PARAMETERS.iter().filter(|(_, flag, _)| !flag.is_empty()) {
+    for p in biped_cli::args::flag_rows() {
+        let (flag, key) = (biped_cli::args::flag_of(p).unwrap(), p.key);
         let Some(at) = help.find(&format!("{flag} <")) else { continue };
         let text = &help[at..];
         let text = &text[..text[1..].find("\n      --").map_or(text.len(), |i| i + 1)];

@@ -75,8 +75,10 @@ pub fn pd_walker(c: &SimConfig) -> Result<PdWalker, CliError> {
 /// Runs `biped tolerance`.
 pub fn run(args: &ToleranceArgs, global: &Global) -> Result<(), CliError> {
     let resolved = args.params.resolve()?;
-    if !(args.upper.is_finite() && args.upper > 0.0 && args.upper <= 0.5) {
-        return Err(CliError::Usage(format!("invalid --upper {}: must be in (0, 0.5] m", args.upper)));
+    let heights = biped_core::sim::spec::SCHEDULED_STEP_DOWN;
+    if !(args.upper > 0.0 && heights.admits(args.upper)) {
+        let rule = format!("must be > 0 and {} (a step-down height)", heights.rule());
+        return Err(CliError::Usage(format!("invalid --upper {}: {rule}", args.upper)));
     }
     if !(args.resolution.is_finite() && args.resolution >= 1e-6 && args.resolution < args.upper) {
         return Err(CliError::Usage(format!("invalid --resolution {}: must be in [1e-6 m, --upper)", args.resolution)));

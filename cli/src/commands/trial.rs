@@ -70,9 +70,7 @@ pub struct TrialReport {
 /// Runs `biped trial`.
 pub fn run(args: &TrialArgs, global: &Global) -> Result<(), CliError> {
     let resolved = args.params.resolve()?;
-    if !(args.step_down.is_finite() && (0.0..=0.5).contains(&args.step_down)) {
-        return Err(CliError::Usage(format!("invalid --step-down {}: must be in [0, 0.5] m", args.step_down)));
-    }
+    crate::args::check_flag("--step-down", biped_core::sim::spec::SCHEDULED_STEP_DOWN, args.step_down)?;
     let mut config = resolved.config.clone();
     config.trial.steps_before_drop = args.at_step - 1;
     config.trial.max_steps = args.max_steps;

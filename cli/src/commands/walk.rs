@@ -128,7 +128,7 @@ pub fn run(args: &WalkArgs, global: &Global) -> Result<(), CliError> {
     let resolved = args.params.resolve()?;
     check("--seconds", args.seconds, args.seconds > 0.0 && args.seconds <= 1e6, "must be in (0, 1e6] s")?;
     check("--dt", args.dt, args.dt > 0.0 && args.dt <= 10.0, "must be in (0, 10] s")?;
-    check("--step-down", args.step_down, (0.0..=0.5).contains(&args.step_down), "must be in [0, 0.5] m")?;
+    crate::args::check_flag("--step-down", biped_core::sim::spec::SCHEDULED_STEP_DOWN, args.step_down)?;
     let mut config = resolved.config.clone();
     config.mode = ControllerMode::Pd;
     config.restart_after_fall = false;
