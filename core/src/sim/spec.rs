@@ -21,7 +21,12 @@ pub fn markdown_table(config: &SimConfig) -> String {
         let default = default_text(config, p);
         let unit = if p.unit.is_empty() { "–" } else { p.unit };
         let doc = p.doc.replace('|', "\\|");
-        out.push_str(&format!("| `{}` | `{}` | {unit} | {} | {default} | {doc} |\n", p.name, p.key, p.range_text()));
+        let range = match p.kind {
+            Kind::Flag => "true / false".into(),
+            Kind::Enumeration => "one of the enum's names".into(),
+            _ => p.range_text(),
+        };
+        out.push_str(&format!("| `{}` | `{}` | {unit} | {range} | {default} | {doc} |\n", p.name, p.key));
     }
     out
 }
