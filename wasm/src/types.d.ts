@@ -33,51 +33,51 @@ export interface SimConfig {
 
 /** Mechanical parameters of the planar two-link walker with circular feet. */
 export interface WalkerParams {
-  /** Leg length from hip to sole, m (paper: 0.4). [default 0.4] */
+  /** Leg length from hip to sole, m (paper: 0.4). [range > 0] [default 0.4] */
   leg_length: number;
-  /** Radius of the circular foot, m (paper: 0.1). [default 0.1] */
+  /** Radius of the circular foot, m (paper: 0.1). [range ≥ 0] [default 0.1] */
   foot_radius: number;
-  /** Mass of one leg, kg (paper: 1.0). [default 1] */
+  /** Mass of one leg, kg (paper: 1.0). [range > 0] [default 1] */
   leg_mass: number;
-  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). [default 0.01] */
+  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). [range ≥ 0] [default 0.01] */
   leg_inertia: number;
-  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). [default 0.11] */
+  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). [range ≥ 0] [default 0.11] */
   leg_com: number;
-  /** Point mass at the hip, kg (open; default 2.75). [default 2.75] */
+  /** Point mass at the hip, kg (open; default 2.75). [range ≥ 0] [default 2.75] */
   hip_mass: number;
-  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). [default 0] */
+  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). [range (−0.5, 0.5)] [default 0] */
   slope: number;
-  /** Gravitational acceleration, m/s² (default 9.81). [default 9.81] */
+  /** Gravitational acceleration, m/s² (default 9.81). [range > 0] [default 9.81] */
   gravity: number;
 }
 
 /** The PD hip controller of the paper's eq. (1): τ = kp (φ_d + φ_act − φ_r) − kd φ_r'. */
 export interface PdParams {
-  /** Proportional gain, N·m/rad (calibrated default 3). [default 3] */
+  /** Proportional gain, N·m/rad (calibrated default 3). [range ≥ 0] [default 3] */
   kp: number;
-  /** Derivative gain, N·m·s/rad (calibrated default 0.3). [default 0.3] */
+  /** Derivative gain, N·m·s/rad (calibrated default 0.3). [range ≥ 0] [default 0.3] */
   kd: number;
-  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). [default 0.5] */
+  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). [range [−3, 3]] [default 0.5] */
   phi_d: number;
-  /** No hip torque at all (passive dynamic walking, e.g. down a slope). */
+  /** No hip torque at all (passive dynamic walking, e.g. down a slope). [default false] */
   passive: boolean;
 }
 
 /** Contact, failure-detection and integrator settings of the hybrid simulation. */
 export interface SimOptions {
-  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. [default 0.1] */
+  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. [range [0, 1.5)] [default 0.1] */
   phi_min: number;
-  /** Stance angle beyond which the walker has fallen forward, rad. [default 1.2] */
+  /** Stance angle beyond which the walker has fallen forward, rad. [range (0, 1.5)] [default 1.2] */
   fall_angle: number;
-  /** A step lasting longer than this has failed (fallen forward, stalled), s. [default 3] */
+  /** A step lasting longer than this has failed (fallen forward, stalled), s. [range > 0] [default 3] */
   step_time_limit: number;
-  /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). */
+  /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). [default false] */
   scuff_is_failure: boolean;
-  /** Relative error tolerance of the integrator. [default 1e-9] */
+  /** Relative error tolerance of the integrator. [range [1e-14, 0.01]] [default 1e-9] */
   rtol: number;
-  /** Absolute error tolerance of the integrator (rad, rad/s). [default 1e-11] */
+  /** Absolute error tolerance of the integrator (rad, rad/s). [range (0, 0.01]] [default 1e-11] */
   atol: number;
-  /** Largest integrator step, s. [default 0.05] */
+  /** Largest integrator step, s. [range [1e-6, 1]] [default 0.05] */
   max_step: number;
 }
 
@@ -85,30 +85,30 @@ export interface SimOptions {
 export interface LearningParams {
   /** Sarsa(λ) parameters (α 0.5, γ 0.9, λ 0.5, ε 0.3, T 10, replacing traces). */
   sarsa: SarsaParams;
-  /** Lowest interval boundary of ω_dv, rad/s (paper: −2.0). */
+  /** Lowest interval boundary of ω_dv, rad/s (paper: −2.0). [default -2] */
   state_min: number;
-  /** Highest interval boundary of ω_dv, rad/s (paper: 2.0). */
+  /** Highest interval boundary of ω_dv, rad/s (paper: 2.0). [default 2] */
   state_max: number;
-  /** Width of a state interval, rad/s (paper: 0.1). */
+  /** Width of a state interval, rad/s (paper: 0.1). [range > 0] [default 0.1] */
   state_step: number;
-  /** Number of actions: φ_act = i · action_step for i in 0..n_actions (paper: 21). */
+  /** Number of actions: φ_act = i · action_step for i in 0..n_actions (paper: 21). [range [1, 1000]] [default 21] */
   n_actions: number;
-  /** Spacing of the actions, rad (paper: 0.1). */
+  /** Spacing of the actions, rad (paper: 0.1). [range ≥ 0] [default 0.1] */
   action_step: number;
   /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). [default 0.1] */
   trigger: number;
   /**
    * Duration of the rectangular set-point pulse from the heel strike, s (open; 0.1).
-   * Zero or less means "until the next heel strike". [default 0.1]
+   * Zero or less means "until the next heel strike". [range ≤ 10] [default 0.1]
    */
   pulse_duration: number;
-  /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). */
+  /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). [default 5] */
   reward_constant: number;
-  /** Reward of a failure (paper: −100). */
+  /** Reward of a failure (paper: −100). [default -100] */
   failure_reward: number;
-  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). [default 0.1] */
+  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). [range > 0] [default 0.1] */
   converge_threshold: number;
-  /** Consecutive converged steps that end a trial (paper: 10). */
+  /** Consecutive converged steps that end a trial (paper: 10). [range [1, 1000]] [default 10] */
   converge_steps: number;
   /** What the return to the limit cycle is worth to the pending action (faithful: terminal). */
   converged_value: ConvergedValue;
@@ -122,33 +122,33 @@ export interface LearningParams {
   chained_episode: ChainedEpisode;
   /**
    * A second state feature (extension, not in the paper): the duration of the step that just
-   * ended, in this many bins (1: no feature, the paper's state).
+   * ended, in this many bins (1: no feature, the paper's state). [range [1, 20]] [default 1]
    */
   duration_bins: number;
-  /** Upper edge of the first duration bin, s (shorter steps fall in it). */
+  /** Upper edge of the first duration bin, s (shorter steps fall in it). [range > 0] [default 0.4] */
   duration_min: number;
-  /** Width of the middle duration bins, s (the last bin takes every longer step). */
+  /** Width of the middle duration bins, s (the last bin takes every longer step). [range > 0] [default 0.05] */
   duration_step: number;
 }
 
 /** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
 export interface SarsaParams {
-  /** Learning rate α, in (0, 1] (default 0.5). [default 0.5] */
+  /** Learning rate α, in (0, 1] (default 0.5). [range (0, 1]] [default 0.5] */
   alpha: number;
-  /** Discount factor γ per step, in [0, 1] (default 0.9). [default 0.9] */
+  /** Discount factor γ per step, in [0, 1] (default 0.9). [range [0, 1]] [default 0.9] */
   gamma: number;
-  /** Trace decay λ, in [0, 1] (default 0.5). [default 0.5] */
+  /** Trace decay λ, in [0, 1] (default 0.5). [range [0, 1]] [default 0.5] */
   lambda: number;
   /**
    * Probability ε of a Boltzmann (exploratory) draw instead of the greedy action, in [0, 1]
-   * (default 0.3). [default 0.3]
+   * (default 0.3). [range [0, 1]] [default 0.3]
    */
   epsilon: number;
-  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [default 10] */
+  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [range > 0] [default 10] */
   temperature: number;
   /** Eligibility trace kind (default replacing). */
   traces: TraceKind;
-  /** Greedy tie rule (default random). */
+  /** Greedy tie rule (default random). [default random] */
   tie_break: TieBreak;
 }
 
@@ -205,24 +205,24 @@ export type ChainedEpisode =
 
 /** How a trial is set up (the paper's open choices, as named parameters). */
 export interface TrialSetup {
-  /** Heel strikes on the level floor before the landing on the lowered floor (open; 2). */
+  /** Heel strikes on the level floor before the landing on the lowered floor (open; 2). [range [0, 1000]] [default 2] */
   steps_before_drop: number;
-  /** A trial that neither falls nor converges ends after this many steps (counted as not fallen). */
+  /** A trial that neither falls nor converges ends after this many steps (counted as not fallen). [range [1, 100000]] [default 200] */
   max_steps: number;
   /**
    * In a running simulation that learns online, exploration ε is set to 0 once this many
-   * trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring.
+   * trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring. [range ≥ 0] [default 0]
    */
   explore_trials: number;
   /**
    * Step-downs per trial (paper: 1). With more, each further drop is scheduled at the first
    * heel strike at least a drawn gap after the previous landing, from whatever state the
-   * walker is in ("chained drops").
+   * walker is in ("chained drops"). [range [1, 1000]] [default 1]
    */
   drops_per_trial: number;
-  /** Shortest gap between a landing on a lowered floor and the scheduling of the next drop, s. */
+  /** Shortest gap between a landing on a lowered floor and the scheduling of the next drop, s. [range [0, 100]] [default 1.5] */
   drop_gap_min: number;
-  /** Longest such gap, s (drawn uniformly in [min, max]). */
+  /** Longest such gap, s (drawn uniformly in [min, max]). [range [0, 100]] [default 3] */
   drop_gap_max: number;
   /** Where a trial starts after a trial that did not fall. */
   start: TrialStart;
@@ -410,21 +410,21 @@ export interface SimConfigInput {
  * The input form of `WalkerParams`: Missing fields take their defaults; an unknown field throws.
  */
 export interface WalkerParamsInput {
-  /** Leg length from hip to sole, m (paper: 0.4). [default 0.4] */
+  /** Leg length from hip to sole, m (paper: 0.4). [range > 0] [default 0.4] */
   leg_length?: number;
-  /** Radius of the circular foot, m (paper: 0.1). [default 0.1] */
+  /** Radius of the circular foot, m (paper: 0.1). [range ≥ 0] [default 0.1] */
   foot_radius?: number;
-  /** Mass of one leg, kg (paper: 1.0). [default 1] */
+  /** Mass of one leg, kg (paper: 1.0). [range > 0] [default 1] */
   leg_mass?: number;
-  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). [default 0.01] */
+  /** Inertia of one leg about its centre of mass, kg·m² (paper: 0.01). [range ≥ 0] [default 0.01] */
   leg_inertia?: number;
-  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). [default 0.11] */
+  /** Distance from the hip to a leg's centre of mass along the leg, m (open; default 0.11). [range ≥ 0] [default 0.11] */
   leg_com?: number;
-  /** Point mass at the hip, kg (open; default 2.75). [default 2.75] */
+  /** Point mass at the hip, kg (open; default 2.75). [range ≥ 0] [default 2.75] */
   hip_mass?: number;
-  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). [default 0] */
+  /** Floor slope, rad, positive downhill in the walking direction (paper: 0). [range (−0.5, 0.5)] [default 0] */
   slope?: number;
-  /** Gravitational acceleration, m/s² (default 9.81). [default 9.81] */
+  /** Gravitational acceleration, m/s² (default 9.81). [range > 0] [default 9.81] */
   gravity?: number;
 }
 
@@ -434,13 +434,13 @@ export interface WalkerParamsInput {
  * The input form of `PdParams`: Missing fields take their defaults; an unknown field throws.
  */
 export interface PdParamsInput {
-  /** Proportional gain, N·m/rad (calibrated default 3). [default 3] */
+  /** Proportional gain, N·m/rad (calibrated default 3). [range ≥ 0] [default 3] */
   kp?: number;
-  /** Derivative gain, N·m·s/rad (calibrated default 0.3). [default 0.3] */
+  /** Derivative gain, N·m·s/rad (calibrated default 0.3). [range ≥ 0] [default 0.3] */
   kd?: number;
-  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). [default 0.5] */
+  /** Desired hip angle φ_d (swing leg ahead), rad (paper: 0.5 gives the most natural gait). [range [−3, 3]] [default 0.5] */
   phi_d?: number;
-  /** No hip torque at all (passive dynamic walking, e.g. down a slope). */
+  /** No hip torque at all (passive dynamic walking, e.g. down a slope). [default false] */
   passive?: boolean;
 }
 
@@ -450,19 +450,19 @@ export interface PdParamsInput {
  * The input form of `SimOptions`: Missing fields take their defaults; an unknown field throws.
  */
 export interface SimOptionsInput {
-  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. [default 0.1] */
+  /** A heel strike needs the hip angle above this, rad: the guard against mid-swing scuffing. [range [0, 1.5)] [default 0.1] */
   phi_min?: number;
-  /** Stance angle beyond which the walker has fallen forward, rad. [default 1.2] */
+  /** Stance angle beyond which the walker has fallen forward, rad. [range (0, 1.5)] [default 1.2] */
   fall_angle?: number;
-  /** A step lasting longer than this has failed (fallen forward, stalled), s. [default 3] */
+  /** A step lasting longer than this has failed (fallen forward, stalled), s. [range > 0] [default 3] */
   step_time_limit?: number;
-  /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). */
+  /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). [default false] */
   scuff_is_failure?: boolean;
-  /** Relative error tolerance of the integrator. [default 1e-9] */
+  /** Relative error tolerance of the integrator. [range [1e-14, 0.01]] [default 1e-9] */
   rtol?: number;
-  /** Absolute error tolerance of the integrator (rad, rad/s). [default 1e-11] */
+  /** Absolute error tolerance of the integrator (rad, rad/s). [range (0, 0.01]] [default 1e-11] */
   atol?: number;
-  /** Largest integrator step, s. [default 0.05] */
+  /** Largest integrator step, s. [range [1e-6, 1]] [default 0.05] */
   max_step?: number;
 }
 
@@ -474,30 +474,30 @@ export interface SimOptionsInput {
 export interface LearningParamsInput {
   /** Sarsa(λ) parameters (α 0.5, γ 0.9, λ 0.5, ε 0.3, T 10, replacing traces). */
   sarsa?: SarsaParamsInput;
-  /** Lowest interval boundary of ω_dv, rad/s (paper: −2.0). */
+  /** Lowest interval boundary of ω_dv, rad/s (paper: −2.0). [default -2] */
   state_min?: number;
-  /** Highest interval boundary of ω_dv, rad/s (paper: 2.0). */
+  /** Highest interval boundary of ω_dv, rad/s (paper: 2.0). [default 2] */
   state_max?: number;
-  /** Width of a state interval, rad/s (paper: 0.1). */
+  /** Width of a state interval, rad/s (paper: 0.1). [range > 0] [default 0.1] */
   state_step?: number;
-  /** Number of actions: φ_act = i · action_step for i in 0..n_actions (paper: 21). */
+  /** Number of actions: φ_act = i · action_step for i in 0..n_actions (paper: 21). [range [1, 1000]] [default 21] */
   n_actions?: number;
-  /** Spacing of the actions, rad (paper: 0.1). */
+  /** Spacing of the actions, rad (paper: 0.1). [range ≥ 0] [default 0.1] */
   action_step?: number;
   /** The agent acts only when ω_dv exceeds this, rad/s (paper: 0.1). [default 0.1] */
   trigger?: number;
   /**
    * Duration of the rectangular set-point pulse from the heel strike, s (open; 0.1).
-   * Zero or less means "until the next heel strike". [default 0.1]
+   * Zero or less means "until the next heel strike". [range ≤ 10] [default 0.1]
    */
   pulse_duration?: number;
-  /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). */
+  /** Constant of the step reward 5 − φ_act(k−1) − ω_dv(k) (paper: 5). [default 5] */
   reward_constant?: number;
-  /** Reward of a failure (paper: −100). */
+  /** Reward of a failure (paper: −100). [default -100] */
   failure_reward?: number;
-  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). [default 0.1] */
+  /** |ω_dv| below this counts as a converged step, rad/s (paper: 0.1). [range > 0] [default 0.1] */
   converge_threshold?: number;
-  /** Consecutive converged steps that end a trial (paper: 10). */
+  /** Consecutive converged steps that end a trial (paper: 10). [range [1, 1000]] [default 10] */
   converge_steps?: number;
   /** What the return to the limit cycle is worth to the pending action (faithful: terminal). */
   converged_value?: ConvergedValue;
@@ -511,12 +511,12 @@ export interface LearningParamsInput {
   chained_episode?: ChainedEpisode;
   /**
    * A second state feature (extension, not in the paper): the duration of the step that just
-   * ended, in this many bins (1: no feature, the paper's state).
+   * ended, in this many bins (1: no feature, the paper's state). [range [1, 20]] [default 1]
    */
   duration_bins?: number;
-  /** Upper edge of the first duration bin, s (shorter steps fall in it). */
+  /** Upper edge of the first duration bin, s (shorter steps fall in it). [range > 0] [default 0.4] */
   duration_min?: number;
-  /** Width of the middle duration bins, s (the last bin takes every longer step). */
+  /** Width of the middle duration bins, s (the last bin takes every longer step). [range > 0] [default 0.05] */
   duration_step?: number;
 }
 
@@ -526,22 +526,22 @@ export interface LearningParamsInput {
  * The input form of `SarsaParams`: Missing fields take their defaults; an unknown field throws.
  */
 export interface SarsaParamsInput {
-  /** Learning rate α, in (0, 1] (default 0.5). [default 0.5] */
+  /** Learning rate α, in (0, 1] (default 0.5). [range (0, 1]] [default 0.5] */
   alpha?: number;
-  /** Discount factor γ per step, in [0, 1] (default 0.9). [default 0.9] */
+  /** Discount factor γ per step, in [0, 1] (default 0.9). [range [0, 1]] [default 0.9] */
   gamma?: number;
-  /** Trace decay λ, in [0, 1] (default 0.5). [default 0.5] */
+  /** Trace decay λ, in [0, 1] (default 0.5). [range [0, 1]] [default 0.5] */
   lambda?: number;
   /**
    * Probability ε of a Boltzmann (exploratory) draw instead of the greedy action, in [0, 1]
-   * (default 0.3). [default 0.3]
+   * (default 0.3). [range [0, 1]] [default 0.3]
    */
   epsilon?: number;
-  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [default 10] */
+  /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [range > 0] [default 10] */
   temperature?: number;
   /** Eligibility trace kind (default replacing). */
   traces?: TraceKind;
-  /** Greedy tie rule (default random). */
+  /** Greedy tie rule (default random). [default random] */
   tie_break?: TieBreak;
 }
 
@@ -551,24 +551,24 @@ export interface SarsaParamsInput {
  * The input form of `TrialSetup`: Missing fields take their defaults; an unknown field throws.
  */
 export interface TrialSetupInput {
-  /** Heel strikes on the level floor before the landing on the lowered floor (open; 2). */
+  /** Heel strikes on the level floor before the landing on the lowered floor (open; 2). [range [0, 1000]] [default 2] */
   steps_before_drop?: number;
-  /** A trial that neither falls nor converges ends after this many steps (counted as not fallen). */
+  /** A trial that neither falls nor converges ends after this many steps (counted as not fallen). [range [1, 100000]] [default 200] */
   max_steps?: number;
   /**
    * In a running simulation that learns online, exploration ε is set to 0 once this many
-   * trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring.
+   * trials have finished (paper: 15 of 20, 130 of 150); 0 keeps exploring. [range ≥ 0] [default 0]
    */
   explore_trials?: number;
   /**
    * Step-downs per trial (paper: 1). With more, each further drop is scheduled at the first
    * heel strike at least a drawn gap after the previous landing, from whatever state the
-   * walker is in ("chained drops").
+   * walker is in ("chained drops"). [range [1, 1000]] [default 1]
    */
   drops_per_trial?: number;
-  /** Shortest gap between a landing on a lowered floor and the scheduling of the next drop, s. */
+  /** Shortest gap between a landing on a lowered floor and the scheduling of the next drop, s. [range [0, 100]] [default 1.5] */
   drop_gap_min?: number;
-  /** Longest such gap, s (drawn uniformly in [min, max]). */
+  /** Longest such gap, s (drawn uniformly in [min, max]). [range [0, 100]] [default 3] */
   drop_gap_max?: number;
   /** Where a trial starts after a trial that did not fall. */
   start?: TrialStart;

@@ -362,13 +362,17 @@ struct Defaults<'a> {
 }
 
 impl Defaults<'_> {
-    /// " [default X]" for field `field` of struct `name` when the parameter table lists it.
+    /// " [range R] [default X]" for field `field` of struct `name` when the parameter table lists it.
     fn note(&self, name: &str, field: &str) -> String {
         let Some(prefix) = self.prefixes.get(name) else { return String::new() };
         let key = format!("{prefix}.{field}");
-        match (biped_core::sim::spec::find_key(&key), biped_core::sim::spec::value(self.config, &key)) {
-            (Some(_), Some(v)) => format!(" [default {}]", biped_core::sim::spec::display(v)),
-            _ => String::new(),
+        // The table's range and default (`[range ≥ 0] [default 3]`), after the field's own sentence.
+        let Some(p) = biped_core::sim::spec::find_key(&key) else { return String::new() };
+        let range =
+            if p.min.is_some() || p.max.is_some() { format!(" [range {}]", p.range_text()) } else { String::new() };
+        match biped_core::sim::spec::default_text(self.config, p) {
+            d if d.is_empty() => range,
+            d => format!("{range} [default {d}]"),
         }
     }
 }
@@ -463,5 +467,6 @@ mod tests {
         assert!(kp_docs(&before).iter().all(|l| l.ends_with("[default 3] */")), "{:?}", kp_docs(&before));
         assert!(kp_docs(&after).iter().all(|l| l.ends_with("[default 3.5] */")), "{:?}", kp_docs(&after));
         assert!(before.contains("[default 1e-9] */"), "rtol");
+        assert!(before.contains("[range [−3, 3]] [default 0.5] */"), "phi_d's range is the table's");
     }
 }
