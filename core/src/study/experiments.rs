@@ -300,7 +300,10 @@ pub fn policy_trial(
     q: Option<&QTable>,
     drop: f64,
 ) -> Result<(TrialSummary, Vec<StepRecord>), SimulationError> {
-    crate::physics::params::check("step_down", drop, (0.0..=0.5).contains(&drop), "must be in [0, 0.5] m")?;
+    // A step-down height as the walker accepts it, named as this function's argument.
+    crate::util::spec::SCHEDULED_STEP_DOWN
+        .check(drop)
+        .map_err(|e| crate::physics::params::ParamError { name: "step_down", ..e })?;
     let nominal = nominal_cycle(config)?;
     let mode = if q.is_some() { AgentMode::Greedy } else { AgentMode::Off };
     let mut controller = LearningController::new(config.learning, nominal.omega_st, mode, config.seed)?;
