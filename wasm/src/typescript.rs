@@ -467,6 +467,7 @@ mod tests {
         assert!(kp_docs(&before).iter().all(|l| l.ends_with("[default 3] */")), "{:?}", kp_docs(&before));
         assert!(kp_docs(&after).iter().all(|l| l.ends_with("[default 3.5] */")), "{:?}", kp_docs(&after));
         assert!(before.contains("[default 1e-9] */"), "rtol");
-        assert!(before.contains("[range [−3, 3]] [default 0.5] */"), "phi_d's range is the table's");
+        let phi_d = format!("[range {}] [default 0.5] */", biped_core::sim::spec::PHI_D.range_text());
+        assert!(before.contains(&phi_d), "phi_d's range is the table's: {phi_d}");
     }
 }
