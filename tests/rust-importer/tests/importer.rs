@@ -127,24 +127,52 @@ fn fmi3_fmu_through_rust_fmi_reproduces_the_reference_result_and_returns_early()
         let v = md.model_variables.find_by_name(name).unwrap_or_else(|| panic!("no variable {name}"));
         (v.value_reference(), v.data_type())
     };
-    let columns: Vec<_> = compat.columns.iter().map(|n| variable(n)).collect();
+    // rust-fmi 0.8's FMI 3.0 schema lists no Enumeration variables. Their value references come
+    // from rust-fmi's reading of the FMI 2.0 FMU, generated from the same variable table (same
+    // names and value references), and they are read with fmi3GetInt64 as FMI 3.0 requires; the
+    // names it misses must be exactly the FMI 2.0 Enumerations, so nothing else is passed over.
+    let (fmi2, _) = imported::<Fmi2Import>("dist/BipedWalker.fmu").expect("the FMI 2.0 FMU beside the FMI 3.0 one");
+    let md2 = fmi2.model_description();
+    let mut enumerations = Vec::new();
+    let columns: Vec<_> = compat
+        .columns
+        .iter()
+        .map(|n| match md.model_variables.find_by_name(n) {
+            Some(v) => (v.value_reference(), Some(v.data_type())),
+            None => {
+                let v2 = md2.model_variable_by_name(n).unwrap_or_else(|e| panic!("{n}: {e}"));
+                assert!(
+                    matches!(v2.elem, ScalarVariableElement::Enumeration),
+                    "rust-fmi misses {n}, not an Enumeration"
+                );
+                enumerations.push(n.clone());
+                (v2.value_reference, None)
+            }
+        })
+        .collect();
+    eprintln!("FMI 3.0 Enumerations read by value reference (rust-fmi 0.8 does not list them): {enumerations:?}");
     let (input_vr, input_type) = variable(&compat.input_name);
     assert!(matches!(input_type, VariableType::FmiFloat64));
     let read = |cs: &mut fmi::fmi3::instance::InstanceCS, t: f64| -> Vec<f64> {
         let mut row = vec![t];
         for (vr, ty) in &columns {
             row.push(match ty {
-                VariableType::FmiFloat64 => {
+                None => {
+                    let mut v = [0i64];
+                    cs.get_int64(&[*vr], &mut v).unwrap();
+                    v[0] as f64
+                }
+                Some(VariableType::FmiFloat64) => {
                     let mut v = [0.0];
                     cs.get_float64(&[*vr], &mut v).unwrap();
                     v[0]
                 }
-                VariableType::FmiInt32 => {
+                Some(VariableType::FmiInt32) => {
                     let mut v = [0];
                     cs.get_int32(&[*vr], &mut v).unwrap();
                     f64::from(v[0])
                 }
-                VariableType::FmiBoolean => {
+                Some(VariableType::FmiBoolean) => {
                     let mut v = [false];
                     cs.get_boolean(&[*vr], &mut v).unwrap();
                     f64::from(u8::from(v[0]))
