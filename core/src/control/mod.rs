@@ -1,7 +1,10 @@
-//! Control and learning: the Q-table with Sarsa(λ), the learning controller that adds a pulse to
-//! the PD set-point, and the trial state machine that frames its episodes.
+//! Control and learning: the Q-table with Sarsa(λ), its linear function-approximation twin over
+//! a tile coder, the learning controller that adds a pulse to the PD set-point, and the trial
+//! state machine that frames its episodes.
 
 pub mod learning;
+pub mod linear_sarsa;
 pub mod runner;
 pub mod sarsa;
+pub mod tile_coding;
 pub mod trial;

@@ -372,12 +372,9 @@ impl QTable {
     }
 
     fn check_finite(&self) -> Result<(), SarsaError> {
-        match self.values.iter().position(|v| !v.is_finite()) {
+        match first_non_finite(&self.values, self.n_actions) {
             None => Ok(()),
-            Some(i) => {
-                let n = self.n_actions as usize;
-                Err(SarsaError::NonFiniteValue { state: (i / n) as u32, action: (i % n) as u32, value: self.values[i] })
-            }
+            Some((state, action, value)) => Err(SarsaError::NonFiniteValue { state, action, value }),
         }
     }
 }
@@ -411,24 +408,11 @@ impl TryFrom<QTableFile> for QTable {
         crate::util::envelope::check_tags(&file.format, file.version, Q_TABLE_FORMAT, Q_TABLE_VERSION)
             .map_err(SarsaError::Envelope)?;
         let (n_states, n_actions) = (file.n_states, file.n_actions);
-        let len = table_len(n_states, n_actions)?;
-        let shape_err = |reason: String| SarsaError::InvalidShape { n_states, n_actions, reason };
-        if file.values.len() != n_states as usize {
-            return Err(shape_err(format!("values has {} rows, expected {n_states}", file.values.len())));
-        }
-        let mut values = Vec::with_capacity(len);
-        for (s, row) in file.values.into_iter().enumerate() {
-            if row.len() != n_actions as usize {
-                return Err(shape_err(format!("row {s} has {} entries, expected {n_actions}", row.len())));
-            }
-            for (a, v) in row.into_iter().enumerate() {
-                let v = v.unwrap_or(f64::NAN);
-                if !v.is_finite() {
-                    return Err(SarsaError::NonFiniteValue { state: s as u32, action: a as u32, value: v });
-                }
-                values.push(v);
-            }
-        }
+        table_len(n_states, n_actions)?;
+        let values = from_rows(file.values, n_states, n_actions).map_err(|e| match e {
+            RowsError::Shape(reason) => SarsaError::InvalidShape { n_states, n_actions, reason },
+            RowsError::NonFinite(state, action, value) => SarsaError::NonFiniteValue { state, action, value },
+        })?;
         Ok(Self { n_states, n_actions, values })
     }
 }
@@ -441,11 +425,7 @@ impl Serialize for QTable {
             version: Q_TABLE_VERSION,
             n_states: self.n_states,
             n_actions: self.n_actions,
-            values: self
-                .values
-                .chunks(self.n_actions as usize)
-                .map(|row| row.iter().copied().map(Some).collect())
-                .collect(),
+            values: to_rows(&self.values, self.n_actions),
         }
         .serialize(serializer)
     }
@@ -458,8 +438,68 @@ impl<'de> Deserialize<'de> for QTable {
     }
 }
 
+/// Where row-major `values` of `n_cols` columns first hold a NaN or infinity: `(row, column, value)`.
+pub(crate) fn first_non_finite(values: &[f64], n_cols: u32) -> Option<(u32, u32, f64)> {
+    let n = n_cols as usize;
+    values.iter().position(|v| !v.is_finite()).map(|i| ((i / n) as u32, (i % n) as u32, values[i]))
+}
+
+/// Row-major `values` as the rows of `n_cols` numbers that the JSON formats write.
+pub(crate) fn to_rows(values: &[f64], n_cols: u32) -> Vec<Vec<Option<f64>>> {
+    values.chunks(n_cols as usize).map(|row| row.iter().copied().map(Some).collect()).collect()
+}
+
+/// Why JSON rows are not an `n_rows × n_cols` matrix of finite numbers.
+pub(crate) enum RowsError {
+    /// The number of rows or of a row's entries is wrong.
+    Shape(String),
+    /// `(row, column, value)` of the first NaN or infinite entry (`null` reads as NaN).
+    NonFinite(u32, u32, f64),
+}
+
+/// The row-major values of JSON rows, checked to be `n_rows × n_cols` finite numbers.
+pub(crate) fn from_rows(rows: Vec<Vec<Option<f64>>>, n_rows: u32, n_cols: u32) -> Result<Vec<f64>, RowsError> {
+    if rows.len() != n_rows as usize {
+        return Err(RowsError::Shape(format!("values has {} rows, expected {n_rows}", rows.len())));
+    }
+    let mut values = Vec::with_capacity(rows.len() * n_cols as usize);
+    for (r, row) in rows.into_iter().enumerate() {
+        if row.len() != n_cols as usize {
+            return Err(RowsError::Shape(format!("row {r} has {} entries, expected {n_cols}", row.len())));
+        }
+        for (c, v) in row.into_iter().enumerate() {
+            let v = v.unwrap_or(f64::NAN);
+            if !v.is_finite() {
+                return Err(RowsError::NonFinite(r as u32, c as u32, v));
+            }
+            values.push(v);
+        }
+    }
+    Ok(values)
+}
+
+/// Checks a transition's inputs: `reward` and `tail` finite, `discount` = γⁿ in [0, 1].
+pub(crate) fn check_transition(reward: f64, tail: f64, discount: f64) -> Result<(), SarsaError> {
+    if !(reward.is_finite() && tail.is_finite()) {
+        return Err(SarsaError::NonFiniteReward(reward + tail));
+    }
+    if !(discount.is_finite() && (0.0..=1.0).contains(&discount)) {
+        return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]" });
+    }
+    Ok(())
+}
+
+/// Rejects the all-zero generator state of a snapshot (it would draw only zeros).
+pub(crate) fn check_rng(rng: &Xoshiro256PlusPlus) -> Result<(), SarsaError> {
+    let mut probe = rng.clone();
+    if (0..4).all(|_| probe.next_u64() == 0) {
+        return Err(SarsaError::InvalidSnapshot("all-zero RNG state".into()));
+    }
+    Ok(())
+}
+
 /// Checks the versioned envelope of `text` (see [`crate::util::envelope`]).
-fn check_header(text: &str, format: &'static str, version: u32) -> Result<(), SarsaError> {
+pub(crate) fn check_header(text: &str, format: &'static str, version: u32) -> Result<(), SarsaError> {
     crate::util::envelope::check(text, format, version).map_err(|e| match e {
         EnvelopeError::Json(e) => SarsaError::Json(e),
         e => SarsaError::Envelope(e),
@@ -467,12 +507,12 @@ fn check_header(text: &str, format: &'static str, version: u32) -> Result<(), Sa
 }
 
 /// Largest value of a non-empty row of finite numbers.
-fn row_max(row: &[f64]) -> f64 {
+pub(crate) fn row_max(row: &[f64]) -> f64 {
     row.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Greedy action of a row; ties per `tie_break` (one index draw only for a random tie).
-fn greedy_in_row(row: &[f64], tie_break: TieBreak, rng: &mut Xoshiro256PlusPlus) -> u32 {
+pub(crate) fn greedy_in_row(row: &[f64], tie_break: TieBreak, rng: &mut Xoshiro256PlusPlus) -> u32 {
     let max = row_max(row);
     let mut ties = row.iter().enumerate().filter(|&(_, &q)| q == max);
     let first = ties.next().map_or(0, |(a, _)| a);
@@ -510,7 +550,7 @@ fn boltzmann_in_row(row: &[f64], temperature: f64, rng: &mut Xoshiro256PlusPlus)
 }
 
 /// Max-Boltzmann selection over a row, with the draw order of the module docs.
-fn select_in_row(row: &[f64], params: &SarsaParams, rng: &mut Xoshiro256PlusPlus) -> u32 {
+pub(crate) fn select_in_row(row: &[f64], params: &SarsaParams, rng: &mut Xoshiro256PlusPlus) -> u32 {
     if uniform01(rng) < params.epsilon {
         boltzmann_in_row(row, params.temperature, rng)
     } else {
@@ -610,12 +650,7 @@ impl SarsaAgent {
     /// is unchanged.
     pub fn step_discounted(&mut self, reward: f64, discount: f64, next_state: u32) -> Result<u32, SarsaError> {
         let (state, action) = self.pending.ok_or(SarsaError::NoPendingPair)?;
-        if !reward.is_finite() {
-            return Err(SarsaError::NonFiniteReward(reward));
-        }
-        if !(discount.is_finite() && (0.0..=1.0).contains(&discount)) {
-            return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]" });
-        }
+        check_transition(reward, 0.0, discount)?;
         let row = self.q.row(next_state)?;
         let mut rng = self.rng.clone();
         let next_action = select_in_row(row, &self.params, &mut rng);
@@ -643,12 +678,7 @@ impl SarsaAgent {
     /// on error the agent is unchanged.
     pub fn close_with(&mut self, reward: f64, tail: f64, discount: f64) -> Result<(), SarsaError> {
         let (state, action) = self.pending.ok_or(SarsaError::NoPendingPair)?;
-        if !(reward.is_finite() && tail.is_finite()) {
-            return Err(SarsaError::NonFiniteReward(reward + tail));
-        }
-        if !(discount.is_finite() && (0.0..=1.0).contains(&discount)) {
-            return Err(SarsaError::InvalidParam { field: "discount", value: discount, rule: "in [0, 1]" });
-        }
+        check_transition(reward, tail, discount)?;
         let current = self.q.index(state, action)?;
         // `reward + 0.0` is exact, so a terminal close equals the plain `r − Q` update.
         let delta = reward + tail - self.q.values[current];
@@ -739,10 +769,7 @@ impl TryFrom<AgentFile> for SarsaAgent {
         if let Some((state, action)) = file.pending {
             file.q.index(state, action)?;
         }
-        let mut probe = file.rng.clone();
-        if (0..4).all(|_| probe.next_u64() == 0) {
-            return Err(SarsaError::InvalidSnapshot("all-zero RNG state".into()));
-        }
+        check_rng(&file.rng)?;
         Ok(Self { params: file.params, q: file.q, traces: file.traces, rng: file.rng, pending: file.pending })
     }
 }
