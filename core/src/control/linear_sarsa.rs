@@ -22,10 +22,11 @@
 //! an index; `Q` then counts that weight twice and an accumulating trace gets `+2` (the
 //! feature's value), a replacing one `1`.
 //!
-//! **Sparse traces.** Only the traces set since the episode began are stored in a list (in
-//! first-set order) and decayed; a trace that decays to exactly `0.0` leaves the list. Weights
-//! whose trace is zero are not touched: for them `w + step·0 = w`, so the result is the dense
-//! update's. The per-step cost is O(n · actions + traces in the list), whatever the table size.
+//! **Sparse traces.** Only the non-zero traces are stored, as a contiguous list of
+//! `(weight index, e)` in the order they were set (with a per-weight position map to find a
+//! pair's trace); a trace that decays to exactly `0.0` leaves the list. Weights whose trace is
+//! zero are not touched: for them `w + step·0 = w`, so the result is the dense update's. The
+//! per-step cost is O(n · actions + traces in the list), whatever the table size.
 //!
 //! # Random draws (reproducibility)
 //!
@@ -325,10 +326,11 @@ struct Scratch {
 pub struct LinearSarsaAgent {
     params: SarsaParams,
     weights: LinearWeights,
-    /// Dense traces, index-major like the weights; non-zero only at the indices in `active`.
-    traces: Vec<f64>,
-    /// Weight indices whose trace is non-zero, in the order they were set.
-    active: Vec<u32>,
+    /// The non-zero traces `(weight index, e)`, in the order they were set (contiguous, so a
+    /// step's decay and update run over a short dense list).
+    active: Vec<(u32, f64)>,
+    /// Per weight, 1 + its position in `active`, or 0 if its trace is zero.
+    slot: Vec<u32>,
     rng: Xoshiro256PlusPlus,
     /// Active indices of the pending state (zeros when nothing is pending).
     pending_tiles: Vec<u32>,
@@ -336,12 +338,16 @@ pub struct LinearSarsaAgent {
     scratch: Scratch,
 }
 
+/// Equal trace lists, bit for bit (`slot` follows from the list).
+fn same_traces(a: &[(u32, f64)], b: &[(u32, f64)]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.0 == y.0 && x.1.to_bits() == y.1.to_bits())
+}
+
 impl PartialEq for LinearSarsaAgent {
     fn eq(&self, other: &Self) -> bool {
         self.params == other.params
             && self.weights == other.weights
-            && self.traces == other.traces
-            && self.active == other.active
+            && same_traces(&self.active, &other.active)
             && self.rng == other.rng
             && self.pending_tiles == other.pending_tiles
             && self.pending_action == other.pending_action
@@ -367,8 +373,8 @@ impl LinearSarsaAgent {
         let scratch = Scratch { tiles: vec![0; n], values: vec![0.0; weights.n_actions as usize] };
         Self {
             params,
-            traces: vec![0.0; weights.values.len()],
             active: Vec::new(),
+            slot: vec![0; weights.values.len()],
             rng,
             pending_tiles: vec![0; n],
             pending_action: None,
@@ -404,9 +410,19 @@ impl LinearSarsaAgent {
         self.params.alpha / self.weights.coder.tilings() as f64
     }
 
-    /// Eligibility traces, dense and index-major like [`LinearWeights::values`].
-    pub fn traces(&self) -> &[f64] {
-        &self.traces
+    /// Eligibility traces as a dense copy, index-major like [`LinearWeights::values`] (for
+    /// inspection; the agent keeps only the non-zero ones, see [`LinearSarsaAgent::active_traces`]).
+    pub fn traces(&self) -> Vec<f64> {
+        let mut dense = vec![0.0; self.slot.len()];
+        for &(i, e) in &self.active {
+            dense[i as usize] = e;
+        }
+        dense
+    }
+
+    /// The non-zero traces `(weight index, e)`, in the order they were set this episode.
+    pub fn active_traces(&self) -> &[(u32, f64)] {
+        &self.active
     }
 
     /// The pending pair of the running episode, if any: its state's active indices and action.
@@ -442,8 +458,8 @@ impl LinearSarsaAgent {
 
     /// Starts an episode's bookkeeping: clears all traces and the pending pair.
     pub fn begin_episode(&mut self) {
-        for &i in &self.active {
-            self.traces[i as usize] = 0.0;
+        for &(i, _) in &self.active {
+            self.slot[i as usize] = 0;
         }
         self.active.clear();
         self.pending_tiles.fill(0);
@@ -513,27 +529,41 @@ impl LinearSarsaAgent {
     /// the pending pair's traces; then `w += ((α/n)·δ)·e` over the listed traces.
     fn update(&mut self, action: u32, delta: f64, discount: f64) {
         let decay = discount * self.params.lambda;
-        let traces = &mut self.traces;
-        self.active.retain(|&i| {
-            let e = &mut traces[i as usize];
-            *e *= decay;
-            *e != 0.0
-        });
+        let mut kept = 0;
+        for k in 0..self.active.len() {
+            let (i, e) = self.active[k];
+            let e = e * decay;
+            if e == 0.0 {
+                self.slot[i as usize] = 0;
+            } else {
+                self.active[kept] = (i, e);
+                if kept != k {
+                    self.slot[i as usize] = kept as u32 + 1;
+                }
+                kept += 1;
+            }
+        }
+        self.active.truncate(kept);
         let n_actions = self.weights.n_actions as usize;
         for &t in &self.pending_tiles {
             let i = t as usize * n_actions + action as usize;
-            let e = &mut self.traces[i];
-            if *e == 0.0 {
-                self.active.push(i as u32);
-            }
-            match self.params.traces {
-                TraceKind::Replacing => *e = 1.0,
-                TraceKind::Accumulating => *e += 1.0,
+            match self.slot[i] {
+                0 => {
+                    self.active.push((i as u32, 1.0));
+                    self.slot[i] = self.active.len() as u32;
+                }
+                position => {
+                    let e = &mut self.active[position as usize - 1].1;
+                    match self.params.traces {
+                        TraceKind::Replacing => *e = 1.0,
+                        TraceKind::Accumulating => *e += 1.0,
+                    }
+                }
             }
         }
         let step = self.step_size() * delta;
-        for &i in &self.active {
-            self.weights.values[i as usize] += step * self.traces[i as usize];
+        for &(i, e) in &self.active {
+            self.weights.values[i as usize] += step * e;
         }
     }
 
@@ -565,7 +595,7 @@ struct AgentFileOut<'a> {
     version: u32,
     params: &'a SarsaParams,
     weights: &'a LinearWeights,
-    traces: Vec<(u32, f64)>,
+    traces: &'a [(u32, f64)],
     rng: &'a Xoshiro256PlusPlus,
     pending: Option<PendingFile>,
 }
@@ -593,7 +623,7 @@ impl TryFrom<AgentFile> for LinearSarsaAgent {
         check_rng(&file.rng)?;
         let mut agent = Self::assemble(file.params, file.weights, file.rng);
         for (i, e) in file.traces {
-            let Some(slot) = agent.traces.get_mut(i as usize) else {
+            let Some(slot) = agent.slot.get_mut(i as usize) else {
                 return Err(snapshot_error(format!(
                     "trace index {i} out of range ({} weights)",
                     agent.weights.values.len()
@@ -602,11 +632,11 @@ impl TryFrom<AgentFile> for LinearSarsaAgent {
             if !(e.is_finite() && e > 0.0) {
                 return Err(snapshot_error(format!("trace {i} = {e} is not finite and > 0")));
             }
-            if *slot != 0.0 {
+            if *slot != 0 {
                 return Err(snapshot_error(format!("trace index {i} listed twice")));
             }
-            *slot = e;
-            agent.active.push(i);
+            agent.active.push((i, e));
+            *slot = agent.active.len() as u32;
         }
         if let Some(p) = file.pending {
             if p.tiles.len() != agent.pending_tiles.len() {
@@ -639,7 +669,7 @@ impl Serialize for LinearSarsaAgent {
             version: LINEAR_AGENT_VERSION,
             params: &self.params,
             weights: &self.weights,
-            traces: self.active.iter().map(|&i| (i, self.traces[i as usize])).collect(),
+            traces: &self.active,
             rng: &self.rng,
             pending: self.pending_action.map(|action| PendingFile { tiles: self.pending_tiles.clone(), action }),
         }
@@ -718,7 +748,7 @@ mod tests {
         (e[0], e[6]) = (1.0, 1.0);
         let mut w = vec![0.0; 12];
         (w[0], w[3], w[6]) = (1.45, 2.0, 0.45);
-        assert_all_close(agent.traces(), &e, "e after step 1");
+        assert_all_close(&agent.traces(), &e, "e after step 1");
         assert_all_close(agent.weights().values(), &w, "w after step 1");
 
         // step(r=0, 0.3): Q(0.3, ·) = [w(0,0) + w(4,0), 0] = [1.45, 0], a' = 0.
@@ -729,7 +759,7 @@ mod tests {
         assert_eq!(agent.step(0.0, &[0.3]).unwrap(), 0);
         (e[0], e[6], e[3], e[11]) = (0.45, 0.45, 1.0, 1.0);
         (w[0], w[6], w[3], w[11]) = (1.3718125, 0.3718125, 1.82625, -0.17375);
-        assert_all_close(agent.traces(), &e, "e after step 2");
+        assert_all_close(&agent.traces(), &e, "e after step 2");
         assert_all_close(agent.weights().values(), &w, "w after step 2");
 
         // end(r=2): δ = 2 − (w(0,0) + w(4,0)) = 2 − 1.3718125 = 0.6281875; (α/n)·δ = 0.157046875.
@@ -750,7 +780,7 @@ mod tests {
         (e[0], e[6], e[3], e[11], e[8]) = (1.0, 0.2025, 0.45, 0.45, 1.0);
         let mut w = vec![0.0; 12];
         (w[0], w[6], w[3], w[11], w[8]) = (1.528859375, 0.4036144921875, 1.89692109375, -0.10307890625, 0.157046875);
-        assert_all_close(agent.traces(), &e, "e after terminal step");
+        assert_all_close(&agent.traces(), &e, "e after terminal step");
         assert_all_close(agent.weights().values(), &w, "w after terminal step");
 
         // Accumulating: e(0,0) = 0.2025 + 1 = 1.2025, so
@@ -758,7 +788,7 @@ mod tests {
         let agent = hand_episode(TraceKind::Accumulating);
         e[0] = 1.2025;
         w[0] = 1.5606613671875;
-        assert_all_close(agent.traces(), &e, "accumulating e");
+        assert_all_close(&agent.traces(), &e, "accumulating e");
         assert_all_close(agent.weights().values(), &w, "accumulating w");
 
         // A new episode clears the traces and keeps the weights.
@@ -840,7 +870,7 @@ mod tests {
             let a_l = drive(&mut linear, &mut env_l, 3_000, 16, |s| vec![-1.0 + 0.25 * (s as f64 + 0.5)]);
             assert_eq!(a_t, a_l, "{kind:?}");
             assert!(same_bits(table.q().values(), linear.weights().values()), "{kind:?}");
-            assert!(same_bits(table.traces(), linear.traces()), "{kind:?}");
+            assert!(same_bits(table.traces(), &linear.traces()), "{kind:?}");
             let learned = table.q().values().iter().filter(|&&q| q != 0.0).count();
             assert!(learned > 16, "{learned} of 80 values learned");
         }
@@ -933,11 +963,41 @@ mod tests {
             let count = tiles.iter().filter(|&&t| t == slot).count();
             assert_eq!(agent.traces()[slot as usize], count as f64);
         }
-        let mut listed = agent.active.clone();
+        let mut listed: Vec<u32> = agent.active.iter().map(|&(i, _)| i).collect();
         listed.sort_unstable();
         listed.dedup();
         assert_eq!(listed.len(), agent.active.len());
     }
+
+    /// FNV-1a over the bit patterns of `values`.
+    fn fingerprint(values: &[f64]) -> u64 {
+        let mut h = crate::util::hash::Fnv1a::new();
+        values.iter().for_each(|&v| h.f64(v));
+        h.finish()
+    }
+
+    #[test]
+    fn golden_run_is_pinned() {
+        // Pinned from this implementation on x86_64: if this changes, old seeds no longer
+        // reproduce old runs (a change of the tile arithmetic, the hash, the draw order or the
+        // update). The FMU and wasm determinism checks of issue 25 can compare against it.
+        let params = SarsaParams { epsilon: 0.5, temperature: 0.5, ..SarsaParams::default() };
+        let run = |hash_size: Option<u32>| {
+            let c = coder(&[(-0.5, 4.3, 6), (0.1, 0.9, 3)], 8, hash_size);
+            let mut agent = LinearSarsaAgent::new(c, 5, params, 2024).unwrap();
+            let mut env = Xoshiro256PlusPlus::seed_from_u64(1);
+            let mut states = Xoshiro256PlusPlus::seed_from_u64(3);
+            let actions = drive(&mut agent, &mut env, 5_000, 1, |_| random_state(&mut states, 2));
+            (fingerprint(agent.weights().values()), actions[actions.len() - 16..].to_vec())
+        };
+        let (dense, dense_actions) = run(None);
+        let (hashed, hashed_actions) = run(Some(101));
+        assert_eq!((dense, hashed), GOLDEN_WEIGHT_FINGERPRINTS, "{dense:#018x} {hashed:#018x}");
+        assert_eq!((dense_actions, hashed_actions), (GOLDEN_ACTIONS.to_vec(), GOLDEN_HASHED_ACTIONS.to_vec()));
+    }
+    const GOLDEN_WEIGHT_FINGERPRINTS: (u64, u64) = (0x420a_2e2f_1361_dd1b, 0xc751_f009_69ef_8e5d);
+    const GOLDEN_ACTIONS: [u32; 16] = [4, 1, 1, 0, 3, 4, 4, 4, 3, 1, 4, 4, 3, 0, 3, 0];
+    const GOLDEN_HASHED_ACTIONS: [u32; 16] = [1, 1, 1, 1, 1, 1, 1, 1, 3, 1, 0, 1, 3, 1, 3, 4];
 
     fn trained_agent() -> (LinearSarsaAgent, Xoshiro256PlusPlus, Xoshiro256PlusPlus) {
         let params =
@@ -1148,32 +1208,57 @@ mod tests {
     }
 
     /// Agent time per heel strike (one `step`) for a two-input coder of 8 tilings and the
-    /// paper's 21 actions. A timing print, not an assertion: `cargo test --release -p biped-core
-    /// linear_sarsa::tests::step_timing -- --ignored --nocapture`.
+    /// paper's 21 actions, beside the recommended table (16 bins); states spread over the whole
+    /// range or kept near a gait cycle. A timing print, not an assertion:
+    /// `cargo test --release -p biped-core --lib step_timing -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn step_timing() {
-        let c = coder(&[(-0.5, 4.3, 8), (0.1, 0.9, 4)], 8, None);
-        let mut agent = LinearSarsaAgent::new(c, 21, SarsaParams::default(), 1).unwrap();
-        let mut states = Xoshiro256PlusPlus::seed_from_u64(2);
-        let inputs: Vec<[f64; 2]> =
-            (0..4096).map(|_| [uniform01(&mut states) * 4.8 - 0.5, uniform01(&mut states) * 0.8 + 0.1]).collect();
-        let (episodes, steps_per_episode) = (2_000usize, 100usize);
-        let start = std::time::Instant::now();
-        let mut checksum = 0u64;
-        for k in 0..episodes {
-            agent.begin_episode();
-            checksum += u64::from(agent.start(&inputs[k % 4096]).unwrap());
-            for j in 0..steps_per_episode {
-                checksum += u64::from(agent.step(0.1, &inputs[(k * 7 + j * 13) % 4096]).unwrap());
+        let (episodes, steps) = (2_000usize, 100usize);
+        for (label, width) in [("spread", 1.0), ("near a cycle", 0.15)] {
+            let mut states = Xoshiro256PlusPlus::seed_from_u64(2);
+            let inputs: Vec<[f64; 2]> = (0..4096)
+                .map(|_| {
+                    [
+                        1.3 + (uniform01(&mut states) - 0.5) * 4.8 * width,
+                        0.5 + (uniform01(&mut states) - 0.5) * 0.8 * width,
+                    ]
+                })
+                .collect();
+            let state_at = |k: usize, j: usize| inputs[(k * 7 + j * 13) % 4096];
+            let c = coder(&[(-0.5, 4.3, 8), (0.1, 0.9, 4)], 8, None);
+            let mut agent = LinearSarsaAgent::new(c, 21, SarsaParams::default(), 1).unwrap();
+            let (mut checksum, mut listed) = (0u64, 0usize);
+            let start = std::time::Instant::now();
+            for k in 0..episodes {
+                agent.begin_episode();
+                checksum += u64::from(agent.start(&state_at(k, 0)).unwrap());
+                for j in 1..=steps {
+                    checksum += u64::from(agent.step(0.1, &state_at(k, j)).unwrap());
+                    listed += agent.active.len();
+                }
+                agent.end_episode(-1.0).unwrap();
             }
-            agent.end_episode(-1.0).unwrap();
+            let linear = start.elapsed().as_secs_f64() / (episodes * (steps + 2)) as f64;
+            let bin = |x: f64| ((x + 1.0) / 0.25).clamp(0.0, 15.0) as u32;
+            let mut table = SarsaAgent::new(16, 21, SarsaParams::default(), 1).unwrap();
+            let start = std::time::Instant::now();
+            for k in 0..episodes {
+                table.begin_episode();
+                checksum += u64::from(table.start(bin(state_at(k, 0)[0])).unwrap());
+                for j in 1..=steps {
+                    checksum += u64::from(table.step(0.1, bin(state_at(k, j)[0])).unwrap());
+                }
+                table.end_episode(-1.0).unwrap();
+            }
+            let tabular = start.elapsed().as_secs_f64() / (episodes * (steps + 2)) as f64;
+            println!(
+                "{label}: linear {:.3} µs per step ({} weights, {:.0} traces listed on average), table {:.3} µs (checksum {checksum})",
+                linear * 1e6,
+                agent.weights().values().len(),
+                listed as f64 / (episodes * steps) as f64,
+                tabular * 1e6
+            );
         }
-        let per_step = start.elapsed().as_secs_f64() / (episodes * (steps_per_episode + 2)) as f64;
-        println!(
-            "linear Sarsa(λ) agent: {:.3} µs per step ({} weights, checksum {checksum})",
-            per_step * 1e6,
-            agent.weights().values().len()
-        );
     }
 }
