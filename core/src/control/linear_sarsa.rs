@@ -57,10 +57,10 @@
 //! [`crate::control::sarsa`]; the `format` tag and `version` are checked first.
 
 use crate::control::sarsa::{
-    check_header, check_rng, check_transition, first_non_finite, from_rows, greedy_in_row, row_max, select_in_row,
-    to_rows, RowsError, SarsaError, SarsaParams, TraceKind,
+    check_header, check_rng, check_transition, first_non_finite, from_rows, greedy_in_row, select_in_row, to_rows,
+    RowsError, SarsaError, SarsaParams, TraceKind,
 };
-use crate::control::tile_coding::{TileCoder, TileCodingError, TileCodingSpec};
+use crate::control::tile_coding::{TileCoder, TileCodingError, TileCodingSpec, MAX_TILINGS};
 use crate::util::envelope::check_tags;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -225,10 +225,28 @@ impl LinearWeights {
                 reason: format!("output buffer of {} values", out.len()),
             });
         }
-        let mut tiles = vec![0; self.coder.tilings()];
-        self.coder.active_tiles(state, &mut tiles)?;
-        self.action_values(&tiles, out);
+        let mut buffer = [0; MAX_TILINGS as usize];
+        let tiles = self.tiles_of(state, &mut buffer)?;
+        self.action_values(tiles, out);
         Ok(())
+    }
+
+    /// The active indices of `state`, in the front of `buffer` (no allocation).
+    fn tiles_of<'b>(
+        &self,
+        state: &[f64],
+        buffer: &'b mut [u32; MAX_TILINGS as usize],
+    ) -> Result<&'b [u32], TileCodingError> {
+        let tiles = &mut buffer[..self.coder.tilings()];
+        self.coder.active_tiles(state, tiles)?;
+        Ok(tiles)
+    }
+
+    /// The greedy value max_a Q(state, a) (the maximum of the row [`LinearWeights::action_values_of`] gives).
+    fn state_value(&self, state: &[f64]) -> Result<f64, LinearSarsaError> {
+        let mut buffer = [0; MAX_TILINGS as usize];
+        let tiles = self.tiles_of(state, &mut buffer)?;
+        Ok((0..self.n_actions).map(|a| self.value(tiles, a)).fold(f64::NEG_INFINITY, f64::max))
     }
 
     /// The weights as versioned JSON (see the module docs); fails if a weight is non-finite.
@@ -314,7 +332,7 @@ impl<'de> Deserialize<'de> for LinearWeights {
 
 /// Buffers reused by every step (not part of the agent's state: equality and snapshots ignore
 /// them), so that a step allocates nothing.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 struct Scratch {
     tiles: Vec<u32>,
     values: Vec<f64>,
@@ -451,9 +469,7 @@ impl LinearSarsaAgent {
 
     /// The greedy value max_a Q(state, a).
     pub fn state_value(&self, state: &[f64]) -> Result<f64, LinearSarsaError> {
-        let mut row = vec![0.0; self.weights.n_actions as usize];
-        self.weights.action_values_of(state, &mut row)?;
-        Ok(row_max(&row))
+        self.weights.state_value(state)
     }
 
     /// Starts an episode's bookkeeping: clears all traces and the pending pair.
@@ -1189,6 +1205,13 @@ mod tests {
         assert!(agent.select(&[f64::INFINITY, 0.0]).is_err());
         assert!(agent.greedy_action(&[]).is_err());
         assert!(agent.state_value(&[0.0, 0.0, 0.0]).is_err());
+        let mut row = [0.0; 3];
+        agent.weights().action_values_of(&[0.3, 0.2], &mut row).unwrap();
+        assert_eq!(agent.state_value(&[0.3, 0.2]).unwrap(), row.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        assert!(matches!(
+            agent.weights().action_values_of(&[0.3, 0.2], &mut [0.0; 2]),
+            Err(LinearSarsaError::InvalidShape { .. })
+        ));
         assert_eq!(agent, snapshot, "failed calls leave the agent unchanged");
         let mut huge = agent.clone();
         huge.weights.values.fill(f64::MAX);

@@ -507,7 +507,7 @@ pub(crate) fn check_header(text: &str, format: &'static str, version: u32) -> Re
 }
 
 /// Largest value of a non-empty row of finite numbers.
-pub(crate) fn row_max(row: &[f64]) -> f64 {
+fn row_max(row: &[f64]) -> f64 {
     row.iter().copied().fold(f64::NEG_INFINITY, f64::max)
 }
 
