@@ -158,3 +158,16 @@ pub(crate) fn assert_indexed<C: CallTable>(table: &'static [CallRule<C>]) {
         assert!(std::ptr::eq(r.call.rule(), r), "{} is not at its own index", r.name);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::State;
+
+    /// The FMU's states keep the coded-enum convention of the core's vocabulary (codes from 0,
+    /// names round-trip); their codes are what FMU states store.
+    #[test]
+    fn the_states_keep_the_vocabulary_convention() {
+        let problems = biped_core::util::coded::vocabulary_problems::<State>();
+        assert!(problems.is_empty(), "{problems:#?}");
+    }
+}

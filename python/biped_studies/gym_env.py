@@ -181,13 +181,19 @@ class BipedStepDownEnv(gym.Env):
         super().__init__()
         if observation not in ("omega", "full"):
             raise ValueError(f"observation must be 'omega' or 'full', got {observation!r}")
+        # The ranges are the FMU's (its model description, generated from the core's table).
+        self.model = load_model(find_fmu(fmu_path))
         self._check_height("step_down", step_down)
-        if not (isinstance(drop_landing, int) and 1 <= drop_landing <= 1000):
-            raise ValueError(f"drop_landing must be an integer in 1..1000, got {drop_landing!r}")
-        if not (isinstance(max_steps, int) and 1 <= max_steps <= 100_000):
-            raise ValueError(f"max_steps must be an integer in 1..100000, got {max_steps!r}")
-        if not (math.isfinite(max_phi) and 0.0 < max_phi <= 3.0):
-            raise ValueError(f"max_phi must be in (0, 3] rad, got {max_phi!r}")
+        landing = self.model.var("steps_before_drop")
+        if not (isinstance(drop_landing, int) and landing.min + 1 <= drop_landing <= landing.max + 1):
+            raise ValueError(f"drop_landing must be an integer in {landing.min + 1:.0f}..{landing.max + 1:.0f}, "
+                             f"got {drop_landing!r}")
+        cap = self.model.var("trial_max_steps")
+        if not (isinstance(max_steps, int) and cap.min <= max_steps <= cap.max):
+            raise ValueError(f"max_steps must be an integer in {cap.min:.0f}..{cap.max:.0f}, got {max_steps!r}")
+        phi = self.model.var("step_action").max
+        if not (math.isfinite(max_phi) and 0.0 < max_phi <= phi):
+            raise ValueError(f"max_phi must be in (0, {phi:g}] rad, got {max_phi!r}")
         for h in heights:
             self._check_height("heights", h)
         if render_mode is not None:
@@ -204,13 +210,12 @@ class BipedStepDownEnv(gym.Env):
         if self.continuous:
             self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         else:
-            if not (isinstance(n_actions, int) and n_actions >= 1 and (n_actions - 1) * action_step <= 3.0):
-                raise ValueError(f"n_actions must be >= 1 with (n_actions - 1)·action_step <= 3 rad, got {n_actions}")
+            if not (isinstance(n_actions, int) and n_actions >= 1 and (n_actions - 1) * action_step <= phi):
+                raise ValueError(f"n_actions must be >= 1 with (n_actions - 1)·action_step <= {phi:g} rad, got {n_actions}")
             self.action_space = spaces.Discrete(n_actions)
         n_obs = 1 if observation == "omega" else 6
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float64)
 
-        self.model = load_model(find_fmu(fmu_path))
         user = dict(fmu_params or {})
         owned = {"controller_mode", "stop_at_heel_strike", "end_trials", "restart_after_fall", "stop_on_fall",
                  "trial_step_down", "steps_before_drop", "trial_max_steps"}
@@ -239,13 +244,13 @@ class BipedStepDownEnv(gym.Env):
         self._trials = int(self._fmu.integer[0])
         self._obs = self._observe()
 
-    @staticmethod
-    def _check_height(name: str, h: Any) -> None:
+    def _check_height(self, name: str, h: Any) -> None:
         if name == "step_down" and (h is None or h == "random"):
             return
-        if isinstance(h, bool) or not isinstance(h, (int, float)) or not (0.0 <= float(h) <= 0.5):
+        lo, hi = self.model.var("step_down_height").min, self.model.var("step_down_height").max
+        if isinstance(h, bool) or not isinstance(h, (int, float)) or not (lo <= float(h) <= hi):
             also = ", 'random' or None" if name == "step_down" else ""
-            raise ValueError(f"{name} must be a height in [0, 0.5] m{also}, got {h!r}")
+            raise ValueError(f"{name} must be a height in [{lo:g}, {hi:g}] m{also}, got {h!r}")
 
     # ----- time spent in the FMU (for the benchmark) -----
 

@@ -128,6 +128,13 @@ def test_bad_actions_calls_and_parameters_are_rejected(envmod):
         envmod.BipedStepDownEnv(step_down=-0.01)
     with pytest.raises(ValueError, match="controller_mode"):
         envmod.BipedStepDownEnv(fmu_params={"controller_mode": 1})
+    # The ranges are the FMU's own (its model description), not retyped in Python.
+    hi = env.model.var("step_action").max
+    with pytest.raises(ValueError, match=rf"max_phi must be in \(0, {hi:g}\] rad"):
+        envmod.BipedStepDownEnv(max_phi=hi + 0.5)
+    top = env.model.var("step_down_height").max
+    with pytest.raises(ValueError, match=rf"in \[0, {top:g}\] m"):
+        envmod.BipedStepDownEnv(step_down=top + 0.01)
 
 
 # ----- determinism and vectorisation -----
