@@ -93,7 +93,8 @@ def test_the_coded_values_are_enumerations_named_by_the_core(md, md3):
     model = FmuModel(ROOT / "dist" / "BipedWalker.fmu")
     assert trial_ends(model) == {1: "fell", 2: "converged", 3: "truncated"}
     assert model.item_names("failure_cause")[4] == "negative_contact_force"
-    assert model.var("controller_mode").type == "Integer"  # FMI 2.0 reads it with fmi2GetInteger
+    assert model.var("controller_mode").type == "Enumeration"
+    assert model.variables.accessor("controller_mode") == "Integer"  # FMI 2.0 reads it with fmi2GetInteger
 
 
 # --------------------------------------------------------------------------------------------
