@@ -123,6 +123,35 @@ fn every_module_uses_only_its_own_and_lower_layers() {
     assert!(wrong.is_empty(), "upward uses across layers: {wrong:#?}");
 }
 
+/// The layer-to-layer uses, one line per layer (`cargo test -p biped-core --test layers --
+/// --nocapture` prints them): the structure at a glance, for the notes and reviews.
+#[test]
+fn the_layer_graph_is_a_ladder() {
+    let mut between: BTreeMap<usize, BTreeMap<usize, usize>> = BTreeMap::new();
+    for (me, used) in graph() {
+        let Some(mine) = layer_of(&me) else { continue };
+        for theirs in used.iter().filter_map(|u| layer_of(u)).filter(|&t| t != mine) {
+            *between.entry(mine).or_default().entry(theirs).or_default() += 1;
+        }
+    }
+    for (i, layer) in LAYERS.iter().enumerate() {
+        let uses: Vec<String> = between
+            .get(&i)
+            .map(|m| m.iter().map(|(t, n)| format!("{} ({n})", LAYERS[*t])).collect())
+            .unwrap_or_default();
+        println!("{layer:>8} uses {}", if uses.is_empty() { "nothing".to_string() } else { uses.join(", ") });
+    }
+    // Every layer above util builds on the one right below it: the ladder has no missing rung.
+    for i in 1..LAYERS.len() {
+        assert!(
+            between.get(&i).is_some_and(|m| m.contains_key(&(i - 1))),
+            "{} uses nothing of {}",
+            LAYERS[i],
+            LAYERS[i - 1]
+        );
+    }
+}
+
 #[test]
 fn every_module_of_core_sits_in_a_layer() {
     let loose: Vec<String> = graph().into_keys().filter(|m| !m.is_empty() && layer_of(m).is_none()).collect();
