@@ -26,8 +26,9 @@ WASM_BINDGEN_VERSION="0.2.130"
 # The main job: bindgen for the FMI headers, the FMU zip, and the cross linkers of the win64 and
 # aarch64 FMU binaries (`cargo xtask fmu` builds every platform).
 APT_MAIN=(libclang-dev clang zip unzip pkg-config gcc-mingw-w64-x86-64 gcc-aarch64-linux-gnu libc6-dev-arm64-cross)
-# Tests only: the browser tests, and the emulators that run the win64 and aarch64 binaries.
-APT_TEST=(chromium chromium-driver wine64 qemu-user)
+# Tests only: the browser tests, the emulators that run the win64 and aarch64 binaries, and a
+# virtual display (Xvfb) on which the Gym env's "human" render mode opens its window.
+APT_TEST=(chromium chromium-driver wine64 qemu-user xvfb)
 RUST_TARGETS=(wasm32-unknown-unknown x86_64-pc-windows-gnu aarch64-unknown-linux-gnu)
 RUST_COMPONENTS_TEST=(rustfmt clippy)
 PY_IMPORTS=(fmpy libcosimpy distributed gymnasium pytest pyarrow matplotlib)

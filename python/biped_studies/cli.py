@@ -5,6 +5,7 @@
     biped-studies learning      [--seeds 1:20] [--trials 20] [--step-down 0.036]
     biped-studies bench         [--kind tolerance|stability-map] [--runs 48] [--workers-list 1,2]
     biped-studies bench --kind gym [--steps 20000]  (Gymnasium env steps/s: 1 env, vectors of 8 and 32)
+    biped-studies bench --kind render [--steps 5000]  (frames/s of the Gym env's 480x320 frames, one core)
     biped-studies consolidate   --out DIR       (rebuild results.parquet + figures from runs/)
     biped-studies fmu-info                      (the FMU's variables)
 
@@ -181,11 +182,13 @@ def build_parser() -> argparse.ArgumentParser:
     _common(le)
 
     b = sub.add_parser("bench", help="throughput (runs/s) in-process and with 1, 2, ... LocalCluster workers; "
-                                     "--kind gym: Gymnasium env steps/s for 1 env and vectors of 8 and 32")
-    b.add_argument("--kind", choices=("tolerance", "stability-map", "gym"), default="tolerance",
-                   help="short PD step-down trials (10-40 ms), 20 s stability runs, or the Gymnasium environment "
-                        "(default tolerance)")
-    b.add_argument("--steps", type=int, default=20_000, help="--kind gym: env steps per measurement (default 20000)")
+                                     "--kind gym: Gymnasium env steps/s for 1 env and vectors of 8 and 32; "
+                                     "--kind render: frames/s of the Gym env's frames")
+    b.add_argument("--kind", choices=("tolerance", "stability-map", "gym", "render"), default="tolerance",
+                   help="short PD step-down trials (10-40 ms), 20 s stability runs, the Gymnasium environment, "
+                        "or its frames (default tolerance)")
+    b.add_argument("--steps", type=int, default=None,
+                   help="--kind gym: env steps per measurement (default 20000); --kind render: frames (default 5000)")
     b.add_argument("--runs", type=int, default=48, help="runs per measurement (default 48)")
     b.add_argument("--workers-list", type=parse_ints, default=[1, 2], help="worker counts (default 1,2)")
     b.add_argument("--batch", type=int, default=None, help="runs per dask task (default: auto)")
@@ -350,6 +353,8 @@ def bench_study(n: int, kind: str = "tolerance") -> Study:
 def cmd_bench_gym(args: argparse.Namespace) -> int:
     from .gym_env import benchmark
 
+    if args.steps is None:
+        args.steps = 20_000
     if args.steps < 100:
         raise UsageError(f"--steps must be >= 100, got {args.steps}")
     res = benchmark(find_fmu(args.fmu), steps=args.steps)
@@ -374,6 +379,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     if args.kind == "gym":
         return cmd_bench_gym(args)
+    if args.kind == "render":
+        from .render import benchmark
+
+        if args.steps is not None and args.steps < 100:
+            raise UsageError(f"--steps must be >= 100, got {args.steps}")
+        b = benchmark(args.steps or 5_000)
+        if args.json:
+            print(json.dumps(b, indent=2))
+        else:
+            print(f"render: {b['frames']} frames of {b['width']}x{b['height']} in {b['seconds']:.3f} s: "
+                  f"{b['fps']:,.0f} frames/s ({b['fps_cpu']:,.0f} per CPU second, one core)")
+        return 0
     fmu = find_fmu(args.fmu)
     st = bench_study(args.runs, args.kind)
     res = bench(st, fmu, args.workers_list, args.batch)

@@ -54,9 +54,11 @@ a vector env's sub-env k equals a single env given the same seed and the same ac
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import math
 import operator
 import os
+import sys
 import time as _time
 from typing import Any, Mapping, Sequence
 
@@ -68,6 +70,7 @@ from gymnasium.vector.utils import batch_space
 
 from .fmu import FmuModel, Walker, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS, trial_ends
+from .render import FloorProfile, Pose, WalkerRenderer
 
 ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
@@ -76,6 +79,10 @@ MAX_EPISODE_STEPS = 200
 #: Outputs read after every step (one fmi2GetReal and one fmi2GetInteger).
 REAL_OUTPUTS = ("omega_dv", "last_reward", "last_heel_strike_time", "q1", "q2", "q1d", "q2d", "hip_y", "hip_x")
 INTEGER_OUTPUTS = ("trial_count", "trial_end")
+
+#: Outputs a rendered frame draws (read after every frame-sized step).
+FRAME_REAL_OUTPUTS = ("hip_x", "hip_y", "stance_foot_x", "stance_foot_y", "swing_foot_x", "swing_foot_y", "phi_act")
+FRAME_INTEGER_OUTPUTS = ("stance_leg",)
 
 _FMI_OK, _FMI_WARNING, _FMI_DISCARD = 0, 1, 2
 _LAST_SUCCESSFUL_TIME = 2  # fmi2StatusKind fmi2LastSuccessfulTime
@@ -101,6 +108,10 @@ class _FmuSteps:
         self.integer = (ctypes.c_int * len(INTEGER_OUTPUTS))()
         #: ``trial_end`` codes → the core's names, from the model description.
         self.outcomes = trial_ends(model)
+        self._frame_vr = (ctypes.c_uint * len(FRAME_REAL_OUTPUTS))(*[vr(n) for n in FRAME_REAL_OUTPUTS])
+        self.frame_real = (ctypes.c_double * len(FRAME_REAL_OUTPUTS))()
+        self._frame_int_vr = (ctypes.c_uint * len(FRAME_INTEGER_OUTPUTS))(*[vr(n) for n in FRAME_INTEGER_OUTPUTS])
+        self.frame_integer = (ctypes.c_int * len(FRAME_INTEGER_OUTPUTS))()
         self._stop_time = ctypes.c_double(0.0)
         # Longest possible step: the core fails a step that lasts step_time_limit.
         self.horizon = 1.5 * float(self.walker.get(["step_time_limit"])["step_time_limit"]) + 1.0
@@ -127,9 +138,24 @@ class _FmuSteps:
         self.time = self.walker.time
         self.read()
 
-    def step(self, phi_act: float, step_down: float) -> None:
+    def read_frame(self) -> None:
+        """The outputs a rendered frame draws, into ``frame_real`` and ``frame_integer``."""
+        dll, c = self._dll, self._comp
+        st = dll.fmi2GetReal(c, self._frame_vr, len(FRAME_REAL_OUTPUTS), self.frame_real)
+        if st > _FMI_WARNING:
+            self._fail("fmi2GetReal", st)
+        st = dll.fmi2GetInteger(c, self._frame_int_vr, len(FRAME_INTEGER_OUTPUTS), self.frame_integer)
+        if st > _FMI_WARNING:
+            self._fail("fmi2GetInteger", st)
+
+    def step(self, phi_act: float, step_down: float, frame_dt: float | None = None, on_frame=None) -> None:
         """One walking step with the pulse ``phi_act`` rad; ``step_down`` m (> 0, changed from the
-        value the FMU saw last) lowers the floor under the next landing foot."""
+        value the FMU saw last) lowers the floor under the next landing foot.
+
+        With ``frame_dt`` (s), the step is taken in communication steps of that length, calling
+        ``on_frame()`` after each one that ends before the heel strike (the outputs then hold
+        that instant). The core integrates on its own grid and reads communication points off
+        its dense output, so the walk is the same bit for bit as in one ``fmi2DoStep``."""
         dll, c = self._dll, self._comp
         t0 = _time.perf_counter()
         self._action[0] = phi_act
@@ -137,11 +163,21 @@ class _FmuSteps:
         st = dll.fmi2SetReal(c, self._action_vr, 2, self._action)
         if st > _FMI_WARNING:
             self._fail("fmi2SetReal", st)
-        st = dll.fmi2DoStep(c, self.time, self.horizon, 1)
-        if st != _FMI_DISCARD:
+        start = self.time
+        h = self.horizon if frame_dt is None else frame_dt
+        while True:
+            st = dll.fmi2DoStep(c, self.time, h, 1)
+            if st == _FMI_DISCARD:
+                break
             if st > _FMI_DISCARD:
                 self._fail("fmi2DoStep", st)
-            raise RuntimeError(f"no heel strike and no fall within {self.horizon} s from t = {self.time} s")
+            self.time += h
+            if frame_dt is None or self.time - start > self.horizon:
+                raise RuntimeError(f"no heel strike and no fall within {self.horizon} s from t = {start} s")
+            self.fmu_seconds += _time.perf_counter() - t0
+            self.read_frame()
+            on_frame()
+            t0 = _time.perf_counter()
         st = dll.fmi2GetRealStatus(c, _LAST_SUCCESSFUL_TIME, ctypes.byref(self._stop_time))
         if st > _FMI_WARNING:
             self._fail("fmi2GetRealStatus", st)
@@ -153,10 +189,59 @@ class _FmuSteps:
         self.walker.close()
 
 
+RENDER_MODES = ["rgb_array", "rgb_array_list", "human"]
+RENDER_FPS = 50
+
+
+class UnsupportedRenderMode(gym.error.Error, ValueError, AssertionError):
+    """A render mode the env does not offer (an ``AssertionError`` as from the check in
+    Gymnasium's env template, and a ``ValueError``)."""
+
+
+def _check_render_mode(render_mode: Any, modes: Sequence[str]) -> None:
+    if render_mode is not None and render_mode not in modes:
+        raise UnsupportedRenderMode(f"render_mode {render_mode!r} is not supported; the modes are {list(modes)}")
+
+
+def _display_problem() -> str | None:
+    """Why no window can open here, or None (Linux needs an X11 or Wayland display)."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return ("render_mode='human' needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set; "
+                "on a headless machine use render_mode='rgb_array' or 'rgb_array_list' "
+                "(and gymnasium.wrappers.RecordVideo or gymnasium.utils.save_video)")
+    return None
+
+
+class _Window:
+    """A matplotlib window showing frames at the env's frame rate ("human" mode)."""
+
+    def __init__(self, fps: int):
+        import matplotlib.pyplot as plt
+
+        self._plt, self._pause = plt, 1.0 / fps
+        self._image = None
+
+    def show(self, frame: np.ndarray) -> None:
+        if self._image is None:
+            self._plt.ion()
+            fig, ax = self._plt.subplots(figsize=(frame.shape[1] / 100, frame.shape[0] / 100), dpi=100)
+            ax.set_axis_off()
+            fig.subplots_adjust(0, 0, 1, 1)
+            self._image = ax.imshow(frame)
+        else:
+            self._image.set_data(frame)
+        self._plt.pause(self._pause)
+
+    def close(self) -> None:
+        if self._image is not None:
+            self._plt.close(self._image.figure)
+            self._image = None
+
+
 class BipedStepDownEnv(gym.Env):
     """See the module docstring."""
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": RENDER_MODES, "render_fps": RENDER_FPS}
 
     def __init__(
         self,
@@ -177,8 +262,12 @@ class BipedStepDownEnv(gym.Env):
         fmu_params: Mapping[str, Any] | None = None,
         configuration: str = "paper",
         render_mode: str | None = None,
+        render_size: tuple[int, int] = (480, 320),
     ):
         super().__init__()
+        _check_render_mode(render_mode, RENDER_MODES)
+        if render_mode == "human" and (why := _display_problem()):
+            raise gym.error.Error(why)
         if observation not in ("omega", "full"):
             raise ValueError(f"observation must be 'omega' or 'full', got {observation!r}")
         # The ranges are the FMU's (its model description, generated from the core's table).
@@ -196,8 +285,9 @@ class BipedStepDownEnv(gym.Env):
             raise ValueError(f"max_phi must be in (0, {phi:g}] rad, got {max_phi!r}")
         for h in heights:
             self._check_height("heights", h)
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r} is not supported (no render modes)")
+        if not (isinstance(render_size, (tuple, list)) and len(render_size) == 2
+                and all(isinstance(v, int) and 16 <= v <= 8192 for v in render_size)):
+            raise ValueError(f"render_size must be (width, height), integers in 16..8192 px, got {render_size!r}")
         self.render_mode = render_mode
         self.continuous = bool(continuous)
         self.observation_mode = observation
@@ -214,7 +304,11 @@ class BipedStepDownEnv(gym.Env):
                 raise ValueError(f"n_actions must be >= 1 with (n_actions - 1)·action_step <= {phi:g} rad, got {n_actions}")
             self.action_space = spaces.Discrete(n_actions)
         n_obs = 1 if observation == "omega" else 6
-        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float64)
+        # Nothing bounds ω_dv, the angles or the rates a priori: the bounds are the largest finite
+        # float, as Gymnasium's CartPole declares its velocities (an infinite bound draws a warning
+        # from check_env and breaks samplers; a made-up finite one could be crossed).
+        big = np.finfo(np.float64).max
+        self.observation_space = spaces.Box(-big, big, shape=(n_obs,), dtype=np.float64)
 
         user = dict(fmu_params or {})
         owned = {"controller_mode", "stop_at_heel_strike", "end_trials", "restart_after_fall", "stop_on_fall",
@@ -243,6 +337,18 @@ class BipedStepDownEnv(gym.Env):
         self._core_restarted = False  # the core has started a new trial at the end of the last episode
         self._trials = int(self._fmu.integer[0])
         self._obs = self._observe()
+        # Rendering: the frames the walker's outputs give, the floor as the feet found it.
+        self._renderer = None
+        self._window = None
+        self._frames: list[np.ndarray] = []
+        self._pose: Pose | None = None
+        self._floor = FloorProfile()
+        if render_mode is not None:
+            geometry = self._fmu.walker.get(["leg_length", "foot_radius"])
+            self._renderer = WalkerRenderer(float(geometry["leg_length"]), float(geometry["foot_radius"]),
+                                            width=render_size[0], height=render_size[1], max_phi=phi)
+            if render_mode == "human":
+                self._window = _Window(RENDER_FPS)
 
     def _check_height(self, name: str, h: Any) -> None:
         if name == "step_down" and (h is None or h == "random"):
@@ -323,7 +429,61 @@ class BipedStepDownEnv(gym.Env):
         self._done = False
         self._core_restarted = False
         self._obs = self._observe()
+        if self._renderer is not None:
+            self._frames.clear()
+            self._renderer.reset_camera()
+            self._fmu.read_frame()
+            self._floor.clear()
+            self._level = self._fmu.frame_real[3]  # the stance sole's height: the floor's
+            self._pose = self._read_pose()
+            self._emit()
         return self._obs.copy(), self._info(0.0, "walking")
+
+    # ----- rendering -----
+
+    def _read_pose(self, fallen: bool = False) -> Pose:
+        f = self._fmu.frame_real
+        return Pose((f[0], f[1]), (f[2], f[3]), (f[4], f[5]), int(self._fmu.frame_integer[0]), f[6], fallen)
+
+    def _emit(self) -> None:
+        """Draws the pose (list and human modes: every frame; rgb_array draws on render())."""
+        if self.render_mode == "rgb_array":
+            return
+        frame = self._renderer.frame(self._pose, self._floor)
+        if self._window is not None:
+            self._window.show(frame)
+        else:
+            self._frames.append(frame)
+
+    def _on_frame(self) -> None:
+        self._pose = self._read_pose()
+        self._emit()
+
+    def _heel_strike_seen(self) -> None:
+        """After a heel strike inside the episode: the floor where the new stance foot landed
+        (a step lies halfway between the old and the new contact, as the core places it)."""
+        self._fmu.read_frame()
+        f = self._fmu.frame_real
+        if f[3] != self._level:
+            self._floor.add_step(0.5 * (f[2] + f[4]), f[3])
+            self._level = f[3]
+        self._pose = self._read_pose()
+        self._emit()
+
+    def render(self):
+        """``rgb_array``: the walker now (at the last heel strike), ``(H, W, 3)`` uint8;
+        ``rgb_array_list``: the frames since the last ``render()`` or ``reset()``, one per
+        1/``render_fps`` s of walking; ``human``: None (the window shows the walk as it goes)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render mode; "
+                            "create the env with render_mode='rgb_array', e.g. gym.make(id, render_mode='rgb_array')")
+            return None
+        if self.render_mode == "rgb_array":
+            return self._renderer.frame(self._pose, self._floor)
+        if self.render_mode == "rgb_array_list":
+            frames, self._frames = self._frames, []
+            return frames
+        return None
 
     def step(self, action):
         phi, reward, outcome = self._walk(action)
@@ -339,7 +499,10 @@ class BipedStepDownEnv(gym.Env):
         # height (edge-triggered input) is a new value exactly then: the next landing is lower.
         drop = self._height if self._height > 0.0 and self._k == self.drop_landing - 1 else 0.0
         fmu = self._fmu
-        fmu.step(phi, drop)
+        if self.render_mode in ("rgb_array_list", "human"):
+            fmu.step(phi, drop, 1.0 / RENDER_FPS, self._on_frame)
+        else:
+            fmu.step(phi, drop)
         self._k += 1
         trials = int(fmu.integer[0])
         if trials != self._trials:  # the core ended the trial at this step (and started the next)
@@ -351,12 +514,21 @@ class BipedStepDownEnv(gym.Env):
             self._done = True
             if outcome != "fell":
                 self._obs = self._observe()  # ω_dv of this heel strike (the state: the new trial's)
+            elif self._renderer is not None:
+                # The outputs are the next trial's start: the fall shows as the last pose, tinted.
+                self._pose = dataclasses.replace(self._pose, fallen=True)
+                self._emit()
         else:
             outcome = "walking"
             self._obs = self._observe()
+            if self._renderer is not None:
+                self._heel_strike_seen()
         return phi, float(fmu.real[1]), outcome
 
     def close(self) -> None:
+        window = getattr(self, "_window", None)
+        if window is not None:
+            window.close()
         fmu = getattr(self, "_fmu", None)
         if fmu is not None:
             fmu.close()
@@ -370,11 +542,14 @@ class BipedStepDownVectorEnv(VectorEnv):
     resets that sub-env and returns its first observation with reward 0. ``reset(seed=s)`` seeds
     sub-env k with s + k. ``fmu_seconds`` is the wall time spent inside the FMUs."""
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": ["rgb_array", "rgb_array_list"],
+                "render_fps": RENDER_FPS}
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = None, **kwargs: Any):
         if not (isinstance(num_envs, int) and num_envs >= 1):
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        _check_render_mode(kwargs.get("render_mode"), self.metadata["render_modes"])
+        self.render_mode = kwargs.get("render_mode")
         if max_episode_steps is not None:
             kwargs.setdefault("max_steps", int(max_episode_steps))
         self.envs = [BipedStepDownEnv(**kwargs) for _ in range(num_envs)]
@@ -456,6 +631,13 @@ class BipedStepDownVectorEnv(VectorEnv):
             self._record(k, env, phi, outcome)
         self._autoreset = terminated | truncated
         return self._obs.copy(), rewards, terminated, truncated, self._infos()
+
+    def render(self):
+        """Each sub-env's :meth:`BipedStepDownEnv.render`, as a tuple (None without a render mode)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render mode")
+            return None
+        return tuple(env.render() for env in self.envs)
 
     def close_extras(self, **kwargs: Any) -> None:
         for env in self.envs:
