@@ -8,6 +8,8 @@
     biped-studies bench --kind render [--steps 5000]  (frames/s of the Gym env's 480x320 frames, one core)
     biped-studies consolidate   --out DIR       (rebuild results.parquet + figures from runs/)
     biped-studies fmu-info                      (the FMU's variables)
+    biped-studies baselines     [--episodes 50] [--train-episodes 150] [--walker paper] --out DIR
+                                (the Gym envs' baseline table: random, PD, shipped policy, Sarsa)
 
 Common options: --fmu, --out, --study-file, --workers, --scheduler, --ship-fmu, --ship-package,
 --batch, --set NAME=VALUE, --retry-errors, --rerun-stale, --run-log, --no-progress, --formats,
@@ -202,6 +204,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     f = sub.add_parser("fmu-info", help="list the FMU's variables")
     f.add_argument("--fmu", type=Path, default=None)
+
+    bl = sub.add_parser("baselines", help="the Gymnasium envs' baselines: mean return +- 95 %% CI and fall rate of "
+                                          "random actions, PD alone, the shipped policy and Sarsa(lambda) trained "
+                                          "through the env, for every registered id")
+    bl.add_argument("--fmu", type=Path, default=None)
+    bl.add_argument("--out", type=Path, required=True, help="writes baselines.json, baselines.md, baselines.png")
+    bl.add_argument("--episodes", type=int, default=50, help="evaluation episodes per row (>= 2, default 50)")
+    bl.add_argument("--first-seed", type=int, default=1000, help="episode i is reset(seed=first_seed + i)")
+    bl.add_argument("--train-episodes", type=int, default=150, help="Sarsa's training episodes (default 150)")
+    bl.add_argument("--walker", choices=("paper", "recommended"), default="paper")
+    bl.add_argument("--ids", default=None, help="comma-separated env ids (default: every registered id)")
+    bl.add_argument("--agents", default=None, help="comma-separated agents (default random,pd,shipped,sarsa)")
     return ap
 
 
@@ -409,6 +423,27 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_baselines(args: argparse.Namespace) -> int:
+    from . import baselines
+
+    ids = args.ids.split(",") if args.ids else baselines.env_ids()
+    unknown = sorted(set(ids) - set(baselines.env_ids()))
+    if unknown:
+        raise UsageError(f"unknown env ids {unknown}; registered: {baselines.env_ids()}")
+    agents = args.agents.split(",") if args.agents else list(baselines.AGENTS)
+    if set(agents) - set(baselines.AGENTS):
+        raise UsageError(f"unknown agents {sorted(set(agents) - set(baselines.AGENTS))}; known: {baselines.AGENTS}")
+    if args.episodes < 2 or args.train_episodes < 8:
+        raise UsageError("--episodes must be >= 2 and --train-episodes >= 8")
+    fmu = find_fmu(args.fmu)
+    rows = baselines.run(ids, agents, episodes=args.episodes, first_seed=args.first_seed, walker=args.walker,
+                         train_episodes=args.train_episodes, fmu=fmu)
+    print(baselines.markdown(rows), end="")
+    for p in baselines.write(rows, args.out):
+        print(f"wrote {p}")
+    return 0
+
+
 def cmd_fmu_info(args: argparse.Namespace) -> int:
     m = load_model(find_fmu(args.fmu))
     print(f"{m.path}\n  guid {m.guid}, modelIdentifier {m.model_identifier}, sha256 {m.sha256[:16]}, "
@@ -431,6 +466,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_consolidate(args)
         if args.command == "fmu-info":
             return cmd_fmu_info(args)
+        if args.command == "baselines":
+            return cmd_baselines(args)
     except (UsageError, ValueError, FileNotFoundError) as e:
         print(f"biped-studies: error: {e}", file=sys.stderr)
         return 2

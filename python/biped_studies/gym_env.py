@@ -7,8 +7,10 @@ without importing first)
 * ``BipedStepDown-v0`` — ``Discrete(21)``: action ``a`` is the set-point pulse φ_act = 0.1·a rad;
 * ``BipedStepDownContinuous-v0`` — float32 ``Box(-1, 1, (1,))``: φ_act = (a + 1) rad, i.e.
   [−1, 1] mapped linearly onto 0–2 rad;
+* ``BipedRandomStepDown-v0`` — as the first, the step-down's height drawn per episode from the
+  paper's heights (``step_down="random"``);
 
-both with ``max_episode_steps`` = 200 and a ``vector_entry_point``
+all with ``max_episode_steps`` = 200 and a ``vector_entry_point``
 (:class:`BipedStepDownVectorEnv`: ``gymnasium.make_vec(id, n, vectorization_mode="vector_entry_point")``
 steps n FMU instances in one process; ``"sync"`` and ``"async"`` work too).
 
@@ -74,6 +76,7 @@ from .render import FloorProfile, Pose, WalkerRenderer
 
 ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
+ENV_ID_RANDOM = "BipedRandomStepDown-v0"
 MAX_EPISODE_STEPS = 200
 
 #: Outputs read after every step (one fmi2GetReal and one fmi2GetInteger).
@@ -644,14 +647,24 @@ class BipedStepDownVectorEnv(VectorEnv):
             env.close()
 
 
+#: The registered tasks: id → (its kwargs, what it is). Versioned: a change of reward,
+#: termination or observation takes a new version.
+TASKS = {
+    ENV_ID: ({"continuous": False}, "the paper's single step-down (36 mm at the 3rd landing), Discrete(21)"),
+    ENV_ID_CONTINUOUS: ({"continuous": True}, "the same with a float32 Box(-1, 1) action mapped onto 0-2 rad"),
+    ENV_ID_RANDOM: ({"continuous": False, "step_down": "random"},
+                    "one step-down per episode, its height drawn from the paper's {12, 16, ..., 40} mm"),
+}
+
+
 def register_envs() -> None:
-    """Registers both environments (idempotent)."""
+    """Registers the tasks of :data:`TASKS` (idempotent)."""
     entry = "biped_studies.gym_env:BipedStepDownEnv"
     vector_entry = "biped_studies.gym_env:BipedStepDownVectorEnv"
-    for env_id, continuous in ((ENV_ID, False), (ENV_ID_CONTINUOUS, True)):
+    for env_id, (kwargs, _) in TASKS.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry, vector_entry_point=vector_entry,
-                         max_episode_steps=MAX_EPISODE_STEPS, kwargs={"continuous": continuous})
+                         max_episode_steps=MAX_EPISODE_STEPS, kwargs=kwargs)
 
 
 register_envs()
