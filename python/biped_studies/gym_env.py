@@ -126,14 +126,19 @@ class _FmuSteps:
     def _fail(self, function: str, status: int) -> None:
         raise self.walker.failed(function, status, f"t = {self.time}")
 
-    def read(self) -> None:
+    def _get(self, real_vr, reals, int_vr, integers) -> None:
+        """One fmi2GetReal and one fmi2GetInteger into the preallocated buffers."""
         dll, c = self._dll, self._comp
-        st = dll.fmi2GetReal(c, self._real_vr, len(REAL_OUTPUTS), self.real)
+        st = dll.fmi2GetReal(c, real_vr, len(reals), reals)
         if st > _FMI_WARNING:
             self._fail("fmi2GetReal", st)
-        st = dll.fmi2GetInteger(c, self._int_vr, len(INTEGER_OUTPUTS), self.integer)
+        st = dll.fmi2GetInteger(c, int_vr, len(integers), integers)
         if st > _FMI_WARNING:
             self._fail("fmi2GetInteger", st)
+
+    def read(self) -> None:
+        """The outputs the env reads after every step, into ``real`` and ``integer``."""
+        self._get(self._real_vr, self.real, self._int_vr, self.integer)
 
     def restore(self) -> None:
         """Back to the state right after initialisation (t = 0)."""
@@ -143,13 +148,7 @@ class _FmuSteps:
 
     def read_frame(self) -> None:
         """The outputs a rendered frame draws, into ``frame_real`` and ``frame_integer``."""
-        dll, c = self._dll, self._comp
-        st = dll.fmi2GetReal(c, self._frame_vr, len(FRAME_REAL_OUTPUTS), self.frame_real)
-        if st > _FMI_WARNING:
-            self._fail("fmi2GetReal", st)
-        st = dll.fmi2GetInteger(c, self._frame_int_vr, len(FRAME_INTEGER_OUTPUTS), self.frame_integer)
-        if st > _FMI_WARNING:
-            self._fail("fmi2GetInteger", st)
+        self._get(self._frame_vr, self.frame_real, self._frame_int_vr, self.frame_integer)
 
     def step(self, phi_act: float, step_down: float, frame_dt: float | None = None, on_frame=None) -> None:
         """One walking step with the pulse ``phi_act`` rad; ``step_down`` m (> 0, changed from the

@@ -128,6 +128,22 @@ test('the canvas animates: pixels change between frames', async () => {
   assert.ok(colours > 10, `the walker and floor are drawn (${colours} colours sampled)`);
 });
 
+test('a clip of the walk records as a non-empty WebM and downloads', async () => {
+  await page.click('#record');
+  await page.waitForTimeout(2000);
+  await page.click('#record'); // stop
+  await page.waitForSelector('#clip:not([hidden])', { timeout: 10000 });
+  const clip = await page.evaluate(() => window.bipedDemo.clip());
+  assert.equal(clip.type, 'video/webm');
+  assert.ok(clip.size > 1000, `the clip has data (${clip.size} bytes)`);
+  assert.deepEqual(clip.head, [0x1a, 0x45, 0xdf, 0xa3], 'a WebM (EBML) file');
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#clip')]);
+  const saved = path.join(artifacts, 'e2e-clip.webm');
+  await download.saveAs(saved);
+  assert.equal(fs.statSync(saved).size, clip.size, 'the downloaded file is the clip');
+  assert.equal(await page.getAttribute('#record', 'aria-pressed'), 'false');
+});
+
 test('PD alone falls after a 36 mm step-down', async () => {
   await page.selectOption('#speed', '4');
   await page.check('#mode-pd');

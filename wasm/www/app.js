@@ -5,6 +5,7 @@ import init, { Simulation, DrawIndex as I, vocabulary } from './pkg/biped_wasm.j
 import { startTraining } from './pkg/worker.js';
 import { Camera, drawWalker } from './render.js';
 import { drawPCurve, drawPolicy } from './plots.js';
+import { ClipRecorder, clipType } from './record.js';
 
 const $ = (id) => document.getElementById(id);
 const ui = {
@@ -13,7 +14,8 @@ const ui = {
   kp: $('kp'), kd: $('kd'), phid: $('phid'), drop: $('drop'), ahead: $('ahead'),
   stepdown: $('stepdown'), stepdownNow: $('stepdown-now'), trials: $('trials'), learn: $('learn'),
   learnStop: $('learn-stop'), convergedValue: $('converged-value'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
-  policySummary: $('policy-summary'), readout: $('readout'),
+  policySummary: $('policy-summary'), readout: $('readout'), record: $('record'), clip: $('clip'),
+  clipStatus: $('clip-status'),
 };
 
 // The core's description of a coded value (its name when the core has none), e.g. "fell forward".
@@ -401,9 +403,46 @@ function setPlaying(on) {
   ui.play.setAttribute('aria-pressed', String(on));
 }
 
+// ---- Clips of the walk (MediaRecorder) ----
+
+const CLIP_SECONDS = 10;
+
+function bindRecording() {
+  if (clipType() === null) {
+    ui.record.disabled = true;
+    ui.clipStatus.textContent = 'This browser cannot record a canvas (no MediaRecorder with WebM).';
+    return;
+  }
+  const recorder = new ClipRecorder(ui.canvas, { fps: 30, maxSeconds: CLIP_SECONDS });
+  const idle = () => { ui.record.textContent = 'Record a clip'; ui.record.setAttribute('aria-pressed', 'false'); };
+  ui.record.addEventListener('click', async () => {
+    if (recorder.recording) { recorder.stop(); return; }
+    if (app.clipUrl) URL.revokeObjectURL(app.clipUrl);
+    app.clip = null;
+    ui.clip.hidden = true;
+    ui.record.textContent = 'Stop recording';
+    ui.record.setAttribute('aria-pressed', 'true');
+    ui.clipStatus.textContent = `Recording (up to ${CLIP_SECONDS} s)…`;
+    try {
+      const blob = await recorder.start();
+      app.clip = blob;
+      app.clipUrl = URL.createObjectURL(blob);
+      ui.clip.href = app.clipUrl;
+      ui.clip.hidden = false;
+      ui.clip.textContent = `Download the clip (${Math.max(1, Math.round(blob.size / 1024))} KB WebM)`;
+      ui.clipStatus.textContent = '';
+    } catch (err) {
+      ui.clipStatus.textContent = `Recording failed: ${err.message ?? err}`;
+    } finally {
+      idle();
+    }
+  });
+}
+
 // ---- Wiring ----
 
 function bind() {
+  bindRecording();
   ui.play.addEventListener('click', () => setPlaying(!app.playing));
   ui.reset.addEventListener('click', () => { restartWalk(); setStatus('Reset: walking on the nominal gait.'); });
   document.addEventListener('keydown', (e) => {
@@ -506,6 +545,12 @@ window.bipedDemo = {
   get config() { return app.display.config(); },
   get learnTotal() { return app.learnTotal; },
   pCurve: () => app.pCurve.slice(),
+  /** The last recorded clip: its size (bytes), type and first bytes, or null. */
+  async clip() {
+    if (!app.clip) return null;
+    const head = new Uint8Array(await app.clip.slice(0, 4).arrayBuffer());
+    return { size: app.clip.size, type: app.clip.type, head: Array.from(head) };
+  },
 };
 
 main();
