@@ -179,9 +179,10 @@ def evaluate(env_id: str, agent: str, *, episodes: int = 50, first_seed: int = 1
                float(np.mean(falls)), float(np.mean(steps)), trained, time.perf_counter() - t0)
 
 
-def run(ids: Sequence[str] | None = None, agents: Sequence[str] = AGENTS, **kwargs: Any) -> list[Row]:
-    """Every id × agent."""
-    return [evaluate(i, a, **kwargs) for i in (ids or env_ids()) for a in agents]
+def run(ids: Sequence[str] | None = None, agents: Sequence[str] = AGENTS, walkers: Sequence[str] = ("paper",),
+        **kwargs: Any) -> list[Row]:
+    """Every id × walker × agent."""
+    return [evaluate(i, a, walker=w, **kwargs) for i in (ids or env_ids()) for w in walkers for a in agents]
 
 
 def markdown(rows: Sequence[Row]) -> str:

@@ -8,7 +8,7 @@
     biped-studies bench --kind render [--steps 5000]  (frames/s of the Gym env's 480x320 frames, one core)
     biped-studies consolidate   --out DIR       (rebuild results.parquet + figures from runs/)
     biped-studies fmu-info                      (the FMU's variables)
-    biped-studies baselines     [--episodes 50] [--train-episodes 150] [--walker paper] --out DIR
+    biped-studies baselines     [--episodes 50] [--train-episodes 150] [--walkers paper,recommended] --out DIR
                                 (the Gym envs' baseline table: random, PD, shipped policy, Sarsa)
 
 Common options: --fmu, --out, --study-file, --workers, --scheduler, --ship-fmu, --ship-package,
@@ -213,7 +213,9 @@ def build_parser() -> argparse.ArgumentParser:
     bl.add_argument("--episodes", type=int, default=50, help="evaluation episodes per row (>= 2, default 50)")
     bl.add_argument("--first-seed", type=int, default=1000, help="episode i is reset(seed=first_seed + i)")
     bl.add_argument("--train-episodes", type=int, default=150, help="Sarsa's training episodes (default 150)")
-    bl.add_argument("--walker", choices=("paper", "recommended"), default="paper")
+    bl.add_argument("--walkers", default="paper,recommended",
+                    help="comma-separated walkers: paper (the paper's, read faithfully), recommended (the study's "
+                         "recommended variant, the FMU's default); default both")
     bl.add_argument("--ids", default=None, help="comma-separated env ids (default: every registered id)")
     bl.add_argument("--agents", default=None, help="comma-separated agents (default random,pd,shipped,sarsa)")
     return ap
@@ -433,10 +435,13 @@ def cmd_baselines(args: argparse.Namespace) -> int:
     agents = args.agents.split(",") if args.agents else list(baselines.AGENTS)
     if set(agents) - set(baselines.AGENTS):
         raise UsageError(f"unknown agents {sorted(set(agents) - set(baselines.AGENTS))}; known: {baselines.AGENTS}")
+    walkers = args.walkers.split(",")
+    if set(walkers) - {"paper", "recommended"} or not walkers:
+        raise UsageError(f"--walkers must name paper and/or recommended, got {args.walkers!r}")
     if args.episodes < 2 or args.train_episodes < 8:
         raise UsageError("--episodes must be >= 2 and --train-episodes >= 8")
     fmu = find_fmu(args.fmu)
-    rows = baselines.run(ids, agents, episodes=args.episodes, first_seed=args.first_seed, walker=args.walker,
+    rows = baselines.run(ids, agents, walkers, episodes=args.episodes, first_seed=args.first_seed,
                          train_episodes=args.train_episodes, fmu=fmu)
     print(baselines.markdown(rows), end="")
     for p in baselines.write(rows, args.out):

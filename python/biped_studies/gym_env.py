@@ -9,6 +9,11 @@ without importing first)
   [−1, 1] mapped linearly onto 0–2 rad;
 * ``BipedRandomStepDown-v0`` — as the first, the step-down's height drawn per episode from the
   paper's heights (``step_down="random"``);
+* ``BipedScenario-v0`` — the paper's test scenario as one episode (``task="scenario"``): the
+  step-downs 12, 14, …, 40 mm, each scheduled at the first heel strike at or after its time
+  (2 s, 4 s, …, 30 s from the start; the env can act only at heel strikes, so each lands one
+  step later than in the core's scenario, which schedules it mid-step), 34 s in all;
+  ``terminated`` with outcome ``completed`` at the end, or on a fall; 400 steps at most;
 
 all with ``max_episode_steps`` = 200 and a ``vector_entry_point``
 (:class:`BipedStepDownVectorEnv`: ``gymnasium.make_vec(id, n, vectorization_mode="vector_entry_point")``
@@ -35,9 +40,9 @@ An episode is the paper's trial (§III), run by the core's trial state machine i
   an episode the core has already started the next trial on the cycle: the terminal observation
   keeps the last heel strike's ω_dv (and, in "full", the state of the step before a fall, or the
   cycle's start state after convergence or truncation).
-* ``info``: ``outcome`` ("walking", "fell", "converged", "truncated"), ``fell``, ``converged``,
-  ``step_down_m``, ``heel_strike_time`` (s, exact), ``time`` (s, FMU time), ``omega_dv``,
-  ``phi_act``, ``step``, ``on_lower_floor``.
+* ``info``: ``outcome`` ("walking", "fell", "converged", "truncated"; "completed" at the end of
+  the scenario), ``fell``, ``converged``, ``step_down_m``, ``heel_strike_time`` (s, exact),
+  ``time`` (s, FMU time), ``omega_dv``, ``phi_act``, ``step``, ``on_lower_floor``.
 
 The walker is the paper's (``configuration="paper"``, the default); ``configuration="recommended"``
 takes the FMU's own start values, the walker whose policy the FMU ships. ``fmu_params`` override
@@ -77,7 +82,10 @@ from .render import FloorProfile, Pose, WalkerRenderer
 ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
 ENV_ID_RANDOM = "BipedRandomStepDown-v0"
+ENV_ID_SCENARIO = "BipedScenario-v0"
 MAX_EPISODE_STEPS = 200
+#: The scenario's 34 s are about 80 nominal steps; the cap only stops a walker that stalls.
+SCENARIO_MAX_STEPS = 400
 
 #: Outputs read after every step (one fmi2GetReal and one fmi2GetInteger).
 REAL_OUTPUTS = ("omega_dv", "last_reward", "last_heel_strike_time", "q1", "q2", "q1d", "q2d", "hip_y", "hip_x")
@@ -191,6 +199,18 @@ class _FmuSteps:
         self.walker.close()
 
 
+#: The paper's test scenario (§IV; the core's ``Scenario::default``): step-downs of 12, 14, …,
+#: 40 mm, the first at t = 2 s and then every 2 s, and 4 s of walking after the last.
+SCENARIO_HEIGHTS = tuple(0.012 + 0.002 * i for i in range(15))
+SCENARIO_FIRST, SCENARIO_INTERVAL, SCENARIO_TAIL = 2.0, 2.0, 4.0
+SCENARIO_END = SCENARIO_FIRST + SCENARIO_INTERVAL * (len(SCENARIO_HEIGHTS) - 1) + SCENARIO_TAIL
+
+
+def scenario_drop_time(i: int) -> float:
+    """When the scenario's step-down i is due, s from the episode's start."""
+    return SCENARIO_FIRST + SCENARIO_INTERVAL * i
+
+
 RENDER_MODES = ["rgb_array", "rgb_array_list", "human"]
 RENDER_FPS = 50
 
@@ -265,6 +285,7 @@ class BipedStepDownEnv(gym.Env):
         configuration: str = "paper",
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 320),
+        task: str = "step-down",
     ):
         super().__init__()
         _check_render_mode(render_mode, RENDER_MODES)
@@ -272,6 +293,9 @@ class BipedStepDownEnv(gym.Env):
             raise gym.error.Error(why)
         if observation not in ("omega", "full"):
             raise ValueError(f"observation must be 'omega' or 'full', got {observation!r}")
+        if task not in ("step-down", "scenario"):
+            raise ValueError(f"task must be 'step-down' or 'scenario', got {task!r}")
+        self.task = task
         # The ranges are the FMU's (its model description, generated from the core's table).
         self.model = load_model(find_fmu(fmu_path))
         self._check_height("step_down", step_down)
@@ -331,6 +355,9 @@ class BipedStepDownEnv(gym.Env):
             "converge_steps": int(converge_steps),
             "converge_threshold": float(converge_threshold),
         }
+        if task == "scenario":
+            # One long episode: the trial ends only in a fall; the env ends it after the scenario.
+            self.fmu_params["end_trials"] = False
         self.configuration = configuration  # checked by FmuModel.start_values
         self._fmu = _FmuSteps(self.model, self.fmu_params, "gym", configuration)
         self._k = 0
@@ -423,9 +450,12 @@ class BipedStepDownEnv(gym.Env):
             height = float(sd or 0.0)
         # The drop at landing 1 must be scheduled before the first doStep, which only a restored
         # FMU (that saw no drop yet) guarantees; otherwise the core's new trial is used as it is.
-        if seed is not None or not self._core_restarted or (self.drop_landing == 1 and height > 0.0):
+        # A scenario always starts from the restored start (its times count from there).
+        if (seed is not None or not self._core_restarted or (self.drop_landing == 1 and height > 0.0)
+                or self.task == "scenario"):
             self._fmu.restore()
-        self._height = height
+        self._height = 0.0 if self.task == "scenario" else height
+        self._next_drop = 0  # scenario: the next of SCENARIO_HEIGHTS
         self._trials = int(self._fmu.integer[0])
         self._k = 0
         self._done = False
@@ -489,7 +519,7 @@ class BipedStepDownEnv(gym.Env):
 
     def step(self, action):
         phi, reward, outcome = self._walk(action)
-        return (self._obs.copy(), reward, outcome in ("fell", "converged"), outcome == "truncated",
+        return (self._obs.copy(), reward, outcome in ("fell", "converged", "completed"), outcome == "truncated",
                 self._info(phi, outcome))
 
     def _walk(self, action) -> tuple[float, float, str]:
@@ -499,8 +529,14 @@ class BipedStepDownEnv(gym.Env):
         phi = self.action_to_phi(action)
         # The FMU sees 0 at every step but the one that starts at landing drop_landing − 1, so the
         # height (edge-triggered input) is a new value exactly then: the next landing is lower.
-        drop = self._height if self._height > 0.0 and self._k == self.drop_landing - 1 else 0.0
         fmu = self._fmu
+        if self.task == "scenario":
+            drop = 0.0
+            if self._next_drop < len(SCENARIO_HEIGHTS) and fmu.time >= scenario_drop_time(self._next_drop):
+                drop = self._height = SCENARIO_HEIGHTS[self._next_drop]
+                self._next_drop += 1
+        else:
+            drop = self._height if self._height > 0.0 and self._k == self.drop_landing - 1 else 0.0
         if self.render_mode in ("rgb_array_list", "human"):
             fmu.step(phi, drop, 1.0 / RENDER_FPS, self._on_frame)
         else:
@@ -525,6 +561,13 @@ class BipedStepDownEnv(gym.Env):
             self._obs = self._observe()
             if self._renderer is not None:
                 self._heel_strike_seen()
+            if self.task == "scenario" and fmu.time >= SCENARIO_END:
+                outcome = "completed"
+                self._done = True
+            elif self.task == "scenario" and self._k >= self.max_steps:
+                # The core's step cap ends only trials that end without a fall: this one cannot.
+                outcome = "truncated"
+                self._done = True
         return phi, float(fmu.real[1]), outcome
 
     def close(self) -> None:
@@ -628,7 +671,7 @@ class BipedStepDownVectorEnv(VectorEnv):
             else:
                 phi, rewards[k], outcome = env._walk(actions[k])
                 self._obs[k] = env._obs
-                terminated[k] = outcome == "fell" or outcome == "converged"
+                terminated[k] = outcome in ("fell", "converged", "completed")
                 truncated[k] = outcome == "truncated"
             self._record(k, env, phi, outcome)
         self._autoreset = terminated | truncated
@@ -653,6 +696,8 @@ TASKS = {
     ENV_ID_CONTINUOUS: ({"continuous": True}, "the same with a float32 Box(-1, 1) action mapped onto 0-2 rad"),
     ENV_ID_RANDOM: ({"continuous": False, "step_down": "random"},
                     "one step-down per episode, its height drawn from the paper's {12, 16, ..., 40} mm"),
+    ENV_ID_SCENARIO: ({"continuous": False, "task": "scenario"},
+                      "the paper's test scenario as one episode: 15 step-downs of 12-40 mm, 2 s apart, 34 s"),
 }
 
 
@@ -662,8 +707,9 @@ def register_envs() -> None:
     vector_entry = "biped_studies.gym_env:BipedStepDownVectorEnv"
     for env_id, (kwargs, _) in TASKS.items():
         if env_id not in gym.registry:
+            steps = SCENARIO_MAX_STEPS if kwargs.get("task") == "scenario" else MAX_EPISODE_STEPS
             gym.register(id=env_id, entry_point=entry, vector_entry_point=vector_entry,
-                         max_episode_steps=MAX_EPISODE_STEPS, kwargs=kwargs)
+                         max_episode_steps=steps, kwargs=kwargs)
 
 
 register_envs()
