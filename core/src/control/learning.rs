@@ -1,13 +1,21 @@
 //! The paper's learning controller (§III): at each heel strike it reads ω_dv, the deviation of
 //! the stance rate from its nominal value, and — when ω_dv > 0.1 rad/s — adds a short pulse
-//! φ_act ∈ {0, 0.1, …, 2.0} rad to the PD set-point, chosen by tabular Sarsa(λ).
+//! φ_act ∈ {0, 0.1, …, 2.0} rad to the PD set-point, chosen by Sarsa(λ): the paper's Q-table,
+//! or (the paper's future work, [`LearningParams::agent_kind`]) linear Sarsa(λ) over tile-coded
+//! features of what the robot measures ([`crate::control::features`]). Both agents sit behind
+//! one interface ([`crate::control::agent::Agent`]) and get the same exploration, rewards, trial
+//! machine and learning options: everything below is written once, for either.
 //!
 //! Open choices of the paper are named parameters here (defaults from the model notes):
 //! discount γ = 0.9, rectangular pulse of 0.1 s from the heel strike, no action and no update
 //! while ω_dv ≤ 0.1, and a pending transition is closed at the next decision (its reward is the
 //! one of the step right after the action), at a failure (−100) or at convergence.
 
+use crate::control::agent::{Agent, AgentError, AgentKind, AgentState, LinearParams};
+use crate::control::features::{Feature, Measured};
+use crate::control::linear_sarsa::{LinearSarsaAgent, LinearWeights};
 use crate::control::sarsa::{QTable, SarsaAgent, SarsaError, SarsaParams};
+use crate::control::tile_coding::MAX_FEATURES;
 use crate::control::trial::{StepRecord, Trial, TrialEnd, TrialPlan, TrialSetup};
 use crate::physics::params::{check, ParamError};
 use crate::physics::walker::{HeelStrike, HeelStrikeHook, Pulse};
@@ -60,6 +68,11 @@ pub struct LearningParams {
     pub duration_min: f64,
     /// Width of the middle duration bins, s (the last bin takes every longer step).
     pub duration_step: f64,
+    /// Which agent learns (default the paper's table). The table reads the ω_dv grid and the
+    /// duration bins above; the linear agent reads `linear`.
+    pub agent_kind: AgentKind,
+    /// The linear agent's features and tiling (used with [`AgentKind::Linear`]).
+    pub linear: LinearParams,
 }
 
 /// Learning episodes of a trial with chained drops.
@@ -146,6 +159,8 @@ impl Default for LearningParams {
             duration_bins: 1,
             duration_min: 0.4,
             duration_step: 0.05,
+            agent_kind: AgentKind::Table,
+            linear: LinearParams::default(),
         }
     }
 }
@@ -183,7 +198,75 @@ impl LearningParams {
         table::DURATION_BINS.check_count(self.duration_bins)?;
         table::DURATION_MIN.check(self.duration_min)?;
         table::DURATION_STEP.check(self.duration_step)?;
+        self.linear.validate()?;
+        if self.agent_kind == AgentKind::Linear {
+            // The relations of the linear parameters (a coder they can make) matter only to it.
+            self.linear.coder(self.omega_grid(), self.n_actions)?;
+        }
         Ok(())
+    }
+
+    /// The ω_dv grid `(state_min, state_max)`, rad/s: the table's, and the linear agent's ω_dv range.
+    pub fn omega_grid(&self) -> (f64, f64) {
+        (self.state_min, self.state_max)
+    }
+
+    /// A fresh agent of [`LearningParams::agent_kind`] (zero values, RNG seeded by `seed`).
+    pub fn new_agent(&self, seed: u64) -> Result<Agent, ParamError> {
+        let failed = |e: AgentError| ParamError { name: "learning", value: f64::NAN, rule: e.to_string().into() };
+        Ok(match self.agent_kind {
+            AgentKind::Table => Agent::Table(
+                SarsaAgent::new(self.n_states(), self.n_actions, self.sarsa, seed).map_err(|e| failed(e.into()))?,
+            ),
+            AgentKind::Linear => {
+                let coder = self.linear.coder(self.omega_grid(), self.n_actions)?;
+                Agent::Linear(LinearSarsaAgent::new(coder, self.n_actions, self.sarsa, seed).map_err(failed)?)
+            }
+        })
+    }
+
+    /// Checks that an agent fits these parameters: its kind, and the table's shape or the
+    /// linear agent's coder and actions.
+    pub fn check_agent(&self, agent: &Agent) -> Result<(), String> {
+        match agent {
+            Agent::Table(a) if self.agent_kind == AgentKind::Table => {
+                self.check_q_shape(a.q()).map_err(|e| e.to_string())
+            }
+            Agent::Linear(a) if self.agent_kind == AgentKind::Linear => self.check_weights(a.weights()),
+            _ => Err(format!(
+                "a {} agent, but the learning parameters ask for agent_kind {}",
+                agent.kind().name(),
+                self.agent_kind.name()
+            )),
+        }
+    }
+
+    /// Checks that linear weights have the coder and the actions these parameters make.
+    pub fn check_weights(&self, w: &LinearWeights) -> Result<(), String> {
+        let coder = self.linear.coder(self.omega_grid(), self.n_actions).map_err(|e| e.to_string())?;
+        if w.coder().spec() != coder.spec() || w.n_actions() != self.n_actions {
+            return Err(format!(
+                "the weights' coder or actions ({} actions) differ from those of the learning parameters ({} actions, features {})",
+                w.n_actions(),
+                self.n_actions,
+                self.linear.features.names()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The state of a heel strike for either agent: the table's index
+    /// ([`LearningParams::state_of_strike`]) and the selected features' values.
+    pub fn agent_state(&self, m: &Measured) -> AgentState {
+        let mut values = [0.0; MAX_FEATURES];
+        let mut len = 0;
+        if self.agent_kind == AgentKind::Linear {
+            for (slot, f) in values.iter_mut().zip(self.linear.features.iter()) {
+                *slot = m.get(f);
+                len += 1;
+            }
+        }
+        AgentState { index: self.state_of_strike(m.omega_dv, m.step_duration), values, len }
     }
 
     /// Number of ω_dv intervals.
@@ -302,15 +385,15 @@ pub struct Suspended {
     pending: Option<PendingReturn>,
 }
 
-/// The learning controller: Sarsa(λ) on ω_dv, acting through set-point pulses; it owns the
-/// trial state machine and feeds it every heel strike.
+/// The learning controller: Sarsa(λ) (table or linear) on the measured state, acting through
+/// set-point pulses; it owns the trial state machine and feeds it every heel strike.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LearningController {
     params: LearningParams,
     omega_star: f64,
     mode: AgentMode,
-    agent: SarsaAgent,
+    agent: Agent,
     trial: Trial,
     last_phi_act: f64,
     pending: Option<PendingReturn>,
@@ -318,12 +401,12 @@ pub struct LearningController {
 }
 
 impl LearningController {
-    /// A controller with a fresh Q-table (all zeros) and an RNG seeded by `seed`.
+    /// A controller with a fresh agent of `params.agent_kind` (all values zero) and an RNG
+    /// seeded by `seed`.
     pub fn new(params: LearningParams, omega_star: f64, mode: AgentMode, seed: u64) -> Result<Self, ParamError> {
         params.validate()?;
         check("omega_star", omega_star, true, "must be finite")?;
-        let agent = SarsaAgent::new(params.n_states(), params.n_actions, params.sarsa, seed)
-            .map_err(|_| ParamError { name: "learning", value: f64::NAN, rule: "cannot build the Q-table".into() })?;
+        let agent = params.new_agent(seed)?;
         Ok(Self {
             params,
             omega_star,
@@ -369,18 +452,40 @@ impl LearningController {
     pub fn set_mode(&mut self, mode: AgentMode) {
         self.mode = mode;
     }
-    /// The agent (Q-table, traces, RNG).
-    pub fn agent(&self) -> &SarsaAgent {
+    /// The agent (Q-table or weights, traces, RNG).
+    pub fn agent(&self) -> &Agent {
         &self.agent
     }
     /// Sets exploration ε.
     pub fn set_epsilon(&mut self, epsilon: f64) -> Result<(), SarsaError> {
         self.agent.set_epsilon(epsilon)
     }
-    /// Replaces the agent by one starting from `q` (traces cleared, RNG seeded by `seed`).
+    /// Replaces the agent by one starting from `q` (traces cleared, RNG seeded by `seed`);
+    /// refused unless the agent kind is the table.
     pub fn set_q_table(&mut self, q: QTable, seed: u64) -> Result<(), SarsaError> {
+        if self.params.agent_kind != AgentKind::Table {
+            return Err(SarsaError::InvalidShape {
+                n_states: q.n_states(),
+                n_actions: q.n_actions(),
+                reason: "a Q-table needs agent_kind table (this agent is linear: load linear weights)".into(),
+            });
+        }
         self.params.check_q_shape(&q)?;
-        self.agent = SarsaAgent::with_q_table(q, self.params.sarsa, seed)?;
+        self.agent = Agent::Table(SarsaAgent::with_q_table(q, self.params.sarsa, seed)?);
+        self.pending = None;
+        Ok(())
+    }
+
+    /// Replaces the agent by a linear one starting from `weights` (traces cleared, RNG seeded
+    /// by `seed`); refused unless the agent kind is linear and the weights' coder and actions
+    /// are the parameters'.
+    pub fn set_weights(&mut self, weights: LinearWeights, seed: u64) -> Result<(), String> {
+        if self.params.agent_kind != AgentKind::Linear {
+            return Err("linear weights need agent_kind linear (this agent is the table: load a Q-table)".into());
+        }
+        self.params.check_weights(&weights)?;
+        self.agent =
+            Agent::Linear(LinearSarsaAgent::with_weights(weights, self.params.sarsa, seed).map_err(|e| e.to_string())?);
         self.pending = None;
         Ok(())
     }
@@ -401,10 +506,10 @@ impl LearningController {
         self.error.as_deref()
     }
 
-    /// Checks what a snapshot cannot check by its types: the Q-table fits the parameters.
+    /// Checks what a snapshot cannot check by its types: the agent fits the parameters.
     pub fn validate(&self) -> Result<(), String> {
         self.params.validate().map_err(|e| e.to_string())?;
-        self.params.check_q_shape(self.agent.q()).map_err(|e| e.to_string())
+        self.params.check_agent(&self.agent)
     }
 
     /// Starts a trial with `plan`: clears traces and the trial's record.
@@ -479,8 +584,8 @@ impl LearningController {
     }
 
     /// Closes the pending transition when the walker is back on the cycle or the trial is cut.
-    /// `current` is the reward of the step just finished, `omega_dv` its deviation.
-    fn close_at_end(&mut self, end: TrialEnd, current: f64, omega_dv: f64, duration: f64, decided_now: bool) {
+    /// `current` is the reward of the step just finished, `m` its measurements.
+    fn close_at_end(&mut self, end: TrialEnd, current: f64, m: &Measured, decided_now: bool) {
         let Some(p) = self.pending else { return };
         let gamma = self.params.sarsa.gamma;
         // The return gathered so far; a pair chosen at this very step has gathered nothing, and
@@ -507,7 +612,7 @@ impl LearningController {
                         self.pending = None;
                         self.agent.begin_episode();
                     } else {
-                        self.bootstrap_pending(omega_dv, duration);
+                        self.bootstrap_pending(m);
                     }
                 }
             },
@@ -516,53 +621,86 @@ impl LearningController {
 
     /// Closes a pending transition that has gathered at least one step by bootstrapping on the
     /// current state: its greedy value when triggered, else the nominal gait's c/(1 − γ).
-    fn bootstrap_pending(&mut self, omega_dv: f64, duration: f64) {
+    fn bootstrap_pending(&mut self, m: &Measured) {
         let Some(p) = self.pending else { return };
         if p.steps == 0 {
             return;
         }
-        let v = if omega_dv > self.params.trigger {
-            self.agent.state_value(self.params.state_of_strike(omega_dv, duration)).unwrap_or(0.0)
+        let v = if m.omega_dv > self.params.trigger {
+            self.agent.state_value(&self.params.agent_state(m)).unwrap_or(0.0)
         } else {
             self.params.walk_on_value()
         };
         self.close(p.reward, p.discount * v, p.discount);
     }
 
-    /// The greedy policy: φ_act (rad) per state interval.
+    /// The greedy policy: φ_act (rad) per state interval of the table's grid (lowest tied
+    /// action). For the linear agent, at each interval's centre of ω_dv, its step-duration bin's
+    /// lower edge (the first bin: the middle of the feature's range), and every other feature at
+    /// the middle of its coding range.
     pub fn greedy_policy(&self) -> Vec<f64> {
+        let n_omega = self.params.n_omega_states().max(1);
+        let mut row = vec![0.0; self.params.n_actions as usize];
         (0..self.params.n_states())
             .map(|s| {
-                let best = self.agent.q().greedy(s).ok().and_then(|g| g.first().copied()).unwrap_or(0);
+                let state = match self.agent {
+                    Agent::Table(_) => AgentState { index: s, values: [0.0; MAX_FEATURES], len: 0 },
+                    Agent::Linear(_) => self.params.agent_state(&self.probe(s / n_omega, s)),
+                };
+                let best = match self.agent.action_values(&state, &mut row) {
+                    // The first of the largest values, as `QTable::greedy` lists ties.
+                    Ok(()) => row.iter().enumerate().fold(0, |b, (a, &q)| if q > row[b] { a } else { b }) as u32,
+                    Err(_) => 0,
+                };
                 self.params.action_value(best)
             })
             .collect()
     }
 
-    fn decide(&mut self, omega_dv: f64, duration: f64) -> Result<(Option<u32>, Option<u32>), SarsaError> {
-        if omega_dv <= self.params.trigger {
+    /// Measurements that stand for the table state `s` (duration bin `bin`) in a policy plot.
+    fn probe(&self, bin: u32, s: u32) -> Measured {
+        let mid = |f: Feature| {
+            let (lo, hi) = f.range(self.params.omega_grid());
+            0.5 * (lo + hi)
+        };
+        let step_duration = if bin == 0 {
+            mid(Feature::StepDuration)
+        } else {
+            self.params.duration_min + f64::from(bin - 1) * self.params.duration_step
+        };
+        Measured {
+            omega_dv: self.params.state_centre(s),
+            step_duration,
+            stance_angle: mid(Feature::StanceAngle),
+            inter_leg_angle: mid(Feature::InterLegAngle),
+            hip_rate: mid(Feature::HipRate),
+        }
+    }
+
+    fn decide(&mut self, m: &Measured) -> Result<(Option<u32>, Option<u32>), AgentError> {
+        if m.omega_dv <= self.params.trigger {
             return Ok((None, None));
         }
-        let s = self.params.state_of_strike(omega_dv, duration);
+        let s = self.params.agent_state(m);
         let a = match self.mode {
             AgentMode::Off => return Ok((None, None)),
-            AgentMode::Greedy => self.agent.greedy_action(s)?,
+            AgentMode::Greedy => self.agent.greedy_action(&s)?,
             // The pending return and the agent's pending pair come and go together.
             AgentMode::Learning => match self.pending {
-                Some(p) => self.agent.step_discounted(p.reward, p.discount, s)?,
-                None => self.agent.start(s)?,
+                Some(p) => self.agent.step_discounted(p.reward, p.discount, &s)?,
+                None => self.agent.start(&s)?,
             },
         };
-        Ok((Some(s), Some(a)))
+        Ok((Some(s.index), Some(a)))
     }
 
     /// Chooses an action by the exploring policy without making it pending (no update follows).
-    fn act_unlearned(&mut self, omega_dv: f64, duration: f64) -> Result<(Option<u32>, Option<u32>), SarsaError> {
-        if omega_dv <= self.params.trigger {
+    fn act_unlearned(&mut self, m: &Measured) -> Result<(Option<u32>, Option<u32>), AgentError> {
+        if m.omega_dv <= self.params.trigger {
             return Ok((None, None));
         }
-        let s = self.params.state_of_strike(omega_dv, duration);
-        Ok((Some(s), Some(self.agent.select(s)?)))
+        let s = self.params.agent_state(m);
+        Ok((Some(s.index), Some(self.agent.select(&s)?)))
     }
 
     /// Adds the step's reward to the pending return.
@@ -583,7 +721,8 @@ impl LearningController {
 
 impl HeelStrikeHook for LearningController {
     fn on_heel_strike(&mut self, strike: &HeelStrike) -> Option<Pulse> {
-        let omega_dv = strike.post.q1d - self.omega_star;
+        let m = Measured::of(strike, self.omega_star);
+        let omega_dv = m.omega_dv;
         let reward = self.params.step_reward(self.last_phi_act, omega_dv);
         let outcome = self.trial.heel_strike(strike.time, omega_dv, reward);
         self.gather(reward);
@@ -591,19 +730,16 @@ impl HeelStrikeHook for LearningController {
         // taken but not learned (its outcome is the drop's, which the state cannot show).
         let across_drop = outcome.chained_drop && self.params.chained_episode == ChainedEpisode::Drop;
         if across_drop {
-            self.bootstrap_pending(omega_dv, strike.step_duration);
+            self.bootstrap_pending(&m);
             self.agent.begin_episode();
         }
         if outcome.segment_converged {
             // Back on the cycle between chained drops: the pending action is valued as at the end.
-            self.close_at_end(TrialEnd::Converged, reward, omega_dv, strike.step_duration, false);
+            self.close_at_end(TrialEnd::Converged, reward, &m, false);
             self.agent.begin_episode();
         }
-        let decision = if across_drop && self.mode == AgentMode::Learning {
-            self.act_unlearned(omega_dv, strike.step_duration)
-        } else {
-            self.decide(omega_dv, strike.step_duration)
-        };
+        let decision =
+            if across_drop && self.mode == AgentMode::Learning { self.act_unlearned(&m) } else { self.decide(&m) };
         let (state, action) = match decision {
             Ok(x) => x,
             Err(e) => {
@@ -615,7 +751,7 @@ impl HeelStrikeHook for LearningController {
             self.pending = Some(PendingReturn { reward: 0.0, discount: 1.0, steps: 0 });
         }
         if let Some(end) = outcome.end {
-            self.close_at_end(end, reward, omega_dv, strike.step_duration, action.is_some());
+            self.close_at_end(end, reward, &m, action.is_some());
         }
         let phi_act = action.map_or(0.0, |a| self.params.action_value(a));
         self.trial.record_action(state, action, phi_act);

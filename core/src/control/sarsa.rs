@@ -158,15 +158,16 @@ impl SarsaError {
     }
 }
 
-/// How the eligibility trace of the visited pair is updated.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TraceKind {
-    /// `e(s,a) ← 1` after decay (replacing traces).
-    #[default]
-    Replacing,
-    /// `e(s,a) ← e(s,a) + 1` after decay (accumulating traces).
-    Accumulating,
+crate::coded_enum! {
+    /// How the eligibility trace of the visited pair is updated.
+    #[derive(Default)]
+    pub enum TraceKind {
+        /// `e(s,a) ← 1` after decay (replacing traces; suited to binary features).
+        #[default]
+        Replacing = 0 => "replacing": "replacing traces: the visited pair's trace is set to 1",
+        /// `e(s,a) ← e(s,a) + 1` after decay (accumulating traces).
+        Accumulating = 1 => "accumulating": "accumulating traces: the visited pair's trace grows by 1",
+    }
 }
 
 crate::coded_enum! {
@@ -266,6 +267,9 @@ fn table_len(n_states: u32, n_actions: u32) -> Result<usize, SarsaError> {
 }
 
 impl QTable {
+    /// No table (0 × 0): what a linear agent shows where a Q-table is asked for.
+    pub(crate) const EMPTY: QTable = QTable { n_states: 0, n_actions: 0, values: Vec::new() };
+
     /// A table of `n_states × n_actions` zeros.
     pub fn new(n_states: u32, n_actions: u32) -> Result<Self, SarsaError> {
         let len = table_len(n_states, n_actions)?;

@@ -1,7 +1,9 @@
 //! The running simulation that adapters drive (FMU, wasm, CLI): plant, PD, learning controller,
 //! trials and their statistics, with one serde snapshot of everything.
 
+use crate::control::agent::Agent;
 use crate::control::learning::{AgentMode, LearningController, LearningParams};
+use crate::control::linear_sarsa::LinearWeights;
 use crate::control::runner::{TrialContext, TrialRunner};
 use crate::control::sarsa::QTable;
 use crate::control::trial::{TrialEnd, TrialPlan, TrialSetup, TrialStart, TrialSummary};
@@ -203,8 +205,9 @@ pub struct Observation {
 
 /// Snapshot header: format tag and version.
 pub const SNAPSHOT_FORMAT: &str = "biped-rl/simulation";
-/// Current snapshot version.
-pub const SNAPSHOT_VERSION: u32 = 2;
+/// Current snapshot version (3: the controller's agent is `{"table": …}` or `{"linear": …}`,
+/// and the learning parameters have `agent_kind` and `linear`).
+pub const SNAPSHOT_VERSION: u32 = 3;
 
 /// The bookkeeping of trials, shared by the running simulation and its snapshot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -376,15 +379,29 @@ impl Simulation {
         self.controller.set_q_table(q, seed).map_err(|e| SimulationError::Policy(e.to_string()))
     }
 
-    /// Loads a policy from Q-table JSON (format `biped-rl/q-table`).
-    pub fn load_policy_json(&mut self, json: &str) -> Result<(), SimulationError> {
-        let q = QTable::from_json(json).map_err(|e| SimulationError::Policy(e.to_string()))?;
-        self.load_policy(q)
+    /// Replaces the linear agent's weights (the learned policy of `agent_kind` linear); their
+    /// coder and actions must be the learning parameters'.
+    pub fn load_weights(&mut self, weights: LinearWeights) -> Result<(), SimulationError> {
+        let seed = self.config.seed;
+        self.controller.set_weights(weights, seed).map_err(SimulationError::Policy)
     }
 
-    /// The Q-table as JSON.
+    /// Loads a policy from JSON: a Q-table (format `biped-rl/q-table`) for the table agent,
+    /// linear weights (format `biped-rl/linear-weights`) for the linear one.
+    pub fn load_policy_json(&mut self, json: &str) -> Result<(), SimulationError> {
+        let policy = |e: &dyn std::fmt::Display| SimulationError::Policy(e.to_string());
+        match self.controller.agent() {
+            Agent::Table(_) => self.load_policy(QTable::from_json(json).map_err(|e| policy(&e))?),
+            Agent::Linear(_) => self.load_weights(LinearWeights::from_json(json).map_err(|e| policy(&e))?),
+        }
+    }
+
+    /// The learned policy as JSON: the Q-table, or the linear agent's weights.
     pub fn policy_json(&self) -> String {
-        self.controller.agent().q().to_json().unwrap_or_default()
+        match self.controller.agent() {
+            Agent::Table(a) => a.q().to_json().unwrap_or_default(),
+            Agent::Linear(a) => a.weights().to_json().unwrap_or_default(),
+        }
     }
 
     /// Current values for display and outputs.
@@ -579,12 +596,16 @@ impl Simulation {
         Ok(())
     }
 
-    /// Resets to a fresh start with the same configuration (the Q-table is kept when `keep_policy`).
+    /// Resets to a fresh start with the same configuration (the Q-table or the weights are
+    /// kept when `keep_policy`).
     pub fn reset(&mut self, keep_policy: bool) -> Result<(), SimulationError> {
-        let q = self.controller.agent().q().clone();
+        let agent = self.controller.agent().clone();
         *self = Self::new(self.config.clone())?;
         if keep_policy {
-            self.load_policy(q)?;
+            match agent {
+                Agent::Table(a) => self.load_policy(a.q().clone())?,
+                Agent::Linear(a) => self.load_weights(a.weights().clone())?,
+            }
         }
         Ok(())
     }
@@ -626,7 +647,8 @@ impl Simulation {
         })
     }
 
-    /// The whole state as bytes (versioned JSON): plant, controller, Q-table, traces, RNGs, trials.
+    /// The whole state as bytes (versioned JSON): plant, controller, the agent (Q-table or
+    /// weights, traces), RNGs, trials.
     pub fn snapshot(&self) -> Vec<u8> {
         serde_json::to_vec(&self.to_snapshot()).unwrap_or_default()
     }

@@ -24,6 +24,7 @@ pub fn markdown_table(config: &SimConfig) -> String {
         let range = match p.kind {
             Kind::Flag => "true / false".into(),
             Kind::Enumeration => "one of the enum's names".into(),
+            Kind::EnumerationSet => "a list of the enum's names".into(),
             _ => p.range_text(),
         };
         out.push_str(&format!("| `{}` | `{}` | {unit} | {range} | {default} | {doc} |\n", p.name, p.key));
@@ -40,6 +41,7 @@ pub fn default_text(config: &SimConfig, p: &ParamSpec) -> String {
             Some(Value::Number(n)) => n.as_f64().map_or_else(String::new, display),
             Some(Value::Bool(b)) => b.to_string(),
             Some(Value::String(s)) => s,
+            Some(Value::Array(items)) => items.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(","),
             _ => String::new(),
         },
     }
@@ -113,6 +115,9 @@ mod tests {
         for p in PARAMETERS.iter().filter(|p| p.kind == Kind::Enumeration) {
             assert!(matches!(lookup(&d, p.key), Some(Value::String(_))), "{}: no enumeration at {}", p.name, p.key);
         }
+        for p in PARAMETERS.iter().filter(|p| p.kind == Kind::EnumerationSet) {
+            assert!(matches!(lookup(&d, p.key), Some(Value::Array(_))), "{}: no list at {}", p.name, p.key);
+        }
     }
 
     /// The named rows are the rows of their names (the constants index the table).
@@ -150,6 +155,16 @@ mod tests {
             (DURATION_BINS, "duration_bins"),
             (DURATION_MIN, "duration_min"),
             (DURATION_STEP, "duration_step"),
+            (AGENT_KIND, "agent_kind"),
+            (TRACES, "traces"),
+            (FEATURES, "features"),
+            (TILINGS, "tilings"),
+            (HASH_SIZE, "hash_size"),
+            (WIDTH_OMEGA_DV, "width_omega_dv"),
+            (WIDTH_STEP_DURATION, "width_step_duration"),
+            (WIDTH_STANCE_ANGLE, "width_stance_angle"),
+            (WIDTH_INTER_LEG_ANGLE, "width_inter_leg_angle"),
+            (WIDTH_HIP_RATE, "width_hip_rate"),
             (PHI_MIN, "phi_min"),
             (FALL_ANGLE, "fall_angle"),
             (STEP_TIME_LIMIT, "step_time_limit"),

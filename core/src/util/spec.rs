@@ -49,6 +49,8 @@ pub enum Kind {
     Flag,
     /// One of a coded enum's values (its codes and names are the enum's own `ALL`).
     Enumeration,
+    /// A set of a coded enum's values, written as a list of their names.
+    EnumerationSet,
     /// A real number the host sets while the walk runs (FMI input, a `Simulation` setter).
     Input,
 }
@@ -305,54 +307,74 @@ pub const DURATION_BINS: &ParamSpec = at(28);
 pub const DURATION_MIN: &ParamSpec = at(29);
 /// Duration bin width.
 pub const DURATION_STEP: &ParamSpec = at(30);
+/// Which agent learns.
+pub const AGENT_KIND: &ParamSpec = at(31);
+/// Trace kind.
+pub const TRACES: &ParamSpec = at(32);
+/// The linear agent's features.
+pub const FEATURES: &ParamSpec = at(33);
+/// Number of tilings.
+pub const TILINGS: &ParamSpec = at(34);
+/// Hash table size.
+pub const HASH_SIZE: &ParamSpec = at(35);
+/// Tile width of ω_dv.
+pub const WIDTH_OMEGA_DV: &ParamSpec = at(36);
+/// Tile width of the step duration.
+pub const WIDTH_STEP_DURATION: &ParamSpec = at(37);
+/// Tile width of the stance angle.
+pub const WIDTH_STANCE_ANGLE: &ParamSpec = at(38);
+/// Tile width of the inter-leg angle.
+pub const WIDTH_INTER_LEG_ANGLE: &ParamSpec = at(39);
+/// Tile width of the hip rate.
+pub const WIDTH_HIP_RATE: &ParamSpec = at(40);
 /// Options: contact, failure, integrator.
-pub const PHI_MIN: &ParamSpec = at(31);
+pub const PHI_MIN: &ParamSpec = at(41);
 /// Fall angle.
-pub const FALL_ANGLE: &ParamSpec = at(32);
+pub const FALL_ANGLE: &ParamSpec = at(42);
 /// Step time limit.
-pub const STEP_TIME_LIMIT: &ParamSpec = at(33);
+pub const STEP_TIME_LIMIT: &ParamSpec = at(43);
 /// Scuffing as failure.
-pub const SCUFF_IS_FAILURE: &ParamSpec = at(34);
+pub const SCUFF_IS_FAILURE: &ParamSpec = at(44);
 /// Relative tolerance.
-pub const RTOL: &ParamSpec = at(35);
+pub const RTOL: &ParamSpec = at(45);
 /// Absolute tolerance.
-pub const ATOL: &ParamSpec = at(36);
+pub const ATOL: &ParamSpec = at(46);
 /// Largest step.
-pub const MAX_STEP: &ParamSpec = at(37);
+pub const MAX_STEP: &ParamSpec = at(47);
 /// Trials.
-pub const STEPS_BEFORE_DROP: &ParamSpec = at(38);
+pub const STEPS_BEFORE_DROP: &ParamSpec = at(48);
 /// Step cap.
-pub const MAX_STEPS: &ParamSpec = at(39);
+pub const MAX_STEPS: &ParamSpec = at(49);
 /// Exploration trials.
-pub const EXPLORE_TRIALS: &ParamSpec = at(40);
+pub const EXPLORE_TRIALS: &ParamSpec = at(50);
 /// Drops per trial.
-pub const DROPS_PER_TRIAL: &ParamSpec = at(41);
+pub const DROPS_PER_TRIAL: &ParamSpec = at(51);
 /// Shortest gap.
-pub const DROP_GAP_MIN: &ParamSpec = at(42);
+pub const DROP_GAP_MIN: &ParamSpec = at(52);
 /// Longest gap.
-pub const DROP_GAP_MAX: &ParamSpec = at(43);
+pub const DROP_GAP_MAX: &ParamSpec = at(53);
 /// Each trial drop.
-pub const TRIAL_DROPS: &ParamSpec = at(44);
+pub const TRIAL_DROPS: &ParamSpec = at(54);
 /// Terrain edge position.
-pub const STEP_DOWN_POSITION: &ParamSpec = at(45);
+pub const STEP_DOWN_POSITION: &ParamSpec = at(55);
 /// Terrain edge height.
-pub const STEP_DOWN_HEIGHT: &ParamSpec = at(46);
+pub const STEP_DOWN_HEIGHT: &ParamSpec = at(56);
 /// Simulation-level switches.
-pub const RESTART_AFTER_FALL: &ParamSpec = at(47);
+pub const RESTART_AFTER_FALL: &ParamSpec = at(57);
 /// Trials end in every mode.
-pub const END_TRIALS: &ParamSpec = at(48);
+pub const END_TRIALS: &ParamSpec = at(58);
 /// Controller mode.
-pub const CONTROLLER_MODE: &ParamSpec = at(49);
+pub const CONTROLLER_MODE: &ParamSpec = at(59);
 /// Greedy tie-break.
-pub const TIE_BREAK: &ParamSpec = at(50);
+pub const TIE_BREAK: &ParamSpec = at(60);
 /// Inputs: the external set-point offset.
-pub const EXTERNAL_OFFSET: &ParamSpec = at(51);
+pub const EXTERNAL_OFFSET: &ParamSpec = at(61);
 /// The scheduled step-down.
-pub const SCHEDULED_STEP_DOWN: &ParamSpec = at(52);
+pub const SCHEDULED_STEP_DOWN: &ParamSpec = at(62);
 /// The host's pulse.
-pub const STEP_ACTION: &ParamSpec = at(53);
+pub const STEP_ACTION: &ParamSpec = at(63);
 /// The walker's pulse amplitude (same range as the host's).
-pub const PULSE_AMPLITUDE: &ParamSpec = at(54);
+pub const PULSE_AMPLITUDE: &ParamSpec = at(64);
 
 /// The table, grouped as the configuration is (walker, PD, learning, options, trials, switches),
 /// then the inputs. The named constants above index it; a test holds names and indices together.
@@ -418,6 +440,34 @@ pub const PARAMETERS: &[ParamSpec] = &[
         "Second state feature (extension, with duration_bins > 1): upper edge of the first step-duration bin",
     ),
     real("learning.duration_step", "s", POSITIVE, "Second state feature: width of the middle step-duration bins"),
+    row("learning.agent_kind", Kind::Enumeration, "", ANY, "Which agent learns the pulses: the Q-table or linear Sarsa(λ) over tile-coded features")
+        .fmu(""),
+    row("learning.sarsa.traces", Kind::Enumeration, "", ANY, "Eligibility traces of the visited pair: replacing or accumulating").fmu(""),
+    row(
+        "learning.linear.features",
+        Kind::EnumerationSet,
+        "",
+        ANY,
+        "The linear agent's state: 1 to 4 of the measured features omega_dv, step_duration, stance_angle, inter_leg_angle, hip_rate",
+    )
+    .fmu(""),
+    count(
+        "learning.linear.tilings",
+        (Some(Incl(1.0)), Some(Incl(64.0))),
+        "Offset tilings of the linear agent's tile coder, a power of two; the step size is alpha / tilings",
+    )
+    .fmu(""),
+    count(
+        "learning.linear.hash_size",
+        (Some(Incl(0.0)), Some(Incl(16_777_216.0))),
+        "Hash the linear agent's tile indices into this many weights per action (0: dense, no hashing)",
+    )
+    .fmu(""),
+    real("learning.linear.width_omega_dv", "rad/s", POSITIVE, "Tile width of the feature omega_dv").fmu(""),
+    real("learning.linear.width_step_duration", "s", POSITIVE, "Tile width of the feature step_duration").fmu(""),
+    real("learning.linear.width_stance_angle", "rad", POSITIVE, "Tile width of the feature stance_angle").fmu(""),
+    real("learning.linear.width_inter_leg_angle", "rad", POSITIVE, "Tile width of the feature inter_leg_angle").fmu(""),
+    real("learning.linear.width_hip_rate", "rad/s", POSITIVE, "Tile width of the feature hip_rate").fmu(""),
     flag("options.phi_min", "rad", PHI_MIN_RANGE, "A heel strike needs the hip angle above this"),
     flag("options.fall_angle", "rad", FALL_ANGLE_RANGE, "Stance angle beyond which the walker has fallen forward"),
     flag("options.step_time_limit", "s", POSITIVE, "A step lasting longer than this has failed"),
