@@ -2,7 +2,9 @@
 //! `biped_core::util::coded` (codes consecutive from 0, or from 1 after a `none`; names equal
 //! to the serde names; both round-trip), and the codes that hosts already see keep their values.
 
-use biped_core::control::sarsa::TieBreak;
+use biped_core::control::agent::AgentKind;
+use biped_core::control::features::Feature;
+use biped_core::control::sarsa::{TieBreak, TraceKind};
 use biped_core::control::trial::TrialEnd;
 use biped_core::gait::continuation::ContinuationParam;
 use biped_core::physics::walker::{FailureCause, FailureKind};
@@ -23,6 +25,9 @@ fn every_coded_enum_keeps_the_convention() {
         vocabulary_problems::<Semantics>(),
         vocabulary_problems::<ContinuationParam>(),
         vocabulary_problems::<Protocol>(),
+        vocabulary_problems::<AgentKind>(),
+        vocabulary_problems::<TraceKind>(),
+        vocabulary_problems::<Feature>(),
     ]
     .concat();
     assert!(problems.is_empty(), "{problems:#?}");

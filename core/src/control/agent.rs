@@ -321,3 +321,41 @@ impl Agent {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::features::Feature;
+    use crate::control::tile_coding::MAX_TILINGS;
+
+    #[test]
+    fn the_table_rows_bound_what_the_coder_accepts() {
+        assert_eq!(table::TILINGS.max.map(table::Bound::value), Some(f64::from(MAX_TILINGS)));
+        assert_eq!(table::HASH_SIZE.max.map(table::Bound::value), Some(f64::from(MAX_TILE_INDICES)));
+        for f in Feature::ALL {
+            let row = table::find(&format!("width_{}", f.name())).expect("a width row per feature");
+            assert_eq!(row.unit, f.unit(), "{f:?}");
+        }
+    }
+
+    #[test]
+    fn tiles_have_exactly_the_width_asked_for() {
+        let p = LinearParams {
+            features: FeatureSet::of(&[Feature::OmegaDv, Feature::StepDuration]),
+            width_omega_dv: 0.6,
+            width_step_duration: 0.2,
+            ..LinearParams::default()
+        };
+        let coder = p.coder((-2.0, 2.0), 21).unwrap();
+        let f = &coder.spec().features;
+        // ⌈4 / 0.6⌉ = 7 tiles reaching to 2.2; 0.8 / 0.2 is 4 tiles within rounding.
+        assert_eq!((f[0].name.as_str(), f[0].tiles, f[0].lo), ("omega_dv", 7, -2.0));
+        assert!((f[0].hi - 2.2).abs() < 1e-12);
+        assert_eq!((f[1].name.as_str(), f[1].tiles), ("step_duration", 4));
+        assert!((f[1].hi - 0.9).abs() < 1e-12);
+        assert_eq!(coder.tilings(), 8);
+        // The paper's bins: 4 / 0.1 is 40 tiles, not 41.
+        let p = LinearParams { features: FeatureSet::of(&[Feature::OmegaDv]), width_omega_dv: 0.1, ..p };
+        assert_eq!(p.coder((-2.0, 2.0), 21).unwrap().spec().features[0].tiles, 40);
+    }
+}

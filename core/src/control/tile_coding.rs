@@ -60,8 +60,9 @@ pub struct TileFeature {
     pub tiles: u32,
 }
 
-/// The parameters of a tile coder.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The parameters of a tile coder. JSON omits an absent `hash_size`; an encoding without
+/// field names (postcard: the wasm snapshot) writes every field, as it must to read them back.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TileCodingSpec {
     /// The inputs, in the order of the state vector (1 to [`MAX_FEATURES`]).
@@ -69,8 +70,24 @@ pub struct TileCodingSpec {
     /// Number of tilings, a power of two from 1 to [`MAX_TILINGS`].
     pub tilings: u32,
     /// If set, indices are hashed into `0..hash_size` (1 to [`MAX_TILE_INDICES`]).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub hash_size: Option<u32>,
+}
+
+impl Serialize for TileCodingSpec {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let skip_hash = serializer.is_human_readable() && self.hash_size.is_none();
+        let mut s = serializer.serialize_struct("TileCodingSpec", if skip_hash { 2 } else { 3 })?;
+        s.serialize_field("features", &self.features)?;
+        s.serialize_field("tilings", &self.tilings)?;
+        if skip_hash {
+            s.skip_field("hash_size")?;
+        } else {
+            s.serialize_field("hash_size", &self.hash_size)?;
+        }
+        s.end()
+    }
 }
 
 /// Errors of a tile coder's parameters and inputs.
@@ -495,5 +512,17 @@ mod tests {
         assert!(serde_json::from_str::<TileCoder>(&text.replace("\"tiles\":8", "\"tiles\":8,\"x\":1")).is_err());
         let dense: TileCoder = serde_json::from_str(&text.replace(",\"hash_size\":1000", "")).unwrap();
         assert_eq!(dense.n_indices(), 8 * 9);
+    }
+
+    #[test]
+    fn a_spec_round_trips_through_postcard_with_and_without_hashing() {
+        for hash_size in [None, Some(1000)] {
+            let spec = TileCodingSpec { features: vec![feature("x", 0.0, 1.0, 4)], tilings: 2, hash_size };
+            let bytes = postcard::to_allocvec(&spec).unwrap();
+            assert_eq!(postcard::from_bytes::<TileCodingSpec>(&bytes).unwrap(), spec);
+            let json = serde_json::to_string(&spec).unwrap();
+            assert_eq!(json.contains("hash_size"), hash_size.is_some(), "{json}");
+            assert_eq!(serde_json::from_str::<TileCodingSpec>(&json).unwrap(), spec);
+        }
     }
 }
