@@ -14,15 +14,20 @@ use std::path::PathBuf;
 const WALKER: &str = "Walker (plant) parameters";
 const PD: &str = "PD controller parameters";
 const SIM: &str = "Simulation parameters";
+const LEARNING: &str = "Learning parameters";
 const SOURCES: &str = "Parameter sources";
 
 /// A value given by a parameter flag.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum FlagValue {
-    /// `--name X` of a real parameter.
+    /// `--name X` of a real (or whole-number) parameter.
     Real(f64),
     /// `--name` or `--name=BOOL` of a switch.
     Switch(bool),
+    /// `--name NAME` of an enumeration: one of its names.
+    Name(String),
+    /// `--name A,B` of a set of an enumeration's values: their names.
+    Names(Vec<String>),
 }
 
 /// The plant, controller and integrator parameters as optional flags, one for each row of the
@@ -49,11 +54,20 @@ pub fn flag_of(p: &ParamSpec) -> Option<String> {
     p.cli_flag.then(|| format!("--{}", p.name.replace('_', "-")))
 }
 
+/// The rows of the agent's choice and the linear agent's tiling (`--agent-kind`, `--features`,
+/// …): the flags `biped learning-study` lays over every variant.
+pub fn agent_rows() -> impl Iterator<Item = &'static ParamSpec> {
+    flag_rows().filter(|p| {
+        p.key == table::AGENT_KIND.key || p.key == table::TRACES.key || p.key.starts_with("learning.linear.")
+    })
+}
+
 /// The help section of a row: by the part of the configuration its key is in.
 fn heading(p: &ParamSpec) -> &'static str {
     match p.key.split('.').next() {
         Some("walker") => WALKER,
         Some("options") => SIM,
+        Some("learning") => LEARNING,
         _ => PD,
     }
 }
@@ -62,9 +76,89 @@ fn heading(p: &ParamSpec) -> &'static str {
 fn value_name(p: &ParamSpec) -> String {
     match (p.kind, p.unit) {
         (Kind::Flag, _) => "BOOL".into(),
+        (Kind::Enumeration, _) => "NAME".into(),
+        (Kind::EnumerationSet, _) => "NAMES".into(),
         (_, "") => "VALUE".into(),
         _ => p.unit_ascii().replace('.', "").to_uppercase(),
     }
+}
+
+/// `command` with a flag for each of `rows`: its name, value name, help section and help text
+/// (`help`, by row name) from the row, its parser from the row's kind.
+fn add_flags(
+    command: clap::Command,
+    rows: impl Iterator<Item = &'static ParamSpec>,
+    help: &[(&'static str, String)],
+) -> clap::Command {
+    rows.fold(command, |command, p| {
+        let text = help.iter().find(|(id, _)| *id == p.name).map(|(_, t)| t.clone()).unwrap_or_default();
+        let arg = Arg::new(p.name)
+            .long(p.name.replace('_', "-"))
+            .value_name(value_name(p))
+            .help(text)
+            .help_heading(heading(p));
+        let arg = match p.kind {
+            Kind::Flag => arg
+                .num_args(0..=1)
+                .require_equals(true)
+                .default_missing_value("true")
+                .value_parser(clap::value_parser!(bool)),
+            // The names are checked where the value is applied (serde names the valid ones).
+            Kind::Enumeration => arg.value_parser(clap::builder::NonEmptyStringValueParser::new()),
+            Kind::EnumerationSet => {
+                arg.value_delimiter(',').num_args(1).value_parser(clap::builder::NonEmptyStringValueParser::new())
+            }
+            _ => arg.allow_negative_numbers(true).value_parser(clap::value_parser!(f64)),
+        };
+        command.arg(arg)
+    })
+}
+
+/// The flags of `rows` given in `matches`, in the rows' order, each replacing an earlier value.
+fn given_flags(
+    matches: &ArgMatches,
+    rows: impl Iterator<Item = &'static ParamSpec>,
+    flags: &mut Vec<(&'static ParamSpec, FlagValue)>,
+) {
+    for p in rows {
+        let given = match p.kind {
+            Kind::Flag => matches.get_one::<bool>(p.name).map(|b| FlagValue::Switch(*b)),
+            Kind::Enumeration => matches.get_one::<String>(p.name).map(|n| FlagValue::Name(n.clone())),
+            Kind::EnumerationSet => matches.get_many::<String>(p.name).map(|n| FlagValue::Names(n.cloned().collect())),
+            _ => matches.get_one::<f64>(p.name).map(|x| FlagValue::Real(*x)),
+        };
+        if let Some(v) = given {
+            flags.retain(|(q, _)| q.name != p.name);
+            flags.push((p, v));
+        }
+    }
+}
+
+/// Overwrites the fields of `c` that `flags` set (each at its row's key); a value the field
+/// cannot hold is a usage error naming the flag (and, for a name, the valid ones).
+pub fn apply_flag_values(flags: &[(&'static ParamSpec, FlagValue)], c: &mut SimConfig) -> Result<(), CliError> {
+    use serde_json::Value;
+    for (p, v) in flags {
+        let value = match v {
+            // A whole number for a count: serde reads no u32 from 8.0.
+            FlagValue::Real(x)
+                if p.kind == Kind::Integer && x.fract() == 0.0 && *x >= 0.0 && *x <= f64::from(u32::MAX) =>
+            {
+                Some(Value::from(*x as u64))
+            }
+            FlagValue::Real(x) => serde_json::Number::from_f64(*x).map(Value::Number),
+            FlagValue::Switch(b) => Some(Value::Bool(*b)),
+            FlagValue::Name(n) => Some(Value::String(n.clone())),
+            FlagValue::Names(names) => Some(Value::Array(names.iter().cloned().map(Value::String).collect())),
+        };
+        let flag = flag_of(p).unwrap_or_default();
+        let invalid = |why: String| CliError::Usage(format!("invalid {flag}: {v:?} is not a value of {}{why}", p.key));
+        let mut tree = serde_json::to_value(&*c).map_err(|_| invalid(String::new()))?;
+        let slot = p.key.split('.').try_fold(&mut tree, |t, k| t.get_mut(k)).ok_or_else(|| invalid(String::new()))?;
+        *slot = value.ok_or_else(|| invalid(String::new()))?;
+        *c = serde_json::from_value(tree).map_err(|e| invalid(format!(" ({e})")))?;
+    }
+    Ok(())
 }
 
 impl clap::Args for ParamArgs {
@@ -87,22 +181,7 @@ impl clap::Args for ParamArgs {
                     .help("TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...)")
                     .help_heading(SOURCES),
             );
-        flag_rows().zip(help).fold(command, |command, (p, (_, text))| {
-            let arg = Arg::new(p.name)
-                .long(p.name.replace('_', "-"))
-                .value_name(value_name(p))
-                .help(text)
-                .help_heading(heading(p));
-            let arg = match p.kind {
-                Kind::Flag => arg
-                    .num_args(0..=1)
-                    .require_equals(true)
-                    .default_missing_value("true")
-                    .value_parser(clap::value_parser!(bool)),
-                _ => arg.allow_negative_numbers(true).value_parser(clap::value_parser!(f64)),
-            };
-            command.arg(arg)
-        })
+        add_flags(command, flag_rows(), &help)
     }
 
     fn augment_args_for_update(command: clap::Command) -> clap::Command {
@@ -124,16 +203,38 @@ impl clap::FromArgMatches for ParamArgs {
         if let Some(p) = matches.get_one::<PathBuf>("params") {
             self.params = Some(p.clone());
         }
-        for p in flag_rows() {
-            let given = match p.kind {
-                Kind::Flag => matches.get_one::<bool>(p.name).map(|b| FlagValue::Switch(*b)),
-                _ => matches.get_one::<f64>(p.name).map(|x| FlagValue::Real(*x)),
-            };
-            if let Some(v) = given {
-                self.flags.retain(|(q, _)| q.name != p.name);
-                self.flags.push((p, v));
-            }
-        }
+        given_flags(matches, flag_rows(), &mut self.flags);
+        Ok(())
+    }
+}
+
+/// The agent flags of [`agent_rows`] alone (`biped learning-study`, whose variants set the
+/// rest), built and read as [`ParamArgs`]'s flags.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct AgentArgs {
+    /// The agent flags given, in the table's order: (row, value).
+    pub flags: Vec<(&'static ParamSpec, FlagValue)>,
+}
+
+impl clap::Args for AgentArgs {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        add_flags(command, agent_rows(), &parameter_help(&SimConfig::default()))
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        Self::augment_args(command)
+    }
+}
+
+impl clap::FromArgMatches for AgentArgs {
+    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = Self::default();
+        args.update_from_arg_matches(matches)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
+        given_flags(matches, agent_rows(), &mut self.flags);
         Ok(())
     }
 }
@@ -141,19 +242,7 @@ impl clap::FromArgMatches for ParamArgs {
 impl ParamArgs {
     /// Overwrites the fields whose flags were given (each at its row's key).
     pub fn apply_flags(&self, c: &mut SimConfig) -> Result<(), CliError> {
-        for (p, v) in &self.flags {
-            let value = match v {
-                FlagValue::Real(x) => serde_json::Number::from_f64(*x).map(serde_json::Value::Number),
-                FlagValue::Switch(b) => Some(serde_json::Value::Bool(*b)),
-            };
-            let flag = flag_of(p).unwrap_or_default();
-            let invalid = || CliError::Usage(format!("invalid {flag}: {v:?} is not a value of {}", p.key));
-            let mut tree = serde_json::to_value(&*c).map_err(|_| invalid())?;
-            let slot = p.key.split('.').try_fold(&mut tree, |t, k| t.get_mut(k)).ok_or_else(invalid)?;
-            *slot = value.ok_or_else(invalid)?;
-            *c = serde_json::from_value(tree).map_err(|_| invalid())?;
-        }
-        Ok(())
+        apply_flag_values(&self.flags, c)
     }
 }
 

@@ -314,8 +314,20 @@ fn help_defaults_are_the_cores_defaults() {
         let text = &help[at..];
         let text = &text[..text[1..].find("\n      --").map_or(text.len(), |i| i + 1)];
         let Some(d) = text.find("[default ") else { continue };
-        let stated: f64 = text[d + 9..].split(']').next().unwrap().trim().parse().unwrap();
-        let core = key.split('.').fold(&config, |v, k| &v[k]).as_f64().unwrap_or_else(|| panic!("{key}"));
+        let stated = text[d + 9..].split(']').next().unwrap().trim();
+        let value = key.split('.').fold(&config, |v, k| &v[k]);
+        // An enumeration's default is a name, a set's the names joined by commas.
+        if let Some(names) = value
+            .as_str()
+            .map(String::from)
+            .or_else(|| value.as_array().map(|a| a.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(",")))
+        {
+            assert_eq!(stated, names, "{flag}: help says {stated}, the core's default is {names}");
+            checked += 1;
+            continue;
+        }
+        let stated: f64 = stated.parse().unwrap();
+        let core = value.as_f64().unwrap_or_else(|| panic!("{key}"));
         assert_eq!(stated, core, "{flag}: help says {stated}, the core's default is {core}");
         checked += 1;
     }
@@ -350,4 +362,25 @@ fn trial_lists_every_steps_reward_and_the_end() {
     let o = biped(&["trial", "--step-down", "0.7"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--step-down"), "{}", stderr(&o));
+}
+
+/// `biped learning-study --agent-kind linear` trains the linear agent on every variant (its
+/// name says so) with the features and tiling of the table-driven flags; bad names are refused
+/// with the valid ones.
+#[test]
+fn learning_study_takes_the_agent_kind_and_the_features() {
+    let only = "c/walk-on-chained-coarse/chained-from-1";
+    let mut args = vec!["learning-study", "--json", "--only", only, "--experiments", "1", "--trials", "4"];
+    args.extend(["--agent-kind", "linear", "--features", "omega_dv,inter_leg_angle", "--tilings", "4"]);
+    let v = json(&args);
+    let variants = v["variants"].as_array().unwrap();
+    assert_eq!(variants.len(), 1);
+    assert_eq!(variants[0]["name"].as_str(), Some(format!("{only}/linear").as_str()));
+    assert_eq!(variants[0]["experiments"].as_u64(), Some(1));
+    let o = biped(&["learning-study", "--only", only, "--agent-kind", "tree"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("expected `table` or `linear`"), "{}", stderr(&o));
+    let o = biped(&["learning-study", "--only", only, "--agent-kind", "linear", "--tilings", "3"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("tilings") && stderr(&o).contains("power of two"), "{}", stderr(&o));
 }

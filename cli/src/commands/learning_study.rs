@@ -2,6 +2,7 @@
 //! with the Fig. 9 protocol over several seeds and judged by the paper's promises; names the
 //! recommended variant.
 
+use crate::args::{apply_flag_values, AgentArgs};
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::paper::reproduction::mm;
@@ -40,6 +41,10 @@ pub struct LearningStudyArgs {
     /// preset, semantics and protocol, e.g. `[learning.sarsa] gamma = 0.8`.
     #[arg(long, value_name = "FILE")]
     pub overlay: Option<std::path::PathBuf>,
+    /// The agent (`--agent-kind table|linear`) and the linear agent's features and tiling,
+    /// laid over every variant after the overlay (flags from the core's parameter table).
+    #[command(flatten)]
+    pub agent: AgentArgs,
 }
 
 /// Runs the study and prints its table.
@@ -53,6 +58,15 @@ pub fn run(args: &LearningStudyArgs, global: &Global) -> Result<(), CliError> {
             v.config = crate::params_file::overlay(&v.config, doc)
                 .and_then(|c| c.validate().map(|()| c).map_err(|e| e.to_string()))
                 .map_err(|e| CliError::Usage(format!("--overlay: {e}")))?;
+        }
+    }
+    for v in &mut variants {
+        apply_flag_values(&args.agent.flags, &mut v.config)?;
+        v.config.validate().map_err(|e| crate::args::param_error(&e))?;
+        // The agent is a dimension of the study: a linear variant says so in its name.
+        let kind = v.config.learning.agent_kind;
+        if kind != biped_core::control::agent::AgentKind::Table {
+            v.name = format!("{}/{}", v.name, kind.name());
         }
     }
     if variants.is_empty() {

@@ -3,6 +3,7 @@
 //! energy at every heel strike, the Q-table's values). The `endurance` example of biped-fmu
 //! runs them at full size and adds the process's memory; the tests run them shortened.
 
+use crate::control::agent::Agent;
 use crate::control::learning::LearningController;
 use crate::sim::simulation::{nominal_cycle, SimConfig, SimEvent, Simulation, SimulationError};
 use crate::study::analysis::PAPER_HEIGHTS;
@@ -127,6 +128,11 @@ pub struct LearnFigures {
     pub q_max_abs: f64,
 }
 
+/// The learned values of either agent: the Q-table or the linear weights.
+fn values(agent: &Agent) -> &[f64] {
+    agent.weights().map_or(agent.q().values(), |w| w.values())
+}
+
 /// A learning run of `trials` trials over the paper's random step-downs (exploration on
 /// throughout), calling `on_chunk(trials done)` every `chunk` trials (the example measures the
 /// process's memory there).
@@ -147,8 +153,8 @@ pub fn learn(
     config.validate()?;
     let nominal = nominal_cycle(config)?;
     let (mut done, mut steps, mut falls, mut q_finite) = (0u32, 0u64, 0u64, true);
-    let finite = |c: &LearningController| c.agent().q().values().iter().all(|q| q.is_finite());
-    let (_, q) = experiment.for_each_trial(&nominal, 0, |summary, controller| {
+    let finite = |c: &LearningController| values(c.agent()).iter().all(|q| q.is_finite());
+    let (_, agent) = experiment.for_each_trial(&nominal, 0, |summary, controller| {
         done += 1;
         steps += u64::from(summary.steps);
         falls += u64::from(summary.fell());
@@ -157,8 +163,8 @@ pub fn learn(
             on_chunk(done);
         }
     })?;
-    let q_finite = q_finite && q.values().iter().all(|v| v.is_finite());
-    let q_max_abs = q.values().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let q_finite = q_finite && values(&agent).iter().all(|v| v.is_finite());
+    let q_max_abs = values(&agent).iter().fold(0.0f64, |m, v| m.max(v.abs()));
     Ok(LearnFigures { trials: done, steps, falls, q_finite, q_max_abs })
 }
 

@@ -5,7 +5,9 @@
 //! Experiments run in parallel (rayon, via `analysis::par_map`); every experiment draws from its
 //! own seeded generators, so the results are bit-identical for any number of threads.
 
+use crate::control::agent::Agent;
 use crate::control::learning::{AgentMode, LearningController};
+use crate::control::linear_sarsa::LinearWeights;
 use crate::control::runner::{TrialContext, TrialRunner};
 use crate::control::sarsa::QTable;
 use crate::control::trial::{StepRecord, TrialSummary};
@@ -84,8 +86,10 @@ impl LearningExperiment {
     /// Runs experiment number `e` alone.
     pub fn run_one(&self, nominal: &LimitCycle, e: u32) -> Result<ExperimentRun, SimulationError> {
         let mut trials = Vec::with_capacity(self.trials as usize);
-        let (seed, q) = self.for_each_trial(nominal, e, |summary, _| trials.push(summary))?;
-        Ok(ExperimentRun { index: e, seed, trials, q })
+        let (seed, agent) = self.for_each_trial(nominal, e, |summary, _| trials.push(summary))?;
+        // A linear agent has no table: its `q` is the empty one, its policy the weights.
+        let (q, weights) = (agent.q().clone(), agent.weights().cloned());
+        Ok(ExperimentRun { index: e, seed, trials, q, weights })
     }
 
     /// Runs experiment number `e` trial by trial, handing each trial's summary and the
@@ -96,7 +100,7 @@ impl LearningExperiment {
         nominal: &LimitCycle,
         e: u32,
         mut each: impl FnMut(TrialSummary, &LearningController),
-    ) -> Result<(u64, QTable), SimulationError> {
+    ) -> Result<(u64, Agent), SimulationError> {
         let seed = derive_seed(self.seed, e);
         let mut controller = LearningController::new(self.config.learning, nominal.omega_st, self.mode, seed)?;
         let mut heights_rng = Xoshiro256PlusPlus::seed_from_u64(seed ^ 0x6865_6967_6874);
@@ -116,7 +120,7 @@ impl LearningExperiment {
             let summary = runner.run(&mut controller, plan, k)?;
             each(summary, &controller);
         }
-        Ok((seed, controller.agent().q().clone()))
+        Ok((seed, controller.agent().clone()))
     }
 }
 
@@ -133,7 +137,7 @@ pub fn derive_seed(seed: u64, e: u32) -> u64 {
     z ^ (z >> 31)
 }
 
-/// One experiment's trials and final Q-table.
+/// One experiment's trials and final policy.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ExperimentRun {
     /// Experiment number.
@@ -142,8 +146,54 @@ pub struct ExperimentRun {
     pub seed: u64,
     /// Its trials.
     pub trials: Vec<TrialSummary>,
+    /// The linear agent's weights at the end (agent_kind linear; then `q` is empty).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<LinearWeights>,
     /// The Q-table at the end.
     pub q: QTable,
+}
+
+impl ExperimentRun {
+    /// The learned policy: the weights of a linear agent, else the Q-table.
+    pub fn policy(&self) -> Policy<'_> {
+        self.weights.as_ref().map_or(Policy::Table(&self.q), Policy::Linear)
+    }
+}
+
+/// A learned policy of either agent kind, as a greedy controller acts on it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Policy<'a> {
+    /// A Q-table (agent_kind table).
+    Table(&'a QTable),
+    /// Linear weights (agent_kind linear).
+    Linear(&'a LinearWeights),
+}
+
+impl Policy<'_> {
+    /// Loads the policy into a simulation of the matching agent kind.
+    pub fn load(self, sim: &mut Simulation) -> Result<(), SimulationError> {
+        match self {
+            Policy::Table(q) => sim.load_policy(q.clone()),
+            Policy::Linear(w) => sim.load_weights(w.clone()),
+        }
+    }
+
+    /// A controller of `config`'s learning parameters acting on the policy in `mode`.
+    pub fn controller(
+        self,
+        config: &SimConfig,
+        omega_star: f64,
+        mode: AgentMode,
+    ) -> Result<LearningController, SimulationError> {
+        let mut c = LearningController::new(config.learning, omega_star, mode, config.seed)?;
+        match self {
+            Policy::Table(q) => {
+                c.set_q_table(q.clone(), config.seed).map_err(|e| SimulationError::Policy(e.to_string()))
+            }
+            Policy::Linear(w) => c.set_weights(w.clone(), config.seed).map_err(SimulationError::Policy),
+        }?;
+        Ok(c)
+    }
 }
 
 /// P per trial over the experiments (paper eq. 7) with a 95 % confidence band.
@@ -237,18 +287,21 @@ pub struct PolicyCheck {
 
 /// Tries a Q-table's greedy policy (or the PD controller alone when `q` is None) on each height.
 pub fn check_policy(config: &SimConfig, q: Option<&QTable>, heights: &[f64]) -> Result<PolicyCheck, SimulationError> {
+    check_policy_of(config, q.map(Policy::Table), heights)
+}
+
+/// [`check_policy`] for a policy of either agent kind.
+pub fn check_policy_of(
+    config: &SimConfig,
+    policy: Option<Policy<'_>>,
+    heights: &[f64],
+) -> Result<PolicyCheck, SimulationError> {
     let nominal = nominal_cycle(config)?;
     let w = PdWalker { walker: config.walker, pd: config.pd, options: config.options, cycle: nominal.clone() };
     let rule = SurvivalRule::of(config);
     let outcomes = par_map(heights, |h| {
-        let mut c = match q {
-            Some(q) => Some(LearningController::with_policy(
-                config.learning,
-                nominal.omega_st,
-                AgentMode::Greedy,
-                q.clone(),
-                config.seed,
-            )?),
+        let mut c = match policy {
+            Some(p) => Some(p.controller(config, nominal.omega_st, AgentMode::Greedy)?),
             None => None,
         };
         Ok::<_, SimulationError>(w.step_down(*h, &rule, c.as_mut()))
@@ -466,11 +519,20 @@ pub fn run_scenario(
     q: Option<&QTable>,
     scenario: &Scenario,
 ) -> Result<ScenarioResult, SimulationError> {
-    let mode = if q.is_some() { ControllerMode::Learned } else { ControllerMode::Pd };
+    run_scenario_of(config, q.map(Policy::Table), scenario)
+}
+
+/// [`run_scenario`] for a policy of either agent kind.
+pub fn run_scenario_of(
+    config: &SimConfig,
+    policy: Option<Policy<'_>>,
+    scenario: &Scenario,
+) -> Result<ScenarioResult, SimulationError> {
+    let mode = if policy.is_some() { ControllerMode::Learned } else { ControllerMode::Pd };
     let mut sim =
         Simulation::new(SimConfig { mode, restart_after_fall: false, trial_drops: Vec::new(), ..config.clone() })?;
-    if let Some(q) = q {
-        sim.load_policy(q.clone())?;
+    if let Some(p) = policy {
+        p.load(&mut sim)?;
     }
     let phi_d = config.pd.phi_d;
     let end = scenario.first + scenario.interval * scenario.heights.len().saturating_sub(1) as f64 + scenario.tail;
@@ -507,7 +569,7 @@ pub fn run_scenario(
                     if strike.drop > 0.0 {
                         out.drops_met += 1;
                     }
-                    let triggered = q.is_some() && *omega_dv > lp.trigger;
+                    let triggered = policy.is_some() && *omega_dv > lp.trigger;
                     if *phi_act > 0.0 {
                         out.actions += 1;
                     }

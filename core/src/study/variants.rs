@@ -7,7 +7,7 @@ use crate::sim::presets::{Preset, Semantics};
 use crate::sim::simulation::{nominal_cycle, SimConfig, SimulationError};
 use crate::study::analysis::{PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use crate::study::experiments::{
-    check_policy, millimetre_heights, run_scenario, LearningCurve, LearningExperiment, Scenario,
+    check_policy_of, millimetre_heights, run_scenario_of, LearningCurve, LearningExperiment, Scenario,
 };
 use serde::{Deserialize, Serialize};
 
@@ -118,7 +118,7 @@ pub fn evaluate(
         falls: Vec::new(),
     };
     for run in &curve.runs {
-        let chk = check_policy(config, Some(&run.q), &heights)?;
+        let chk = check_policy_of(config, Some(run.policy()), &heights)?;
         r.ceilings.push(chk.ceiling);
         r.ceilings_no_fall.push(chk.ceiling_no_fall);
         let all_40 = chk.survived[..to_40].iter().all(|s| *s);
@@ -136,7 +136,7 @@ pub fn evaluate(
                 }
             }
         }
-        let walked = run_scenario(config, Some(&run.q), &sc)?.passed();
+        let walked = run_scenario_of(config, Some(run.policy()), &sc)?.passed();
         r.scenario_passes += u32::from(walked);
         r.both += u32::from(walked && all_40);
     }
