@@ -156,6 +156,26 @@ impl<'de> Deserialize<'de> for FeatureSet {
     }
 }
 
+/// A heel strike at `time` on the flat floor with the state `post` before and after (tests).
+#[cfg(test)]
+pub(crate) fn heel_strike_at(time: f64, post: crate::physics::dynamics::Joint) -> HeelStrike {
+    HeelStrike {
+        time,
+        step: 1,
+        pre: post,
+        post,
+        hip: [0.0; 2],
+        contact: [0.0; 2],
+        drop: 0.0,
+        step_length: 0.16,
+        step_duration: 0.4,
+        hip_work: (0.0, 0.0),
+        scuff_depth: 0.0,
+        impulse: [0.0, 1.0],
+        friction_needed: 0.1,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -164,21 +184,7 @@ mod tests {
     #[test]
     fn measurements_are_read_from_the_heel_strike_record() {
         let post = Joint { q1: -0.2, q2: 0.25, q1d: 1.5, q2d: 1.1 };
-        let strike = HeelStrike {
-            time: 1.0,
-            step: 3,
-            pre: post,
-            post,
-            hip: [0.0; 2],
-            contact: [0.0; 2],
-            drop: 0.0,
-            step_length: 0.16,
-            step_duration: 0.43,
-            hip_work: (0.0, 0.0),
-            scuff_depth: 0.0,
-            impulse: [0.0, 1.0],
-            friction_needed: 0.1,
-        };
+        let strike = HeelStrike { step: 3, step_duration: 0.43, ..heel_strike_at(1.0, post) };
         let m = Measured::of(&strike, 1.25);
         assert_eq!(m.omega_dv, 1.5 - 1.25);
         assert_eq!(m.step_duration, 0.43);

@@ -800,21 +800,7 @@ mod tests {
 
     fn strike(time: f64, q1d: f64) -> HeelStrike {
         let j = crate::physics::dynamics::Joint { q1: -0.2, q2: 0.2, q1d, q2d: 1.0 };
-        HeelStrike {
-            time,
-            step: 1,
-            pre: j,
-            post: j,
-            hip: [0.0; 2],
-            contact: [0.0; 2],
-            drop: 0.0,
-            step_length: 0.16,
-            step_duration: 0.4,
-            hip_work: (0.0, 0.0),
-            scuff_depth: 0.0,
-            impulse: [0.0, 1.0],
-            friction_needed: 0.1,
-        }
+        crate::control::features::heel_strike_at(time, j)
     }
 
     #[test]
