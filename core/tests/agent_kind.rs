@@ -296,3 +296,24 @@ fn curves() {
         );
     }
 }
+
+/// Training time per heel strike, simulation included, for both kinds on the same trials
+/// (Fig. 9's heights, 150 trials, 4 seeds); a timing print:
+/// `cargo test --release -p biped-core --test agent_kind training_cost -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn training_cost() {
+    for kind in [AgentKind::Table, AgentKind::Linear, AgentKind::Table, AgentKind::Linear] {
+        let (mut strikes, mut seconds) = (0u64, 0.0);
+        for seed in 1..=4 {
+            let mut c = fig8(seed, kind);
+            c.trial_drops = biped_core::study::analysis::PAPER_HEIGHTS.to_vec();
+            let mut sim = Simulation::new(c).unwrap();
+            let start = std::time::Instant::now();
+            let trials = sim.train_trials(150).unwrap();
+            seconds += start.elapsed().as_secs_f64();
+            strikes += trials.iter().map(|t| u64::from(t.steps)).sum::<u64>();
+        }
+        println!("{}: {:.2} µs per heel strike over {strikes} steps", kind.name(), seconds * 1e6 / strikes as f64);
+    }
+}
