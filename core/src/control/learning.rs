@@ -916,4 +916,50 @@ mod tests {
         assert!(c.agent().pending().is_some());
         assert!(c.agent().q().values().iter().all(|q| *q == 0.0), "nothing was learned across the drop");
     }
+
+    /// The linear agent behind the same controller: with n tilings each active weight moves by
+    /// (α/n)·δ, so Q(s, a) moves by α·δ as the table's entry does: after one converging step
+    /// from zero, Q = α · target whatever n (walking on: target 4.95 + 45).
+    #[test]
+    fn the_linear_agent_moves_q_by_alpha_delta_whatever_the_tilings() {
+        for tilings in [1, 4, 16] {
+            let linear = LinearParams { tilings, ..LinearParams::default() };
+            let params = LearningParams {
+                agent_kind: AgentKind::Linear,
+                linear,
+                converged_value: ConvergedValue::WalkOn,
+                converge_steps: 1,
+                ..LearningParams::default()
+            };
+            let mut c = deterministic_learner(params);
+            c.on_heel_strike(&strike(0.4, 1.5));
+            assert_eq!(c.trial_steps()[0].action, Some(0));
+            c.on_heel_strike(&strike(0.8, 1.05));
+            assert_eq!(c.trial().end(), Some(TrialEnd::Converged));
+            let m = Measured::of(&strike(0.4, 1.5), 1.0);
+            let mut row = vec![0.0; 21];
+            c.agent().action_values(&params.agent_state(&m), &mut row).unwrap();
+            assert!((row[0] - 0.5 * (4.95 + 45.0)).abs() < 1e-12, "{tilings} tilings: Q = {}", row[0]);
+            assert!(row[1..].iter().all(|&q| q == 0.0));
+            assert!(c.agent().q().values().is_empty(), "no table behind a linear agent");
+        }
+    }
+
+    /// The linear agent's state vector is the selected features, in code order, read from the
+    /// heel strike; the table's index is computed as before.
+    #[test]
+    fn the_agent_state_reads_the_selected_features() {
+        use crate::control::features::FeatureSet;
+        let linear = LinearParams {
+            features: FeatureSet::of(&[Feature::InterLegAngle, Feature::OmegaDv]),
+            ..LinearParams::default()
+        };
+        let params = LearningParams { agent_kind: AgentKind::Linear, linear, ..LearningParams::default() };
+        let m = Measured::of(&strike(0.4, 1.5), 1.0);
+        let s = params.agent_state(&m);
+        assert_eq!(s.vector(), [0.5, 0.4]);
+        assert_eq!(s.index, params.state_of(0.5));
+        let table = LearningParams::default().agent_state(&m);
+        assert_eq!((table.index, table.vector().len()), (params.state_of(0.5), 0));
+    }
 }
