@@ -129,6 +129,13 @@ export interface LearningParams {
   duration_min: number;
   /** Width of the middle duration bins, s (the last bin takes every longer step). [range > 0] [default 0.05] */
   duration_step: number;
+  /**
+   * Which agent learns (default the paper's table). The table reads the ω_dv grid and the
+   * duration bins above; the linear agent reads `linear`. [default table]
+   */
+  agent_kind: AgentKind;
+  /** The linear agent's features and tiling (used with `AgentKind::Linear`). */
+  linear: LinearParams;
 }
 
 /** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
@@ -146,7 +153,7 @@ export interface SarsaParams {
   epsilon: number;
   /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [range > 0] [default 10] */
   temperature: number;
-  /** Eligibility trace kind (default replacing). */
+  /** Eligibility trace kind (default replacing). [default replacing] */
   traces: TraceKind;
   /** Greedy tie rule (default random). [default random] */
   tie_break: TieBreak;
@@ -154,7 +161,7 @@ export interface SarsaParams {
 
 /** How the eligibility trace of the visited pair is updated. */
 export type TraceKind =
-  /** `e(s,a) ← 1` after decay (replacing traces). */
+  /** `e(s,a) ← 1` after decay (replacing traces; suited to binary features). */
   | "replacing"
   /** `e(s,a) ← e(s,a) + 1` after decay (accumulating traces). */
   | "accumulating";
@@ -202,6 +209,53 @@ export type ChainedEpisode =
   | "trial"
   /** Each drop starts an episode: when the next drop is scheduled, the pending action is truncated (bootstrapped as by `Truncation::Bootstrap`), so its value is that of the recovery it led to, not of drops that no action could have prevented. */
   | "drop";
+
+/** Which agent learns the pulses. */
+export type AgentKind =
+  /** Tabular Sarsa(λ) over the ω_dv grid (and the optional duration bins): the paper's. */
+  | "table"
+  /** Sarsa(λ) with linear function approximation over tile-coded features. */
+  | "linear";
+
+/**
+ * Parameters of the linear agent: which features, and how they are tiled. Tile widths are in
+ * each feature's unit; a feature's range `[lo, hi]` (`crate::control::features::Feature::range`)
+ * is cut into `⌈(hi − lo)/width⌉` tiles of exactly `width` (the last one reaching past `hi`).
+ */
+export interface LinearParams {
+  /**
+   * The inputs of the state vector, 1 to 4 of the five (default ω_dv and the step duration, the best
+   * pair of the prototype, model notes §9). [default omega_dv,step_duration]
+   */
+  features: Feature[];
+  /** Number of offset tilings, a power of two from 1 to 64 (default 8); the step size is α/n. [range [1, 64]] [default 8] */
+  tilings: number;
+  /** Hash the tile indices into this many weights per action (0: dense, no hashing). [range [0, 16777216]] [default 0] */
+  hash_size: number;
+  /** Tile width of ω_dv, rad/s (default 0.6: wider than the table's bin, to generalise). [range > 0] [default 0.6] */
+  width_omega_dv: number;
+  /** Tile width of the step duration, s (default 0.2). [range > 0] [default 0.2] */
+  width_step_duration: number;
+  /** Tile width of the stance angle, rad (default 0.1). [range > 0] [default 0.1] */
+  width_stance_angle: number;
+  /** Tile width of the inter-leg angle, rad (default 0.2). [range > 0] [default 0.2] */
+  width_inter_leg_angle: number;
+  /** Tile width of the hip rate, rad/s (default 0.5). [range > 0] [default 0.5] */
+  width_hip_rate: number;
+}
+
+/** One measured input of the agent's state. */
+export type Feature =
+  /** ω_dv = q1'⁺ − ω*_st, rad/s: the paper's input (§III). */
+  | "omega_dv"
+  /** The duration of the step that ended at this heel strike, s (a clock). */
+  | "step_duration"
+  /** The new stance leg's angle from the vertical just after the impact, q1⁺, rad. */
+  | "stance_angle"
+  /** The angle between the legs at the impact, ψ = q2⁺ − q1⁺, rad: with the stance angle it reveals a step's height from the joint encoders (model notes §7). */
+  | "inter_leg_angle"
+  /** The hip rate φ_r' = q1'⁺ − q2'⁺ just after the impact, rad/s. */
+  | "hip_rate";
 
 /** How a trial is set up (the paper's open choices, as named parameters). */
 export interface TrialSetup {
@@ -512,6 +566,13 @@ export interface LearningParamsInput {
   duration_min?: number;
   /** Width of the middle duration bins, s (the last bin takes every longer step). [range > 0] [default 0.05] */
   duration_step?: number;
+  /**
+   * Which agent learns (default the paper's table). The table reads the ω_dv grid and the
+   * duration bins above; the linear agent reads `linear`. [default table]
+   */
+  agent_kind?: AgentKind;
+  /** The linear agent's features and tiling (used with `AgentKind::Linear`). */
+  linear?: LinearParamsInput;
 }
 
 /**
@@ -533,10 +594,39 @@ export interface SarsaParamsInput {
   epsilon?: number;
   /** Boltzmann temperature T > 0, in units of Q (reward) (default 10). [range > 0] [default 10] */
   temperature?: number;
-  /** Eligibility trace kind (default replacing). */
+  /** Eligibility trace kind (default replacing). [default replacing] */
   traces?: TraceKind;
   /** Greedy tie rule (default random). [default random] */
   tie_break?: TieBreak;
+}
+
+/**
+ * Parameters of the linear agent: which features, and how they are tiled. Tile widths are in
+ * each feature's unit; a feature's range `[lo, hi]` (`crate::control::features::Feature::range`)
+ * is cut into `⌈(hi − lo)/width⌉` tiles of exactly `width` (the last one reaching past `hi`).
+ * 
+ * The input form of `LinearParams`: Missing fields take their defaults; an unknown field throws.
+ */
+export interface LinearParamsInput {
+  /**
+   * The inputs of the state vector, 1 to 4 of the five (default ω_dv and the step duration, the best
+   * pair of the prototype, model notes §9). [default omega_dv,step_duration]
+   */
+  features?: Feature[];
+  /** Number of offset tilings, a power of two from 1 to 64 (default 8); the step size is α/n. [range [1, 64]] [default 8] */
+  tilings?: number;
+  /** Hash the tile indices into this many weights per action (0: dense, no hashing). [range [0, 16777216]] [default 0] */
+  hash_size?: number;
+  /** Tile width of ω_dv, rad/s (default 0.6: wider than the table's bin, to generalise). [range > 0] [default 0.6] */
+  width_omega_dv?: number;
+  /** Tile width of the step duration, s (default 0.2). [range > 0] [default 0.2] */
+  width_step_duration?: number;
+  /** Tile width of the stance angle, rad (default 0.1). [range > 0] [default 0.1] */
+  width_stance_angle?: number;
+  /** Tile width of the inter-leg angle, rad (default 0.2). [range > 0] [default 0.2] */
+  width_inter_leg_angle?: number;
+  /** Tile width of the hip rate, rad/s (default 0.5). [range > 0] [default 0.5] */
+  width_hip_rate?: number;
 }
 
 /**

@@ -63,11 +63,13 @@ fn trace() -> Result<Registry, String> {
             $(tracer.trace_simple_type::<$t>().map_err(|e| err(stringify!($t), e))?;)*
         };
     }
-    use biped_core::control::{learning, sarsa, trial};
+    use biped_core::control::{agent, features, learning, sarsa, trial};
     use biped_core::physics::walker;
     use biped_core::sim::simulation;
     trace!(
         simulation::ControllerMode,
+        agent::AgentKind,
+        features::Feature,
         walker::FailureKind,
         walker::FailureCause,
         sarsa::TraceKind,
