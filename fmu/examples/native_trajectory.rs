@@ -4,17 +4,21 @@
 //! ```text
 //! cargo run --release -p biped-fmu --example native_trajectory -- \
 //!     [--stop 20] [--h 0.001] [--mode 0..3] [--policy Q_TABLE.json] \
-//!     [--step-down POSITION HEIGHT]... [--input-drop TIME HEIGHT] [--out FILE]
+//!     [--step-down POSITION HEIGHT]... [--input-drop TIME HEIGHT] [--out FILE] \
+//!     [--linear] [--seed N] [--trial-step-down HEIGHT]
 //! ```
 //!
 //! The master is the one fmpy implements: communication points t_n = n·h, each step from t_n
 //! over t_{n+1} − t_n. `--step-down` adds a terrain edge (the FMU's `step_down_k_*` parameters);
 //! `--input-drop` schedules a step-down at the first communication point ≥ TIME (the FMU's
-//! `step_down_height` input changing at that time). The output is
+//! `step_down_height` input changing at that time). `--linear` makes the agent the linear
+//! Sarsa(λ) one (the FMU's `agent_kind` 1), `--seed` and `--trial-step-down` are the FMU's `seed`
+//! and `trial_step_down`. The output is
 //! `{"time": [...], "q1": [...], ...}` with one value per communication point (t_0 included).
 //! The mapping from the core's `Observation` to the output names is written out here on purpose
 //! (not taken from the FMU's variable table), so the comparison also checks that table.
 
+use biped_core::control::agent::AgentKind;
 use biped_core::physics::terrain::StepDown;
 use biped_core::sim::simulation::ControllerMode;
 use biped_core::{Observation, SimConfig, Simulation};
@@ -60,6 +64,7 @@ fn main() -> Result<(), String> {
     let (mut stop, mut h, mut mode, mut policy, mut out) = (20.0, 0.001, 0i64, None, None);
     let mut terrain = Vec::new();
     let mut input_drop: Option<(f64, f64)> = None;
+    let (mut linear, mut seed, mut trial_drop) = (false, None, 0.0);
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -72,6 +77,13 @@ fn main() -> Result<(), String> {
                 terrain.push(StepDown { position: num(i + 1)?, height: num(i + 2)? });
                 i += 1;
             }
+            "--linear" => {
+                linear = true;
+                i += 1;
+                continue;
+            }
+            "--seed" => seed = Some(num(i + 1)? as u64),
+            "--trial-step-down" => trial_drop = num(i + 1)?,
             "--input-drop" => {
                 input_drop = Some((num(i + 1)?, num(i + 2)?));
                 i += 1;
@@ -82,7 +94,16 @@ fn main() -> Result<(), String> {
     }
     let mode = ControllerMode::from_code(mode).ok_or("mode must be 0..3")?;
     // The FMU starts as the recommended variant of the learning study (its start values).
-    let config = SimConfig { mode, terrain, ..biped_core::sim::presets::recommended_config() };
+    let mut config = SimConfig { mode, terrain, ..biped_core::sim::presets::recommended_config() };
+    if linear {
+        config.learning.agent_kind = AgentKind::Linear;
+    }
+    if let Some(seed) = seed {
+        config.seed = seed;
+    }
+    if trial_drop > 0.0 {
+        config.trial_drops = vec![trial_drop];
+    }
     let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
     if let Some(p) = policy {
         let text = std::fs::read_to_string(&p).map_err(|e| format!("{p}: {e}"))?;

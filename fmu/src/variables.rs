@@ -7,6 +7,7 @@
 
 use biped_core::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
 use biped_core::control::sarsa::TieBreak;
+use biped_core::control::agent::AgentKind;
 use biped_core::control::trial::TrialEnd;
 use biped_core::physics::terrain::StepDown;
 use biped_core::physics::walker::{FailureCause, FailureKind};
@@ -756,7 +757,7 @@ const TABLE: &[Variable] = &[
         vr: 56,
         causality: P,
         variability: FIXED,
-        meta: own(None, None, None, "Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2"),
+        meta: own(None, None, None, "Policy JSON, a Q-table (agent_kind table) or linear weights (agent_kind linear), absolute or relative to the FMU resources; empty: resources/policy.json in mode 1 (a Q-table), a zero table or zero weights in mode 2"),
         access: Access::String(|v| v.policy_file.as_str(), |v, x| v.policy_file = x),
     },
     table_flag!(57, end_trials),
@@ -786,6 +787,25 @@ const TABLE: &[Variable] = &[
             v.config.learning.sarsa.tie_break = TieBreak::from_code(i64::from(x)).unwrap_or_default()
         }),
     },
+    // --- the learning agent (table or linear Sarsa(lambda); the linear agent's features are
+    // its default, omega_dv and the step duration) ---
+    Variable {
+        name: "agent_kind",
+        vr: 76,
+        causality: P,
+        variability: FIXED,
+        meta: Meta::Coded { ty: enum_type::<AgentKind>(), description: "Which agent learns and acts in controller_modes 1 and 2: the Q-table (policy_file a biped-rl/q-table) or linear Sarsa(lambda) over tile-coded features (policy_file a biped-rl/linear-weights)" },
+        access: Access::Integer(|v| v.config.learning.agent_kind.code(), |v, x| {
+            v.config.learning.agent_kind = AgentKind::from_code(i64::from(x)).unwrap_or_default()
+        }),
+    },
+    count_param!(77, learning.linear.tilings),
+    count_param!(78, learning.linear.hash_size),
+    spec_param!(79, learning.linear.width_omega_dv),
+    spec_param!(80, learning.linear.width_step_duration),
+    spec_param!(81, learning.linear.width_stance_angle),
+    spec_param!(82, learning.linear.width_inter_leg_angle),
+    spec_param!(83, learning.linear.width_hip_rate),
     // --- inputs ---
     real_input!(100, table::EXTERNAL_OFFSET, Continuous, set_point_offset),
     real_input!(101, table::SCHEDULED_STEP_DOWN, Discrete, step_down_height),

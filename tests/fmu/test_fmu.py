@@ -125,6 +125,28 @@ def test_input_step_down_identical_to_native(slave, vr, md, native, shipped_poli
     assert_identical(rec, {k: v[1:] for k, v in nat.items()}, outputs(md))
 
 
+LINEAR_LEARNING = {"controller_mode": 2, "agent_kind": 1, "trial_step_down": 0.036, "seed": 3}
+
+
+def trial_ends(res):
+    """The trial_end code of every trial the run finished, in order."""
+    count, end = res["trial_count"], res["trial_end"]
+    return [int(end[i]) for i in range(1, len(count)) if count[i] != count[i - 1]]
+
+
+def test_linear_agent_learns_36_mm_identical_to_native(fmu_path, md, native):
+    """Issue 25: agent_kind 1 (linear Sarsa(lambda) over tile-coded omega_dv and step duration)
+    learns the paper's 36 mm step-down through fmpy, equal to the native core bit for bit."""
+    res = simulate_fmu(fmu_path, stop_time=90.0, output_interval=0.01, start_values=LINEAR_LEARNING)
+    nat = native("--stop", 90, "--h", 0.01, "--mode", 2, "--linear", "--seed", 3, "--trial-step-down", 0.036)
+    assert_identical({n: res[n] for n in outputs(md)}, nat, outputs(md))
+    ends = trial_ends(res)
+    fell, converged = 1, 2
+    assert len(ends) >= 15 and ends[0] == fell  # the first trial falls, as PD alone does
+    # Greedy from trial explore_trials (15) on: every later trial comes back to the cycle.
+    assert ends[15:] and all(e == converged for e in ends[15:]), ends
+
+
 # --------------------------------------------------------------------------------------------
 # The 36 mm step-down: PD alone falls, the shipped learned policy recovers
 

@@ -109,6 +109,14 @@ def test_learned_policy_over_a_step_down_input_fmi3_equals_fmi2(fmu_path, fmu3_p
     assert_identical(three, two, outputs(md))
 
 
+def test_linear_agent_learning_fmi3_equals_fmi2(fmu_path, fmu3_path, md):
+    start = {"controller_mode": 2, "agent_kind": 1, "trial_step_down": 0.036, "seed": 3}
+    two = simulate_fmu(fmu_path, stop_time=30.0, output_interval=0.01, start_values=start)
+    three = simulate_fmu(fmu3_path, stop_time=30.0, output_interval=0.01, start_values=start)
+    assert three["trial_count"][-1] > 3
+    assert_identical(three, two, outputs(md))
+
+
 # --------------------------------------------------------------------------------------------
 # Early return at heel strikes
 

@@ -441,7 +441,7 @@ pub const PARAMETERS: &[ParamSpec] = &[
     ),
     real("learning.duration_step", "s", POSITIVE, "Second state feature: width of the middle step-duration bins"),
     row("learning.agent_kind", Kind::Enumeration, "", ANY, "Which agent learns the pulses: the Q-table or linear Sarsa(λ) over tile-coded features")
-        .fmu("").with_flag(),
+        .with_flag(),
     row("learning.sarsa.traces", Kind::Enumeration, "", ANY, "Eligibility traces of the visited pair: replacing or accumulating").fmu("").with_flag(),
     row(
         "learning.linear.features",
@@ -456,18 +456,18 @@ pub const PARAMETERS: &[ParamSpec] = &[
         (Some(Incl(1.0)), Some(Incl(64.0))),
         "Offset tilings of the linear agent's tile coder, a power of two; the step size is alpha / tilings",
     )
-    .fmu("").with_flag(),
+    .with_flag(),
     count(
         "learning.linear.hash_size",
         (Some(Incl(0.0)), Some(Incl(16_777_216.0))),
         "Hash the linear agent's tile indices into this many weights per action (0: dense, no hashing)",
     )
-    .fmu("").with_flag(),
-    real("learning.linear.width_omega_dv", "rad/s", POSITIVE, "Tile width of the feature omega_dv").fmu("").with_flag(),
-    real("learning.linear.width_step_duration", "s", POSITIVE, "Tile width of the feature step_duration").fmu("").with_flag(),
-    real("learning.linear.width_stance_angle", "rad", POSITIVE, "Tile width of the feature stance_angle").fmu("").with_flag(),
-    real("learning.linear.width_inter_leg_angle", "rad", POSITIVE, "Tile width of the feature inter_leg_angle").fmu("").with_flag(),
-    real("learning.linear.width_hip_rate", "rad/s", POSITIVE, "Tile width of the feature hip_rate").fmu("").with_flag(),
+    .with_flag(),
+    real("learning.linear.width_omega_dv", "rad/s", POSITIVE, "Tile width of the feature omega_dv").with_flag(),
+    real("learning.linear.width_step_duration", "s", POSITIVE, "Tile width of the feature step_duration").with_flag(),
+    real("learning.linear.width_stance_angle", "rad", POSITIVE, "Tile width of the feature stance_angle").with_flag(),
+    real("learning.linear.width_inter_leg_angle", "rad", POSITIVE, "Tile width of the feature inter_leg_angle").with_flag(),
+    real("learning.linear.width_hip_rate", "rad/s", POSITIVE, "Tile width of the feature hip_rate").with_flag(),
     flag("options.phi_min", "rad", PHI_MIN_RANGE, "A heel strike needs the hip angle above this"),
     flag("options.fall_angle", "rad", FALL_ANGLE_RANGE, "Stance angle beyond which the walker has fallen forward"),
     flag("options.step_time_limit", "s", POSITIVE, "A step lasting longer than this has failed"),
