@@ -55,7 +55,8 @@ fn published_codes_keep_their_values() {
     assert_eq!(TieBreak::default().code(), 0, "0 is the paper's reading");
     assert_eq!([1, 2, 3], TrialEnd::ALL.map(TrialEnd::code));
     assert_eq!(TrialEnd::Truncated.name(), "truncated");
-    assert_eq!([1, 2, 3], FailureKind::ALL.map(FailureKind::code));
+    // 1–3 are the paper's kinds; 4 (tripped, on a step-up's face) came with general floors.
+    assert_eq!([1, 2, 3, 4], FailureKind::ALL.map(FailureKind::code));
     assert_eq!(FailureKind::code_of(None), 0);
     assert_eq!(<FailureCause as Coded>::NONE, Some("none"));
     assert_eq!(ControllerMode::from_name("PD"), None, "names are exact");

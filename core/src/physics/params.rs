@@ -139,6 +139,20 @@ impl PdParams {
     }
 }
 
+crate::coded_enum! {
+    /// What a step-up's vertical face does to the swing foot (model notes §8).
+    #[derive(Default)]
+    pub enum ContactRule {
+        /// The floor counts only where a foot lands: faces are ignored, as mid-swing scuffing is;
+        /// a heel strike is the swing sole's downward crossing of the floor under it with
+        /// φ_r > φ_min (the compass-gait rough-terrain convention, Byl & Tedrake).
+        #[default]
+        Footholds = 0 => "footholds": "faces are ignored: the floor counts only where a foot lands",
+        /// A swing sole that passes a step-up's face below its top has tripped (a failure).
+        Faces = 1 => "faces": "a swing sole that passes a step-up face below its top trips",
+    }
+}
+
 /// Contact, failure-detection and integrator settings of the hybrid simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -151,6 +165,8 @@ pub struct SimOptions {
     pub step_time_limit: f64,
     /// Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading).
     pub scuff_is_failure: bool,
+    /// What a step-up's face does to the swing foot (default: faces are ignored).
+    pub contact_rule: ContactRule,
     /// Relative error tolerance of the integrator.
     pub rtol: f64,
     /// Absolute error tolerance of the integrator (rad, rad/s).
@@ -166,6 +182,7 @@ impl Default for SimOptions {
             fall_angle: 1.2,
             step_time_limit: 3.0,
             scuff_is_failure: false,
+            contact_rule: ContactRule::Footholds,
             rtol: 1e-9,
             atol: 1e-11,
             max_step: 0.05,

@@ -62,6 +62,15 @@ use Bound::{Exclusive as Excl, Inclusive as Incl};
 pub const SET_POINT_RANGE: Range = (Some(Incl(-3.0)), Some(Incl(3.0)));
 /// Step-down heights (terrain edges, trial drops, the scheduled drop), m.
 pub const STEP_DOWN_RANGE: Range = (Some(Incl(0.0)), Some(Incl(0.5)));
+/// Floor slopes (the walker's global slope, a floor segment's slope relative to it, and their
+/// sum on any segment), rad, positive downhill.
+pub const SLOPE_RANGE: Range = (Some(Excl(-0.5)), Some(Excl(0.5)));
+/// A floor segment's rise at its start (> 0 a step-up, < 0 a step-down), m.
+pub const RISE_RANGE: Range = (Some(Incl(-0.5)), Some(Incl(0.5)));
+/// Most segments a floor profile may have (a longer one is refused before it is read whole).
+pub const MAX_FLOOR_SEGMENTS: usize = 100_000;
+/// Largest floor-profile document read, bytes (100,000 segments of 17-digit numbers fit).
+pub const MAX_FLOOR_PROFILE_BYTES: usize = 16 << 20;
 /// Integrator relative tolerance.
 const RTOL_RANGE: Range = (Some(Incl(1e-14)), Some(Incl(1e-2)));
 /// Heel-strike and fall angles, rad (below a right angle).
@@ -354,6 +363,21 @@ pub const STEP_ACTION: &ParamSpec = at(53);
 /// The walker's pulse amplitude (same range as the host's).
 pub const PULSE_AMPLITUDE: &ParamSpec = at(54);
 
+/// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
+/// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
+const fn segment_field(name: &'static str, unit: &'static str, range: Range, doc: &'static str) -> ParamSpec {
+    ParamSpec { name, key: "", fmu: "", ..row("", Kind::Real, unit, range, doc) }
+}
+
+/// A floor segment's start: where it begins along the walk (slope-frame x), m.
+pub const SEGMENT_START: ParamSpec = segment_field("start", "m", ANY, "Start of a floor segment along the walk");
+/// A floor segment's rise at its start, m.
+pub const SEGMENT_RISE: ParamSpec =
+    segment_field("rise", "m", RISE_RANGE, "Height step at a segment's start (> 0 a step-up, < 0 a step-down)");
+/// A floor segment's slope relative to `walker.slope`, rad.
+pub const SEGMENT_SLOPE: ParamSpec =
+    segment_field("slope", "rad", SLOPE_RANGE, "Slope of a floor segment relative to walker.slope, positive downhill");
+
 /// The table, grouped as the configuration is (walker, PD, learning, options, trials, switches),
 /// then the inputs. The named constants above index it; a test holds names and indices together.
 pub const PARAMETERS: &[ParamSpec] = &[
@@ -363,7 +387,7 @@ pub const PARAMETERS: &[ParamSpec] = &[
     flag("walker.leg_inertia", "kg·m²", NON_NEGATIVE, "Inertia of one leg about its centre of mass I"),
     flag("walker.leg_com", "m", NON_NEGATIVE, "Distance c from the hip to a leg's centre of mass (≤ leg_length)"),
     flag("walker.hip_mass", "kg", NON_NEGATIVE, "Point mass M_h at the hip"),
-    flag("walker.slope", "rad", (Some(Excl(-0.5)), Some(Excl(0.5))), "Floor slope γ, positive downhill"),
+    flag("walker.slope", "rad", SLOPE_RANGE, "Floor slope γ, positive downhill"),
     flag("walker.gravity", "m/s²", POSITIVE, "Gravitational acceleration g"),
     flag("pd.kp", "N·m/rad", NON_NEGATIVE, "Proportional gain kp of the PD hip controller"),
     flag("pd.kd", "N·m·s/rad", NON_NEGATIVE, "Derivative gain kd of the PD hip controller"),

@@ -3,7 +3,8 @@
 use super::*;
 
 crate::coded_enum! {
-    /// How a walk failed (the paper's three kinds). Code 0 stands for no failure.
+    /// How a walk failed (the paper's three kinds, and tripping on a face). Code 0 stands for no
+    /// failure.
     pub enum FailureKind (none = "none") {
         /// Fell forward: stance angle beyond the limit, or no heel strike within the time limit.
         FellForward = 1 => "fell_forward": "fell forward",
@@ -11,6 +12,8 @@ crate::coded_enum! {
         FellBackward = 2 => "fell_backward": "fell backward",
         /// "Running": the vertical contact force turned negative (the stance foot would lift off).
         Flight = 3 => "flight": "fell in flight (the stance foot would lift off)",
+        /// Tripped: the swing sole passed a step-up's face below its top (`ContactRule::Faces`).
+        Tripped = 4 => "tripped": "tripped on a step-up's face",
     }
 }
 
@@ -34,6 +37,8 @@ crate::coded_enum! {
         TrailingFootStuck = 7 => "trailing_foot_stuck": "after the impact the trailing foot would move into the floor",
         /// The swing sole passed below the floor (only with `scuff_is_failure`).
         Scuffing = 8 => "scuffing": "the swing sole passed below the floor (scuffing)",
+        /// The swing sole passed a step-up's face below its top (only with `ContactRule::Faces`).
+        TrippedOnFace = 9 => "tripped_on_face": "the swing sole passed a step-up's face below its top",
     }
 }
 
@@ -57,9 +62,10 @@ pub struct HeelStrike {
     pub time: f64,
     /// Number of this step since the start (1 for the first heel strike).
     pub step: u32,
-    /// State just before the impact (old labels).
+    /// State just before the impact (old labels; angles from the old stance segment's normal).
     pub pre: Joint,
-    /// State just after the impact, relabelled (q1 is the new stance leg).
+    /// State just after the impact, relabelled (q1 is the new stance leg; angles from the new
+    /// stance segment's normal).
     pub post: Joint,
     /// Hip position at the impact, m.
     pub hip: Vec2,
@@ -75,7 +81,7 @@ pub struct HeelStrike {
     pub hip_work: (f64, f64),
     /// Deepest penetration of the swing sole below the floor during the step (scuffing), m.
     pub scuff_depth: f64,
-    /// Impact impulse (tangential, normal), N·s.
+    /// Impact impulse (tangential, normal to the landing segment), N·s.
     pub impulse: Vec2,
     /// Largest |tangential/normal| force ratio at the stance foot seen at integrator nodes.
     pub friction_needed: f64,

@@ -12,6 +12,10 @@ pub(super) struct Guards {
     pub(super) fall_forward: f64,
     pub(super) scuff: f64,
     pub(super) friction: f64,
+    /// Where the swing foot meets the floor under it (slope frame x, y), m: the point that
+    /// finds the landing segment and passes a step-up's face.
+    pub(super) sole_x: f64,
+    pub(super) sole_y: f64,
 }
 
 /// What an event is.
@@ -33,6 +37,8 @@ impl Guards {
             fall_forward: 0.0,
             scuff: 0.0,
             friction: 0.0,
+            sole_x: 0.0,
+            sole_y: 0.0,
         }
     }
     pub(super) fn value(&self, kind: EventKind) -> f64 {
@@ -42,6 +48,8 @@ impl Guards {
             EventKind::Fail(FailureKind::Flight, _) => self.normal_force,
             EventKind::Fail(_, FailureCause::Scuffing) => self.scuff,
             EventKind::Fail(FailureKind::FellForward, _) => self.fall_forward,
+            // Located as the sole's crossing of a face's x, not as a guard's root.
+            EventKind::Fail(FailureKind::Tripped, _) => self.sole_x,
         }
     }
 }
@@ -54,9 +62,16 @@ impl Walker {
         let trig = (libm::sincos(j.q1), libm::sincos(j.q2));
         let ((s1, c1), (s2, _)) = trig;
         let sole = self.state.floor_y + d * (c1 - trig.1 .1);
-        let landing = self.floor_under(self.state.x0 + self.model.params.foot_radius * j.q1 + d * (s1 - s2));
-        let heel = sole - landing;
-        let heel_rate = d * (-s1 * j.q1d + s2 * j.q2d);
+        let x = self.state.x0 + self.model.params.foot_radius * j.q1 + d * (s1 - s2);
+        // Level stance frame over a level landing segment: the sole's height over the floor,
+        // as the walker has always computed it (R cancels); otherwise the general geometry.
+        let (heel, heel_rate, sole_x, sole_y) = if self.frame.is_level() && self.state.terrain.line_at(x).slope == 0.0
+        {
+            (sole - self.floor_under(x), d * (-s1 * j.q1d + s2 * j.q2d), x, sole)
+        } else {
+            let c = self.swing_contact(y);
+            (c.above, c.rate, c.point[0], c.point[1])
+        };
         let force = self.model.contact_force_with(&j, f[2], f[3], trig);
         let friction = if force[1] > 0.0 { (force[0] / force[1]).abs() } else { f64::INFINITY };
         Guards {
@@ -67,6 +82,8 @@ impl Walker {
             fall_forward: self.options.fall_angle - j.q1,
             scuff: sole - self.state.floor_y + SCUFF_DEPTH,
             friction,
+            sole_x,
+            sole_y,
         }
     }
 
@@ -79,13 +96,10 @@ impl Walker {
             let y = self.stepper.y_new();
             y[0] - y[1]
         };
-        if down(g_old.heel, g_new.heel)
-            || (g_old.heel <= 0.0
-                && g_new.heel <= 0.0
-                && g_old.heel_rate > 0.0
-                && g_new.heel_rate < 0.0
-                && hip_angle_new > self.options.phi_min)
-        {
+        // A step-up's face between the sole's two positions makes the heel guard jump down
+        // there (the floor under the sole rises): handled piecewise, never as a crossing.
+        let faces = self.state.terrain.rising_faces(g_old.sole_x, g_new.sole_x).next().is_some();
+        if !faces && heel_candidate(&g_old, g_new, hip_angle_new > self.options.phi_min) {
             candidates[0] = Some(EventKind::HeelStrike);
         }
         if down(g_old.stance_rate, g_new.stance_rate) {
@@ -100,12 +114,12 @@ impl Walker {
         if self.options.scuff_is_failure && down(g_old.scuff, g_new.scuff) {
             candidates[4] = Some(EventKind::Fail(FailureKind::FellForward, FailureCause::Scuffing));
         }
-        if candidates.iter().all(|c| c.is_none()) {
+        if !faces && candidates.iter().all(|c| c.is_none()) {
             return None;
         }
         let ode = Ode { model: &self.model, pd: &self.pd, offset: self.offset_at(t) };
         self.stepper.prepare_dense(&ode);
-        let mut best: Option<(f64, EventKind)> = None;
+        let mut best: Option<(f64, EventKind)> = if faces { self.across_faces(t, t_new, &g_old, g_new) } else { None };
         for kind in candidates.into_iter().flatten() {
             let root = match kind {
                 EventKind::HeelStrike => self.locate_heel_strike(t, t_new, &g_old, g_new),
@@ -154,6 +168,68 @@ impl Walker {
         self.guards_at(&y, &f).value(kind)
     }
 
+    /// The heel strike or trip in [t, t_new] when the sole passes step-up faces there: the
+    /// interval is cut where the sole passes each face's x, the heel guard is continuous on each
+    /// piece (one landing segment), and at each cut the rule decides what the face does.
+    fn across_faces(&self, t: f64, t_new: f64, g_old: &Guards, g_new: &Guards) -> Option<(f64, EventKind)> {
+        let faces: Vec<usize> = self.state.terrain.rising_faces(g_old.sole_x, g_new.sole_x).collect();
+        let mut a = t;
+        let mut ga = *g_old;
+        for f in faces {
+            let xf = self.state.terrain.segments()[f].start;
+            let tc = find_root(
+                |tt| self.guards_at_time(tt).sole_x - xf,
+                a,
+                t_new,
+                ga.sole_x - xf,
+                g_new.sole_x - xf,
+                EVENT_TIME_TOL,
+            );
+            let y = self.interpolated(tc);
+            // The floor before the face, then the face's own segment, at the cut.
+            let before = self.heel_against(&y, self.state.terrain.line_before(f));
+            let open = self.hip_angle_at(tc) > self.options.phi_min;
+            if heel_candidate(&ga, &before, open) {
+                if let Some(r) = self.locate_heel_strike(a, tc, &ga, &before) {
+                    return Some((r, EventKind::HeelStrike));
+                }
+            }
+            let top = self.state.terrain.line(f).y - self.state.pending_drop;
+            if self.options.contact_rule == ContactRule::Faces && before.sole_y < top {
+                return Some((tc, EventKind::Fail(FailureKind::Tripped, FailureCause::TrippedOnFace)));
+            }
+            a = tc;
+            ga = self.heel_against(&y, self.state.terrain.line(f));
+        }
+        let open = self.hip_angle_at(t_new) > self.options.phi_min;
+        if heel_candidate(&ga, g_new, open) {
+            return self.locate_heel_strike(a, t_new, &ga, g_new).map(|r| (r, EventKind::HeelStrike));
+        }
+        None
+    }
+
+    /// The guards at `t` on the dense output (the heel guard against the floor under the sole).
+    fn guards_at_time(&self, t: f64) -> Guards {
+        self.guards_at(&self.interpolated(t), &[0.0; 6])
+    }
+
+    /// The heel guard of state `y` against the floor `line` (a limit at a face), general geometry.
+    fn heel_against(&self, y: &OdeState, line: FloorLine) -> Guards {
+        let mut g = self.guards_at(y, &[0.0; 6]);
+        let (r, d) = (self.model.params.foot_radius, self.model.d);
+        let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
+        let centre = self.frame.to_slope([
+            self.state.x0 + r * y[0] + d * (s1 - s2),
+            self.state.floor_y + r + d * (c1 - c2),
+        ]);
+        let velocity = self.frame.to_slope([r * y[2] + d * (c1 * y[2] - c2 * y[3]), d * (-s1 * y[2] + s2 * y[3])]);
+        let n = line.normal();
+        g.heel = (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
+        g.heel_rate = velocity[0] * n[0] + velocity[1] * n[1];
+        g.sole_y = centre[1] - r * n[1];
+        g
+    }
+
     /// Heel strike: a genuine downward crossing of the landing floor with φ_r > φ_min at the root.
     pub(super) fn locate_heel_strike(&self, t: f64, t_new: f64, g_old: &Guards, g_new: &Guards) -> Option<f64> {
         let heel = |tt: f64| self.guard_value_at(tt, EventKind::HeelStrike);
@@ -163,7 +239,11 @@ impl Walker {
             // Both ends below the floor: the sole may rise above it and come down again inside.
             let rate = |tt: f64| {
                 let y = self.interpolated(tt);
-                self.model.d * (-sin(y[0]) * y[2] + sin(y[1]) * y[3])
+                if self.frame.is_level() {
+                    self.model.d * (-sin(y[0]) * y[2] + sin(y[1]) * y[3])
+                } else {
+                    self.swing_contact(&y).rate
+                }
             };
             let t_peak = find_root(rate, t, t_new, g_old.heel_rate, g_new.heel_rate, EVENT_TIME_TOL);
             let g_peak = heel(t_peak);
@@ -176,4 +256,11 @@ impl Walker {
         let r = find_root(heel, a, t_new, ga, g_new.heel, EVENT_TIME_TOL);
         (self.hip_angle_at(r) > self.options.phi_min).then_some(r)
     }
+}
+
+/// Whether the heel guard's values at the ends of a piece (`a`, `b`) can hold a heel strike: a
+/// downward crossing, or both ends below the floor with the sole rising then falling in between
+/// and the hip open (`open`: φ_r > φ_min at `b`).
+fn heel_candidate(a: &Guards, b: &Guards, open: bool) -> bool {
+    (a.heel > 0.0 && b.heel <= 0.0) || (a.heel <= 0.0 && b.heel <= 0.0 && a.heel_rate > 0.0 && b.heel_rate < 0.0 && open)
 }

@@ -6,22 +6,24 @@
 //! swing ODE and the impacts); this file holds the `Walker` and its queries.
 
 mod events;
+mod frame;
 mod guards;
 mod state;
 mod stepping;
 
 pub use events::*;
 pub use guards::EventKind;
+use frame::Frame;
 use guards::Guards;
 pub use state::*;
 pub use stepping::SwingOde;
 use stepping::SwingOde as Ode;
 
 use crate::physics::dynamics::{Joint, Model, Vec2};
-use crate::physics::impact::impact_momentum_balance;
+use crate::physics::impact::{impact_momentum_balance, ImpactResult};
 use crate::physics::integrator::{find_root, Dop853, StepOutcome, System, Tolerances};
-use crate::physics::params::{ParamError, PdParams, SimOptions, WalkerParams};
-use crate::physics::terrain::{StepDown, Terrain};
+use crate::physics::params::{ContactRule, ParamError, PdParams, SimOptions, WalkerParams};
+use crate::physics::terrain::{FloorLine, StepDown, Terrain};
 use libm::sin;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -34,10 +36,46 @@ pub const EVENT_TIME_TOL: f64 = 1e-13;
 /// Depth of the swing sole below the floor that counts as scuffing when that is a failure, m.
 pub const SCUFF_DEPTH: f64 = 1e-4;
 
+/// The swing foot against the floor under it (slope frame).
+#[derive(Debug, Clone, Copy)]
+struct SwingContact {
+    /// The landing segment's line (before the pending drop).
+    line: FloorLine,
+    /// The point of the swing foot's arc nearest that line, m.
+    point: Vec2,
+    /// Its height above the line (lowered by the pending drop) along the line's normal, m.
+    above: f64,
+    /// The rate of `above`, m/s.
+    rate: f64,
+}
+
+/// The model's parameters on a segment of relative slope `slope` (rad).
+fn stance_params(params: &WalkerParams, slope: f64) -> WalkerParams {
+    WalkerParams { slope: params.slope + slope, ..*params }
+}
+
+/// Every segment's slope plus `walker.slope` must be a slope the model takes.
+fn check_slopes(params: &WalkerParams, terrain: &Terrain) -> Result<(), ParamError> {
+    let worst = terrain.segments().iter().map(|s| params.slope + s.slope).find(|&g| !crate::util::spec::SLOPE.admits(g));
+    match worst {
+        None => Ok(()),
+        Some(g) => Err(ParamError {
+            name: "slope",
+            value: g,
+            rule: format!("walker.slope plus a floor segment's slope must be {}", crate::util::spec::SLOPE.rule()).into(),
+        }),
+    }
+}
+
 /// The hybrid walker simulation.
 #[derive(Debug, Clone)]
 pub struct Walker {
     model: Model,
+    /// The walker's parameters as given (`slope` is the slope frame's; the model's is that plus
+    /// the stance segment's).
+    base: WalkerParams,
+    /// The stance frame (the stance segment's slope relative to the slope frame).
+    frame: Frame,
     pd: PdParams,
     options: SimOptions,
     state: WalkerState,
@@ -67,18 +105,23 @@ impl Walker {
         time: f64,
     ) -> Result<Self, SimError> {
         crate::physics::params::check("time", time, true, "must be finite")?;
-        let model = Model::new(params)?;
+        check_slopes(&params, &terrain)?;
+        let frame = Frame::new(terrain.line_at(0.0).slope);
+        let model = Model::new(stance_params(&params, frame.slope))?;
         pd.validate()?;
         options.validate()?;
         for (name, v) in [("q1", joint.q1), ("q2", joint.q2), ("q1d", joint.q1d), ("q2d", joint.q2d)] {
             crate::physics::params::check(name, v, v.abs() < 100.0, "initial state must be finite and |value| < 100")?;
         }
-        let x0 = -params.foot_radius * joint.q1;
+        // The stance contact at x = 0 of the slope frame, in the stance frame.
+        let contact = frame.from_slope([0.0, terrain.height_at(0.0)]);
+        let x0 = contact[0] - params.foot_radius * joint.q1;
         let state = WalkerState {
             time,
             joint,
             x0,
-            floor_y: terrain.height_at(0.0),
+            floor_y: contact[1],
+            stance_slope: frame.slope,
             terrain,
             pending_drop: 0.0,
             external_offset: 0.0,
@@ -97,7 +140,7 @@ impl Walker {
             frontier_offset: 0.0,
             pending_event: None,
         };
-        Self::from_state(model, pd, options, state)
+        Self::from_state(model, params, pd, options, state)
     }
 
     /// Rebuilds a walker from a saved state (the parameters are validated by the caller).
@@ -107,7 +150,9 @@ impl Walker {
         options: SimOptions,
         state: WalkerState,
     ) -> Result<Self, SimError> {
-        let model = Model::new(params)?;
+        check_slopes(&params, &state.terrain)?;
+        crate::util::spec::SEGMENT_SLOPE.check(state.stance_slope)?;
+        let model = Model::new(stance_params(&params, state.stance_slope))?;
         pd.validate()?;
         options.validate()?;
         let finite = [
@@ -125,10 +170,16 @@ impl Walker {
         if !finite || state.h_next <= 0.0 {
             return Err(SimError::NonFinite(state.time));
         }
-        Self::from_state(model, pd, options, state)
+        Self::from_state(model, params, pd, options, state)
     }
 
-    fn from_state(model: Model, pd: PdParams, options: SimOptions, state: WalkerState) -> Result<Self, SimError> {
+    fn from_state(
+        model: Model,
+        base: WalkerParams,
+        pd: PdParams,
+        options: SimOptions,
+        state: WalkerState,
+    ) -> Result<Self, SimError> {
         let tol = Tolerances {
             rtol: options.rtol,
             atol: options.atol,
@@ -138,7 +189,8 @@ impl Walker {
         let stepper = Dop853::new(tol, state.h_next);
         let frontier = state.frontier;
         let pending = state.pending_event;
-        let mut w = Self { model, pd, options, state, stepper, guards: Guards::zero() };
+        let frame = Frame::new(state.stance_slope);
+        let mut w = Self { model, base, frame, pd, options, state, stepper, guards: Guards::zero() };
         match frontier {
             Some(f) => {
                 // Redo the frontier step: the same inputs give the same bits, and its dense output.
@@ -158,7 +210,8 @@ impl Walker {
         Ok(w)
     }
 
-    /// The mechanical model.
+    /// The mechanical model of the stance segment (its `params.slope` is `walker.slope` plus the
+    /// stance segment's slope).
     pub fn model(&self) -> &Model {
         &self.model
     }
@@ -242,19 +295,31 @@ impl Walker {
 
     /// Hip position, m (absolute, slope frame).
     pub fn hip(&self) -> Vec2 {
+        self.frame.to_slope(self.stance_hip())
+    }
+
+    /// Hip position in the stance frame, m.
+    pub(super) fn stance_hip(&self) -> Vec2 {
         self.model.hip(&self.state.joint, self.state.x0, self.state.floor_y)
     }
 
-    /// Lowest sole points of the stance and swing feet, m.
+    /// Lowest sole points (towards the stance floor) of the stance and swing feet, m (slope frame).
     pub fn feet(&self) -> (Vec2, Vec2) {
-        let hip = self.hip();
-        (self.model.sole(hip, self.state.joint.q1), self.model.sole(hip, self.state.joint.q2))
+        let hip = self.stance_hip();
+        let sole = |q| self.frame.to_slope(self.model.sole(hip, q));
+        (sole(self.state.joint.q1), sole(self.state.joint.q2))
     }
 
-    /// Total mechanical energy (kinetic + potential), J.
+    /// Total mechanical energy (kinetic + potential), J. The stance frame is the slope frame
+    /// turned about its origin, so the potential's level is the same in every stance frame.
     pub fn energy(&self) -> f64 {
         let j = &self.state.joint;
-        self.model.kinetic_energy(j) + self.model.potential_energy(j, self.hip())
+        self.model.kinetic_energy(j) + self.model.potential_energy(j, self.stance_hip())
+    }
+
+    /// The walker's floor.
+    pub fn terrain(&self) -> &Terrain {
+        &self.state.terrain
     }
 
     fn ode_state(&self) -> OdeState {
@@ -279,12 +344,45 @@ impl Walker {
 
     /// Landing floor height under the swing foot at state `y`, m (absolute), with the pending drop.
     fn landing_floor(&self, y: &OdeState) -> f64 {
-        self.floor_under(self.state.x0 + self.model.params.foot_radius * y[0] + self.model.d * (sin(y[0]) - sin(y[1])))
+        if self.frame.is_level() {
+            let x = self.state.x0 + self.model.params.foot_radius * y[0] + self.model.d * (sin(y[0]) - sin(y[1]));
+            let line = self.state.terrain.line_at(x);
+            if line.slope == 0.0 {
+                return self.floor_under(x);
+            }
+        }
+        let c = self.swing_contact(y);
+        c.line.height_at(c.point[0]) - self.state.pending_drop
     }
 
     /// Height of the floor the swing foot would land on at `x`, with the pending drop, m.
     fn floor_under(&self, x: f64) -> f64 {
         self.state.terrain.height_at(x) - self.state.pending_drop
+    }
+
+    /// Where the swing foot's arc meets the floor under it, in the slope frame (general
+    /// geometry: a sloped stance frame or a sloped landing segment).
+    fn swing_contact(&self, y: &OdeState) -> SwingContact {
+        let (r, d) = (self.model.params.foot_radius, self.model.d);
+        let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
+        let centre_s = [self.state.x0 + r * y[0] + d * (s1 - s2), self.state.floor_y + r + d * (c1 - c2)];
+        let rate_s = [r * y[2] + d * (c1 * y[2] - c2 * y[3]), d * (-s1 * y[2] + s2 * y[3])];
+        let centre = self.frame.to_slope(centre_s);
+        let velocity = self.frame.to_slope(rate_s);
+        // The segment under the contact point: first guessed under the arc centre, then taken
+        // under the point of the arc whose normal is that segment's (one refinement).
+        let mut line = self.state.terrain.line_at(centre[0]);
+        let mut n = line.normal();
+        let guess = centre[0] - r * n[0];
+        let refined = self.state.terrain.line_at(guess);
+        if refined != line {
+            line = refined;
+            n = line.normal();
+        }
+        let point = [centre[0] - r * n[0], centre[1] - r * n[1]];
+        let above =
+            (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
+        SwingContact { line, point, above, rate: velocity[0] * n[0] + velocity[1] * n[1] }
     }
 
     /// Landing floor under the swing foot now (absolute), m.

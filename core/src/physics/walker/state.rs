@@ -9,10 +9,14 @@ pub struct WalkerState {
     pub time: f64,
     /// Angles and rates.
     pub joint: Joint,
-    /// Stance arc centre is at x = `x0 + R q1`, m.
+    /// Stance arc centre is at x = `x0 + R q1` (stance frame), m.
     pub x0: f64,
-    /// Height of the stance floor, m.
+    /// Height of the stance floor, m (in the stance frame, as `x0`).
     pub floor_y: f64,
+    /// Slope of the stance segment relative to the slope frame, rad: the stance frame (in which
+    /// `joint`, `x0` and `floor_y` are given) is the slope frame turned by it.
+    #[serde(default)]
+    pub stance_slope: f64,
     /// The floor.
     pub terrain: Terrain,
     /// A step-down to apply at the next heel strike, m.

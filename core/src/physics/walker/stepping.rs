@@ -261,62 +261,159 @@ impl Walker {
     }
 
     pub(super) fn heel_strike(&mut self, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) {
-        let pre = self.state.joint;
-        let hip = self.hip();
+        let line = self.swing_contact(&self.ode_state()).line;
+        if self.frame.is_level() && line.slope == 0.0 {
+            self.level_strike(hook, events);
+        } else {
+            self.sloped_strike(line, hook, events);
+        }
+    }
+
+    /// The impact's checks (model notes §1); `None` once the failure is recorded.
+    fn checked_impact(
+        &mut self,
+        imp: Option<ImpactResult>,
+        pre: Joint,
+        events: &mut Vec<Event>,
+    ) -> Option<ImpactResult> {
         let t = self.state.time;
-        let Some(imp) = impact_momentum_balance(&self.model, &pre, hip) else {
+        let Some(imp) = imp else {
             self.fail(t, FailureKind::FellForward, FailureCause::ImpactReverses, pre, events);
-            return;
+            return None;
         };
         if imp.impulse[1] <= 0.0 {
             self.fail(t, FailureKind::Flight, FailureCause::ImpactPulls, pre, events);
-            return;
+            return None;
         }
         if imp.q2d <= 0.0 {
             self.fail(t, FailureKind::FellBackward, FailureCause::ImpactReverses, pre, events);
-            return;
+            return None;
         }
         if imp.trailing_lift_speed < 0.0 {
             self.fail(t, FailureKind::FellBackward, FailureCause::TrailingFootStuck, pre, events);
-            return;
+            return None;
         }
+        Some(imp)
+    }
+
+    /// A heel strike with the stance frame and the landing segment level (the slope frame's):
+    /// the walker's original arithmetic, kept bit for bit.
+    fn level_strike(&mut self, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) {
+        let pre = self.state.joint;
+        let hip = self.hip();
+        let Some(imp) = self.checked_impact(impact_momentum_balance(&self.model, &pre, hip), pre, events) else {
+            return;
+        };
         let r = self.model.params.foot_radius;
         let old_contact = [self.state.x0 + r * pre.q1, self.state.floor_y];
         let arc = self.model.arc_centre(hip, pre.q2);
         let landing_floor = self.landing_floor(&self.ode_state());
-        if self.state.pending_drop > 0.0 {
-            // The scheduled drop becomes an edge between the feet: the floor stays lower from here.
-            let edge = 0.5 * (old_contact[0] + arc[0]);
-            self.state.terrain.insert(StepDown { position: edge, height: self.state.pending_drop });
-            self.state.pending_drop = 0.0;
-        }
-        let drop = self.state.floor_y - landing_floor;
+        self.land_pending_drop(old_contact[0], arc[0]);
         let post = Joint { q1: pre.q2, q2: pre.q1, q1d: imp.q2d, q2d: imp.q1d };
-        self.state.steps += 1;
-        let strike = HeelStrike {
-            time: t,
-            step: self.state.steps,
+        let strike = Landing {
             pre,
             post,
             hip,
             contact: [arc[0], landing_floor],
-            drop,
-            step_length: arc[0] - self.state.landing_x,
+            drop: self.state.floor_y - landing_floor,
+            impulse: imp.impulse,
+            x0: arc[0] - r * post.q1,
+            floor_y: landing_floor,
+        };
+        self.finish_strike(strike, hook, events);
+    }
+
+    /// A heel strike on (or from) a sloped segment: the impact map is the global-slope one in
+    /// the landing segment's frame (angles from its normal, the impulse along it), so on a
+    /// segment of slope γ it is the walker's impact at `slope = γ`; angular momenta are
+    /// invariant under the turn. The trailing foot's lift-off is judged along its own floor.
+    fn sloped_strike(&mut self, line: FloorLine, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) {
+        let old = self.frame;
+        let new = if line.slope == old.slope { old } else { Frame::new(line.slope) };
+        let turn = new.slope - old.slope;
+        let pre_old = self.state.joint;
+        let turned = |q: f64| if turn == 0.0 { q } else { q - turn };
+        let pre = Joint { q1: turned(pre_old.q1), q2: turned(pre_old.q2), ..pre_old };
+        let hip_g = self.hip();
+        let hip = if new == old { self.stance_hip() } else { new.from_slope(hip_g) };
+        let mut imp = impact_momentum_balance(&self.model, &pre, hip);
+        if let (Some(i), false) = (imp.as_mut(), turn == 0.0) {
+            // The trailing arc centre's velocity (its contact point's normal velocity) along
+            // the old stance floor's normal, which is the new frame's normal turned by −turn.
+            let d = self.model.d;
+            let v = [i.hip_velocity[0] - d * libm::cos(pre.q1) * i.q1d, i.hip_velocity[1] + d * libm::sin(pre.q1) * i.q1d];
+            let (s, c) = libm::sincos(-turn);
+            i.trailing_lift_speed = v[0] * s + v[1] * c;
+        }
+        let Some(imp) = self.checked_impact(imp, pre_old, events) else {
+            return;
+        };
+        let r = self.model.params.foot_radius;
+        let old_contact = old.to_slope([self.state.x0 + r * pre_old.q1, self.state.floor_y]);
+        let arc = self.model.arc_centre(hip, pre.q2);
+        // The landing floor in the new frame is level at the height of its line (any point).
+        let floor_y = new.from_slope([line.x, line.y - self.state.pending_drop])[1];
+        let contact = new.to_slope([arc[0], floor_y]);
+        self.land_pending_drop(old_contact[0], new.to_slope(arc)[0]);
+        let post = Joint { q1: pre.q2, q2: pre.q1, q1d: imp.q2d, q2d: imp.q1d };
+        let strike = Landing {
+            pre: pre_old,
+            post,
+            hip: hip_g,
+            contact,
+            drop: old_contact[1] - contact[1],
+            impulse: imp.impulse,
+            x0: arc[0] - r * post.q1,
+            floor_y,
+        };
+        if new != old {
+            // Validated at construction: every segment's slope plus walker.slope is admitted.
+            if let Ok(model) = Model::new(WalkerParams { slope: self.base.slope + new.slope, ..self.base }) {
+                self.model = model;
+            }
+            self.frame = new;
+            self.state.stance_slope = new.slope;
+        }
+        self.finish_strike(strike, hook, events);
+    }
+
+    /// A scheduled drop becomes an edge between the feet: the floor stays lower from here.
+    fn land_pending_drop(&mut self, old_contact_x: f64, landing_x: f64) {
+        if self.state.pending_drop > 0.0 {
+            let edge = 0.5 * (old_contact_x + landing_x);
+            self.state.terrain.insert(StepDown { position: edge, height: self.state.pending_drop });
+            self.state.pending_drop = 0.0;
+        }
+    }
+
+    /// Records the heel strike and makes the landing foot the stance foot.
+    fn finish_strike(&mut self, l: Landing, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) {
+        let t = self.state.time;
+        self.state.steps += 1;
+        let strike = HeelStrike {
+            time: t,
+            step: self.state.steps,
+            pre: l.pre,
+            post: l.post,
+            hip: l.hip,
+            contact: l.contact,
+            drop: l.drop,
+            step_length: l.contact[0] - self.state.landing_x,
             step_duration: t - self.state.step_start,
             hip_work: (
                 self.state.work.0 - self.state.work_at_step_start.0,
                 self.state.work.1 - self.state.work_at_step_start.1,
             ),
             scuff_depth: self.state.scuff_depth,
-            impulse: imp.impulse,
+            impulse: l.impulse,
             friction_needed: self.state.friction_needed,
         };
-        self.state.joint = post;
+        self.state.joint = l.post;
         self.state.stance_leg ^= 1;
-        self.state.x0 = arc[0] - r * post.q1;
-        self.state.floor_y = landing_floor;
+        self.state.x0 = l.x0;
+        self.state.floor_y = l.floor_y;
         self.state.step_start = t;
-        self.state.landing_x = arc[0];
+        self.state.landing_x = l.contact[0];
         self.state.work_at_step_start = self.state.work;
         self.state.scuff_depth = 0.0;
         self.state.friction_needed = 0.0;
@@ -324,4 +421,17 @@ impl Walker {
         events.push(Event::HeelStrike(strike));
         self.restart_stepper();
     }
+}
+
+/// What a heel strike leaves: the states around it and where the new stance foot stands.
+struct Landing {
+    pre: Joint,
+    post: Joint,
+    hip: Vec2,
+    contact: Vec2,
+    drop: f64,
+    impulse: Vec2,
+    /// The new stance frame's x0 and floor height, m.
+    x0: f64,
+    floor_y: f64,
 }
