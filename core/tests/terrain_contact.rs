@@ -51,7 +51,6 @@ fn a_ramp_of_many_segments_walks_the_global_slope_gait_to_1e_9() {
             (x.post.q1, y.post.q1),
             (x.post.q1d, y.post.q1d),
             (x.post.q2d, y.post.q2d),
-            
             (x.impulse[1], y.impulse[1]),
         ] {
             assert!((u - v).abs() < 1e-9, "step {}: {u} vs {v}", x.step);
@@ -73,7 +72,8 @@ fn the_simplest_walker_on_a_ramp_segment_has_garcias_fixed_points() {
     let solver = CycleSolver::default();
     let map_opts = SimOptions { rtol: solver.rtol, atol: solver.atol, ..opts };
     let map = |x: &SectionState| {
-        let w = Walker::new(level, pd, map_opts, floor.clone(), joint(x)).map_err(|e| GaitError::Falls(e.to_string()))?;
+        let w =
+            Walker::new(level, pd, map_opts, floor.clone(), joint(x)).map_err(|e| GaitError::Falls(e.to_string()))?;
         let (hs, _) = strikes(w, 1);
         hs.first().map(|h| [h.post.q1, h.post.q1d, h.post.q2d]).ok_or_else(|| GaitError::Falls("no heel strike".into()))
     };
@@ -156,20 +156,30 @@ fn pd_step_up_tolerance_under_footholds_is_in_the_prototypes_band() {
     let (bad, why) = survives(0.00656, ContactRule::Footholds);
     let up = tolerance(1.0, ContactRule::Footholds, (0.0, 0.03));
     let down = tolerance(-1.0, ContactRule::Footholds, (0.0, 0.03));
-    println!("PD step-up tolerance (footholds): {:.2}–{:.2} mm; step-down {:.2}–{:.2} mm; 6.56 mm: {why:?}",
-        up.0 * 1e3, up.1 * 1e3, down.0 * 1e3, down.1 * 1e3);
+    println!(
+        "PD step-up tolerance (footholds): {:.2}–{:.2} mm; step-down {:.2}–{:.2} mm; 6.56 mm: {why:?}",
+        up.0 * 1e3,
+        up.1 * 1e3,
+        down.0 * 1e3,
+        down.1 * 1e3
+    );
     assert!(ok, "survives 6.25 mm");
     assert!(!bad, "fails 6.56 mm");
     assert_eq!(why, Some(FailureKind::FellBackward), "a too-high step-up stalls");
 }
 
 #[test]
-fn under_faces_a_step_up_above_the_sole_trips_and_a_step_down_does_not() {
+fn under_faces_a_step_up_trips_the_trailing_foot_and_a_step_down_does_not() {
+    // The face lies half a step ahead of the first stance foot. The landing swing passes it
+    // about 11 mm up, and the foot lands beyond it. But the next swing starts on the lower floor
+    // behind the face and passes it just after lift-off, well under 1 mm up: a knee-less walker
+    // under the strict rule trips on almost any step-up (model notes §8).
     let (ok, why) = survives(0.006, ContactRule::Faces);
     assert!(!ok && why == Some(FailureKind::Tripped), "{why:?}");
-    let (ok, _) = survives(0.001, ContactRule::Faces);
+    assert!(survives(0.006, ContactRule::Footholds).0, "footholds ignore the face");
     let up = tolerance(1.0, ContactRule::Faces, (0.0, 0.03));
     println!("PD step-up tolerance (faces): {:.2}–{:.2} mm", up.0 * 1e3, up.1 * 1e3);
-    assert!(ok, "a 1 mm step-up is cleared");
+    assert!(up.1 <= 0.001, "{up:?}");
+    assert!(survives(0.0, ContactRule::Faces).0, "a level floor has no face");
     assert!(survives(-0.010, ContactRule::Faces).0, "a step-down has no face in the way");
 }

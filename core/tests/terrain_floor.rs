@@ -77,7 +77,9 @@ fn the_generator_is_deterministic_and_draws_within_its_distributions() {
     let spec = RoughFloor::new(0.3, 50.0, 0.01, (0.2, 0.6), 0.05);
     let a = spec.generate(2024).unwrap();
     let b = spec.generate(2024).unwrap();
-    let bits = |t: &Terrain| t.segments().iter().flat_map(|s| [s.start, s.rise, s.slope]).map(f64::to_bits).collect::<Vec<_>>();
+    let bits = |t: &Terrain| {
+        t.segments().iter().flat_map(|s| [s.start, s.rise, s.slope]).map(f64::to_bits).collect::<Vec<_>>()
+    };
     assert_eq!(bits(&a), bits(&b), "same seed, same floor");
     assert_ne!(bits(&a), bits(&spec.generate(2025).unwrap()), "another seed, another floor");
     assert_eq!(a.segments()[0].start, 0.3);

@@ -204,7 +204,7 @@ pub struct Observation {
 /// Snapshot header: format tag and version.
 pub const SNAPSHOT_FORMAT: &str = "biped-rl/simulation";
 /// Current snapshot version.
-pub const SNAPSHOT_VERSION: u32 = 2;
+pub const SNAPSHOT_VERSION: u32 = 3;
 
 /// The bookkeeping of trials, shared by the running simulation and its snapshot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

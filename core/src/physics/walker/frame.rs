@@ -28,7 +28,7 @@ impl Frame {
 
     /// A stance-frame point or vector in the slope frame.
     #[inline]
-    pub(super) fn to_slope(&self, p: Vec2) -> Vec2 {
+    pub(super) fn slope_of(&self, p: Vec2) -> Vec2 {
         if self.is_level() {
             p
         } else {
@@ -38,7 +38,7 @@ impl Frame {
 
     /// A slope-frame point or vector in this frame.
     #[inline]
-    pub(super) fn from_slope(&self, p: Vec2) -> Vec2 {
+    pub(super) fn stance_of(&self, p: Vec2) -> Vec2 {
         if self.is_level() {
             p
         } else {

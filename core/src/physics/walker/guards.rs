@@ -65,8 +65,7 @@ impl Walker {
         let x = self.state.x0 + self.model.params.foot_radius * j.q1 + d * (s1 - s2);
         // Level stance frame over a level landing segment: the sole's height over the floor,
         // as the walker has always computed it (R cancels); otherwise the general geometry.
-        let (heel, heel_rate, sole_x, sole_y) = if self.frame.is_level() && self.state.terrain.line_at(x).slope == 0.0
-        {
+        let (heel, heel_rate, sole_x, sole_y) = if self.frame.is_level() && self.state.terrain.line_at(x).slope == 0.0 {
             (sole - self.floor_under(x), d * (-s1 * j.q1d + s2 * j.q2d), x, sole)
         } else {
             let c = self.swing_contact(y);
@@ -218,11 +217,9 @@ impl Walker {
         let mut g = self.guards_at(y, &[0.0; 6]);
         let (r, d) = (self.model.params.foot_radius, self.model.d);
         let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
-        let centre = self.frame.to_slope([
-            self.state.x0 + r * y[0] + d * (s1 - s2),
-            self.state.floor_y + r + d * (c1 - c2),
-        ]);
-        let velocity = self.frame.to_slope([r * y[2] + d * (c1 * y[2] - c2 * y[3]), d * (-s1 * y[2] + s2 * y[3])]);
+        let centre =
+            self.frame.slope_of([self.state.x0 + r * y[0] + d * (s1 - s2), self.state.floor_y + r + d * (c1 - c2)]);
+        let velocity = self.frame.slope_of([r * y[2] + d * (c1 * y[2] - c2 * y[3]), d * (-s1 * y[2] + s2 * y[3])]);
         let n = line.normal();
         g.heel = (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
         g.heel_rate = velocity[0] * n[0] + velocity[1] * n[1];
@@ -262,5 +259,6 @@ impl Walker {
 /// downward crossing, or both ends below the floor with the sole rising then falling in between
 /// and the hip open (`open`: φ_r > φ_min at `b`).
 fn heel_candidate(a: &Guards, b: &Guards, open: bool) -> bool {
-    (a.heel > 0.0 && b.heel <= 0.0) || (a.heel <= 0.0 && b.heel <= 0.0 && a.heel_rate > 0.0 && b.heel_rate < 0.0 && open)
+    (a.heel > 0.0 && b.heel <= 0.0)
+        || (a.heel <= 0.0 && b.heel <= 0.0 && a.heel_rate > 0.0 && b.heel_rate < 0.0 && open)
 }

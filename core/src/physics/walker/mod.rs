@@ -12,8 +12,8 @@ mod state;
 mod stepping;
 
 pub use events::*;
-pub use guards::EventKind;
 use frame::Frame;
+pub use guards::EventKind;
 use guards::Guards;
 pub use state::*;
 pub use stepping::SwingOde;
@@ -56,13 +56,15 @@ fn stance_params(params: &WalkerParams, slope: f64) -> WalkerParams {
 
 /// Every segment's slope plus `walker.slope` must be a slope the model takes.
 fn check_slopes(params: &WalkerParams, terrain: &Terrain) -> Result<(), ParamError> {
-    let worst = terrain.segments().iter().map(|s| params.slope + s.slope).find(|&g| !crate::util::spec::SLOPE.admits(g));
+    let worst =
+        terrain.segments().iter().map(|s| params.slope + s.slope).find(|&g| !crate::util::spec::SLOPE.admits(g));
     match worst {
         None => Ok(()),
         Some(g) => Err(ParamError {
             name: "slope",
             value: g,
-            rule: format!("walker.slope plus a floor segment's slope must be {}", crate::util::spec::SLOPE.rule()).into(),
+            rule: format!("walker.slope plus a floor segment's slope must be {}", crate::util::spec::SLOPE.rule())
+                .into(),
         }),
     }
 }
@@ -114,7 +116,7 @@ impl Walker {
             crate::physics::params::check(name, v, v.abs() < 100.0, "initial state must be finite and |value| < 100")?;
         }
         // The stance contact at x = 0 of the slope frame, in the stance frame.
-        let contact = frame.from_slope([0.0, terrain.height_at(0.0)]);
+        let contact = frame.stance_of([0.0, terrain.height_at(0.0)]);
         let x0 = contact[0] - params.foot_radius * joint.q1;
         let state = WalkerState {
             time,
@@ -295,7 +297,7 @@ impl Walker {
 
     /// Hip position, m (absolute, slope frame).
     pub fn hip(&self) -> Vec2 {
-        self.frame.to_slope(self.stance_hip())
+        self.frame.slope_of(self.stance_hip())
     }
 
     /// Hip position in the stance frame, m.
@@ -306,7 +308,7 @@ impl Walker {
     /// Lowest sole points (towards the stance floor) of the stance and swing feet, m (slope frame).
     pub fn feet(&self) -> (Vec2, Vec2) {
         let hip = self.stance_hip();
-        let sole = |q| self.frame.to_slope(self.model.sole(hip, q));
+        let sole = |q| self.frame.slope_of(self.model.sole(hip, q));
         (sole(self.state.joint.q1), sole(self.state.joint.q2))
     }
 
@@ -367,8 +369,8 @@ impl Walker {
         let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
         let centre_s = [self.state.x0 + r * y[0] + d * (s1 - s2), self.state.floor_y + r + d * (c1 - c2)];
         let rate_s = [r * y[2] + d * (c1 * y[2] - c2 * y[3]), d * (-s1 * y[2] + s2 * y[3])];
-        let centre = self.frame.to_slope(centre_s);
-        let velocity = self.frame.to_slope(rate_s);
+        let centre = self.frame.slope_of(centre_s);
+        let velocity = self.frame.slope_of(rate_s);
         // The segment under the contact point: first guessed under the arc centre, then taken
         // under the point of the arc whose normal is that segment's (one refinement).
         let mut line = self.state.terrain.line_at(centre[0]);
@@ -380,8 +382,7 @@ impl Walker {
             n = line.normal();
         }
         let point = [centre[0] - r * n[0], centre[1] - r * n[1]];
-        let above =
-            (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
+        let above = (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
         SwingContact { line, point, above, rate: velocity[0] * n[0] + velocity[1] * n[1] }
     }
 

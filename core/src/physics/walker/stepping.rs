@@ -335,13 +335,14 @@ impl Walker {
         let turned = |q: f64| if turn == 0.0 { q } else { q - turn };
         let pre = Joint { q1: turned(pre_old.q1), q2: turned(pre_old.q2), ..pre_old };
         let hip_g = self.hip();
-        let hip = if new == old { self.stance_hip() } else { new.from_slope(hip_g) };
+        let hip = if new == old { self.stance_hip() } else { new.stance_of(hip_g) };
         let mut imp = impact_momentum_balance(&self.model, &pre, hip);
         if let (Some(i), false) = (imp.as_mut(), turn == 0.0) {
             // The trailing arc centre's velocity (its contact point's normal velocity) along
             // the old stance floor's normal, which is the new frame's normal turned by −turn.
             let d = self.model.d;
-            let v = [i.hip_velocity[0] - d * libm::cos(pre.q1) * i.q1d, i.hip_velocity[1] + d * libm::sin(pre.q1) * i.q1d];
+            let v =
+                [i.hip_velocity[0] - d * libm::cos(pre.q1) * i.q1d, i.hip_velocity[1] + d * libm::sin(pre.q1) * i.q1d];
             let (s, c) = libm::sincos(-turn);
             i.trailing_lift_speed = v[0] * s + v[1] * c;
         }
@@ -349,12 +350,12 @@ impl Walker {
             return;
         };
         let r = self.model.params.foot_radius;
-        let old_contact = old.to_slope([self.state.x0 + r * pre_old.q1, self.state.floor_y]);
+        let old_contact = old.slope_of([self.state.x0 + r * pre_old.q1, self.state.floor_y]);
         let arc = self.model.arc_centre(hip, pre.q2);
         // The landing floor in the new frame is level at the height of its line (any point).
-        let floor_y = new.from_slope([line.x, line.y - self.state.pending_drop])[1];
-        let contact = new.to_slope([arc[0], floor_y]);
-        self.land_pending_drop(old_contact[0], new.to_slope(arc)[0]);
+        let floor_y = new.stance_of([line.x, line.y - self.state.pending_drop])[1];
+        let contact = new.slope_of([arc[0], floor_y]);
+        self.land_pending_drop(old_contact[0], new.slope_of(arc)[0]);
         let post = Joint { q1: pre.q2, q2: pre.q1, q1d: imp.q2d, q2d: imp.q1d };
         let strike = Landing {
             pre: pre_old,
