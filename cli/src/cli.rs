@@ -1,6 +1,6 @@
 //! The top-level command line: global options and the subcommands.
 
-use crate::commands::{bench, calibrate, continue_, cycle, reproduce, stability_map, tolerance, trial, walk};
+use crate::commands::{bench, calibrate, continue_, cycle, reproduce, stability_map, terrain, tolerance, trial, walk};
 use crate::output::Global;
 use clap::{Parser, Subcommand};
 
@@ -63,6 +63,9 @@ pub enum Command {
     StabilityMap(stability_map::StabilityMapArgs),
     /// PD-only step-down tolerance (bisection) and the outcome on the paper's heights 12–40 mm.
     Tolerance(tolerance::ToleranceArgs),
+    /// PD-only tolerance of a single step-down and step-up on the general floor, under both
+    /// contact rules (footholds, faces), by bisection.
+    Terrain(terrain::TerrainArgs),
     /// The reproducible search for the open parameters (kp, kd, optionally c and M_h) that meet
     /// the paper's fact: PD alone survives a 12 mm step-down but none of 16–40 mm.
     Calibrate(calibrate::CalibrateArgs),

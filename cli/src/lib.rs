@@ -44,6 +44,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Trial(a) => commands::trial::run(a, &global),
         Command::StabilityMap(a) => commands::stability_map::run(a, &global),
         Command::Tolerance(a) => commands::tolerance::run(a, &global),
+        Command::Terrain(a) => commands::terrain::run(a, &global),
         Command::Calibrate(a) => commands::calibrate::run(a, &global),
         Command::Continue(a) => commands::continue_::run(a, &global),
         Command::Bench(a) => commands::bench::run(a, &global),

@@ -61,6 +61,27 @@ fn cycle_writes_fig5_svg_and_csv() {
 }
 
 #[test]
+fn terrain_json_gives_pd_step_tolerances_under_both_contact_rules() {
+    let v = json(&["terrain", "--json"]);
+    let pd = v["pd"].as_array().unwrap();
+    assert_eq!(pd.len(), 4);
+    let find = |dir: &str, rule: &str| {
+        let t = pd.iter().find(|t| t["direction"] == dir && t["contact_rule"] == rule).unwrap();
+        (num(t, "survived_m"), num(t, "failed_m"))
+    };
+    // Model notes §8 (set A, footholds): step-down 13.4–13.75 mm, step-up 6.25–6.56 mm.
+    let (down, _) = find("step_down", "footholds");
+    assert!((0.0134..0.0145).contains(&down), "{down}");
+    let (up, up_failed) = find("step_up", "footholds");
+    assert!((0.0057..0.00656).contains(&up) && up_failed <= 0.0071, "{up} {up_failed}");
+    let (_, faces_failed) = find("step_up", "faces");
+    assert!(faces_failed <= 0.001, "{faces_failed}");
+    assert_eq!(find("step_down", "faces").0, down, "a step-down has no face");
+    let o = biped(&["terrain", "--upper", "0.9"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
 fn tolerance_reproduces_the_papers_fact() {
     let v = json(&["tolerance", "--json"]);
     assert_eq!(v["survives_12mm"], Value::Bool(true));

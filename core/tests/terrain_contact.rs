@@ -11,6 +11,8 @@ use biped_core::physics::params::ContactRule;
 use biped_core::physics::terrain::{Segment, Terrain};
 use biped_core::physics::walker::{Event, FailureKind, HeelStrike, NoPulse, Walker};
 use biped_core::sim::presets::{simplest_walker, Preset};
+use biped_core::study::analysis::PdWalker;
+use biped_core::study::terrain::FloorStepRule;
 use biped_core::SimConfig;
 use biped_core::{PdParams, SimOptions, WalkerParams};
 
@@ -123,39 +125,29 @@ fn a_step_down_then_an_equal_step_up_conserve_the_impact_maps_momenta() {
     }
 }
 
-/// Whether the paper's PD walker, from its limit cycle, survives 25 steps after landing on a
-/// floor `rise` m higher (or lower) beyond half a nominal step.
-fn survives(rise: f64, rule: ContactRule) -> (bool, Option<FailureKind>) {
-    let (params, pd) = (WalkerParams::default(), PdParams::default());
-    let opts = SimOptions { contact_rule: rule, ..SimOptions::default() };
-    let cycle = limit_cycle(&params, &pd, &opts, DEFAULT_GUESS, &CycleSolver::default()).unwrap();
-    let face = 0.5 * cycle.step_length;
-    let floor = Terrain::from_segments(vec![Segment { start: face, rise, slope: 0.0 }]).unwrap();
-    let w = Walker::new(params, pd, opts, floor, joint(&cycle.section)).unwrap();
-    let (hs, fell) = strikes(w, 25);
-    (hs.len() == 25 && fell.is_none(), fell)
+fn paper_walker() -> PdWalker {
+    PdWalker::new(WalkerParams::default(), PdParams::default(), SimOptions::default()).unwrap()
 }
 
-/// The largest survived height by bisection to 0.5 mm between a survived `lo` and a failed `hi`.
-fn tolerance(sign: f64, rule: ContactRule, (mut lo, mut hi): (f64, f64)) -> (f64, f64) {
-    while hi - lo > 0.0005 {
-        let mid = 0.5 * (lo + hi);
-        if survives(sign * mid, rule).0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    (lo, hi)
+/// Whether the paper's PD walker survives 25 steps over a floor `rise` m higher (or lower)
+/// half a nominal step ahead, and how it fell.
+fn survives(w: &PdWalker, rise: f64, contact: ContactRule) -> (bool, Option<FailureKind>) {
+    let o = w.floor_step(rise, &FloorStepRule { contact, ..FloorStepRule::default() });
+    (o.survived, o.failure)
+}
+
+fn tolerance(w: &PdWalker, sign: f64, contact: ContactRule) -> (f64, f64) {
+    w.floor_tolerance(sign, &FloorStepRule { contact, ..FloorStepRule::default() }, 0.03, 0.0005)
 }
 
 #[test]
 fn pd_step_up_tolerance_under_footholds_is_in_the_prototypes_band() {
     // Model notes §8, set A: an independent C prototype survives 6.25 mm and fails 6.56 mm.
-    let (ok, _) = survives(0.00625, ContactRule::Footholds);
-    let (bad, why) = survives(0.00656, ContactRule::Footholds);
-    let up = tolerance(1.0, ContactRule::Footholds, (0.0, 0.03));
-    let down = tolerance(-1.0, ContactRule::Footholds, (0.0, 0.03));
+    let w = paper_walker();
+    let (ok, _) = survives(&w, 0.00625, ContactRule::Footholds);
+    let (bad, why) = survives(&w, 0.00656, ContactRule::Footholds);
+    let up = tolerance(&w, 1.0, ContactRule::Footholds);
+    let down = tolerance(&w, -1.0, ContactRule::Footholds);
     println!(
         "PD step-up tolerance (footholds): {:.2}–{:.2} mm; step-down {:.2}–{:.2} mm; 6.56 mm: {why:?}",
         up.0 * 1e3,
@@ -166,6 +158,10 @@ fn pd_step_up_tolerance_under_footholds_is_in_the_prototypes_band() {
     assert!(ok, "survives 6.25 mm");
     assert!(!bad, "fails 6.56 mm");
     assert_eq!(why, Some(FailureKind::FellBackward), "a too-high step-up stalls");
+    // Model notes §8, set A: PD survives a 13.4 mm step-down and fails 13.75 mm (in flight: the
+    // contact force turns negative, as §4 says).
+    assert!(survives(&w, -0.0134, ContactRule::Footholds).0);
+    assert_eq!(survives(&w, -0.01375, ContactRule::Footholds), (false, Some(FailureKind::Flight)));
 }
 
 #[test]
@@ -174,12 +170,13 @@ fn under_faces_a_step_up_trips_the_trailing_foot_and_a_step_down_does_not() {
     // about 11 mm up, and the foot lands beyond it. But the next swing starts on the lower floor
     // behind the face and passes it just after lift-off, well under 1 mm up: a knee-less walker
     // under the strict rule trips on almost any step-up (model notes §8).
-    let (ok, why) = survives(0.006, ContactRule::Faces);
+    let w = paper_walker();
+    let (ok, why) = survives(&w, 0.006, ContactRule::Faces);
     assert!(!ok && why == Some(FailureKind::Tripped), "{why:?}");
-    assert!(survives(0.006, ContactRule::Footholds).0, "footholds ignore the face");
-    let up = tolerance(1.0, ContactRule::Faces, (0.0, 0.03));
+    assert!(survives(&w, 0.006, ContactRule::Footholds).0, "footholds ignore the face");
+    let up = tolerance(&w, 1.0, ContactRule::Faces);
     println!("PD step-up tolerance (faces): {:.2}–{:.2} mm", up.0 * 1e3, up.1 * 1e3);
     assert!(up.1 <= 0.001, "{up:?}");
-    assert!(survives(0.0, ContactRule::Faces).0, "a level floor has no face");
-    assert!(survives(-0.010, ContactRule::Faces).0, "a step-down has no face in the way");
+    assert!(survives(&w, 0.0, ContactRule::Faces).0, "a level floor has no face");
+    assert!(survives(&w, -0.010, ContactRule::Faces).0, "a step-down has no face in the way");
 }

@@ -7,6 +7,7 @@ pub mod cycle;
 pub mod learning_study;
 pub mod reproduce;
 pub mod stability_map;
+pub mod terrain;
 pub mod tolerance;
 pub mod trial;
 pub mod walk;

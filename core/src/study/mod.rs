@@ -10,6 +10,7 @@ pub mod endurance;
 pub mod experiments;
 pub mod pulse;
 pub mod shipping;
+pub mod terrain;
 pub mod variants;
 
 pub use pulse::{keeps_promises, pulse_bound, PulseBound, PulseCheck};

@@ -214,17 +214,14 @@ impl Walker {
 
     /// The heel guard of state `y` against the floor `line` (a limit at a face), general geometry.
     fn heel_against(&self, y: &OdeState, line: FloorLine) -> Guards {
-        let mut g = self.guards_at(y, &[0.0; 6]);
-        let (r, d) = (self.model.params.foot_radius, self.model.d);
-        let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
-        let centre =
-            self.frame.slope_of([self.state.x0 + r * y[0] + d * (s1 - s2), self.state.floor_y + r + d * (c1 - c2)]);
-        let velocity = self.frame.slope_of([r * y[2] + d * (c1 * y[2] - c2 * y[3]), d * (-s1 * y[2] + s2 * y[3])]);
-        let n = line.normal();
-        g.heel = (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
-        g.heel_rate = velocity[0] * n[0] + velocity[1] * n[1];
-        g.sole_y = centre[1] - r * n[1];
-        g
+        let c = self.swing_contact_on(y, Some(line));
+        Guards {
+            heel: c.above,
+            heel_rate: c.rate,
+            sole_x: c.point[0],
+            sole_y: c.point[1],
+            ..self.guards_at(y, &[0.0; 6])
+        }
     }
 
     /// Heel strike: a genuine downward crossing of the landing floor with φ_r > φ_min at the root.

@@ -365,6 +365,12 @@ impl Walker {
     /// Where the swing foot's arc meets the floor under it, in the slope frame (general
     /// geometry: a sloped stance frame or a sloped landing segment).
     fn swing_contact(&self, y: &OdeState) -> SwingContact {
+        self.swing_contact_on(y, None)
+    }
+
+    /// [`Walker::swing_contact`] against the floor line `on` (a face's limit from one side), or
+    /// against the segment under the foot.
+    pub(super) fn swing_contact_on(&self, y: &OdeState, on: Option<FloorLine>) -> SwingContact {
         let (r, d) = (self.model.params.foot_radius, self.model.d);
         let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
         let centre_s = [self.state.x0 + r * y[0] + d * (s1 - s2), self.state.floor_y + r + d * (c1 - c2)];
@@ -373,14 +379,11 @@ impl Walker {
         let velocity = self.frame.slope_of(rate_s);
         // The segment under the contact point: first guessed under the arc centre, then taken
         // under the point of the arc whose normal is that segment's (one refinement).
-        let mut line = self.state.terrain.line_at(centre[0]);
-        let mut n = line.normal();
-        let guess = centre[0] - r * n[0];
-        let refined = self.state.terrain.line_at(guess);
-        if refined != line {
-            line = refined;
-            n = line.normal();
-        }
+        let line = on.unwrap_or_else(|| {
+            let first = self.state.terrain.line_at(centre[0]);
+            self.state.terrain.line_at(centre[0] - r * first.normal()[0])
+        });
+        let n = line.normal();
         let point = [centre[0] - r * n[0], centre[1] - r * n[1]];
         let above = (centre[0] - line.x) * n[0] + (centre[1] - (line.y - self.state.pending_drop)) * n[1] - r;
         SwingContact { line, point, above, rate: velocity[0] * n[0] + velocity[1] * n[1] }
