@@ -69,11 +69,15 @@ fn terrain_json_gives_pd_step_tolerances_under_both_contact_rules() {
         let t = pd.iter().find(|t| t["direction"] == dir && t["contact_rule"] == rule).unwrap();
         (num(t, "survived_m"), num(t, "failed_m"))
     };
-    // Model notes §8 (set A, footholds): step-down 13.4–13.75 mm, step-up 6.25–6.56 mm.
+    // Model notes §8 (set A, footholds): PD survives a 13.4 mm step-down and fails 13.75 mm,
+    // survives a 6.25 mm step-up and fails 6.56 mm. Each bisection's bracket (0.5 mm wide) must
+    // hold the prototype's boundary: survived below its failure, failed above its success.
+    for (dir, (ok, bad)) in [("step_down", (0.0134, 0.01375)), ("step_up", (0.00625, 0.00656))] {
+        let (survived, failed) = find(dir, "footholds");
+        assert!(failed - survived <= 0.0005 + 1e-12, "{dir}: {survived} {failed}");
+        assert!(survived <= bad && failed >= ok, "{dir}: [{survived}, {failed}] vs [{ok}, {bad}]");
+    }
     let (down, _) = find("step_down", "footholds");
-    assert!((0.0134..0.0145).contains(&down), "{down}");
-    let (up, up_failed) = find("step_up", "footholds");
-    assert!((0.0057..0.00656).contains(&up) && up_failed <= 0.0071, "{up} {up_failed}");
     let (_, faces_failed) = find("step_up", "faces");
     assert!(faces_failed <= 0.001, "{faces_failed}");
     assert_eq!(find("step_down", "faces").0, down, "a step-down has no face");

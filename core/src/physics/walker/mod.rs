@@ -301,7 +301,7 @@ impl Walker {
     }
 
     /// Hip position in the stance frame, m.
-    pub(super) fn stance_hip(&self) -> Vec2 {
+    fn stance_hip(&self) -> Vec2 {
         self.model.hip(&self.state.joint, self.state.x0, self.state.floor_y)
     }
 
@@ -370,7 +370,7 @@ impl Walker {
 
     /// [`Walker::swing_contact`] against the floor line `on` (a face's limit from one side), or
     /// against the segment under the foot.
-    pub(super) fn swing_contact_on(&self, y: &OdeState, on: Option<FloorLine>) -> SwingContact {
+    fn swing_contact_on(&self, y: &OdeState, on: Option<FloorLine>) -> SwingContact {
         let (r, d) = (self.model.params.foot_radius, self.model.d);
         let ((s1, c1), (s2, c2)) = (libm::sincos(y[0]), libm::sincos(y[1]));
         let centre_s = [self.state.x0 + r * y[0] + d * (s1 - s2), self.state.floor_y + r + d * (c1 - c2)];
