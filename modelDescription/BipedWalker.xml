@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{fc87f754-a16e-8039-b8e9-09a62eb73c68}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BipedWalker" guid="{f89042f0-6697-84e7-961b-c95d1b5b4a54}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -68,6 +68,7 @@
         <Item name="fell_forward" value="1" description="fell forward"/>
         <Item name="fell_backward" value="2" description="fell backward"/>
         <Item name="flight" value="3" description="fell in flight (the stance foot would lift off)"/>
+        <Item name="tripped" value="4" description="tripped on a step-up&apos;s face"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="FailureCause">
@@ -81,6 +82,7 @@
         <Item name="impact_reverses" value="6" description="after the impact the new stance leg rotates backwards"/>
         <Item name="trailing_foot_stuck" value="7" description="after the impact the trailing foot would move into the floor"/>
         <Item name="scuffing" value="8" description="the swing sole passed below the floor (scuffing)"/>
+        <Item name="tripped_on_face" value="9" description="the swing sole passed a step-up&apos;s face below its top"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -437,11 +439,11 @@
     </ScalarVariable>
     <!-- index 86 -->
     <ScalarVariable name="failure_kind" valueReference="225" description="How the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated">
-      <Enumeration declaredType="FailureKind" min="0" max="3"/>
+      <Enumeration declaredType="FailureKind" min="0" max="4"/>
     </ScalarVariable>
     <!-- index 87 -->
     <ScalarVariable name="failure_cause" valueReference="226" description="What was detected when the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated">
-      <Enumeration declaredType="FailureCause" min="0" max="8"/>
+      <Enumeration declaredType="FailureCause" min="0" max="9"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{efde6bd1-a146-8b55-a995-769df26dcaf6}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{ab299239-5f7b-8841-99e6-fdc0e4dd9904}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -72,6 +72,7 @@
       <Item name="fell_forward" value="1" description="fell forward"/>
       <Item name="fell_backward" value="2" description="fell backward"/>
       <Item name="flight" value="3" description="fell in flight (the stance foot would lift off)"/>
+      <Item name="tripped" value="4" description="tripped on a step-up&apos;s face"/>
     </EnumerationType>
     <EnumerationType name="FailureCause">
       <Item name="none" value="0" description="none"/>
@@ -83,6 +84,7 @@
       <Item name="impact_reverses" value="6" description="after the impact the new stance leg rotates backwards"/>
       <Item name="trailing_foot_stuck" value="7" description="after the impact the trailing foot would move into the floor"/>
       <Item name="scuffing" value="8" description="the swing sole passed below the floor (scuffing)"/>
+      <Item name="tripped_on_face" value="9" description="the swing sole passed a step-up&apos;s face below its top"/>
     </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
@@ -184,8 +186,8 @@
     <Float64 name="last_heel_strike_time" valueReference="222" description="Exact time of the last heel strike, s (0: the walk starts just after a heel strike at t = 0)" causality="output" variability="discrete" initial="calculated" declaredType="Time"/>
     <Int32 name="heel_strike_count" valueReference="223" description="Heel strikes since the start, over all trials" causality="output" variability="discrete" initial="calculated"/>
     <Int32 name="trial_steps_done" valueReference="224" description="Steps (rewards, the failure included) of the last finished trial (0 before)" causality="output" variability="discrete" initial="calculated"/>
-    <Enumeration name="failure_kind" valueReference="225" description="How the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureKind" min="0" max="3"/>
-    <Enumeration name="failure_cause" valueReference="226" description="What was detected when the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureCause" min="0" max="8"/>
+    <Enumeration name="failure_kind" valueReference="225" description="How the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureKind" min="0" max="4"/>
+    <Enumeration name="failure_cause" valueReference="226" description="What was detected when the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureCause" min="0" max="9"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="200"/>
