@@ -2,7 +2,7 @@
 //! general floor, under both contact rules (bisection to --resolution).
 
 use crate::args::{ParamArgs, Resolved};
-use crate::commands::tolerance::pd_walker;
+use crate::commands::tolerance::{pd_walker, Bisection};
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
@@ -24,12 +24,9 @@ pub struct TerrainArgs {
     /// Parameters.
     #[command(flatten)]
     pub params: ParamArgs,
-    /// Upper end of the bisections, m.
-    #[arg(long, value_name = "M", default_value_t = 0.05, allow_negative_numbers = true)]
-    pub upper: f64,
-    /// Resolution of the bisections, m.
-    #[arg(long, value_name = "M", default_value_t = 0.0005, allow_negative_numbers = true)]
-    pub resolution: f64,
+    /// The bisections.
+    #[command(flatten)]
+    pub bisection: Bisection,
     /// Heel strikes a run must take without a fall.
     #[arg(long, value_name = "N", default_value_t = 25)]
     pub steps: u32,
@@ -66,13 +63,8 @@ pub struct TerrainReport {
 /// Runs `biped terrain`.
 pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
     let resolved = args.params.resolve()?;
-    let rise = biped_core::sim::spec::SEGMENT_RISE;
-    if !(args.upper > 0.0 && rise.admits(args.upper)) {
-        return Err(CliError::Usage(format!("invalid --upper {}: must be > 0 and {}", args.upper, rise.rule())));
-    }
-    if !(args.resolution.is_finite() && args.resolution >= 1e-6 && args.resolution < args.upper) {
-        return Err(CliError::Usage(format!("invalid --resolution {}: must be in [1e-6 m, --upper)", args.resolution)));
-    }
+    let Bisection { upper, resolution } = args.bisection;
+    args.bisection.check(&biped_core::sim::spec::SEGMENT_RISE, "a floor segment's rise")?;
     if args.steps == 0 {
         return Err(CliError::Usage("invalid --steps 0: must be ≥ 1".into()));
     }
@@ -80,7 +72,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
     let cases: Vec<(f64, &'static str, ContactRule)> =
         ContactRule::ALL.iter().flat_map(|&rule| [(-1.0, "step_down", rule), (1.0, "step_up", rule)]).collect();
     let results = biped_core::study::analysis::par_map(&cases, |&(sign, _, contact)| {
-        walker.floor_tolerance(sign, &FloorStepRule { steps: args.steps, contact }, args.upper, args.resolution)
+        walker.floor_tolerance(sign, &FloorStepRule { steps: args.steps, contact }, upper, resolution)
     });
     let pd = cases
         .iter()
@@ -92,8 +84,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             failed_m,
         })
         .collect();
-    let report =
-        TerrainReport { pd, resolution_m: args.resolution, upper_m: args.upper, steps: args.steps, params: resolved };
+    let report = TerrainReport { pd, resolution_m: resolution, upper_m: upper, steps: args.steps, params: resolved };
     emit(global, &report, || human(&report))
 }
 

@@ -6,6 +6,7 @@ use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
 use biped_core::physics::walker::FailureKind;
+use biped_core::sim::spec::ParamSpec;
 use biped_core::study::analysis::{par_map, PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use biped_core::SimConfig;
 use clap::Args;
@@ -24,12 +25,38 @@ pub struct ToleranceArgs {
     /// Parameters.
     #[command(flatten)]
     pub params: ParamArgs,
+    /// The bisection.
+    #[command(flatten)]
+    pub bisection: Bisection,
+}
+
+/// The bisection flags of a tolerance command (`tolerance`, `terrain`).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct Bisection {
     /// Upper end of the bisection, m.
     #[arg(long, value_name = "M", default_value_t = 0.05, allow_negative_numbers = true)]
     pub upper: f64,
     /// Resolution of the bisection, m.
     #[arg(long, value_name = "M", default_value_t = 0.0005, allow_negative_numbers = true)]
     pub resolution: f64,
+}
+
+impl Bisection {
+    /// Checks `--upper` (> 0 and admitted by `heights`, whose kind `what` names) and
+    /// `--resolution` (in [1e-6 m, --upper)).
+    pub fn check(&self, heights: &ParamSpec, what: &str) -> Result<(), CliError> {
+        if !(self.upper > 0.0 && heights.admits(self.upper)) {
+            let rule = format!("must be > 0 and {} ({what})", heights.rule());
+            return Err(CliError::Usage(format!("invalid --upper {}: {rule}", self.upper)));
+        }
+        if !(self.resolution.is_finite() && self.resolution >= 1e-6 && self.resolution < self.upper) {
+            return Err(CliError::Usage(format!(
+                "invalid --resolution {}: must be in [1e-6 m, --upper)",
+                self.resolution
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// The outcome at one height.
@@ -75,19 +102,13 @@ pub fn pd_walker(c: &SimConfig) -> Result<PdWalker, CliError> {
 /// Runs `biped tolerance`.
 pub fn run(args: &ToleranceArgs, global: &Global) -> Result<(), CliError> {
     let resolved = args.params.resolve()?;
-    let heights = biped_core::sim::spec::SCHEDULED_STEP_DOWN;
-    if !(args.upper > 0.0 && heights.admits(args.upper)) {
-        let rule = format!("must be > 0 and {} (a step-down height)", heights.rule());
-        return Err(CliError::Usage(format!("invalid --upper {}: {rule}", args.upper)));
-    }
-    if !(args.resolution.is_finite() && args.resolution >= 1e-6 && args.resolution < args.upper) {
-        return Err(CliError::Usage(format!("invalid --resolution {}: must be in [1e-6 m, --upper)", args.resolution)));
-    }
+    let Bisection { upper, resolution } = args.bisection;
+    args.bisection.check(biped_core::sim::spec::SCHEDULED_STEP_DOWN, "a step-down height")?;
     let c = &resolved.config;
     let walker = pd_walker(c)?;
     let rule = SurvivalRule::of(c);
     let (tolerance_m, outcomes) = rayon::join(
-        || walker.tolerance(&rule, args.upper, args.resolution),
+        || walker.tolerance(&rule, upper, resolution),
         || par_map(&PAPER_HEIGHTS, |h| walker.step_down(*h, &rule, None)),
     );
     let heights: Vec<HeightOutcome> = outcomes
@@ -101,8 +122,8 @@ pub fn run(args: &ToleranceArgs, global: &Global) -> Result<(), CliError> {
         .collect();
     let report = ToleranceReport {
         tolerance_m,
-        resolution_m: args.resolution,
-        upper_m: args.upper,
+        resolution_m: resolution,
+        upper_m: upper,
         survives_12mm: heights[0].survived,
         fails_16_to_40mm: heights[1..].iter().all(|h| !h.survived),
         heights,
