@@ -61,6 +61,31 @@ fn cycle_writes_fig5_svg_and_csv() {
 }
 
 #[test]
+fn terrain_json_gives_pd_step_tolerances_under_both_contact_rules() {
+    let v = json(&["terrain", "--json"]);
+    let pd = v["pd"].as_array().unwrap();
+    assert_eq!(pd.len(), 4);
+    let find = |dir: &str, rule: &str| {
+        let t = pd.iter().find(|t| t["direction"] == dir && t["contact_rule"] == rule).unwrap();
+        (num(t, "survived_m"), num(t, "failed_m"))
+    };
+    // Model notes §8 (set A, footholds): PD survives a 13.4 mm step-down and fails 13.75 mm,
+    // survives a 6.25 mm step-up and fails 6.56 mm. Each bisection's bracket (0.5 mm wide) must
+    // hold the prototype's boundary: survived below its failure, failed above its success.
+    for (dir, (ok, bad)) in [("step_down", (0.0134, 0.01375)), ("step_up", (0.00625, 0.00656))] {
+        let (survived, failed) = find(dir, "footholds");
+        assert!(failed - survived <= 0.0005 + 1e-12, "{dir}: {survived} {failed}");
+        assert!(survived <= bad && failed >= ok, "{dir}: [{survived}, {failed}] vs [{ok}, {bad}]");
+    }
+    let (down, _) = find("step_down", "footholds");
+    let (_, faces_failed) = find("step_up", "faces");
+    assert!(faces_failed <= 0.001, "{faces_failed}");
+    assert_eq!(find("step_down", "faces").0, down, "a step-down has no face");
+    let o = biped(&["terrain", "--upper", "0.9"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
 fn tolerance_reproduces_the_papers_fact() {
     let v = json(&["tolerance", "--json"]);
     assert_eq!(v["survives_12mm"], Value::Bool(true));

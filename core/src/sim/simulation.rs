@@ -206,8 +206,9 @@ pub struct Observation {
 /// Snapshot header: format tag and version.
 pub const SNAPSHOT_FORMAT: &str = "biped-rl/simulation";
 /// Current snapshot version (3: the controller's agent is `{"table": …}` or `{"linear": …}`,
-/// and the learning parameters have `agent_kind` and `linear`).
-pub const SNAPSHOT_VERSION: u32 = 3;
+/// and the learning parameters have `agent_kind` and `linear`; 4: the walker's floor is segments
+/// with slopes, its state has the stance segment's slope, the options the contact rule).
+pub const SNAPSHOT_VERSION: u32 = 4;
 
 /// The bookkeeping of trials, shared by the running simulation and its snapshot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
