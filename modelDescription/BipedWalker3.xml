@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{ab299239-5f7b-8841-99e6-fdc0e4dd9904}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{2f2b213c-a26d-850f-8a7e-82e046b9915c}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -60,6 +60,10 @@
       <Item name="random" value="0" description="a random tied action (the paper&apos;s reading)"/>
       <Item name="lowest_index" value="1" description="the lowest tied action"/>
       <Item name="unvisited_zero" value="2" description="a row never updated gives action 0 (PD alone), other ties random"/>
+    </EnumerationType>
+    <EnumerationType name="AgentKind">
+      <Item name="table" value="0" description="tabular Sarsa(lambda) over the omega_dv grid (the paper&apos;s agent)"/>
+      <Item name="linear" value="1" description="linear Sarsa(lambda) over tile-coded features (the paper&apos;s future work)"/>
     </EnumerationType>
     <EnumerationType name="TrialEnd">
       <Item name="none" value="0" description="none"/>
@@ -139,7 +143,7 @@
     <Boolean name="scuff_is_failure" valueReference="53" description="Count the swing sole passing below the floor mid-swing (scuffing) as a fall" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="restart_after_fall" valueReference="54" description="After a fall start a new trial on the limit cycle (trial_count increases); excludes stop_on_fall" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="stop_on_fall" valueReference="55" description="A fall stops the simulation: fmi3DoStep returns fmi3OK with terminateSimulation = true" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <String name="policy_file" valueReference="56" description="Q-table JSON (absolute, or relative to the FMU resources); empty: resources/policy.json in mode 1, a zero table in mode 2" causality="parameter" variability="fixed" initial="exact">
+    <String name="policy_file" valueReference="56" description="Policy JSON, a Q-table (agent_kind table) or linear weights (agent_kind linear), absolute or relative to the FMU resources; empty: resources/policy.json in mode 1 (a Q-table), a zero table or zero weights in mode 2" causality="parameter" variability="fixed" initial="exact">
       <Start value=""/>
     </String>
     <Boolean name="end_trials" valueReference="57" description="Trials end on convergence and at trial_max_steps in every controller_mode (default: only in mode 2); trial_end tells how each ended and a new trial starts on the limit cycle" causality="parameter" variability="fixed" initial="exact" start="false"/>
@@ -158,6 +162,14 @@
     <Boolean name="episode_per_drop" valueReference="73" description="With several drops per trial, each drop starts a learning episode (the pending action is bootstrapped when the next drop comes); false: the trial is one episode" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Boolean name="reward_absolute_deviation" valueReference="74" description="The step reward charges |omega_dv| instead of omega_dv (paper eq. 5: signed)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Enumeration name="tie_break" valueReference="75" description="How greedy ties between actions are broken" causality="parameter" variability="fixed" initial="exact" declaredType="TieBreak" min="0" max="2" start="0"/>
+    <Enumeration name="agent_kind" valueReference="76" description="Which agent learns and acts in controller_modes 1 and 2: the Q-table (policy_file a biped-rl/q-table) or linear Sarsa(lambda) over tile-coded features (policy_file a biped-rl/linear-weights)" causality="parameter" variability="fixed" initial="exact" declaredType="AgentKind" min="0" max="1" start="0"/>
+    <Int32 name="tilings" valueReference="77" description="Offset tilings of the linear agent&apos;s tile coder, a power of two; the step size is alpha / tilings" causality="parameter" variability="fixed" initial="exact" min="1" max="64" start="8"/>
+    <Int32 name="hash_size" valueReference="78" description="Hash the linear agent&apos;s tile indices into this many weights per action (0: dense, no hashing)" causality="parameter" variability="fixed" initial="exact" min="0" max="16777216" start="0"/>
+    <Float64 name="width_omega_dv" valueReference="79" description="Tile width of the feature omega_dv, rad/s, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" min="0.0" start="0.6"/>
+    <Float64 name="width_step_duration" valueReference="80" description="Tile width of the feature step_duration, s, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="Time" min="0.0" start="0.2"/>
+    <Float64 name="width_stance_angle" valueReference="81" description="Tile width of the feature stance_angle, rad, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="0.0" start="0.1"/>
+    <Float64 name="width_inter_leg_angle" valueReference="82" description="Tile width of the feature inter_leg_angle, rad, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="0.0" start="0.2"/>
+    <Float64 name="width_hip_rate" valueReference="83" description="Tile width of the feature hip_rate, rad/s, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" min="0.0" start="0.5"/>
     <Float64 name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d; used in controller_mode 3 only, rad" causality="input" variability="continuous" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
     <Float64 name="step_down_height" valueReference="101" description="Step-down under the next landing foot: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike, m" causality="input" variability="discrete" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
     <Float64 name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi3DoStep stopped (controller_mode 3 with stop_at_heel_strike): applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi3DoStep that begins at a heel strike, rad" causality="input" variability="discrete" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>

@@ -73,6 +73,8 @@ export interface SimOptions {
   step_time_limit: number;
   /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). [default false] */
   scuff_is_failure: boolean;
+  /** What a step-up's face does to the swing foot (default: faces are ignored). */
+  contact_rule: ContactRule;
   /** Relative error tolerance of the integrator. [range [1e-14, 0.01]] [default 1e-9] */
   rtol: number;
   /** Absolute error tolerance of the integrator (rad, rad/s). [range (0, 0.01]] [default 1e-11] */
@@ -80,6 +82,13 @@ export interface SimOptions {
   /** Largest integrator step, s. [range [1e-6, 1]] [default 0.05] */
   max_step: number;
 }
+
+/** What a step-up's vertical face does to the swing foot (model notes §8). */
+export type ContactRule =
+  /** The floor counts only where a foot lands: faces are ignored, as mid-swing scuffing is; a heel strike is the swing sole's downward crossing of the floor under it with φ_r > φ_min (the compass-gait rough-terrain convention, Byl & Tedrake). */
+  | "footholds"
+  /** A swing sole that passes a step-up's face below its top has tripped (a failure). */
+  | "faces";
 
 /** Parameters of the learning controller and of its reward. */
 export interface LearningParams {
@@ -289,7 +298,7 @@ export type TrialStart =
   /** A trial starts where the previous one ended; only a fall restarts on the cycle. */
   | "where_left";
 
-/** One step-down: beyond `position` the floor is `height` lower. */
+/** One step-down: beyond `position` the floor is `height` lower (the configuration's terrain). */
 export interface StepDown {
   /** Position of the edge along the walk (slope frame x), m. */
   position: number;
@@ -324,14 +333,19 @@ export interface TrialSummary {
   converged: boolean;
 }
 
-/** How a walk failed (the paper's three kinds). Code 0 stands for no failure. */
+/**
+ * How a walk failed (the paper's three kinds, and tripping on a face). Code 0 stands for no
+ * failure.
+ */
 export type FailureKind =
   /** Fell forward: stance angle beyond the limit, or no heel strike within the time limit. */
   | "fell_forward"
   /** Fell backward: the stance leg stopped and turned back before the heel strike. */
   | "fell_backward"
   /** "Running": the vertical contact force turned negative (the stance foot would lift off). */
-  | "flight";
+  | "flight"
+  /** Tripped: the swing sole passed a step-up's face below its top (`ContactRule::Faces`). */
+  | "tripped";
 
 /** A heel strike: ω_dv and the pulse φ_act the controller chose; positions in m, times in s. */
 export interface HeelStrikeEvent {
@@ -400,7 +414,9 @@ export type FailureCause =
   /** After the impact the trailing foot would move into the floor. */
   | "trailing_foot_stuck"
   /** The swing sole passed below the floor (only with `scuff_is_failure`). */
-  | "scuffing";
+  | "scuffing"
+  /** The swing sole passed a step-up's face below its top (only with `ContactRule::Faces`). */
+  | "tripped_on_face";
 
 /** The nominal limit cycle of the PD gait. */
 export interface NominalGait {
@@ -506,6 +522,8 @@ export interface SimOptionsInput {
   step_time_limit?: number;
   /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). [default false] */
   scuff_is_failure?: boolean;
+  /** What a step-up's face does to the swing foot (default: faces are ignored). */
+  contact_rule?: ContactRule;
   /** Relative error tolerance of the integrator. [range [1e-14, 0.01]] [default 1e-9] */
   rtol?: number;
   /** Absolute error tolerance of the integrator (rad, rad/s). [range (0, 0.01]] [default 1e-11] */
@@ -659,7 +677,7 @@ export interface TrialSetupInput {
 }
 
 /**
- * One step-down: beyond `position` the floor is `height` lower.
+ * One step-down: beyond `position` the floor is `height` lower (the configuration's terrain).
  * 
  * The input form of `StepDown`: Every field is required; an unknown field throws.
  */

@@ -64,7 +64,7 @@ fn trace() -> Result<Registry, String> {
         };
     }
     use biped_core::control::{agent, features, learning, sarsa, trial};
-    use biped_core::physics::walker;
+    use biped_core::physics::{params, walker};
     use biped_core::sim::simulation;
     trace!(
         simulation::ControllerMode,
@@ -72,6 +72,7 @@ fn trace() -> Result<Registry, String> {
         features::Feature,
         walker::FailureKind,
         walker::FailureCause,
+        params::ContactRule,
         sarsa::TraceKind,
         sarsa::TieBreak,
         learning::ConvergedValue,
