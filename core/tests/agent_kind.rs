@@ -100,7 +100,8 @@ fn garbage_and_mismatched_snapshots_are_refused_with_clear_errors() {
     // Truncated JSON fails the envelope's read of the header already.
     let e = snapshot_error(&good.as_bytes()[..good.len() / 2]);
     assert!(e.contains("EOF"), "{e}");
-    let e = snapshot_error(good.replace("\"version\":3", "\"version\":2").as_bytes());
+    let current = format!("\"version\":{}", biped_core::sim::simulation::SNAPSHOT_VERSION);
+    let e = snapshot_error(good.replacen(&current, "\"version\":2", 1).as_bytes());
     assert!(e.starts_with("not a biped-rl snapshot"), "{e}");
     assert!(snapshot_error(b"\xff\xfe garbage").starts_with("not a biped-rl snapshot"));
 
