@@ -5,9 +5,9 @@
 //! are read from `Values::default()`, i.e. from biped-core's defaults, so the model description
 //! cannot drift from the core. Outputs are read from the core's [`Observation`].
 
+use biped_core::control::agent::AgentKind;
 use biped_core::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
 use biped_core::control::sarsa::TieBreak;
-use biped_core::control::agent::AgentKind;
 use biped_core::control::trial::TrialEnd;
 use biped_core::physics::terrain::StepDown;
 use biped_core::physics::walker::{FailureCause, FailureKind};
