@@ -5,7 +5,8 @@
 //! cargo run --release -p biped-fmu --example native_trajectory -- \
 //!     [--stop 20] [--h 0.001] [--mode 0..3] [--policy Q_TABLE.json] \
 //!     [--step-down POSITION HEIGHT]... [--input-drop TIME HEIGHT] [--out FILE] \
-//!     [--linear] [--seed N] [--trial-step-down HEIGHT]
+//!     [--linear] [--seed N] [--trial-step-down HEIGHT] [--restart-after-fall] \
+//!     [--steps-before-drop N] [--explore-trials N] [--max-steps N]
 //! ```
 //!
 //! The master is the one fmpy implements: communication points t_n = n·h, each step from t_n
@@ -13,7 +14,7 @@
 //! `--input-drop` schedules a step-down at the first communication point ≥ TIME (the FMU's
 //! `step_down_height` input changing at that time). `--linear` makes the agent the linear
 //! Sarsa(λ) one (the FMU's `agent_kind` 1), `--seed` and `--trial-step-down` are the FMU's `seed`
-//! and `trial_step_down`. The output is
+//! and `trial_step_down`, and the last four the FMU's parameters of those names. The output is
 //! `{"time": [...], "q1": [...], ...}` with one value per communication point (t_0 included).
 //! The mapping from the core's `Observation` to the output names is written out here on purpose
 //! (not taken from the FMU's variable table), so the comparison also checks that table.
@@ -64,7 +65,8 @@ fn main() -> Result<(), String> {
     let (mut stop, mut h, mut mode, mut policy, mut out) = (20.0, 0.001, 0i64, None, None);
     let mut terrain = Vec::new();
     let mut input_drop: Option<(f64, f64)> = None;
-    let (mut linear, mut seed, mut trial_drop) = (false, None, 0.0);
+    let (mut linear, mut seed, mut trial_drop, mut restart) = (false, None, 0.0, false);
+    let (mut before_drop, mut explore, mut max_steps) = (None, None, None);
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
@@ -82,6 +84,14 @@ fn main() -> Result<(), String> {
                 i += 1;
                 continue;
             }
+            "--restart-after-fall" => {
+                restart = true;
+                i += 1;
+                continue;
+            }
+            "--steps-before-drop" => before_drop = Some(num(i + 1)? as u32),
+            "--explore-trials" => explore = Some(num(i + 1)? as u32),
+            "--max-steps" => max_steps = Some(num(i + 1)? as u32),
             "--seed" => seed = Some(num(i + 1)? as u64),
             "--trial-step-down" => trial_drop = num(i + 1)?,
             "--input-drop" => {
@@ -104,6 +114,10 @@ fn main() -> Result<(), String> {
     if trial_drop > 0.0 {
         config.trial_drops = vec![trial_drop];
     }
+    config.restart_after_fall |= restart;
+    config.trial.steps_before_drop = before_drop.unwrap_or(config.trial.steps_before_drop);
+    config.trial.explore_trials = explore.unwrap_or(config.trial.explore_trials);
+    config.trial.max_steps = max_steps.unwrap_or(config.trial.max_steps);
     let mut sim = Simulation::new(config).map_err(|e| e.to_string())?;
     if let Some(p) = policy {
         let text = std::fs::read_to_string(&p).map_err(|e| format!("{p}: {e}"))?;

@@ -110,7 +110,8 @@ def test_learned_policy_over_a_step_down_input_fmi3_equals_fmi2(fmu_path, fmu3_p
 
 
 def test_linear_agent_learning_fmi3_equals_fmi2(fmu_path, fmu3_path, md):
-    start = {"controller_mode": 2, "agent_kind": 1, "trial_step_down": 0.036, "seed": 3}
+    start = {"controller_mode": 2, "agent_kind": 1, "trial_step_down": 0.036, "seed": 2,
+             "restart_after_fall": True, "steps_before_drop": 1, "explore_trials": 6, "trial_max_steps": 60}
     two = simulate_fmu(fmu_path, stop_time=30.0, output_interval=0.01, start_values=start)
     three = simulate_fmu(fmu3_path, stop_time=30.0, output_interval=0.01, start_values=start)
     assert three["trial_count"][-1] > 3
