@@ -75,10 +75,11 @@ def test_the_coded_values_are_enumerations_named_by_the_core(md, md3):
         "controller_mode": ("ControllerMode", ["pd", "learned", "learning", "external"], 0),
         "tie_break": ("TieBreak", ["random", "lowest_index", "unvisited_zero"], 0),
         "trial_end": ("TrialEnd", ["none", "fell", "converged", "truncated"], 0),
-        "failure_kind": ("FailureKind", ["none", "fell_forward", "fell_backward", "flight"], 0),
+        "failure_kind": ("FailureKind", ["none", "fell_forward", "fell_backward", "flight", "tripped"], 0),
         "failure_cause": ("FailureCause", ["none", "stance_angle_limit", "step_time_limit", "stance_rate_zero",
                                            "negative_contact_force", "impact_pulls", "impact_reverses",
-                                           "trailing_foot_stuck", "scuffing"], 0),
+                                           "trailing_foot_stuck", "scuffing", "tripped_on_face"], 0),
+        "agent_kind": ("AgentKind", ["table", "linear"], 0),
     }
     for description in (md, md3):
         by = {v.name: v for v in description.modelVariables}
