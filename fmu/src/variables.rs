@@ -1039,8 +1039,10 @@ mod tests {
                     assert_eq!(get(&vals), 0.25, "{}", v.name);
                 }
                 Access::Integer(get, set) => {
-                    set(&mut vals, 2);
-                    assert_eq!(get(&vals), 2, "{}", v.name);
+                    // A value the variable takes: an Enumeration's last item, else 2.
+                    let x = v.enumeration().and_then(|e| (e.items)().last().map(|i| i.value)).unwrap_or(2);
+                    set(&mut vals, x);
+                    assert_eq!(get(&vals), x, "{}", v.name);
                 }
                 Access::Boolean(get, set) => {
                     set(&mut vals, true);
