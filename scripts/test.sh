@@ -9,6 +9,12 @@ cd "$ROOT"
 export CARGO_TERM_COLOR=never
 # Tests that need a built artefact (the FMU, the CLI) fail when it is missing instead of skipping.
 export BIPED_REQUIRE_ARTEFACTS=1
+# The test run builds its release binaries without link-time optimisation: some forty test,
+# example and fuzz binaries each link biped-core, and thin LTO re-optimises it into every one of
+# them, which cost the run minutes. Results do not change (no fast-math: LTO and inlining keep
+# IEEE results); the shipped artefacts of `scripts/reproduce.sh` keep the release profile's LTO,
+# and the wasm build keeps its own profile's `lto = true`.
+export CARGO_PROFILE_RELEASE_LTO=false
 
 START=$(date +%s)
 STEP_START=$START
