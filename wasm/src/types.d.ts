@@ -13,8 +13,14 @@ export interface SimConfig {
   learning: LearningParams;
   /** Trial set-up (used when trials restart). */
   trial: TrialSetup;
-  /** Step-downs of the floor. */
+  /** Step-downs of the floor (added onto `floor`). */
   terrain: StepDown[];
+  /**
+   * The floor's segments (step-ups, step-downs, slopes; empty: level), sorted by start, as
+   * a `biped-rl/floor` profile or `crate::physics::terrain::RoughFloor::generate` gives
+   * them. `terrain`'s step-downs are added onto it.
+   */
+  floor: Segment[];
   /** Controller mode. */
   mode: ControllerMode;
   /** Seed of every random draw (exploration, tie-breaks, random trial heights). */
@@ -306,6 +312,22 @@ export interface StepDown {
   height: number;
 }
 
+/** One straight piece of floor, from `start` to the next segment's start. */
+export interface Segment {
+  /**
+   * Where the segment starts along the walk (slope-frame x), m; a point exactly at `start`
+   * still belongs to the segment before (as an edge of today's step-downs did).
+   */
+  start: number;
+  /**
+   * Height step at `start` relative to where the floor before ends, m (> 0 a step-up, < 0 a
+   * step-down; a step-up leaves a vertical face).
+   */
+  rise: number;
+  /** Slope relative to `walker.slope`, rad, positive downhill (the floor falls as x grows). */
+  slope: number;
+}
+
 /** Which controller drives the hip set-point. */
 export type ControllerMode =
   /** The PD controller alone. */
@@ -450,8 +472,14 @@ export interface SimConfigInput {
   learning?: LearningParamsInput;
   /** Trial set-up (used when trials restart). */
   trial?: TrialSetupInput;
-  /** Step-downs of the floor. */
+  /** Step-downs of the floor (added onto `floor`). */
   terrain?: StepDownInput[];
+  /**
+   * The floor's segments (step-ups, step-downs, slopes; empty: level), sorted by start, as
+   * a `biped-rl/floor` profile or `crate::physics::terrain::RoughFloor::generate` gives
+   * them. `terrain`'s step-downs are added onto it.
+   */
+  floor?: SegmentInput[];
   /** Controller mode. */
   mode?: ControllerMode;
   /** Seed of every random draw (exploration, tie-breaks, random trial heights). */
@@ -686,6 +714,26 @@ export interface StepDownInput {
   position: number;
   /** How much lower the floor is beyond the edge, m (≥ 0). */
   height: number;
+}
+
+/**
+ * One straight piece of floor, from `start` to the next segment's start.
+ * 
+ * The input form of `Segment`: Every field is required; an unknown field throws.
+ */
+export interface SegmentInput {
+  /**
+   * Where the segment starts along the walk (slope-frame x), m; a point exactly at `start`
+   * still belongs to the segment before (as an edge of today's step-downs did).
+   */
+  start: number;
+  /**
+   * Height step at `start` relative to where the floor before ends, m (> 0 a step-up, < 0 a
+   * step-down; a step-up leaves a vertical face).
+   */
+  rise: number;
+  /** Slope relative to `walker.slope`, rad, positive downhill (the floor falls as x grows). */
+  slope: number;
 }
 
 /**

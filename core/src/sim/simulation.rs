@@ -10,7 +10,7 @@ use crate::control::trial::{TrialEnd, TrialPlan, TrialSetup, TrialStart, TrialSu
 use crate::gait::finder::{describe_starts, find_gait, GaitFinder};
 use crate::gait::LimitCycle;
 use crate::physics::params::{ParamError, PdParams, SimOptions, WalkerParams};
-use crate::physics::terrain::{StepDown, Terrain};
+use crate::physics::terrain::{FloorError, Segment, StepDown, Terrain};
 use crate::physics::walker::{Event, FailureCause, FailureKind, HeelStrike, Pulse, SimError, Walker, WalkerState};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -57,8 +57,12 @@ pub struct SimConfig {
     pub learning: LearningParams,
     /// Trial set-up (used when trials restart).
     pub trial: TrialSetup,
-    /// Step-downs of the floor.
+    /// Step-downs of the floor (added onto `floor`).
     pub terrain: Vec<StepDown>,
+    /// The floor's segments (step-ups, step-downs, slopes; empty: level), sorted by start, as
+    /// a `biped-rl/floor` profile or [`crate::physics::terrain::RoughFloor::generate`] gives
+    /// them. `terrain`'s step-downs are added onto it.
+    pub floor: Vec<Segment>,
     /// Controller mode.
     pub mode: ControllerMode,
     /// Seed of every random draw (exploration, tie-breaks, random trial heights).
@@ -82,6 +86,7 @@ impl Default for SimConfig {
             learning: LearningParams::default(),
             trial: TrialSetup::default(),
             terrain: Vec::new(),
+            floor: Vec::new(),
             mode: ControllerMode::Pd,
             seed: 1,
             restart_after_fall: false,
@@ -100,10 +105,25 @@ impl SimConfig {
         self.learning.validate()?;
         self.trial.validate()?;
         Terrain::new(self.terrain.clone())?;
+        Terrain::from_segments(self.floor.clone()).map_err(|e| e.to_param_error())?;
         for d in &self.trial_drops {
             crate::util::spec::TRIAL_DROPS.check(*d)?;
         }
         Ok(())
+    }
+
+    /// The floor a walk starts on: `floor`'s segments with `terrain`'s step-downs added.
+    pub fn start_floor(&self) -> Result<Terrain, SimulationError> {
+        Ok(self.start_floor_checked()?)
+    }
+
+    /// [`SimConfig::start_floor`], its error as a parameter error of `floor` or `terrain`.
+    fn start_floor_checked(&self) -> Result<Terrain, ParamError> {
+        let mut floor = Terrain::from_segments(self.floor.clone()).map_err(|e| e.to_param_error())?;
+        for edge in Terrain::new(self.terrain.clone())?.edges() {
+            floor.insert(edge);
+        }
+        Ok(floor)
     }
 }
 
@@ -125,6 +145,15 @@ pub enum SimulationError {
     /// A policy (Q-table) does not fit the learning parameters.
     #[error("invalid policy: {0}")]
     Policy(String),
+    /// The floor's segments are refused (the message names the field).
+    #[error("invalid floor: {0}")]
+    Floor(String),
+}
+
+impl From<FloorError> for SimulationError {
+    fn from(e: FloorError) -> Self {
+        Self::Floor(e.to_string())
+    }
 }
 
 /// Something that happened during `advance`.
@@ -201,6 +230,11 @@ pub struct Observation {
     pub trial_steps: u32,
     /// Mechanical energy, J.
     pub energy: f64,
+    /// Height of the floor under the hip, m (slope frame; a scheduled step not yet landed is
+    /// not counted).
+    pub floor_height: f64,
+    /// Slope of the floor segment under the hip relative to `walker.slope`, rad, positive downhill.
+    pub floor_slope: f64,
 }
 
 /// Snapshot header: format tag and version.
@@ -266,7 +300,7 @@ impl Simulation {
             config.walker,
             config.pd,
             config.options,
-            Terrain::new(config.terrain.clone())?,
+            config.start_floor()?,
             context(&config, &nominal).start_joint(),
         )?;
         let book = TrialBook {
@@ -374,6 +408,12 @@ impl Simulation {
         self.walker.schedule_step_down(height)
     }
 
+    /// Changes the floor under the next landing foot by `rise` m (> 0 a step-up, < 0 a
+    /// step-down), under the options' contact rule.
+    pub fn schedule_floor_step(&mut self, rise: f64) -> Result<(), ParamError> {
+        self.walker.schedule_floor_step(rise)
+    }
+
     /// Replaces the Q-table (the learned policy); its shape must match the learning parameters.
     pub fn load_policy(&mut self, q: QTable) -> Result<(), SimulationError> {
         let seed = self.config.seed;
@@ -438,6 +478,8 @@ impl Simulation {
             heel_strikes: self.book.heel_strikes,
             trial_steps: self.controller.trial().steps(),
             energy: self.walker.energy(),
+            floor_height: s.terrain.height_at(self.walker.hip()[0]),
+            floor_slope: s.terrain.line_at(self.walker.hip()[0]).slope,
         }
     }
 
@@ -581,7 +623,7 @@ impl Simulation {
                 self.config.walker,
                 self.config.pd,
                 self.config.options,
-                Terrain::new(self.config.terrain.clone())?,
+                self.config.start_floor_checked()?,
                 ctx.start_joint(),
                 time,
             )?;

@@ -189,6 +189,7 @@ mod tests {
             (SCHEDULED_STEP_DOWN, "step_down_height"),
             (STEP_ACTION, "step_action"),
             (PULSE_AMPLITUDE, "pulse.amplitude"),
+            (SCHEDULED_FLOOR_STEP, "floor_step"),
         ];
         assert_eq!(named.len(), PARAMETERS.len(), "a row without a name");
         for (row, name) in named {

@@ -384,6 +384,8 @@ pub const SCHEDULED_STEP_DOWN: &ParamSpec = at(62);
 pub const STEP_ACTION: &ParamSpec = at(63);
 /// The walker's pulse amplitude (same range as the host's).
 pub const PULSE_AMPLITUDE: &ParamSpec = at(64);
+/// The scheduled floor step, signed.
+pub const SCHEDULED_FLOOR_STEP: &ParamSpec = at(65);
 
 /// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
 /// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
@@ -577,6 +579,13 @@ pub const PARAMETERS: &[ParamSpec] = &[
         "Set-point pulse phi_act of the step that starts at the heel strike where fmi2DoStep stopped (controller_mode 3 with stop_at_heel_strike): applied from that heel strike for pulse_duration and charged in that step's reward 5 - phi_act - omega_dv by the core's trial state machine; read at the start of each fmi2DoStep that begins at a heel strike",
     ),
     input("pulse.amplitude", "", "rad", SET_POINT_RANGE, "Amplitude φ_act of a set-point pulse the host puts in effect"),
+    input(
+        "floor_step",
+        "",
+        "m",
+        RISE_RANGE,
+        "Floor step under the next landing foot (> 0 a step-up, < 0 a step-down), applied at the next heel strike",
+    ),
 ];
 
 /// The entry whose serde key is `key`.

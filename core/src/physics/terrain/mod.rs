@@ -63,6 +63,21 @@ pub enum FloorError {
 }
 
 impl FloorError {
+    /// The error as a [`ParamError`] of the configuration's `floor` (the rule names the field).
+    pub fn to_param_error(&self) -> ParamError {
+        let value = match self {
+            Self::Field { value, .. } => *value,
+            Self::TooManySegments { limit } => *limit as f64,
+            Self::TooLarge { bytes, .. } => *bytes as f64,
+            Self::Envelope(_) | Self::Json(_) => f64::NAN,
+        };
+        let rule = match self {
+            Self::Field { field, rule, .. } => format!("{field} {rule}"),
+            other => other.to_string(),
+        };
+        ParamError { name: "floor", value, rule: rule.into() }
+    }
+
     /// A field error of segment `index` from its row's check.
     pub(crate) fn field(index: usize, e: ParamError) -> Self {
         Self::Field { field: format!("segments[{index}].{}", e.name), value: e.value, rule: e.rule.into_owned() }

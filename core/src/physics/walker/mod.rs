@@ -277,6 +277,16 @@ impl Walker {
         Ok(())
     }
 
+    /// Changes the floor under the next landing foot by `rise`, m (> 0 a step-up, < 0 a
+    /// step-down; applied at the next heel strike, which is the swing sole's downward crossing
+    /// of the changed floor with φ > φ_min, model notes §8).
+    pub fn schedule_floor_step(&mut self, rise: f64) -> Result<(), ParamError> {
+        crate::util::spec::SCHEDULED_FLOOR_STEP.check(rise)?;
+        self.state.pending_drop = -rise;
+        self.restart_stepper();
+        Ok(())
+    }
+
     /// Set-point offset in effect at time `t`, rad.
     pub fn offset_at(&self, t: f64) -> f64 {
         let pulse = match self.state.pulse {

@@ -380,7 +380,7 @@ impl Walker {
 
     /// A scheduled drop becomes an edge between the feet: the floor stays lower from here.
     fn land_pending_drop(&mut self, old_contact_x: f64, landing_x: f64) {
-        if self.state.pending_drop > 0.0 {
+        if self.state.pending_drop != 0.0 {
             let edge = 0.5 * (old_contact_x + landing_x);
             self.state.terrain.insert(StepDown { position: edge, height: self.state.pending_drop });
             self.state.pending_drop = 0.0;
