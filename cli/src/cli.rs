@@ -80,4 +80,7 @@ pub enum Command {
     /// The learning study: presets A/B/C × learning semantics × training protocols over seeds,
     /// judged by the paper's promises; names the recommended variant.
     LearningStudy(crate::commands::learning_study::LearningStudyArgs),
+    /// Beyond the paper: the table against the linear tile-coding agent on the same seeds
+    /// (learning curves, trials to the promises, hidden heights, seed groups, cost).
+    Beyond(crate::commands::beyond::BeyondArgs),
 }

@@ -50,5 +50,6 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Command::Bench(a) => commands::bench::run(a, &global),
         Command::Reproduce(a) => commands::reproduce::run(a, &global),
         Command::LearningStudy(a) => commands::learning_study::run(a, &global),
+        Command::Beyond(a) => commands::beyond::run(a, &global),
     }
 }

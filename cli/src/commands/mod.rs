@@ -1,6 +1,7 @@
 //! The subcommands: each parses its flags, runs core analyses and presents the results.
 
 pub mod bench;
+pub mod beyond;
 pub mod calibrate;
 pub mod continue_;
 pub mod cycle;

@@ -1,5 +1,6 @@
 //! The paper's PD-controller figures, built from core results with [`crate::plot`].
 
+pub mod beyond;
 pub mod fig4;
 pub mod fig5;
 pub mod learning;

@@ -6,6 +6,7 @@
 //! do not.
 
 pub mod analysis;
+pub mod beyond;
 pub mod endurance;
 pub mod experiments;
 pub mod pulse;
