@@ -61,6 +61,10 @@ pub struct BeyondArgs {
     /// Learning rate alpha of the linear contenders (before the division by the tilings; default the table's).
     #[arg(long)]
     pub linear_alpha: Option<f64>,
+    /// A params file (TOML or JSON, shaped like `SimConfig`) laid over the linear contenders
+    /// before the agent flags, e.g. `[learning.sarsa] temperature = 30` (tuning).
+    #[arg(long, value_name = "FILE")]
+    pub linear_overlay: Option<PathBuf>,
     /// Heel strikes timed for the cost of each agent.
     #[arg(long, default_value_t = 200_000, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
     pub cost_strikes: u32,
@@ -104,6 +108,7 @@ fn build_contenders(args: &BeyondArgs) -> Result<Vec<Contender>, CliError> {
     if args.agent.flags.iter().any(|(p, _)| p.key == "learning.agent_kind") {
         return Err(CliError::Usage("--agent-kind: `beyond` compares both agent kinds; use --only to pick".into()));
     }
+    let overlay = args.linear_overlay.as_deref().map(crate::params_file::read).transpose()?;
     let mut out = Vec::new();
     let mut seen_linear = false;
     for mut c in contenders() {
@@ -112,6 +117,10 @@ fn build_contenders(args: &BeyondArgs) -> Result<Vec<Contender>, CliError> {
                 continue;
             }
             seen_linear = true;
+            if let Some(doc) = &overlay {
+                c.variant.config = crate::params_file::overlay(&c.variant.config, doc)
+                    .map_err(|e| CliError::Usage(format!("--linear-overlay: {e}")))?;
+            }
             apply_flag_values(&args.agent.flags, &mut c.variant.config)?;
             if let Some(a) = args.linear_alpha {
                 c.variant.config.learning.sarsa.alpha = a;

@@ -103,7 +103,8 @@ impl BeyondOptions {
         {
             return Err(format!("checkpoints must ascend from 1 on, got {:?}", self.checkpoints));
         }
-        if let Some(n) = self.group_checkpoints.iter().find(|n| !self.checkpoints.contains(n)) {
+        let missing = self.group_checkpoints.iter().find(|n| !self.checkpoints.contains(n));
+        if let (Some(n), false) = (missing, self.groups.is_empty()) {
             return Err(format!("group checkpoint {n} is not one of the checkpoints {:?}", self.checkpoints));
         }
         if !self.groups.is_empty() && (self.group_seeds == 0 || self.group_seeds > self.seeds) {
