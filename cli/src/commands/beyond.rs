@@ -61,6 +61,10 @@ pub struct BeyondArgs {
     /// Learning rate alpha of the linear contenders (before the division by the tilings; default the table's).
     #[arg(long)]
     pub linear_alpha: Option<f64>,
+    /// A params file (TOML or JSON, shaped like `SimConfig`) laid over every contender, e.g.
+    /// `[trial] drop_gap_min = 1.5` (another training protocol for both agents).
+    #[arg(long, value_name = "FILE")]
+    pub overlay: Option<PathBuf>,
     /// A params file (TOML or JSON, shaped like `SimConfig`) laid over the linear contenders
     /// before the agent flags, e.g. `[learning.sarsa] temperature = 30` (tuning).
     #[arg(long, value_name = "FILE")]
@@ -108,10 +112,16 @@ fn build_contenders(args: &BeyondArgs) -> Result<Vec<Contender>, CliError> {
     if args.agent.flags.iter().any(|(p, _)| p.key == "learning.agent_kind") {
         return Err(CliError::Usage("--agent-kind: `beyond` compares both agent kinds; use --only to pick".into()));
     }
-    let overlay = args.linear_overlay.as_deref().map(crate::params_file::read).transpose()?;
+    let read = |f: &Option<PathBuf>| f.as_deref().map(crate::params_file::read).transpose();
+    let (common, overlay) = (read(&args.overlay)?, read(&args.linear_overlay)?);
     let mut out = Vec::new();
     let mut seen_linear = false;
     for mut c in contenders() {
+        if let Some(doc) = &common {
+            c.variant.config = crate::params_file::overlay(&c.variant.config, doc)
+                .and_then(|c| c.validate().map(|()| c).map_err(|e| e.to_string()))
+                .map_err(|e| CliError::Usage(format!("--overlay: {e}")))?;
+        }
         if c.kind() == AgentKind::Linear {
             if features_given && seen_linear {
                 continue;

@@ -5,7 +5,7 @@
 use super::plot_error;
 use crate::error::CliError;
 use crate::plot::{Colour, Figure, LinePlot, Marker};
-use biped_core::study::beyond::{BeyondReport, CurveSummary, FIG8_SHARE};
+use biped_core::study::beyond::{BeyondReport, ContenderResult, CurveSummary, FIG8_SHARE};
 use std::path::{Path, PathBuf};
 
 /// P per trial of every contender, each with its 95 % band.
@@ -25,6 +25,17 @@ fn curves<'a>(title: &str, named: impl Iterator<Item = (&'a str, &'a CurveSummar
     }
 }
 
+/// One line per contender of a per-trial share (`share(c)[k]` after trial k + 1), in percent.
+fn per_trial_percent(mut p: LinePlot, r: &BeyondReport, share: impl Fn(&ContenderResult) -> &[f64]) -> LinePlot {
+    for c in &r.contenders {
+        let xs = share(c);
+        let ks: Vec<f64> = (1..=xs.len()).map(|k| k as f64).collect();
+        let pct: Vec<f64> = xs.iter().map(|s| 100.0 * s).collect();
+        p = p.series(&c.name, &ks, &pct);
+    }
+    p
+}
+
 /// Writes `beyond_fig8.svg`, `beyond_fig9.svg` and `beyond_promises.svg` into `dir`.
 pub fn write(dir: &Path, r: &BeyondReport) -> Result<Vec<PathBuf>, CliError> {
     let named = || r.contenders.iter().map(|c| c.name.as_str());
@@ -32,18 +43,14 @@ pub fn write(dir: &Path, r: &BeyondReport) -> Result<Vec<PathBuf>, CliError> {
         "Fig. 8's protocol (36 mm every trial): P per trial, mean and 95 % band",
         named().zip(r.contenders.iter().map(|c| &c.fig8.curve)),
     );
-    let mut greedy = LinePlot::new(
+    let greedy = LinePlot::new(
         "greedy policy after k trials overcomes 36 mm",
         "trials trained k",
         "experiments whose greedy policy overcomes 36 mm [%]",
     )
     .y_range(0.0, 100.0)
     .hline(100.0 * FIG8_SHARE);
-    for c in &r.contenders {
-        let ks: Vec<f64> = (1..=c.fig8.greedy_overcome.len()).map(|k| k as f64).collect();
-        let pct: Vec<f64> = c.fig8.greedy_overcome.iter().map(|s| 100.0 * s).collect();
-        greedy = greedy.series(&c.name, &ks, &pct);
-    }
+    let greedy = per_trial_percent(greedy, r, |c| &c.fig8.greedy_overcome);
     let f8 = dir.join("beyond_fig8.svg");
     Figure::grid(2, 1).panel_size(900, 380).panel(fig8).panel(greedy).save_svg(&f8).map_err(plot_error)?;
 
@@ -51,12 +58,8 @@ pub fn write(dir: &Path, r: &BeyondReport) -> Result<Vec<PathBuf>, CliError> {
         "Fig. 9's protocol (five chained drops of 1–40 mm per trial): P per trial, mean and 95 % band",
         named().zip(r.contenders.iter().map(|c| &c.fig9)),
     );
-    let mut fell = LinePlot::new("trials that fell", "trial", "experiments that fell [%]").y_range(0.0, 100.0);
-    for c in &r.contenders {
-        let ks: Vec<f64> = (1..=c.fig9.fell_fraction.len()).map(|k| k as f64).collect();
-        let pct: Vec<f64> = c.fig9.fell_fraction.iter().map(|s| 100.0 * s).collect();
-        fell = fell.series(&c.name, &ks, &pct);
-    }
+    let fell = LinePlot::new("trials that fell", "trial", "experiments that fell [%]").y_range(0.0, 100.0);
+    let fell = per_trial_percent(fell, r, |c| &c.fig9.fell_fraction);
     let f9 = dir.join("beyond_fig9.svg");
     Figure::grid(2, 1).panel_size(900, 380).panel(fig9).panel(fell).save_svg(&f9).map_err(plot_error)?;
 
