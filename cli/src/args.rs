@@ -34,15 +34,91 @@ pub enum FlagValue {
 /// core's table ([`biped_core::sim::spec`]) marked as a CLI flag: the flag, its value name,
 /// help section and help text come from the row (unset flags keep the value from the preset or
 /// the parameter file).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, clap::Args)]
 pub struct ParamArgs {
     /// Named parameter set applied before the file and the flags.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = preset_parser(),
+        help = "Named parameter set applied before the file and the flags",
+        help_heading = SOURCES
+    )]
     pub preset: Option<Preset>,
     /// TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...).
+    #[arg(
+        long,
+        value_name = "FILE",
+        help = "TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...)",
+        help_heading = SOURCES
+    )]
     pub params: Option<PathBuf>,
-    /// The parameter flags given, in the table's order: (row, value).
-    pub flags: Vec<(&'static ParamSpec, FlagValue)>,
+    /// The parameter flags given.
+    #[command(flatten)]
+    pub table: TableFlags<AllRows>,
 }
+
+/// A set of rows of the core's table offered as flags.
+pub trait FlagRows {
+    /// The rows, in the table's order.
+    fn rows() -> impl Iterator<Item = &'static ParamSpec>;
+}
+
+/// Every row that is a CLI flag ([`flag_rows`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AllRows;
+
+impl FlagRows for AllRows {
+    fn rows() -> impl Iterator<Item = &'static ParamSpec> {
+        flag_rows()
+    }
+}
+
+/// The agent rows ([`agent_rows`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct AgentRows;
+
+impl FlagRows for AgentRows {
+    fn rows() -> impl Iterator<Item = &'static ParamSpec> {
+        agent_rows()
+    }
+}
+
+/// The flags of the rows `R` (flag, value name, help section and text from each row), as a
+/// clap argument group.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TableFlags<R> {
+    /// The flags given, in the table's order: (row, value).
+    pub flags: Vec<(&'static ParamSpec, FlagValue)>,
+    rows: std::marker::PhantomData<R>,
+}
+
+impl<R: FlagRows + Default> clap::Args for TableFlags<R> {
+    fn augment_args(command: clap::Command) -> clap::Command {
+        add_flags(command, R::rows(), &parameter_help(&SimConfig::default()))
+    }
+
+    fn augment_args_for_update(command: clap::Command) -> clap::Command {
+        Self::augment_args(command)
+    }
+}
+
+impl<R: FlagRows + Default> clap::FromArgMatches for TableFlags<R> {
+    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut args = Self::default();
+        args.update_from_arg_matches(matches)?;
+        Ok(args)
+    }
+
+    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
+        given_flags(matches, R::rows(), &mut self.flags);
+        Ok(())
+    }
+}
+
+/// The agent flags of [`agent_rows`] alone (`biped learning-study`, whose variants set the
+/// rest).
+pub type AgentArgs = TableFlags<AgentRows>;
 
 /// The rows of the core's table that are CLI flags.
 pub fn flag_rows() -> impl Iterator<Item = &'static ParamSpec> {
@@ -161,88 +237,10 @@ pub fn apply_flag_values(flags: &[(&'static ParamSpec, FlagValue)], c: &mut SimC
     Ok(())
 }
 
-impl clap::Args for ParamArgs {
-    fn augment_args(command: clap::Command) -> clap::Command {
-        let help = parameter_help(&SimConfig::default());
-        let command = command
-            .arg(
-                Arg::new("preset")
-                    .long("preset")
-                    .value_name("NAME")
-                    .value_parser(preset_parser())
-                    .help("Named parameter set applied before the file and the flags")
-                    .help_heading(SOURCES),
-            )
-            .arg(
-                Arg::new("params")
-                    .long("params")
-                    .value_name("FILE")
-                    .value_parser(clap::value_parser!(PathBuf))
-                    .help("TOML or JSON file shaped like biped_core::SimConfig (sections walker, pd, options, learning, trial, ...)")
-                    .help_heading(SOURCES),
-            );
-        add_flags(command, flag_rows(), &help)
-    }
-
-    fn augment_args_for_update(command: clap::Command) -> clap::Command {
-        Self::augment_args(command)
-    }
-}
-
-impl clap::FromArgMatches for ParamArgs {
-    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
-        let mut args = Self::default();
-        args.update_from_arg_matches(matches)?;
-        Ok(args)
-    }
-
-    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
-        if let Some(p) = matches.get_one::<Preset>("preset") {
-            self.preset = Some(*p);
-        }
-        if let Some(p) = matches.get_one::<PathBuf>("params") {
-            self.params = Some(p.clone());
-        }
-        given_flags(matches, flag_rows(), &mut self.flags);
-        Ok(())
-    }
-}
-
-/// The agent flags of [`agent_rows`] alone (`biped learning-study`, whose variants set the
-/// rest), built and read as [`ParamArgs`]'s flags.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct AgentArgs {
-    /// The agent flags given, in the table's order: (row, value).
-    pub flags: Vec<(&'static ParamSpec, FlagValue)>,
-}
-
-impl clap::Args for AgentArgs {
-    fn augment_args(command: clap::Command) -> clap::Command {
-        add_flags(command, agent_rows(), &parameter_help(&SimConfig::default()))
-    }
-
-    fn augment_args_for_update(command: clap::Command) -> clap::Command {
-        Self::augment_args(command)
-    }
-}
-
-impl clap::FromArgMatches for AgentArgs {
-    fn from_arg_matches(matches: &ArgMatches) -> Result<Self, clap::Error> {
-        let mut args = Self::default();
-        args.update_from_arg_matches(matches)?;
-        Ok(args)
-    }
-
-    fn update_from_arg_matches(&mut self, matches: &ArgMatches) -> Result<(), clap::Error> {
-        given_flags(matches, agent_rows(), &mut self.flags);
-        Ok(())
-    }
-}
-
 impl ParamArgs {
     /// Overwrites the fields whose flags were given (each at its row's key).
     pub fn apply_flags(&self, c: &mut SimConfig) -> Result<(), CliError> {
-        apply_flag_values(&self.flags, c)
+        apply_flag_values(&self.table.flags, c)
     }
 }
 

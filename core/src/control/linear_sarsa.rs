@@ -57,14 +57,12 @@
 //! [`crate::control::sarsa`]; the `format` tag and `version` are checked first.
 
 use crate::control::sarsa::{
-    check_header, check_rng, check_transition, first_non_finite, from_rows, greedy_in_row, select_in_row, to_rows,
-    RowsError, SarsaError, SarsaParams, TraceKind,
+    check_rng, check_transition, check_values, read_json, read_rows, serialize_rows, td_error, versioned_file,
+    write_rows_json, Explorer, Rows, SarsaError, SarsaParams,
 };
 use crate::control::tile_coding::{TileCoder, TileCodingError, TileCodingSpec, MAX_TILINGS};
-use crate::util::envelope::check_tags;
-use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use serde::{de, ser, Deserialize, Deserializer, Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 use thiserror::Error;
 
 /// Format tag of the linear weight file.
@@ -169,17 +167,8 @@ impl LinearWeights {
 
     /// Weights from index-major values (`values[i·n_actions + a]`), all finite.
     pub fn from_values(coder: TileCoder, n_actions: u32, values: Vec<f64>) -> Result<Self, LinearSarsaError> {
-        let len = weights_len(&coder, n_actions)?;
-        if values.len() != len {
-            return Err(LinearSarsaError::InvalidShape {
-                n_indices: coder.n_indices(),
-                n_actions,
-                reason: format!("{} values given, expected {len}", values.len()),
-            });
-        }
-        let weights = Self { coder, n_actions, values };
-        weights.check_finite()?;
-        Ok(weights)
+        check_values::<Self>(coder.n_indices(), n_actions, weights_len(&coder, n_actions)?, &values)?;
+        Ok(Self { coder, n_actions, values })
     }
 
     /// The tile coder.
@@ -251,82 +240,57 @@ impl LinearWeights {
 
     /// The weights as versioned JSON (see the module docs); fails if a weight is non-finite.
     pub fn to_json(&self) -> Result<String, LinearSarsaError> {
-        self.check_finite()?;
-        Ok(serde_json::to_string(self)?)
+        write_rows_json(self)
     }
 
     /// Reads weights written by [`LinearWeights::to_json`], exactly; rejects a wrong format tag
     /// or version, an invalid coder, a shape mismatch and non-finite (`null`) values.
     pub fn from_json(text: &str) -> Result<Self, LinearSarsaError> {
-        check_header(text, LINEAR_WEIGHTS_FORMAT, LINEAR_WEIGHTS_VERSION)?;
-        let file: WeightsFile = serde_json::from_str(text)?;
-        LinearWeights::try_from(file)
-    }
-
-    fn check_finite(&self) -> Result<(), LinearSarsaError> {
-        match first_non_finite(&self.values, self.n_actions) {
-            None => Ok(()),
-            Some((index, action, value)) => Err(LinearSarsaError::NonFiniteWeight { index, action, value }),
-        }
+        read_json(text)
     }
 }
 
-/// Serialized form of [`LinearWeights`] as written.
-#[derive(Serialize)]
-struct WeightsFileOut<'a> {
-    format: &'static str,
-    version: u32,
-    coder: &'a TileCodingSpec,
-    n_actions: u32,
-    values: Vec<Vec<Option<f64>>>,
+versioned_file! {
+    /// Serialized form of [`LinearWeights`] as read (`null` entries are reported as
+    /// non-finite); it is written by [`serialize_rows`].
+    LinearWeights => WeightsFile(LINEAR_WEIGHTS_FORMAT, LINEAR_WEIGHTS_VERSION) -> LinearSarsaError {
+        coder: TileCodingSpec,
+        n_actions: u32,
+        values: Vec<Vec<Option<f64>>>,
+    }
 }
 
-/// Serialized form of [`LinearWeights`] as read (`null` entries are reported as non-finite).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct WeightsFile {
-    format: String,
-    version: u32,
-    coder: TileCodingSpec,
-    n_actions: u32,
-    values: Vec<Vec<Option<f64>>>,
-}
-
-impl TryFrom<WeightsFile> for LinearWeights {
-    type Error = LinearSarsaError;
-
-    fn try_from(file: WeightsFile) -> Result<Self, LinearSarsaError> {
-        check_tags(&file.format, file.version, LINEAR_WEIGHTS_FORMAT, LINEAR_WEIGHTS_VERSION)
-            .map_err(SarsaError::Envelope)?;
+impl LinearWeights {
+    /// The weights of a read file whose tags are checked.
+    fn from_read_form(file: WeightsFile) -> Result<Self, LinearSarsaError> {
         let coder = TileCoder::new(file.coder)?;
         let n_actions = file.n_actions;
         weights_len(&coder, n_actions)?;
-        let n_indices = coder.n_indices();
-        let values = from_rows(file.values, n_indices, n_actions).map_err(|e| match e {
-            RowsError::Shape(reason) => LinearSarsaError::InvalidShape { n_indices, n_actions, reason },
-            RowsError::NonFinite(index, action, value) => LinearSarsaError::NonFiniteWeight { index, action, value },
-        })?;
+        let values = read_rows::<Self>(file.values, coder.n_indices(), n_actions)?;
         Ok(Self { coder, n_actions, values })
+    }
+}
+
+impl Rows for LinearWeights {
+    const HEAD: &'static str = "coder";
+    type Head = TileCodingSpec;
+
+    fn parts(&self) -> (&TileCodingSpec, u32, &[f64]) {
+        (self.coder.spec(), self.n_actions, &self.values)
+    }
+
+    fn shape_error(n_indices: u32, n_actions: u32, reason: String) -> LinearSarsaError {
+        LinearSarsaError::InvalidShape { n_indices, n_actions, reason }
+    }
+
+    fn non_finite(index: u32, action: u32, value: f64) -> LinearSarsaError {
+        LinearSarsaError::NonFiniteWeight { index, action, value }
     }
 }
 
 impl Serialize for LinearWeights {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.check_finite().map_err(ser::Error::custom)?;
-        WeightsFileOut {
-            format: LINEAR_WEIGHTS_FORMAT,
-            version: LINEAR_WEIGHTS_VERSION,
-            coder: self.coder.spec(),
-            n_actions: self.n_actions,
-            values: to_rows(&self.values, self.n_actions),
-        }
-        .serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for LinearWeights {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        LinearWeights::try_from(WeightsFile::deserialize(deserializer)?).map_err(de::Error::custom)
+        serialize_rows(self, serializer)
     }
 }
 
@@ -342,14 +306,13 @@ struct Scratch {
 /// snapshots are exact.
 #[derive(Debug, Clone)]
 pub struct LinearSarsaAgent {
-    params: SarsaParams,
+    explorer: Explorer,
     weights: LinearWeights,
     /// The non-zero traces `(weight index, e)`, in the order they were set (contiguous, so a
     /// step's decay and update run over a short dense list).
     active: Vec<(u32, f64)>,
     /// Per weight, 1 + its position in `active`, or 0 if its trace is zero.
     slot: Vec<u32>,
-    rng: Xoshiro256PlusPlus,
     /// Active indices of the pending state (zeros when nothing is pending).
     pending_tiles: Vec<u32>,
     pending_action: Option<u32>,
@@ -363,10 +326,9 @@ fn same_traces(a: &[(u32, f64)], b: &[(u32, f64)]) -> bool {
 
 impl PartialEq for LinearSarsaAgent {
     fn eq(&self, other: &Self) -> bool {
-        self.params == other.params
+        self.explorer == other.explorer
             && self.weights == other.weights
             && same_traces(&self.active, &other.active)
-            && self.rng == other.rng
             && self.pending_tiles == other.pending_tiles
             && self.pending_action == other.pending_action
     }
@@ -381,19 +343,17 @@ impl LinearSarsaAgent {
 
     /// An agent starting from given weights (e.g. read with [`LinearWeights::from_json`]).
     pub fn with_weights(weights: LinearWeights, params: SarsaParams, seed: u64) -> Result<Self, LinearSarsaError> {
-        params.validate()?;
-        Ok(Self::assemble(params, weights, Xoshiro256PlusPlus::seed_from_u64(seed)))
+        Ok(Self::assemble(Explorer::new(params, seed)?, weights))
     }
 
     /// An agent with no traces and nothing pending.
-    fn assemble(params: SarsaParams, weights: LinearWeights, rng: Xoshiro256PlusPlus) -> Self {
+    fn assemble(explorer: Explorer, weights: LinearWeights) -> Self {
         let n = weights.coder.tilings();
         let scratch = Scratch { tiles: vec![0; n], values: vec![0.0; weights.n_actions as usize] };
         Self {
-            params,
+            explorer,
             active: Vec::new(),
             slot: vec![0; weights.values.len()],
-            rng,
             pending_tiles: vec![0; n],
             pending_action: None,
             scratch,
@@ -403,19 +363,17 @@ impl LinearSarsaAgent {
 
     /// The parameters in use.
     pub fn params(&self) -> &SarsaParams {
-        &self.params
+        &self.explorer.params
     }
 
     /// Replaces all parameters (validated first; traces and weights are kept).
     pub fn set_params(&mut self, params: SarsaParams) -> Result<(), LinearSarsaError> {
-        params.validate()?;
-        self.params = params;
-        Ok(())
+        Ok(self.explorer.set_params(params)?)
     }
 
     /// Sets the exploration probability ε ∈ [0, 1] (e.g. for a decay schedule).
     pub fn set_epsilon(&mut self, epsilon: f64) -> Result<(), LinearSarsaError> {
-        self.set_params(SarsaParams { epsilon, ..self.params })
+        Ok(self.explorer.set_epsilon(epsilon)?)
     }
 
     /// The weights.
@@ -425,7 +383,7 @@ impl LinearSarsaAgent {
 
     /// The step size α/n (n tilings).
     pub fn step_size(&self) -> f64 {
-        self.params.alpha / self.weights.coder.tilings() as f64
+        self.explorer.params.alpha / self.weights.coder.tilings() as f64
     }
 
     /// Eligibility traces as a dense copy, index-major like [`LinearWeights::values`] (for
@@ -458,13 +416,13 @@ impl LinearSarsaAgent {
     /// Max-Boltzmann action for `state` (draw order in the module docs); learns nothing.
     pub fn select(&mut self, state: &[f64]) -> Result<u32, LinearSarsaError> {
         self.load_row(state)?;
-        Ok(select_in_row(&self.scratch.values, &self.params, &mut self.rng))
+        Ok(self.explorer.select(&self.scratch.values))
     }
 
     /// Greedy action for `state` without exploration; draws from the RNG only for a random tie.
     pub fn greedy_action(&mut self, state: &[f64]) -> Result<u32, LinearSarsaError> {
         self.load_row(state)?;
-        Ok(greedy_in_row(&self.scratch.values, self.params.tie_break, &mut self.rng))
+        Ok(self.explorer.greedy(&self.scratch.values))
     }
 
     /// The greedy value max_a Q(state, a).
@@ -493,7 +451,7 @@ impl LinearSarsaAgent {
     /// Non-terminal transition: reward `r` then `next_state`; returns the next action `a'`
     /// (now pending) after the Sarsa(λ) update. On error the agent is unchanged.
     pub fn step(&mut self, reward: f64, next_state: &[f64]) -> Result<u32, LinearSarsaError> {
-        self.step_discounted(reward, self.params.gamma, next_state)
+        self.step_discounted(reward, self.explorer.params.gamma, next_state)
     }
 
     /// A semi-Markov transition: `reward` is the discounted sum of the rewards since the pending
@@ -504,14 +462,10 @@ impl LinearSarsaAgent {
         let action = self.pending_action.ok_or(SarsaError::NoPendingPair)?;
         check_transition(reward, 0.0, discount)?;
         self.load_row(next_state)?;
-        let mut rng = self.rng.clone();
-        let next_action = select_in_row(&self.scratch.values, &self.params, &mut rng);
+        let (next_action, rng) = self.explorer.peek(&self.scratch.values);
         let next_q = self.scratch.values[next_action as usize];
-        let delta = reward + discount * next_q - self.weights.value(&self.pending_tiles, action);
-        if !delta.is_finite() {
-            return Err(SarsaError::NonFiniteTdError(delta).into());
-        }
-        self.rng = rng;
+        let delta = td_error(reward, discount * next_q, self.weights.value(&self.pending_tiles, action))?;
+        self.explorer.rng = rng;
         self.update(action, delta, discount);
         self.pending_tiles.copy_from_slice(&self.scratch.tiles);
         self.pending_action = Some(next_action);
@@ -521,7 +475,7 @@ impl LinearSarsaAgent {
     /// Terminal transition with reward `r` (no bootstrap); clears the pending pair. On error
     /// the agent is unchanged.
     pub fn end_episode(&mut self, reward: f64) -> Result<(), LinearSarsaError> {
-        self.close_with(reward, 0.0, self.params.gamma)
+        self.close_with(reward, 0.0, self.explorer.params.gamma)
     }
 
     /// Closes the pending pair towards `reward + tail`, where `tail` is the discounted value
@@ -531,10 +485,7 @@ impl LinearSarsaAgent {
         let action = self.pending_action.ok_or(SarsaError::NoPendingPair)?;
         check_transition(reward, tail, discount)?;
         // `reward + 0.0` is exact, so a terminal close equals the plain `r − Q` update.
-        let delta = reward + tail - self.weights.value(&self.pending_tiles, action);
-        if !delta.is_finite() {
-            return Err(SarsaError::NonFiniteTdError(delta).into());
-        }
+        let delta = td_error(reward, tail, self.weights.value(&self.pending_tiles, action))?;
         self.update(action, delta, discount);
         self.pending_tiles.fill(0);
         self.pending_action = None;
@@ -544,7 +495,7 @@ impl LinearSarsaAgent {
     /// Decays the listed traces by γⁿλ (`discount` = γⁿ), dropping those that reach zero; sets
     /// the pending pair's traces; then `w += ((α/n)·δ)·e` over the listed traces.
     fn update(&mut self, action: u32, delta: f64, discount: f64) {
-        let decay = discount * self.params.lambda;
+        let decay = discount * self.explorer.params.lambda;
         let mut kept = 0;
         for k in 0..self.active.len() {
             let (i, e) = self.active[k];
@@ -568,13 +519,7 @@ impl LinearSarsaAgent {
                     self.active.push((i as u32, 1.0));
                     self.slot[i] = self.active.len() as u32;
                 }
-                position => {
-                    let e = &mut self.active[position as usize - 1].1;
-                    match self.params.traces {
-                        TraceKind::Replacing => *e = 1.0,
-                        TraceKind::Accumulating => *e += 1.0,
-                    }
-                }
+                position => self.explorer.params.traces.bump(&mut self.active[position as usize - 1].1),
             }
         }
         let step = self.step_size() * delta;
@@ -590,9 +535,7 @@ impl LinearSarsaAgent {
 
     /// Restores an agent written by [`LinearSarsaAgent::to_json`], bit-exactly.
     pub fn from_json(text: &str) -> Result<Self, LinearSarsaError> {
-        check_header(text, LINEAR_AGENT_FORMAT, LINEAR_AGENT_VERSION)?;
-        let file: AgentFile = serde_json::from_str(text)?;
-        LinearSarsaAgent::try_from(file)
+        read_json(text)
     }
 }
 
@@ -616,28 +559,23 @@ struct AgentFileOut<'a> {
     pending: Option<PendingFile>,
 }
 
-/// Serialized form of [`LinearSarsaAgent`] as read.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct AgentFile {
-    format: String,
-    version: u32,
-    params: SarsaParams,
-    weights: LinearWeights,
-    traces: Vec<(u32, f64)>,
-    rng: Xoshiro256PlusPlus,
-    pending: Option<PendingFile>,
+versioned_file! {
+    /// Serialized form of [`LinearSarsaAgent`] as read.
+    LinearSarsaAgent => AgentFile(LINEAR_AGENT_FORMAT, LINEAR_AGENT_VERSION) -> LinearSarsaError {
+        params: SarsaParams,
+        weights: LinearWeights,
+        traces: Vec<(u32, f64)>,
+        rng: Xoshiro256PlusPlus,
+        pending: Option<PendingFile>,
+    }
 }
 
-impl TryFrom<AgentFile> for LinearSarsaAgent {
-    type Error = LinearSarsaError;
-
-    fn try_from(file: AgentFile) -> Result<Self, LinearSarsaError> {
-        check_tags(&file.format, file.version, LINEAR_AGENT_FORMAT, LINEAR_AGENT_VERSION)
-            .map_err(SarsaError::Envelope)?;
+impl LinearSarsaAgent {
+    /// The agent of a read snapshot whose tags are checked.
+    fn from_read_form(file: AgentFile) -> Result<Self, LinearSarsaError> {
         file.params.validate()?;
         check_rng(&file.rng)?;
-        let mut agent = Self::assemble(file.params, file.weights, file.rng);
+        let mut agent = Self::assemble(Explorer { params: file.params, rng: file.rng }, file.weights);
         for (i, e) in file.traces {
             let Some(slot) = agent.slot.get_mut(i as usize) else {
                 return Err(snapshot_error(format!(
@@ -683,42 +621,27 @@ impl Serialize for LinearSarsaAgent {
         AgentFileOut {
             format: LINEAR_AGENT_FORMAT,
             version: LINEAR_AGENT_VERSION,
-            params: &self.params,
+            params: &self.explorer.params,
             weights: &self.weights,
             traces: &self.active,
-            rng: &self.rng,
+            rng: &self.explorer.rng,
             pending: self.pending_action.map(|action| PendingFile { tiles: self.pending_tiles.clone(), action }),
         }
         .serialize(serializer)
     }
 }
 
-impl<'de> Deserialize<'de> for LinearSarsaAgent {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        LinearSarsaAgent::try_from(AgentFile::deserialize(deserializer)?).map_err(de::Error::custom)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::sarsa::{SarsaAgent, TieBreak};
+    use crate::control::sarsa::tests::{
+        assert_all_close, drive as drive_table, paper_params as greedy_params, same_bits,
+    };
+    use crate::control::sarsa::{SarsaAgent, TieBreak, TraceKind};
     use crate::control::tile_coding::TileFeature;
     use crate::util::draw::{uniform01, uniform_index};
     use crate::util::envelope::EnvelopeError;
-
-    const TOL: f64 = 1e-12;
-
-    fn assert_all_close(actual: &[f64], expected: &[f64], what: &str) {
-        assert_eq!(actual.len(), expected.len(), "{what}: length");
-        for (i, (&a, &e)) in actual.iter().zip(expected).enumerate() {
-            assert!((a - e).abs() <= TOL, "{what}[{i}]: got {a}, expected {e}");
-        }
-    }
-
-    fn same_bits(a: &[f64], b: &[f64]) -> bool {
-        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-    }
+    use rand::SeedableRng;
 
     fn coder(ranges: &[(f64, f64, u32)], tilings: u32, hash_size: Option<u32>) -> TileCoder {
         let features = ranges
@@ -727,19 +650,6 @@ mod tests {
             .map(|(k, &(lo, hi, tiles))| TileFeature { name: format!("f{k}"), lo, hi, tiles })
             .collect();
         TileCoder::new(TileCodingSpec { features, tilings, hash_size }).unwrap()
-    }
-
-    /// α 0.5, γ 0.9, λ 0.5, greedy only, lowest-index ties: fully deterministic.
-    fn greedy_params(traces: TraceKind) -> SarsaParams {
-        SarsaParams {
-            alpha: 0.5,
-            gamma: 0.9,
-            lambda: 0.5,
-            epsilon: 0.0,
-            temperature: 1.0,
-            traces,
-            tie_break: TieBreak::LowestIndex,
-        }
     }
 
     /// Runs start(0.1) → step(1, 0.9) → step(0, 0.3) → end(2) over [0, 1] with 2 tiles and 2
@@ -842,25 +752,6 @@ mod tests {
         actions
     }
 
-    /// The table agent's driver of sarsa.rs's tests, with the same draws from `env`.
-    fn drive_table(agent: &mut SarsaAgent, env: &mut Xoshiro256PlusPlus, n: usize, n_states: usize) -> Vec<u32> {
-        let mut actions = Vec::with_capacity(n);
-        for _ in 0..n {
-            if agent.pending().is_none() {
-                agent.begin_episode();
-                actions.push(agent.start(uniform_index(env, n_states) as u32).unwrap());
-                continue;
-            }
-            let reward = uniform01(env) * 2.0 - 0.5;
-            if uniform01(env) < 0.05 {
-                agent.end_episode(reward).unwrap();
-            } else {
-                actions.push(agent.step(reward, uniform_index(env, n_states) as u32).unwrap());
-            }
-        }
-        actions
-    }
-
     /// A random state in a box slightly larger than `[0, 1]^d` (so the edges are exercised).
     fn random_state(rng: &mut Xoshiro256PlusPlus, d: usize) -> Vec<f64> {
         (0..d).map(|_| uniform01(rng) * 1.4 - 0.2).collect()
@@ -882,7 +773,7 @@ mod tests {
             let mut linear = LinearSarsaAgent::new(coder(&[(-1.0, 3.0, 16)], 1, None), 5, params, 31).unwrap();
             let mut env_t = Xoshiro256PlusPlus::seed_from_u64(8);
             let mut env_l = env_t.clone();
-            let a_t = drive_table(&mut table, &mut env_t, 3_000, 16);
+            let a_t = drive_table(&mut table, &mut env_t, 3_000);
             let a_l = drive(&mut linear, &mut env_l, 3_000, 16, |s| vec![-1.0 + 0.25 * (s as f64 + 0.5)]);
             assert_eq!(a_t, a_l, "{kind:?}");
             assert!(same_bits(table.q().values(), linear.weights().values()), "{kind:?}");

@@ -61,6 +61,8 @@ use crate::util::draw::{uniform01, uniform_index};
 use crate::util::envelope::EnvelopeError;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::de::DeserializeOwned;
+use serde::ser::SerializeStruct;
 use serde::{de, ser, Deserialize, Deserializer, Serialize, Serializer};
 use std::borrow::Cow;
 use thiserror::Error;
@@ -278,17 +280,8 @@ impl QTable {
 
     /// A table from row-major values (`values[s·n_actions + a] = Q(s,a)`), all finite.
     pub fn from_values(n_states: u32, n_actions: u32, values: Vec<f64>) -> Result<Self, SarsaError> {
-        let len = table_len(n_states, n_actions)?;
-        if values.len() != len {
-            return Err(SarsaError::InvalidShape {
-                n_states,
-                n_actions,
-                reason: format!("{} values given, expected {len}", values.len()),
-            });
-        }
-        let table = Self { n_states, n_actions, values };
-        table.check_finite()?;
-        Ok(table)
+        check_values::<Self>(n_states, n_actions, table_len(n_states, n_actions)?, &values)?;
+        Ok(Self { n_states, n_actions, values })
     }
 
     /// Number of states.
@@ -339,16 +332,13 @@ impl QTable {
 
     /// The table as versioned JSON (see the module docs); fails if a value is non-finite.
     pub fn to_json(&self) -> Result<String, SarsaError> {
-        self.check_finite()?;
-        Ok(serde_json::to_string(self)?)
+        write_rows_json(self)
     }
 
     /// Reads a table written by [`QTable::to_json`], exactly; rejects a wrong format tag or
     /// version, a shape mismatch and non-finite (`null`) values.
     pub fn from_json(text: &str) -> Result<Self, SarsaError> {
-        check_header(text, Q_TABLE_FORMAT, Q_TABLE_VERSION)?;
-        let file: QTableFile = serde_json::from_str(text)?;
-        QTable::try_from(file)
+        read_json(text)
     }
 
     fn check_state(&self, state: u32) -> Result<(), SarsaError> {
@@ -366,112 +356,218 @@ impl QTable {
         }
         Ok(state as usize * self.n_actions as usize + action as usize)
     }
+}
 
-    fn check_finite(&self) -> Result<(), SarsaError> {
-        match first_non_finite(&self.values, self.n_actions) {
-            None => Ok(()),
-            Some((state, action, value)) => Err(SarsaError::NonFiniteValue { state, action, value }),
+/// A value written as a versioned JSON file (the Q-table, the linear weights, the two agents):
+/// its envelope tags, its read form, and how a read form becomes the value. [`read_json`]
+/// checks the envelope of the text first (so a foreign file is named as such), serde goes
+/// through [`deserialize_file`]; both check the tags of the read form.
+pub(crate) trait VersionedFile: Sized {
+    /// The `format` tag.
+    const FORMAT: &'static str;
+    /// The `version` written and read.
+    const VERSION: u32;
+    /// The read form: derived serde, unknown fields rejected.
+    type File: DeserializeOwned;
+    /// Why a read form is no value.
+    type Error: From<SarsaError> + From<serde_json::Error> + std::fmt::Display;
+    /// The `format` and `version` of a read form.
+    fn tags(file: &Self::File) -> (&str, u32);
+    /// The value of a read form whose tags are this type's.
+    fn from_file(file: Self::File) -> Result<Self, Self::Error>;
+}
+
+/// The value of a read form, its tags checked first.
+fn from_tagged_file<T: VersionedFile>(file: T::File) -> Result<T, T::Error> {
+    let (format, version) = T::tags(&file);
+    crate::util::envelope::check_tags(format, version, T::FORMAT, T::VERSION).map_err(SarsaError::Envelope)?;
+    T::from_file(file)
+}
+
+/// Reads `T` from JSON text: the envelope, then the read form, then the value.
+pub(crate) fn read_json<T: VersionedFile>(text: &str) -> Result<T, T::Error> {
+    check_header(text, T::FORMAT, T::VERSION)?;
+    let file: T::File = serde_json::from_str(text)?;
+    from_tagged_file(file)
+}
+
+/// `T`'s serde deserialization: the read form, then the value (its error as a serde error).
+pub(crate) fn deserialize_file<'de, T: VersionedFile, D: Deserializer<'de>>(deserializer: D) -> Result<T, D::Error> {
+    from_tagged_file(T::File::deserialize(deserializer)?).map_err(de::Error::custom)
+}
+
+/// Declares the read form of `$ty`'s versioned JSON file, named `$file`: the envelope
+/// (`format`, `version`), then the fields given, unknown fields rejected; and implements
+/// [`VersionedFile`] for `$ty` (the tags `$format` and `$version`, reading through the
+/// inherent `$ty::from_read_form`, errors `$error`) and serde's `Deserialize` through it.
+macro_rules! versioned_file {
+    (
+        $(#[$doc:meta])*
+        $ty:ty => $file:ident($format:expr, $version:expr) -> $error:ty {
+            $($field:ident: $field_ty:ty),* $(,)?
         }
-    }
-}
-
-/// Serialized form of [`QTable`] as written: the values as the `Option<f64>` rows that are read
-/// (the same JSON; a binary encoding such as the wasm snapshot's needs the match).
-#[derive(Serialize)]
-struct QTableFileOut {
-    format: &'static str,
-    version: u32,
-    n_states: u32,
-    n_actions: u32,
-    values: Vec<Vec<Option<f64>>>,
-}
-
-/// Serialized form of [`QTable`] as read (`null` entries are reported as non-finite).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct QTableFile {
-    format: String,
-    version: u32,
-    n_states: u32,
-    n_actions: u32,
-    values: Vec<Vec<Option<f64>>>,
-}
-
-impl TryFrom<QTableFile> for QTable {
-    type Error = SarsaError;
-
-    fn try_from(file: QTableFile) -> Result<Self, SarsaError> {
-        crate::util::envelope::check_tags(&file.format, file.version, Q_TABLE_FORMAT, Q_TABLE_VERSION)
-            .map_err(SarsaError::Envelope)?;
-        let (n_states, n_actions) = (file.n_states, file.n_actions);
-        table_len(n_states, n_actions)?;
-        let values = from_rows(file.values, n_states, n_actions).map_err(|e| match e {
-            RowsError::Shape(reason) => SarsaError::InvalidShape { n_states, n_actions, reason },
-            RowsError::NonFinite(state, action, value) => SarsaError::NonFiniteValue { state, action, value },
-        })?;
-        Ok(Self { n_states, n_actions, values })
-    }
-}
-
-impl Serialize for QTable {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        self.check_finite().map_err(ser::Error::custom)?;
-        QTableFileOut {
-            format: Q_TABLE_FORMAT,
-            version: Q_TABLE_VERSION,
-            n_states: self.n_states,
-            n_actions: self.n_actions,
-            values: to_rows(&self.values, self.n_actions),
+    ) => {
+        $(#[$doc])*
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub(crate) struct $file {
+            format: String,
+            version: u32,
+            $($field: $field_ty),*
         }
-        .serialize(serializer)
+
+        impl $crate::control::sarsa::VersionedFile for $ty {
+            const FORMAT: &'static str = $format;
+            const VERSION: u32 = $version;
+            type File = $file;
+            type Error = $error;
+
+            fn tags(file: &$file) -> (&str, u32) {
+                (&file.format, file.version)
+            }
+
+            fn from_file(file: $file) -> Result<Self, $error> {
+                Self::from_read_form(file)
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                $crate::control::sarsa::deserialize_file(deserializer)
+            }
+        }
+    };
+}
+pub(crate) use versioned_file;
+
+/// A matrix of finite numbers in rows of `n_actions` (the Q-table, the linear weights), whose
+/// file is `format`, `version`, the field that sets the number of rows ([`Rows::HEAD`]),
+/// `n_actions` and `values` (the rows), in this order.
+pub(crate) trait Rows: VersionedFile {
+    /// The key of the field that sets the number of rows (`n_states`, `coder`).
+    const HEAD: &'static str;
+    /// That field's type.
+    type Head: Serialize + ?Sized;
+    /// That field, the row length (number of actions) and the entries, row-major.
+    fn parts(&self) -> (&Self::Head, u32, &[f64]);
+    /// The error of a shape that does not fit.
+    fn shape_error(n_rows: u32, n_cols: u32, reason: String) -> Self::Error;
+    /// The error of a NaN or infinite entry at `(row, col)`.
+    fn non_finite(row: u32, col: u32, value: f64) -> Self::Error;
+
+    /// Fails at the first NaN or infinite entry.
+    fn check_finite(&self) -> Result<(), Self::Error> {
+        let (_, n_cols, entries) = self.parts();
+        all_finite::<Self>(entries, n_cols)
     }
 }
 
-impl<'de> Deserialize<'de> for QTable {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let file = QTableFile::deserialize(deserializer)?;
-        QTable::try_from(file).map_err(de::Error::custom)
-    }
-}
-
-/// Where row-major `values` of `n_cols` columns first hold a NaN or infinity: `(row, column, value)`.
-pub(crate) fn first_non_finite(values: &[f64], n_cols: u32) -> Option<(u32, u32, f64)> {
+/// Fails at the first NaN or infinite entry of row-major `values` of `n_cols` columns.
+fn all_finite<M: Rows>(values: &[f64], n_cols: u32) -> Result<(), M::Error> {
     let n = n_cols as usize;
-    values.iter().position(|v| !v.is_finite()).map(|i| ((i / n) as u32, (i % n) as u32, values[i]))
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(M::non_finite((i / n) as u32, (i % n) as u32, values[i])),
+    }
+}
+
+/// Checks `len` row-major `values` of `n_rows × n_cols`: their number, then that all are finite.
+pub(crate) fn check_values<M: Rows>(n_rows: u32, n_cols: u32, len: usize, values: &[f64]) -> Result<(), M::Error> {
+    if values.len() != len {
+        return Err(M::shape_error(n_rows, n_cols, format!("{} values given, expected {len}", values.len())));
+    }
+    all_finite::<M>(values, n_cols)
+}
+
+/// The written form of a [`Rows`] matrix (the JSON of the module docs; the same fields, in the
+/// same order, for a binary encoding); fails if an entry is non-finite.
+pub(crate) fn serialize_rows<M: Rows, S: Serializer>(matrix: &M, serializer: S) -> Result<S::Ok, S::Error> {
+    matrix.check_finite().map_err(ser::Error::custom)?;
+    let (head, n_cols, entries) = matrix.parts();
+    let mut file = serializer.serialize_struct("RowsFile", 5)?;
+    file.serialize_field("format", M::FORMAT)?;
+    file.serialize_field("version", &M::VERSION)?;
+    file.serialize_field(M::HEAD, head)?;
+    file.serialize_field("n_actions", &n_cols)?;
+    file.serialize_field("values", &to_rows(entries, n_cols))?;
+    file.end()
+}
+
+/// A [`Rows`] matrix as JSON text; a non-finite entry is that error (not a serde error).
+pub(crate) fn write_rows_json<M: Rows + Serialize>(matrix: &M) -> Result<String, M::Error> {
+    matrix.check_finite()?;
+    Ok(serde_json::to_string(matrix)?)
 }
 
 /// Row-major `values` as the rows of `n_cols` numbers that the JSON formats write.
-pub(crate) fn to_rows(values: &[f64], n_cols: u32) -> Vec<Vec<Option<f64>>> {
+fn to_rows(values: &[f64], n_cols: u32) -> Vec<Vec<Option<f64>>> {
     values.chunks(n_cols as usize).map(|row| row.iter().copied().map(Some).collect()).collect()
 }
 
-/// Why JSON rows are not an `n_rows × n_cols` matrix of finite numbers.
-pub(crate) enum RowsError {
-    /// The number of rows or of a row's entries is wrong.
-    Shape(String),
-    /// `(row, column, value)` of the first NaN or infinite entry (`null` reads as NaN).
-    NonFinite(u32, u32, f64),
-}
-
-/// The row-major values of JSON rows, checked to be `n_rows × n_cols` finite numbers.
-pub(crate) fn from_rows(rows: Vec<Vec<Option<f64>>>, n_rows: u32, n_cols: u32) -> Result<Vec<f64>, RowsError> {
+/// The row-major values of the JSON rows of an `M`, checked to be `n_rows × n_cols` finite
+/// numbers (`null` reads as NaN).
+pub(crate) fn read_rows<M: Rows>(rows: Vec<Vec<Option<f64>>>, n_rows: u32, n_cols: u32) -> Result<Vec<f64>, M::Error> {
+    let shape_err = |reason: String| M::shape_error(n_rows, n_cols, reason);
     if rows.len() != n_rows as usize {
-        return Err(RowsError::Shape(format!("values has {} rows, expected {n_rows}", rows.len())));
+        return Err(shape_err(format!("values has {} rows, expected {n_rows}", rows.len())));
     }
     let mut values = Vec::with_capacity(rows.len() * n_cols as usize);
     for (r, row) in rows.into_iter().enumerate() {
         if row.len() != n_cols as usize {
-            return Err(RowsError::Shape(format!("row {r} has {} entries, expected {n_cols}", row.len())));
+            return Err(shape_err(format!("row {r} has {} entries, expected {n_cols}", row.len())));
         }
         for (c, v) in row.into_iter().enumerate() {
             let v = v.unwrap_or(f64::NAN);
             if !v.is_finite() {
-                return Err(RowsError::NonFinite(r as u32, c as u32, v));
+                return Err(M::non_finite(r as u32, c as u32, v));
             }
             values.push(v);
         }
     }
     Ok(values)
+}
+
+versioned_file! {
+    /// Serialized form of [`QTable`] as read (`null` entries are reported as non-finite); it is
+    /// written by [`serialize_rows`].
+    QTable => QTableFile(Q_TABLE_FORMAT, Q_TABLE_VERSION) -> SarsaError {
+        n_states: u32,
+        n_actions: u32,
+        values: Vec<Vec<Option<f64>>>,
+    }
+}
+
+impl QTable {
+    /// The table of a read file whose tags are checked.
+    fn from_read_form(file: QTableFile) -> Result<Self, SarsaError> {
+        let (n_states, n_actions) = (file.n_states, file.n_actions);
+        table_len(n_states, n_actions)?;
+        let values = read_rows::<Self>(file.values, n_states, n_actions)?;
+        Ok(Self { n_states, n_actions, values })
+    }
+}
+
+impl Rows for QTable {
+    const HEAD: &'static str = "n_states";
+    type Head = u32;
+
+    fn parts(&self) -> (&u32, u32, &[f64]) {
+        (&self.n_states, self.n_actions, &self.values)
+    }
+
+    fn shape_error(n_states: u32, n_actions: u32, reason: String) -> SarsaError {
+        SarsaError::InvalidShape { n_states, n_actions, reason }
+    }
+
+    fn non_finite(state: u32, action: u32, value: f64) -> SarsaError {
+        SarsaError::NonFiniteValue { state, action, value }
+    }
+}
+
+impl Serialize for QTable {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serialize_rows(self, serializer)
+    }
 }
 
 /// Checks a transition's inputs: `reward` and `tail` finite, `discount` = γⁿ in [0, 1].
@@ -508,7 +604,7 @@ fn row_max(row: &[f64]) -> f64 {
 }
 
 /// Greedy action of a row; ties per `tie_break` (one index draw only for a random tie).
-pub(crate) fn greedy_in_row(row: &[f64], tie_break: TieBreak, rng: &mut Xoshiro256PlusPlus) -> u32 {
+fn greedy_in_row(row: &[f64], tie_break: TieBreak, rng: &mut Xoshiro256PlusPlus) -> u32 {
     let max = row_max(row);
     let mut ties = row.iter().enumerate().filter(|&(_, &q)| q == max);
     let first = ties.next().map_or(0, |(a, _)| a);
@@ -546,7 +642,7 @@ fn boltzmann_in_row(row: &[f64], temperature: f64, rng: &mut Xoshiro256PlusPlus)
 }
 
 /// Max-Boltzmann selection over a row, with the draw order of the module docs.
-pub(crate) fn select_in_row(row: &[f64], params: &SarsaParams, rng: &mut Xoshiro256PlusPlus) -> u32 {
+fn select_in_row(row: &[f64], params: &SarsaParams, rng: &mut Xoshiro256PlusPlus) -> u32 {
     if uniform01(rng) < params.epsilon {
         boltzmann_in_row(row, params.temperature, rng)
     } else {
@@ -554,13 +650,81 @@ pub(crate) fn select_in_row(row: &[f64], params: &SarsaParams, rng: &mut Xoshiro
     }
 }
 
+/// What both Sarsa agents (the table and [`crate::control::linear_sarsa::LinearSarsaAgent`])
+/// keep beside their action values: the parameters and the generator of the Max-Boltzmann
+/// draws, which act on a row `Q(s, ·)` however the agent computes it.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Explorer {
+    /// The parameters in use (valid).
+    pub(crate) params: SarsaParams,
+    /// The agent's own generator.
+    pub(crate) rng: Xoshiro256PlusPlus,
+}
+
+impl Explorer {
+    /// Validated `params` and a generator seeded by `seed_from_u64(seed)`.
+    pub(crate) fn new(params: SarsaParams, seed: u64) -> Result<Self, SarsaError> {
+        params.validate()?;
+        Ok(Self { params, rng: Xoshiro256PlusPlus::seed_from_u64(seed) })
+    }
+
+    /// Replaces all parameters (validated first; a rejected set changes nothing).
+    pub(crate) fn set_params(&mut self, params: SarsaParams) -> Result<(), SarsaError> {
+        params.validate()?;
+        self.params = params;
+        Ok(())
+    }
+
+    /// Sets the exploration probability ε ∈ [0, 1] alone.
+    pub(crate) fn set_epsilon(&mut self, epsilon: f64) -> Result<(), SarsaError> {
+        self.set_params(SarsaParams { epsilon, ..self.params })
+    }
+
+    /// Max-Boltzmann action over a row of action values (draw order in the module docs).
+    pub(crate) fn select(&mut self, row: &[f64]) -> u32 {
+        select_in_row(row, &self.params, &mut self.rng)
+    }
+
+    /// Greedy action over a row; draws only for a random tie.
+    pub(crate) fn greedy(&mut self, row: &[f64]) -> u32 {
+        greedy_in_row(row, self.params.tie_break, &mut self.rng)
+    }
+
+    /// The action [`Explorer::select`] would take and the generator after its draws, this one
+    /// left as it is: a step commits the generator only once its update cannot fail.
+    pub(crate) fn peek(&self, row: &[f64]) -> (u32, Xoshiro256PlusPlus) {
+        let mut rng = self.rng.clone();
+        (select_in_row(row, &self.params, &mut rng), rng)
+    }
+}
+
+/// The TD error `δ = reward + bootstrap − q` of a transition (`bootstrap` = γⁿ·Q(s',a'), or the
+/// tail of a close), if finite: a non-finite δ leaves the agent unchanged.
+pub(crate) fn td_error(reward: f64, bootstrap: f64, q: f64) -> Result<f64, SarsaError> {
+    let delta = reward + bootstrap - q;
+    if delta.is_finite() {
+        Ok(delta)
+    } else {
+        Err(SarsaError::NonFiniteTdError(delta))
+    }
+}
+
+impl TraceKind {
+    /// The visited pair's trace after decay: set to 1 (replacing) or raised by 1 (accumulating).
+    pub(crate) fn bump(self, trace: &mut f64) {
+        match self {
+            TraceKind::Replacing => *trace = 1.0,
+            TraceKind::Accumulating => *trace += 1.0,
+        }
+    }
+}
+
 /// A tabular Sarsa(λ) learner with Max-Boltzmann exploration; serde snapshots are exact.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SarsaAgent {
-    params: SarsaParams,
+    explorer: Explorer,
     q: QTable,
     traces: Vec<f64>,
-    rng: Xoshiro256PlusPlus,
     pending: Option<(u32, u32)>,
 }
 
@@ -572,26 +736,24 @@ impl SarsaAgent {
 
     /// An agent starting from a given Q-table (e.g. one read with [`QTable::from_json`]).
     pub fn with_q_table(q: QTable, params: SarsaParams, seed: u64) -> Result<Self, SarsaError> {
-        params.validate()?;
+        let explorer = Explorer::new(params, seed)?;
         let traces = vec![0.0; q.values.len()];
-        Ok(Self { params, q, traces, rng: Xoshiro256PlusPlus::seed_from_u64(seed), pending: None })
+        Ok(Self { explorer, q, traces, pending: None })
     }
 
     /// The parameters in use.
     pub fn params(&self) -> &SarsaParams {
-        &self.params
+        &self.explorer.params
     }
 
     /// Replaces all parameters (validated first; traces and Q are kept).
     pub fn set_params(&mut self, params: SarsaParams) -> Result<(), SarsaError> {
-        params.validate()?;
-        self.params = params;
-        Ok(())
+        self.explorer.set_params(params)
     }
 
     /// Sets the exploration probability ε ∈ [0, 1] (e.g. for a decay schedule).
     pub fn set_epsilon(&mut self, epsilon: f64) -> Result<(), SarsaError> {
-        self.set_params(SarsaParams { epsilon, ..self.params })
+        self.explorer.set_epsilon(epsilon)
     }
 
     /// The action values.
@@ -612,13 +774,13 @@ impl SarsaAgent {
     /// Max-Boltzmann action for `state` (draw order in the module docs); learns nothing.
     pub fn select(&mut self, state: u32) -> Result<u32, SarsaError> {
         let row = self.q.row(state)?;
-        Ok(select_in_row(row, &self.params, &mut self.rng))
+        Ok(self.explorer.select(row))
     }
 
     /// Greedy action for `state` without exploration; draws from the RNG only for a random tie.
     pub fn greedy_action(&mut self, state: u32) -> Result<u32, SarsaError> {
         let row = self.q.row(state)?;
-        Ok(greedy_in_row(row, self.params.tie_break, &mut self.rng))
+        Ok(self.explorer.greedy(row))
     }
 
     /// Starts an episode's bookkeeping: clears all traces and the pending pair.
@@ -637,7 +799,7 @@ impl SarsaAgent {
     /// Non-terminal transition: reward `r` then `next_state`; returns the next action `a'`
     /// (now pending) after the Sarsa(λ) update. On error the agent is unchanged.
     pub fn step(&mut self, reward: f64, next_state: u32) -> Result<u32, SarsaError> {
-        self.step_discounted(reward, self.params.gamma, next_state)
+        self.step_discounted(reward, self.explorer.params.gamma, next_state)
     }
 
     /// A semi-Markov transition: `reward` is the discounted sum of the rewards since the pending
@@ -648,15 +810,11 @@ impl SarsaAgent {
         let (state, action) = self.pending.ok_or(SarsaError::NoPendingPair)?;
         check_transition(reward, 0.0, discount)?;
         let row = self.q.row(next_state)?;
-        let mut rng = self.rng.clone();
-        let next_action = select_in_row(row, &self.params, &mut rng);
+        let (next_action, rng) = self.explorer.peek(row);
         let next_q = row[next_action as usize];
         let current = self.q.index(state, action)?;
-        let delta = reward + discount * next_q - self.q.values[current];
-        if !delta.is_finite() {
-            return Err(SarsaError::NonFiniteTdError(delta));
-        }
-        self.rng = rng;
+        let delta = td_error(reward, discount * next_q, self.q.values[current])?;
+        self.explorer.rng = rng;
         self.update(current, delta, discount);
         self.pending = Some((next_state, next_action));
         Ok(next_action)
@@ -665,7 +823,7 @@ impl SarsaAgent {
     /// Terminal transition with reward `r` (no bootstrap); clears the pending pair. On error
     /// the agent is unchanged.
     pub fn end_episode(&mut self, reward: f64) -> Result<(), SarsaError> {
-        self.close_with(reward, 0.0, self.params.gamma)
+        self.close_with(reward, 0.0, self.explorer.params.gamma)
     }
 
     /// Closes the pending pair towards `reward + tail`, where `tail` is the discounted value
@@ -677,10 +835,7 @@ impl SarsaAgent {
         check_transition(reward, tail, discount)?;
         let current = self.q.index(state, action)?;
         // `reward + 0.0` is exact, so a terminal close equals the plain `r − Q` update.
-        let delta = reward + tail - self.q.values[current];
-        if !delta.is_finite() {
-            return Err(SarsaError::NonFiniteTdError(delta));
-        }
+        let delta = td_error(reward, tail, self.q.values[current])?;
         self.update(current, delta, discount);
         self.pending = None;
         Ok(())
@@ -693,15 +848,13 @@ impl SarsaAgent {
 
     /// Decays all traces by γⁿλ (`discount` = γⁿ), bumps the current pair's trace, then `Q += (α·δ)·e`.
     fn update(&mut self, current: usize, delta: f64, discount: f64) {
-        let decay = discount * self.params.lambda;
+        let params = &self.explorer.params;
+        let decay = discount * params.lambda;
         for e in &mut self.traces {
             *e *= decay;
         }
-        match self.params.traces {
-            TraceKind::Replacing => self.traces[current] = 1.0,
-            TraceKind::Accumulating => self.traces[current] += 1.0,
-        }
-        let step = self.params.alpha * delta;
+        params.traces.bump(&mut self.traces[current]);
+        let step = params.alpha * delta;
         for (q, e) in self.q.values.iter_mut().zip(&self.traces) {
             *q += step * e;
         }
@@ -714,9 +867,7 @@ impl SarsaAgent {
 
     /// Restores an agent written by [`SarsaAgent::to_json`], bit-exactly.
     pub fn from_json(text: &str) -> Result<Self, SarsaError> {
-        check_header(text, AGENT_FORMAT, AGENT_VERSION)?;
-        let file: AgentFile = serde_json::from_str(text)?;
-        SarsaAgent::try_from(file)
+        read_json(text)
     }
 }
 
@@ -732,25 +883,20 @@ struct AgentFileOut<'a> {
     pending: Option<(u32, u32)>,
 }
 
-/// Serialized form of [`SarsaAgent`] as read.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct AgentFile {
-    format: String,
-    version: u32,
-    params: SarsaParams,
-    q: QTable,
-    traces: Vec<f64>,
-    rng: Xoshiro256PlusPlus,
-    pending: Option<(u32, u32)>,
+versioned_file! {
+    /// Serialized form of [`SarsaAgent`] as read.
+    SarsaAgent => AgentFile(AGENT_FORMAT, AGENT_VERSION) -> SarsaError {
+        params: SarsaParams,
+        q: QTable,
+        traces: Vec<f64>,
+        rng: Xoshiro256PlusPlus,
+        pending: Option<(u32, u32)>,
+    }
 }
 
-impl TryFrom<AgentFile> for SarsaAgent {
-    type Error = SarsaError;
-
-    fn try_from(file: AgentFile) -> Result<Self, SarsaError> {
-        crate::util::envelope::check_tags(&file.format, file.version, AGENT_FORMAT, AGENT_VERSION)
-            .map_err(SarsaError::Envelope)?;
+impl SarsaAgent {
+    /// The agent of a read snapshot whose tags are checked.
+    fn from_read_form(file: AgentFile) -> Result<Self, SarsaError> {
         file.params.validate()?;
         if file.traces.len() != file.q.values.len() {
             return Err(SarsaError::InvalidSnapshot(format!(
@@ -766,7 +912,8 @@ impl TryFrom<AgentFile> for SarsaAgent {
             file.q.index(state, action)?;
         }
         check_rng(&file.rng)?;
-        Ok(Self { params: file.params, q: file.q, traces: file.traces, rng: file.rng, pending: file.pending })
+        let explorer = Explorer { params: file.params, rng: file.rng };
+        Ok(Self { explorer, q: file.q, traces: file.traces, pending: file.pending })
     }
 }
 
@@ -775,25 +922,18 @@ impl Serialize for SarsaAgent {
         AgentFileOut {
             format: AGENT_FORMAT,
             version: AGENT_VERSION,
-            params: &self.params,
+            params: &self.explorer.params,
             q: &self.q,
             traces: &self.traces,
-            rng: &self.rng,
+            rng: &self.explorer.rng,
             pending: self.pending,
         }
         .serialize(serializer)
     }
 }
 
-impl<'de> Deserialize<'de> for SarsaAgent {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let file = AgentFile::deserialize(deserializer)?;
-        SarsaAgent::try_from(file).map_err(de::Error::custom)
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     const TOL: f64 = 1e-12;
@@ -802,7 +942,8 @@ mod tests {
         assert!((actual - expected).abs() <= TOL, "{what}: got {actual}, expected {expected}");
     }
 
-    fn assert_all_close(actual: &[f64], expected: &[f64], what: &str) {
+    /// Each entry within 1e-12 of the expected one (absolute).
+    pub(crate) fn assert_all_close(actual: &[f64], expected: &[f64], what: &str) {
         assert_eq!(actual.len(), expected.len(), "{what}: length");
         for (i, (&a, &e)) in actual.iter().zip(expected).enumerate() {
             assert_close(a, e, &format!("{what}[{i}]"));
@@ -810,7 +951,7 @@ mod tests {
     }
 
     /// α 0.5, γ 0.9, λ 0.5, greedy only, lowest-index ties: fully deterministic.
-    fn paper_params(traces: TraceKind) -> SarsaParams {
+    pub(crate) fn paper_params(traces: TraceKind) -> SarsaParams {
         SarsaParams {
             alpha: 0.5,
             gamma: 0.9,
@@ -980,11 +1121,11 @@ mod tests {
 
         let lowest = SarsaParams { epsilon: 0.0, tie_break: TieBreak::LowestIndex, ..SarsaParams::default() };
         let mut agent = SarsaAgent::with_q_table(q.clone(), lowest, 3).unwrap();
-        let rng_before = agent.rng.clone();
+        let rng_before = agent.explorer.rng.clone();
         for _ in 0..100 {
             assert_eq!(agent.greedy_action(0).unwrap(), 0);
         }
-        assert_eq!(agent.rng, rng_before, "lowest-index ties draw nothing");
+        assert_eq!(agent.explorer.rng, rng_before, "lowest-index ties draw nothing");
         assert_eq!(frequencies(&row, lowest, 3, 1_000), vec![1_000, 0, 0, 0]);
 
         // Random: each tied action with p = 1/3, the non-maximal one never.
@@ -1009,7 +1150,7 @@ mod tests {
         let draws_of = |row: &[f64], params: SarsaParams, greedy_only: bool| -> usize {
             let q = QTable::from_values(1, row.len() as u32, row.to_vec()).unwrap();
             let mut agent = SarsaAgent::with_q_table(q, params, 9).unwrap();
-            let mut reference = agent.rng.clone();
+            let mut reference = agent.explorer.rng.clone();
             if greedy_only {
                 agent.greedy_action(0).unwrap();
             } else {
@@ -1017,7 +1158,7 @@ mod tests {
             }
             (0..4)
                 .find(|_| {
-                    let same = reference == agent.rng;
+                    let same = reference == agent.explorer.rng;
                     reference.next_u64();
                     same
                 })
@@ -1083,7 +1224,8 @@ mod tests {
         QTable::from_values(n_states, n_actions, values).unwrap()
     }
 
-    fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    /// Equal slices, bit for bit.
+    pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
         a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
     }
 
@@ -1223,7 +1365,7 @@ mod tests {
     }
 
     /// Drives an agent through `n` transitions of a random environment (deterministic in `env`).
-    fn drive(agent: &mut SarsaAgent, env: &mut Xoshiro256PlusPlus, n: usize) -> Vec<u32> {
+    pub(crate) fn drive(agent: &mut SarsaAgent, env: &mut Xoshiro256PlusPlus, n: usize) -> Vec<u32> {
         let n_states = agent.q().n_states() as usize;
         let mut actions = Vec::with_capacity(n);
         for _ in 0..n {
@@ -1273,7 +1415,7 @@ mod tests {
         assert_eq!(a, b);
         assert!(same_bits(agent.q().values(), restored.q().values()));
         assert!(same_bits(agent.traces(), restored.traces()));
-        assert_eq!(agent.rng, restored.rng);
+        assert_eq!(agent.explorer.rng, restored.explorer.rng);
         assert_eq!(agent.pending(), restored.pending());
     }
 
