@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Tabular Sarsa(λ) in Python on the vector environment of ``BipedStepDown-v0`` (n FMU instances
-in one process), the paper's 36 mm task.
+"""Sarsa(λ) in Python on the vector environment of ``BipedStepDown-v0`` (n FMU instances in one
+process), the paper's 36 mm task: the paper's tabular agent, or (``--agent linear``) biped-core's
+linear tile-coding agent.
 
 The paper's agent (§III): state = the interval of ω_dv among the boundaries {−2.0, −1.9, …, 2.0}
 (40 intervals, values outside go to the end intervals), actions φ_act = 0.1·a, a ∈ 0..20;
@@ -9,12 +10,16 @@ greedy ties broken at random. The agent acts only when ω_dv > 0.1 rad/s (else a
 update); the pending transition's reward is the one of the step right after its action, the
 failure's −100 closes it, as in biped-core's learning controller.
 
+``--agent linear``: Q(s, a) = Σ w[i, a] over the active tiles of ``--tilings`` (8) offset tilings
+of ω_dv on [−2, 2], tiles of ``--width`` (0.6) rad/s, step size α/tilings (the core's
+``agent_kind = "linear"`` over ω_dv alone, its default tiling); the rest as above.
+
 Every sub-env runs its own episodes with its own eligibility traces; they share one Q-table
 (parallel experience). Exploration stops after ``--explore-episodes`` finished episodes; then one
 greedy episode is run. Prints P (average reward per step, paper eq. 6) per finished episode and
 the wall time until the first P > 0:
 
-    python3 examples/train_sarsa_gym.py [--envs 8] [--episodes 40] [--seed 1] [--json]
+    python3 examples/train_sarsa_gym.py [--agent table|linear] [--envs 8] [--episodes 40] [--seed 1] [--json]
 """
 
 from __future__ import annotations
@@ -27,11 +32,15 @@ import time
 import gymnasium as gym
 
 import biped_studies  # noqa: F401  (registers BipedStepDown-v0)
-from biped_studies.sarsa_agent import SharedSarsaLambda, greedy_episode, train
+from biped_studies.sarsa_agent import SharedLinearSarsaLambda, SharedSarsaLambda, greedy_episode, train
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--agent", choices=("table", "linear"), default="table",
+                    help="the paper's Q-table or the linear tile-coding agent")
+    ap.add_argument("--tilings", type=int, default=8, help="linear agent: offset tilings")
+    ap.add_argument("--width", type=float, default=0.6, help="linear agent: tile width, rad/s")
     ap.add_argument("--envs", type=int, default=8, help="sub-envs of the vector env")
     ap.add_argument("--episodes", type=int, default=40, help="finished episodes to train")
     ap.add_argument("--explore-episodes", type=int, default=30, help="ε = 0 after this many finished episodes")
@@ -45,8 +54,11 @@ def main(argv=None) -> int:
     envs = gym.make_vec("BipedStepDown-v0", args.envs, vectorization_mode="vector_entry_point", fmu_path=args.fmu,
                         step_down=args.step_down)
     t_made = time.perf_counter()
-    agent = SharedSarsaLambda(args.envs, seed=args.seed)
-    print(f"Sarsa(lambda) on {args.envs} x BipedStepDown-v0 (one process), step-down {args.step_down} m, "
+    if args.agent == "linear":
+        agent = SharedLinearSarsaLambda(args.envs, tilings=args.tilings, width=args.width, seed=args.seed)
+    else:
+        agent = SharedSarsaLambda(args.envs, seed=args.seed)
+    print(f"{args.agent} Sarsa(lambda) on {args.envs} x BipedStepDown-v0 (one process), step-down {args.step_down} m, "
           f"seed {args.seed}; {t_made - t_start:.2f} s to create the envs")
     results = train(envs, agent, args.episodes, args.explore_episodes, args.seed)
     envs.close()
@@ -65,7 +77,7 @@ def main(argv=None) -> int:
           f"greedy episode: P = {greedy['P']:+.3f}, {greedy['outcome']} after {greedy['steps']} steps; "
           f"{wall:.2f} s in all")
     if args.json:
-        print(json.dumps({"P": ps, "first_positive_episode": None if first is None else first + 1,
+        print(json.dumps({"agent": args.agent, "P": ps, "first_positive_episode": None if first is None else first + 1,
                           "seconds_to_first_positive": first_s, "greedy_P": greedy["P"],
                           "greedy_outcome": greedy["outcome"], "seconds": wall}))
     return 0

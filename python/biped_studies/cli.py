@@ -2,7 +2,7 @@
 
     biped-studies stability-map [--phi-d 0.3,0.5,1.0] [--kp 0.5:20:14] [--kd 0.05:2:14]
     biped-studies tolerance     [--kp 2:4:5] [--kd 0.2,0.3,0.4] [--heights-mm 12,16,...,40]
-    biped-studies learning      [--seeds 1:20] [--trials 20] [--step-down 0.036]
+    biped-studies learning      [--seeds 1:20] [--agents table,linear] [--trials 20] [--step-down 0.036]
     biped-studies bench         [--kind tolerance|stability-map] [--runs 48] [--workers-list 1,2]
     biped-studies bench --kind gym [--steps 20000]  (Gymnasium env steps/s: 1 env, vectors of 8 and 32)
     biped-studies bench --kind render [--steps 5000]  (frames/s of the Gym env's 480x320 frames, one core)
@@ -68,6 +68,14 @@ def parse_ints(text: str) -> list[int]:
         raise argparse.ArgumentTypeError(f"expected `a,b,c` or `lo:hi`, got {text!r}") from None
 
 
+def parse_names(text: str) -> list[str]:
+    """``a,b,c``: names (checked by the FMU's model description when the run starts)."""
+    names = [x.strip() for x in text.split(",") if x.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected `a,b,c`, got {text!r}")
+    return names
+
+
 def parse_value(text: str) -> Any:
     low = text.strip().lower()
     if low in ("true", "false"):
@@ -128,7 +136,12 @@ GRID_FLAGS: dict[str, tuple[GridFlag, ...]] = {
         GridFlag("phi_d", "phi_d", parse_floats, "set-points, rad (default: the FMU's, 0.5)"),
         GridFlag("heights_mm", "height", parse_floats, "step-down heights, mm (default 12,16,...,40)", _mm_to_m),
     ),
-    "learning": (GridFlag("seeds", "seed", parse_ints, "seeds (default 1:20)"),),
+    "learning": (
+        GridFlag("seeds", "seed", parse_ints, "seeds (default 1:20)"),
+        GridFlag("agents", "agent_kind", parse_names,
+                 "agent kinds: table (the paper's Q-table), linear (tile coding) (default: the FMU's, table); "
+                 "the linear agent's tilings, hash_size and width_* go in --set or a study file's grid"),
+    ),
 }
 
 
@@ -285,10 +298,14 @@ def summarize(name: str, df: pd.DataFrame) -> str:
     elif name == "learning" and len(ok):
         import numpy as np
 
-        mat = np.array([list(c) for c in ok["trial_average_reward"]], dtype=float)
-        mean = np.nanmean(mat, axis=0)
-        lines.append("  P per trial (mean over %d seeds): %s" % (len(mat), " ".join(f"{x:.1f}" for x in mean)))
-        lines.append(f"  fell per trial: {[int(sum(o[i] == 'fell' for o in ok['trial_outcome'])) for i in range(mat.shape[1])]}")
+        agents = ok["agent"] if "agent" in ok else pd.Series(["table"] * len(ok), index=ok.index)
+        for agent, g in ok.groupby(agents, sort=True):
+            mat = np.array([list(c) for c in g["trial_average_reward"]], dtype=float)
+            mean = np.nanmean(mat, axis=0)
+            who = f" ({agent} agent)" if agents.nunique() > 1 else ""
+            lines.append("  P per trial (mean over %d seeds)%s: %s" % (len(mat), who, " ".join(f"{x:.1f}" for x in mean)))
+            fell = [int(sum(o[i] == "fell" for o in g["trial_outcome"])) for i in range(mat.shape[1])]
+            lines.append(f"  fell per trial{who}: {fell}")
         notes = {n for n in ok.get("note", []) if n}
         for n in notes:
             lines.append(f"  note: {n}")

@@ -133,21 +133,27 @@ def tolerance(df: pd.DataFrame, out_dir, formats: Sequence[str] = ("png", "svg")
 
 
 def learning(df: pd.DataFrame, out_dir, formats: Sequence[str] = ("png", "svg")) -> list[Path]:
-    """P (average reward per step) over trials: each seed thin, the mean over seeds thick (Fig. 8)."""
+    """P (average reward per step) over trials: each seed thin, the mean over seeds thick (Fig. 8);
+    one mean per agent kind when the study has several."""
     ok = _ok(df)
     if ok.empty:
         return []
-    curves = [np.asarray(list(c), dtype=float) for c in ok["trial_average_reward"]]
-    n = max(len(c) for c in curves)
-    mat = np.full((len(curves), n), np.nan)
-    for i, c in enumerate(curves):
-        mat[i, : len(c)] = c
-    trials = np.arange(1, n + 1)
+    agents = ok["agent"] if "agent" in ok else pd.Series(["table"] * len(ok), index=ok.index)
+    several = agents.nunique() > 1
     fig, ax = plt.subplots(figsize=(7, 4))
-    for c in mat:
-        ax.plot(trials, c, color="0.7", lw=0.8)
-    ax.plot(trials, np.nanmean(mat, axis=0), color="#264653", lw=2.2, marker="o", ms=3,
-            label=f"P = mean over {len(curves)} seeds")
+    n = 0
+    for k, (agent, group) in enumerate(ok.groupby(agents, sort=True)):
+        curves = [np.asarray(list(c), dtype=float) for c in group["trial_average_reward"]]
+        n = max(n, max(len(c) for c in curves))
+        mat = np.full((len(curves), max(len(c) for c in curves)), np.nan)
+        for i, c in enumerate(curves):
+            mat[i, : len(c)] = c
+        trials = np.arange(1, mat.shape[1] + 1)
+        colour = ("#264653", "#e76f51", "#2a9d8f", "#8d5a97")[k % 4]
+        for c in mat:
+            ax.plot(trials, c, color=colour if several else "0.7", lw=0.8, alpha=0.35 if several else 1.0)
+        label = f"P = mean over {len(curves)} seeds" + (f" ({agent} agent)" if several else "")
+        ax.plot(trials, np.nanmean(mat, axis=0), color=colour, lw=2.2, marker="o", ms=3, label=label)
     ax.axhline(0, color="k", lw=0.8)
     ax.set_xlabel("trial")
     ax.set_ylabel("average reward per step")
@@ -165,7 +171,8 @@ def learning_long(df: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for _, r in _ok(df).iterrows():
         for i, p in enumerate(r["trial_average_reward"]):
-            rows.append({"run_id": r["run_id"], "seed": r.get("seed"), "trial": i + 1, "average_reward": p,
+            rows.append({"run_id": r["run_id"], "seed": r.get("seed"), "agent": r.get("agent", "table"),
+                         "trial": i + 1, "average_reward": p,
                          "outcome": r["trial_outcome"][i], "steps": r["trial_steps"][i]})
     return pd.DataFrame(rows)
 

@@ -57,6 +57,26 @@ def _get(protocol: Mapping[str, Any], key: str, default: Any) -> Any:
     return default if v is None else v
 
 
+def enumeration_codes(model, params: Mapping[str, Any]) -> dict[str, Any]:
+    """``params`` with each Enumeration value given by its item name (``agent_kind = "linear"``)
+    replaced by its code, from the FMU's model description; a code, or a number as text, is kept
+    as it is. A name the Enumeration does not have is a ValueError naming the ones it has."""
+    out = dict(params)
+    for name, value in params.items():
+        items = model.enumerations.get(name) if isinstance(value, str) else None
+        if not items:
+            continue
+        codes = {item: code for code, item in items.items()}
+        if value in codes:
+            out[name] = codes[value]
+            continue
+        try:
+            float(value)
+        except ValueError:
+            raise ValueError(f"`{name}` = {value!r} is not one of {', '.join(sorted(codes))}") from None
+    return out
+
+
 # --------------------------------------------------------------------------- stability map
 
 
@@ -267,6 +287,11 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
     Exploration: the FMU's ``epsilon`` is a fixed parameter, so ε stays constant over the
     experiment unless the FMU offers an exploration schedule parameter (``explore_trials``:
     used when present).
+
+    The agent is an axis like any FMU parameter: ``agent_kind`` (``"table"``, the paper's Q-table,
+    or ``"linear"``, linear Sarsa(λ) over tile-coded features; by name or code) and the linear
+    agent's ``tilings``, ``hash_size`` and ``width_*``. The row's ``agent`` is the kind the FMU
+    ran, read back from it.
     """
     n_trials = int(_get(protocol, "n_trials", 20))
     dt = float(_get(protocol, "dt", 0.02))
@@ -282,8 +307,10 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
             p["explore_trials"] = explore
         else:
             note = "explore_trials ignored: the FMU has no exploration schedule parameter (epsilon constant)"
+    p = enumeration_codes(walker.model, p)
     walker.start(p)
-    got = walker.get(["trial_max_steps", "step_time_limit", "epsilon"])
+    has_agent = walker.model.has("agent_kind")
+    got = walker.get(["trial_max_steps", "step_time_limit", "epsilon", *(["agent_kind"] if has_agent else [])])
     max_steps = int(got["trial_max_steps"])
     # Safety net only: every trial ends by a fall, convergence or the step cap, and a step
     # lasting longer than step_time_limit is a fall.
@@ -327,6 +354,8 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
         "first_success_trial": next((i + 1 for i, x in enumerate(outcomes) if x != "fell"), 0),
         "sim_time": walker.time,
         "epsilon_used": float(got["epsilon"]),
+        # FMUs from before the linear agent learn with the Q-table.
+        "agent": walker.model.item_names("agent_kind")[int(got["agent_kind"])] if has_agent else "table",
         "note": note,
     }
 
