@@ -44,13 +44,7 @@ fn main() {
     let path = library_path();
     // SAFETY: loading the FMU runs no initialisers with preconditions.
     let lib = unsafe { Fmi2Binding::from_library(libloading::Library::new(&path).expect("load")) }.expect("symbols");
-    let cb = fmi2::fmi2CallbackFunctions {
-        logger: Some(fmi2::logger::callback_logger_handler),
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = biped_fmu_host::callbacks(Some(fmi2::logger::callback_logger_handler));
     let name = CString::new("bench").unwrap();
     let guid = CString::new(biped_fmu::guid()).unwrap();
     let outputs: Vec<u32> = biped_fmu::variables::VARIABLES

@@ -892,13 +892,7 @@ mod tests {
     use super::*;
 
     fn cb() -> fmi2CallbackFunctions {
-        fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        }
+        biped_fmu_host::callbacks(None)
     }
 
     #[test]

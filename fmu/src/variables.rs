@@ -495,17 +495,25 @@ macro_rules! table_var {
 }
 
 /// A parameter of the core's table, by its field path in the configuration (= its dotted key):
-/// name, unit, range, description and start value come from [`biped_core::sim::spec`]; an optional
-/// note is what the FMU adds to the description.
-macro_rules! spec_param {
-    ($vr:expr, $($field:ident).+ $(, $note:literal)?) => {
+/// name, unit, range, description and start value come from [`biped_core::sim::spec`]; `$note` is
+/// what the FMU adds to the description. The value crosses as `$access` (`Real`, `Integer`,
+/// `Boolean`), converted `as $fmi` from the field and `as $own` into it when the types differ.
+macro_rules! config_param {
+    ($access:ident, $vr:expr, $note:expr, $($field:ident).+ $(as $fmi:ty, $own:ty)?) => {
         table_var!(
             $vr,
             spec_of(stringify!($($field).+)),
             FIXED,
-            concat!($($note)?),
-            Access::Real(|v| v.config.$($field).+, |v, x| v.config.$($field).+ = x)
+            $note,
+            Access::$access(|v| v.config.$($field).+ $(as $fmi)?, |v, x| v.config.$($field).+ = x $(as $own)?)
         )
+    };
+}
+
+/// A real parameter of the core's table (`config_param!`), with an optional note.
+macro_rules! spec_param {
+    ($vr:expr, $($field:ident).+ $(, $note:literal)?) => {
+        config_param!(Real, $vr, concat!($($note)?), $($field).+)
     };
 }
 
@@ -513,13 +521,7 @@ macro_rules! spec_param {
 /// Integer; the host's value is range-checked before the setter runs).
 macro_rules! count_param {
     ($vr:expr, $($field:ident).+) => {
-        table_var!(
-            $vr,
-            spec_of(stringify!($($field).+)),
-            FIXED,
-            "",
-            Access::Integer(|v| v.config.$($field).+ as i32, |v, x| v.config.$($field).+ = x as u32)
-        )
+        config_param!(Integer, $vr, "", $($field).+ as i32, u32)
     };
 }
 
@@ -547,13 +549,7 @@ macro_rules! flag_param {
 /// A Boolean parameter of the core's table.
 macro_rules! table_flag {
     ($vr:expr, $($field:ident).+) => {
-        table_var!(
-            $vr,
-            spec_of(stringify!($($field).+)),
-            FIXED,
-            "",
-            Access::Boolean(|v| v.config.$($field).+, |v, x| v.config.$($field).+ = x)
-        )
+        config_param!(Boolean, $vr, "", $($field).+)
     };
 }
 
@@ -620,31 +616,32 @@ macro_rules! real_out {
     };
 }
 
+/// The variable `step_down_$k_$field` of terrain slot `$k` (its `$field` in [`Values`]).
+macro_rules! slot_var {
+    ($k:literal, $vr:expr, $field:ident, $spec:expr, $note:expr) => {
+        Variable {
+            name: concat!("step_down_", $k, "_", stringify!($field)),
+            vr: $vr,
+            causality: P,
+            variability: FIXED,
+            meta: Meta::Spec { spec: $spec, note: $note },
+            access: Access::Real(|v| v.step_downs[$k - 1].$field, |v, x| v.step_downs[$k - 1].$field = x),
+        }
+    };
+}
+
+/// The two variables of terrain slot `$k`, at `$vr` and `$vr + 1`.
 macro_rules! slot {
     ($k:literal, $vr:expr) => {
         [
-            Variable {
-                name: concat!("step_down_", $k, "_position"),
-                vr: $vr,
-                causality: P,
-                variability: FIXED,
-                meta: Meta::Spec {
-                    spec: table::STEP_DOWN_POSITION,
-                    note: concat!("terrain slot ", $k, ", unused while its height is 0"),
-                },
-                access: Access::Real(|v| v.step_downs[$k - 1].position, |v, x| v.step_downs[$k - 1].position = x),
-            },
-            Variable {
-                name: concat!("step_down_", $k, "_height"),
-                vr: $vr + 1,
-                causality: P,
-                variability: FIXED,
-                meta: Meta::Spec {
-                    spec: table::STEP_DOWN_HEIGHT,
-                    note: concat!("terrain slot ", $k, " (0 = slot unused)"),
-                },
-                access: Access::Real(|v| v.step_downs[$k - 1].height, |v, x| v.step_downs[$k - 1].height = x),
-            },
+            slot_var!(
+                $k,
+                $vr,
+                position,
+                table::STEP_DOWN_POSITION,
+                concat!("terrain slot ", $k, ", unused while its height is 0")
+            ),
+            slot_var!($k, $vr + 1, height, table::STEP_DOWN_HEIGHT, concat!("terrain slot ", $k, " (0 = slot unused)")),
         ]
     };
 }

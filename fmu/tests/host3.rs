@@ -223,13 +223,7 @@ fn twenty_seconds_through_both_interfaces() {
         // SAFETY: as in `load`, for the FMI 2.0 symbols.
         unsafe { fmi_sys::fmi2::Fmi2Binding::new(library_path()).unwrap() }
     };
-    let cb = fmi_sys::fmi2::fmi2CallbackFunctions {
-        logger: None,
-        allocateMemory: None,
-        freeMemory: None,
-        stepFinished: None,
-        componentEnvironment: std::ptr::null_mut(),
-    };
+    let cb = biped_fmu_host::callbacks(None);
     let guid = CString::new(biped_fmu::guid()).unwrap();
     let vrs: Vec<u32> = NAMES.iter().map(|n| vr(n)).collect();
     let mut two = Vec::with_capacity(three.len());

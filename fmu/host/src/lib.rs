@@ -12,6 +12,19 @@ use std::ffi::{c_char, CString};
 use std::ptr;
 use std::sync::Mutex;
 
+/// Callbacks with `logger` (`None`, or fmi-sys's `logger::callback_logger_handler`, which
+/// forwards the FMU's messages to `log`) and nothing else: no allocator (the FMU then uses its
+/// own), no `stepFinished`, a null environment.
+pub fn callbacks(logger: fmi2CallbackLogger) -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    }
+}
+
 /// The FMI 2.0 functions the host calls (the fmi-sys typedefs of the standard's headers, so the
 /// compiler checks each signature) and the GUID to instantiate with. Fill it with
 /// [`fmi2_functions!`]; every entry is then `Some`. The host's `unsafe` calls rely on the
@@ -134,13 +147,7 @@ impl Fmu2 {
         let _ = log::set_logger(&CAPTURE).map(|()| log::set_max_level(log::LevelFilter::Trace));
         let name = CString::new(name).expect("instance name");
         let guid = CString::new((functions.guid)()).expect("guid");
-        let cb = Box::new(fmi2CallbackFunctions {
-            logger: Some(logger::callback_logger_handler),
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: ptr::null_mut(),
-        });
+        let cb = Box::new(callbacks(Some(logger::callback_logger_handler)));
         // SAFETY: NUL-terminated strings and the callbacks outlive the call (the FMU copies them).
         let c = unsafe {
             function!(functions, instantiate)(
