@@ -59,6 +59,27 @@ fn a_small_step_up_is_walked_and_a_large_one_is_not() {
 }
 
 #[test]
+fn a_step_up_scheduled_late_in_a_swing_is_met_by_the_next_one() {
+    // Late in a swing the sole is below a 3 mm higher floor and descending: it could never cross
+    // it downwards, so the step-up waits for the next swing instead of failing in flight.
+    let mut sim = Simulation::new(SimConfig::default()).unwrap();
+    let mut out = Vec::new();
+    sim.advance_to_next_step(0.5, &mut out).unwrap();
+    let strike = sim.observe().last_heel_strike_time;
+    let step = sim.nominal().period;
+    sim.advance(0.98 * step - (sim.observe().time - strike)).unwrap();
+    assert!(sim.observe().swing_foot[1] < 0.003, "the sole is below the raised floor");
+    let steps = sim.observe().steps;
+    sim.schedule_floor_step(0.003).unwrap();
+    assert_eq!(sim.walker().state().deferred_rise, 0.003, "deferred");
+    sim.advance_to_next_step(0.5, &mut out).unwrap();
+    assert_eq!(sim.observe().steps, steps + 1);
+    assert_eq!(sim.walker().state().pending_drop, -0.003, "pending for the next swing");
+    assert!(walks(&mut sim, steps + 25), "3 mm up is walked");
+    assert!((sim.observe().floor_height - 0.003).abs() < 1e-12);
+}
+
+#[test]
 fn a_bad_floor_or_step_is_refused_with_its_field_and_changes_nothing() {
     let bad = vec![Segment { start: 1.0, rise: 0.0, slope: 0.0 }, Segment { start: 0.5, rise: 0.0, slope: 0.0 }];
     let e = Simulation::new(SimConfig { floor: bad, ..SimConfig::default() }).unwrap_err();

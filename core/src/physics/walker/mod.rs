@@ -126,6 +126,7 @@ impl Walker {
             stance_slope: frame.slope,
             terrain,
             pending_drop: 0.0,
+            deferred_rise: 0.0,
             external_offset: 0.0,
             pulse: None,
             steps: 0,
@@ -282,7 +283,19 @@ impl Walker {
     /// of the changed floor with φ > φ_min, model notes §8).
     pub fn schedule_floor_step(&mut self, rise: f64) -> Result<(), ParamError> {
         crate::util::spec::SCHEDULED_FLOOR_STEP.check(rise)?;
+        let (pending, deferred) = (self.state.pending_drop, self.state.deferred_rise);
         self.state.pending_drop = -rise;
+        self.state.deferred_rise = 0.0;
+        // A sole already below the raised floor on its way down can never cross it downwards:
+        // under `footholds` that step-up is met by the next swing instead.
+        let c = self.swing_contact(&self.ode_state());
+        if rise > 0.0 && self.state.fallen.is_none() && c.above < 0.0 && c.rate < 0.0 {
+            self.state.pending_drop = pending;
+            self.state.deferred_rise = rise;
+            if pending == 0.0 && deferred == 0.0 {
+                return Ok(());
+            }
+        }
         self.restart_stepper();
         Ok(())
     }

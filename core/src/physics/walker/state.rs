@@ -19,8 +19,12 @@ pub struct WalkerState {
     pub stance_slope: f64,
     /// The floor.
     pub terrain: Terrain,
-    /// A step-down to apply at the next heel strike, m.
+    /// A step-down to apply at the next heel strike, m (< 0: a step-up).
     pub pending_drop: f64,
+    /// A step-up scheduled too late to be landed on in this swing (the sole was already below
+    /// the raised floor and descending), m: it becomes the pending step at the next heel strike.
+    #[serde(default)]
+    pub deferred_rise: f64,
     /// Set-point offset from outside (host or external controller), rad.
     pub external_offset: f64,
     /// Active set-point pulse.

@@ -385,6 +385,7 @@ impl Walker {
             self.state.terrain.insert(StepDown { position: edge, height: self.state.pending_drop });
             self.state.pending_drop = 0.0;
         }
+        self.state.pending_drop = -std::mem::take(&mut self.state.deferred_rise);
     }
 
     /// Records the heel strike and makes the landing foot the stance foot.
