@@ -14,6 +14,7 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { staticServer } from './static-server.mjs';
+import { digestOf, nativeTraining, policyValues } from './native.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -26,6 +27,12 @@ const ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '
 const MAX_FRAME_MS = 50;
 /** Trials of the worker run. */
 const WORKER_TRIALS = 500;
+/**
+ * The linear agent's run: trials (ε = 0.3 for the first 8, then 0) and seed, one whose greedy
+ * policy overcomes 36 mm natively after them (see docs/wasm.md for the seeds measured).
+ */
+const LINEAR_TRIALS = 10;
+const LINEAR_SEED = 2;
 
 let browser, http, page;
 const problems = []; // console errors, page errors, failed or non-local requests
@@ -266,6 +273,44 @@ test('a worker run can be stopped', async () => {
   assert.ok(n >= 1 && n < WORKER_TRIALS, `stopped after ${n} of ${WORKER_TRIALS} trials`);
   assert.match(await page.locator('#p-summary').textContent(), new RegExp(`trial ${n}/${WORKER_TRIALS}`));
   assert.equal(await page.locator('#learn').isDisabled(), false, 'Learn is enabled again');
+});
+
+test(`the linear agent learns the 36 mm step-down in the worker in ${LINEAR_TRIALS} trials, with the native weights`, async () => {
+  await page.selectOption('#walker-choice', 'recommended');
+  await page.check('#mode-pd');
+  await setRange(page, '#drop', 36);
+  await page.selectOption('#agent-kind', 'linear');
+  assert.match(await page.locator('#agent-note').textContent(), /^Linear Sarsa\(lambda\) over tile-coded features.*tilings\.$/);
+  await page.locator('#seed').fill(String(LINEAR_SEED));
+  await page.locator('#trials').fill(String(LINEAR_TRIALS));
+  await page.click('#learn');
+  await page.waitForFunction((n) => !window.bipedDemo.learning && window.bipedDemo.pCurve().length === n,
+    LINEAR_TRIALS, { timeout: 60000 });
+  const { request, weights, kind } = await page.evaluate(() =>
+    ({ request: window.bipedDemo.request, weights: window.bipedDemo.pagePolicy, kind: window.bipedDemo.pageKind }));
+  assert.equal(kind, 'linear');
+  assert.equal(request.config.learning.agent_kind, 'linear');
+  assert.equal(request.config.seed, LINEAR_SEED);
+  assert.match(weights, /^\{"format":"biped-rl\/linear-weights"/);
+  // The worker's weights are the native run's of the same request, bit for bit.
+  const native = nativeTraining(request);
+  assert.equal(digestOf(policyValues(native.policy)), native.digest);
+  assert.equal(digestOf(policyValues(weights)), native.digest, 'Chromium worker weights = native weights');
+  assert.deepEqual(await page.evaluate(() => window.bipedDemo.pCurve()), native.p_curve);
+  // The greedy policy learned there saves the displayed walker from the drop.
+  await page.check('#mode-learned');
+  await page.selectOption('#policy-source', 'page');
+  assert.equal(await page.evaluate(() => window.bipedDemo.agentKind), 'linear', 'the display runs the linear agent');
+  await page.selectOption('#speed', '4');
+  await stepDownAfterReset(page);
+  const s = await waitOutcome(page, 'recovered');
+  assert.match(s.text, /^Recovered: φ_act = \d\.\d rad pulse after the drop/);
+  assert.match(await page.locator('#mode-note').textContent(), /learned in this page \(linear agent\)/);
+  await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-linear-recovery.png') });
+  // The shipped policy is a Q-table: choosing it gives the display the table agent back.
+  await page.selectOption('#policy-source', 'shipped');
+  assert.equal(await page.evaluate(() => window.bipedDemo.agentKind), 'table');
+  await page.selectOption('#agent-kind', 'table');
 });
 
 test('keyboard: space toggles play/pause, controls are labelled and reachable', async () => {

@@ -13,6 +13,7 @@ import path from 'node:path';
 import zlib from 'node:zlib';
 import { execFileSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
+import { digestOf, nativeTraining, policyValues } from './native.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
@@ -28,8 +29,9 @@ const { Simulation, DrawIndex, benchNominalWalk } = mod;
 /**
  * Ceiling of the shipped module, gzip -9 bytes. Issue 13's target is 150 KB; the linear Sarsa(λ)
  * agent and the floor of segments (issues 24, 25) took the module from 141.7 KB to 171.0 KB
- * (2026-12-22; the size-tuned `--small` build: 165.3 KB), so that target is not met today
- * (docs/performance.md says so). This ceiling stops any further growth unnoticed while the
+ * (2026-12-22; the size-tuned `--small` build: 165.3 KB), and offering the agent kind in the
+ * package (linear weights in and out) to 173.4 KB, so that target is not met today
+ * (docs/wasm.md says so). This ceiling stops any further growth unnoticed while the
  * size is brought back (for example, the linear agent behind a cargo feature of biped-core).
  */
 const MAX_GZIP = 175 * 1024;
@@ -46,6 +48,31 @@ test('the shipped .wasm computes the golden digest committed natively', () => {
   assert.ok(committed, 'core/src/sim/golden.rs holds GOLDEN_DIGEST');
   assert.equal(mod.goldenDigest(), committed);
   assert.equal(mod.goldenExpected(), committed);
+});
+
+test('the linear agent trained in the shipped .wasm has the native weights, bit for bit', () => {
+  // The recommended walker learning the paper's 36 mm drop with the function-approximation agent,
+  // on the worker's schedule (ε = 0.3 for 8 trials, then 0); the native side runs the same
+  // request through wasm/examples/native_training.rs.
+  const recommended = JSON.parse(fs.readFileSync(path.join(root, 'dist/web/recommended.json'), 'utf8'));
+  const config = { ...recommended, seed: 2, trial_drops: [0.036], learning: { ...recommended.learning, agent_kind: 'linear' } };
+  const request = { config, trials: 10, exploreTrials: 8, epsilon: 0.3 };
+  const native = nativeTraining(request);
+  assert.equal(digestOf(policyValues(native.policy)), native.digest, 'the JS digest of the native JSON is the core\'s digest');
+  const sim = new Simulation(config);
+  for (let done = 0; done < request.trials; done++) {
+    sim.setEpsilon(done < request.exploreTrials ? request.epsilon : 0);
+    sim.trainTrials(1);
+  }
+  const weights = sim.policy();
+  assert.match(weights, /^\{"format":"biped-rl\/linear-weights","version":1,/);
+  const values = policyValues(weights);
+  assert.equal(values.length, native.values);
+  assert.ok(values.filter((w) => w !== 0).length > 10, 'something was learned');
+  console.log(`# linear weights after ${request.trials} trials: ${values.length} values, digest ${native.digest} natively`);
+  assert.equal(digestOf(values), native.digest);
+  assert.deepEqual(Array.from(sim.pCurve()), native.p_curve);
+  sim.free();
 });
 
 test('package.json: an ES module with exports (types first), files and sideEffects, whose files exist', () => {
@@ -207,7 +234,7 @@ test('events, trials and configs are plain JSON-serialisable data', () => {
   const trials = trainer.trainTrials(3);
   assert.equal(trials.length, 3);
   assert.deepEqual(JSON.parse(JSON.stringify(trials)), trials);
-  assert.deepEqual(Array.from(trainer.pCurve()), trials.map((t) => t.averageReward));
+  assert.deepEqual(Array.from(trainer.pCurve()), trials.map((t) => t.average_reward));
   assert.equal(typeof trainer.policy(), 'string');
   assert.deepEqual(JSON.parse(JSON.stringify(sim.config())), sim.config());
 });

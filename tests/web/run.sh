@@ -6,8 +6,9 @@
 #   3. the same suite in headless Chromium (chromedriver + wasm/webdriver.json)
 #   4. cargo xtask wasm -> dist/web (package + demo)           [skipped with --no-build]
 #   5. the built package (package.test.mjs): its manifest, publint and attw, the generated
-#      TypeScript declarations (tsc), gzip size <= 150 KB and the golden digest (both fail the
-#      run), errors that are never traps, exact snapshots and policies
+#      TypeScript declarations (tsc), gzip size <= 175 KB (the ceiling) and the golden digest
+#      (both fail the run), errors that are never traps, exact snapshots and policies, the linear
+#      agent's weights equal to a native run's (wasm/examples/native_training.rs)
 #   6. the example page outside wasm/www, using the package through its exports (example.test.mjs)
 #   7. the demo end to end in headless Chromium (e2e.mjs; screenshots in tests/artifacts/)
 #   8. the benchmark (bench.mjs): size and speed figures, ratios to native measured in the same

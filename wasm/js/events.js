@@ -12,6 +12,7 @@ export function fallEvent(time, kind, cause, stanceAngle, stanceRate) {
   return { type: 'fall', time, kind, cause, stanceAngle, stanceRate };
 }
 
+// A trial end carries the core's TrialSummary with its serde (snake_case) names, as trials() does.
 export function trialEndEvent(index, drop, steps, averageReward, failure, converged) {
-  return { type: 'trialEnd', index, drop, steps, averageReward, failure: failure ?? null, converged };
+  return { type: 'trialEnd', index, drop, steps, average_reward: averageReward, failure: failure ?? null, converged };
 }

@@ -4,7 +4,10 @@ import type { SimConfigInput, TrialSummary } from './biped_wasm.js';
 
 /** What to train: a configuration for the worker's own simulation and the trial schedule. */
 export interface TrainRequest {
-  /** The worker's simulation (e.g. `{ trial_drops: [0.036], seed: 1 }`); missing fields take the defaults. */
+  /**
+   * The worker's simulation (e.g. `{ trial_drops: [0.036], seed: 1 }`); missing fields take the
+   * defaults. `learning.agent_kind` chooses the agent it trains: `"table"` (the default) or `"linear"`.
+   */
   config?: SimConfigInput;
   /** Number of learning trials, 1..=100000. */
   trials: number;
@@ -27,7 +30,10 @@ export interface TrialMessage {
   centres: Float64Array;
 }
 
-/** The current policy as Q-table JSON (format `biped-rl/q-table`, for `Simulation.loadPolicy`). */
+/**
+ * The current policy as JSON, for `Simulation.loadPolicy` on a simulation of the same agent kind:
+ * a Q-table (format `biped-rl/q-table`) or linear weights (format `biped-rl/linear-weights`).
+ */
 export interface PolicyMessage {
   type: 'policy';
   policy: string;

@@ -3,7 +3,8 @@
 // In a page, `startTraining(request, onMessage)` starts this same file as a module worker. The
 // worker owns its own `Simulation`, runs the requested trials one at a time (ε for the first
 // `exploreTrials`, then 0, as in the paper), and posts a `trial` message after each trial (its
-// summary, P and the greedy policy), the policy as Q-table JSON every `policyInterval` ms, and
+// summary, P and the greedy policy), the policy JSON (the Q-table, or the linear agent's weights:
+// `config.learning.agent_kind` chooses the agent) every `policyInterval` ms, and
 // `done` at the end or after `stop()`. The page's thread only receives messages, so its
 // animation keeps its frame rate. Types: worker.d.ts.
 import init, { Simulation } from './biped_wasm.js';

@@ -1,8 +1,6 @@
 //! Conversions across the JS boundary: configuration objects in, events and summaries out,
 //! core errors as JS `Error`s that name the offending field. No logic of the model lives here.
 
-use biped_core::control::sarsa::{QTable, Q_TABLE_FORMAT, Q_TABLE_VERSION};
-use biped_core::control::trial::TrialSummary;
 use biped_core::physics::walker::{FailureKind, SimError};
 use biped_core::sim::simulation::{SimConfig, SimEvent, SimulationError, Snapshot};
 use biped_core::util::coded::Coded;
@@ -302,12 +300,6 @@ pub fn events_to_js(events: &[SimEvent]) -> Array {
     out
 }
 
-/// Trial summaries as a JS array of plain objects.
-pub fn trials_to_js(trials: &[TrialSummary]) -> Result<JsValue, js_sys::Error> {
-    let v: Vec<crate::shapes::TrialSummary> = trials.iter().map(crate::shapes::TrialSummary::from).collect();
-    to_js(&v)
-}
-
 /// A count from JS (a number): must be an integer in `0..=max`.
 pub fn count(name: &str, value: f64, max: u32) -> Result<u32, js_sys::Error> {
     if value.is_finite() && value >= 0.0 && value <= f64::from(max) && value.fract() == 0.0 {
@@ -317,35 +309,38 @@ pub fn count(name: &str, value: f64, max: u32) -> Result<u32, js_sys::Error> {
     }
 }
 
-/// A Q-table from its JSON text (format `biped-rl/q-table`): parsed by `JSON.parse` (exact for
-/// every f64), the envelope checked first so that a foreign document is named as such, then read
-/// with the core's serde form (which checks the shape and that every value is finite).
-pub fn q_table_from_json(json: &str) -> Result<QTable, js_sys::Error> {
+/// A policy (`T`: a Q-table or linear weights) from its JSON text in the envelope `format`,
+/// `version`: parsed by `JSON.parse` (exact for every f64), the envelope checked first so that a
+/// foreign document is named as such, then read with the core's serde form (which checks the
+/// shape and that every value is finite, and names the state or tile of a bad value). Read
+/// without `serde_path_to_error`, unlike a configuration: its wrapper, instantiated for both
+/// policy formats, cost 2.2 KB of the gzipped module.
+pub fn policy_from_json<T: serde::de::DeserializeOwned>(
+    json: &str,
+    format_tag: &'static str,
+    supported: u32,
+) -> Result<T, js_sys::Error> {
     let fail = |m: &dyn std::fmt::Display| error(&format!("loadPolicy: {m}"), Some("json"));
     let value = js_sys::JSON::parse(json).map_err(|e| {
         let text = e.dyn_ref::<js_sys::Error>().map(|e| String::from(e.message())).unwrap_or_default();
         fail(&format_args!("not JSON: {text}"))
     })?;
     if !is_record(&value) {
-        return Err(fail(&"not a biped-rl/q-table document (not a JSON object)"));
+        return Err(fail(&format_args!("not a {format_tag} document (not a JSON object)")));
     }
     let tag = |key: &str| Reflect::get(&value, &key.into()).ok().filter(|v| !v.is_undefined());
     let shown =
         |v: &Option<JsValue>| v.as_ref().and_then(|v| js_sys::JSON::stringify(v).ok()).and_then(|s| s.as_string());
     let (format, version) = (tag("format"), tag("version"));
-    if format.as_ref().and_then(JsValue::as_string).as_deref() != Some(Q_TABLE_FORMAT) {
+    if format.as_ref().and_then(JsValue::as_string).as_deref() != Some(format_tag) {
         let found = shown(&format).unwrap_or_else(|| "<missing>".into());
-        return Err(fail(&EnvelopeError::WrongFormat { expected: Q_TABLE_FORMAT, found }));
+        return Err(fail(&EnvelopeError::WrongFormat { expected: format_tag, found }));
     }
-    if version.as_ref().and_then(JsValue::as_f64) != Some(f64::from(Q_TABLE_VERSION)) {
+    if version.as_ref().and_then(JsValue::as_f64) != Some(f64::from(supported)) {
         let found = shown(&version).unwrap_or_else(|| "<missing>".into());
-        return Err(fail(&EnvelopeError::UnsupportedVersion {
-            format: Q_TABLE_FORMAT,
-            found,
-            supported: Q_TABLE_VERSION,
-        }));
+        return Err(fail(&EnvelopeError::UnsupportedVersion { format: format_tag, found, supported }));
     }
-    from_js::<QTable>(value).map_err(|(path, message)| fail(&format_args!("{path}: {message}")))
+    serde_wasm_bindgen::from_value::<T>(value).map_err(|e| fail(&e))
 }
 
 /// The core's snapshot from `Simulation.snapshot()` bytes ([`Snapshot::from_postcard`]: foreign,

@@ -10,6 +10,9 @@ pub mod shapes;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod typescript;
 
+use biped_core::control::agent::Agent;
+use biped_core::control::linear_sarsa::{LINEAR_WEIGHTS_FORMAT, LINEAR_WEIGHTS_VERSION};
+use biped_core::control::sarsa::{Q_TABLE_FORMAT, Q_TABLE_VERSION};
 use biped_core::sim::golden;
 use biped_core::sim::simulation::{ControllerMode, SimEvent};
 use convert::{config_from_js, error, events_to_js, merge_into, param_error, sim_error, step_error, to_js};
@@ -197,7 +200,8 @@ impl Simulation {
 
     /// Rebuilds the simulation from the current configuration with `patch` deep-merged into it
     /// (e.g. `{ pd: { kp: 4 } }`); the walk restarts at t = 0 s, finished trials are cleared and
-    /// the Q-table is kept when `keepPolicy` (default true) and its shape still fits. On error
+    /// the policy (Q-table or linear weights) is kept when `keepPolicy` (default true) and it
+    /// still fits (the same agent kind, and the table's shape or the weights' coder). On error
     /// the simulation is left unchanged.
     pub fn reconfigure(
         &mut self,
@@ -208,13 +212,13 @@ impl Simulation {
         merge_into(&base, &convert::plain_copy(&patch, "the configuration patch must be plain data")?)?;
         let config = config_from_js(base)?;
         let mut next = biped_core::Simulation::new(config).map_err(|e| sim_error("reconfigure", &e))?;
-        if keep_policy.unwrap_or(true) {
-            let q = self.inner.controller().agent().q().clone();
-            let fits =
-                q.n_states() == next.config().learning.n_states() && q.n_actions() == next.config().learning.n_actions;
-            if fits {
-                next.load_policy(q).map_err(|e| sim_error("reconfigure", &e))?;
+        let agent = self.inner.controller().agent();
+        if keep_policy.unwrap_or(true) && next.config().learning.check_agent(agent).is_ok() {
+            match agent {
+                Agent::Table(a) => next.load_policy(a.q().clone()),
+                Agent::Linear(a) => next.load_weights(a.weights().clone()),
             }
+            .map_err(|e| sim_error("reconfigure", &e))?;
         }
         self.inner = next;
         Ok(())
@@ -364,7 +368,7 @@ impl Simulation {
     pub fn train_trials(&mut self, n: f64) -> Result<JsValue, js_sys::Error> {
         let n = convert::count("n", n, MAX_TRAIN_CHUNK)?;
         let trials = self.inner.train_trials(n).map_err(|e| sim_error("trainTrials", &e))?;
-        convert::trials_to_js(&trials)
+        to_js(&trials)
     }
 
     /// Number of finished trials.
@@ -382,7 +386,7 @@ impl Simulation {
     /// Summaries of the finished trials.
     #[wasm_bindgen(unchecked_return_type = "TrialSummary[]")]
     pub fn trials(&self) -> Result<JsValue, js_sys::Error> {
-        convert::trials_to_js(self.inner.trials())
+        to_js(self.inner.trials())
     }
 
     /// The greedy policy: φ_act (rad) for each ω_dv interval (see `stateCentres`).
@@ -409,22 +413,36 @@ impl Simulation {
         (0..p.n_states()).map(|s| p.state_centre(s)).collect()
     }
 
-    /// The learned policy: the Q-table as JSON (format `biped-rl/q-table`, read by the CLI and
-    /// the FMU; every value round-trips exactly).
+    /// The learned policy as JSON: the Q-table (format `biped-rl/q-table`) of the table agent, or
+    /// the weights (format `biped-rl/linear-weights`) of the linear one; the CLI and the FMU read
+    /// both, and every value round-trips exactly.
     pub fn policy(&self) -> Result<String, js_sys::Error> {
-        convert::to_json_text(self.inner.controller().agent().q())
+        match self.inner.controller().agent() {
+            Agent::Table(a) => convert::to_json_text(a.q()),
+            Agent::Linear(a) => convert::to_json_text(a.weights()),
+        }
     }
 
-    /// Loads a policy written by `policy()` (or the CLI/FMU); its shape must fit the learning
-    /// parameters. Throws on malformed JSON, a foreign format or a wrong shape.
+    /// Loads a policy written by `policy()` (or the CLI/FMU) for this simulation's agent kind:
+    /// a Q-table for `agent_kind` table, linear weights for linear; its shape (or coder) must fit
+    /// the learning parameters. Throws on malformed JSON, a foreign format or a wrong shape.
     #[wasm_bindgen(js_name = loadPolicy)]
     pub fn load_policy(
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "string")] json: &JsValue,
     ) -> Result<(), js_sys::Error> {
         let json = convert::string_arg("json", json)?;
-        let q = convert::q_table_from_json(&json)?;
-        self.inner.load_policy(q).map_err(|e| sim_error("loadPolicy", &e))
+        let loaded = match self.inner.controller().agent() {
+            Agent::Table(_) => {
+                self.inner.load_policy(convert::policy_from_json(&json, Q_TABLE_FORMAT, Q_TABLE_VERSION)?)
+            }
+            Agent::Linear(_) => self.inner.load_weights(convert::policy_from_json(
+                &json,
+                LINEAR_WEIGHTS_FORMAT,
+                LINEAR_WEIGHTS_VERSION,
+            )?),
+        };
+        loaded.map_err(|e| sim_error("loadPolicy", &e))
     }
 
     /// The whole state (plant, controllers, Q-table, traces, random generators, trials) as bytes:
@@ -465,19 +483,21 @@ impl Simulation {
 /// Digest of the cross-target determinism reference run (`biped_core::sim::golden`), hex; equal to
 /// `goldenExpected()` when this build computes bit-for-bit what the native build computes.
 /// The keys of [`vocabulary`]'s object, in its order (also its TypeScript declaration's).
-pub const VOCABULARY_KEYS: [&str; 5] = ["controllerMode", "tieBreak", "failureKind", "failureCause", "trialEnd"];
+pub const VOCABULARY_KEYS: [&str; 6] =
+    ["controllerMode", "agentKind", "tieBreak", "failureKind", "failureCause", "trialEnd"];
 
 /// The core's names of the coded values the package reports, each as `[{ name, code,
-/// description }]` in code order: `{ controllerMode, tieBreak, failureKind, failureCause,
-/// trialEnd }` (code 0 of the last three is "none"). Pages take their texts from here.
+/// description }]` in code order: `{ controllerMode, agentKind, tieBreak, failureKind,
+/// failureCause, trialEnd }` (code 0 of the last three is "none"). Pages take their texts from here.
 #[wasm_bindgen(unchecked_return_type = "Vocabulary")]
 pub fn vocabulary() -> JsValue {
-    use biped_core::control::{sarsa::TieBreak, trial::TrialEnd};
+    use biped_core::control::{agent::AgentKind, sarsa::TieBreak, trial::TrialEnd};
     use biped_core::physics::walker::{FailureCause, FailureKind};
     use convert::vocabulary_of;
     let out = js_sys::Object::new();
     let lists = [
         vocabulary_of::<ControllerMode>(),
+        vocabulary_of::<AgentKind>(),
         vocabulary_of::<TieBreak>(),
         vocabulary_of::<FailureKind>(),
         vocabulary_of::<FailureCause>(),

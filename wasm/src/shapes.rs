@@ -1,43 +1,13 @@
 //! The plain JS objects the package returns, as serde types with JS (camelCase) names: the one
 //! source of their TypeScript declarations (generated into `types.d.ts` by [`crate::typescript`]),
 //! of the objects `to_js` builds, and the reference the event builders of `js/events.js` are
-//! tested against. Their contents are the core's; only the names are JS's.
+//! tested against. Their contents are the core's; only the names are JS's. The core's own serde
+//! types cross as they are (the configuration, `TrialSummary`), with the core's names.
 
+use biped_core::control::trial::TrialSummary;
 use biped_core::physics::walker::{FailureCause, FailureKind};
 use biped_core::sim::simulation::SimEvent;
 use serde::Serialize;
-
-/// One finished trial; `averageReward` is its P (paper eq. 6).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[cfg_attr(not(target_arch = "wasm32"), derive(serde::Deserialize))]
-#[serde(rename_all = "camelCase")]
-pub struct TrialSummary {
-    /// Trial number since the simulation started (0-based).
-    pub index: u32,
-    /// The (first) step-down of the trial, m.
-    pub drop: f64,
-    /// Steps taken (rewards received, including the failure).
-    pub steps: u32,
-    /// Average reward per step P (paper eq. 6).
-    pub average_reward: f64,
-    /// How it fell, if it did.
-    pub failure: Option<FailureKind>,
-    /// Whether it converged back to the limit cycle (|ω_dv| below the threshold for the steps asked).
-    pub converged: bool,
-}
-
-impl From<&biped_core::control::trial::TrialSummary> for TrialSummary {
-    fn from(t: &biped_core::control::trial::TrialSummary) -> Self {
-        Self {
-            index: t.index,
-            drop: t.drop,
-            steps: t.steps,
-            average_reward: t.average_reward,
-            failure: t.failure,
-            converged: t.converged,
-        }
-    }
-}
 
 /// The nominal limit cycle of the PD gait.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -143,7 +113,8 @@ pub struct FallEvent {
     pub stance_rate: f64,
 }
 
-/// The end of a trial (in a simulation that ends trials): the tag, then its summary's fields.
+/// The end of a trial (in a simulation that ends trials): the tag, then the fields of the core's
+/// [`TrialSummary`] (its serde names, as `trials()` returns them).
 /// Declared in TypeScript as `{ type: "trialEnd" } & TrialSummary` ([`TRIAL_END_EVENT`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrialEndEvent {
@@ -202,9 +173,7 @@ impl From<&SimEvent> for JsEvent {
                 stance_angle: f.state.q1,
                 stance_rate: f.state.q1d,
             }),
-            SimEvent::TrialEnded(t) => {
-                Self::TrialEnd(TrialEndEvent { tag: TrialEndTag::TrialEnd, summary: TrialSummary::from(t) })
-            }
+            SimEvent::TrialEnded(t) => Self::TrialEnd(TrialEndEvent { tag: TrialEndTag::TrialEnd, summary: *t }),
         }
     }
 }

@@ -317,19 +317,19 @@ export type ControllerMode =
   /** PD plus an offset set from outside (host-side controller). */
   | "external";
 
-/** One finished trial; `averageReward` is its P (paper eq. 6). */
+/** The result of one trial. */
 export interface TrialSummary {
-  /** Trial number since the simulation started (0-based). */
+  /** Trial number in its experiment (0-based). */
   index: number;
-  /** The (first) step-down of the trial, m. */
+  /** The (first) step-down of this trial, m. */
   drop: number;
   /** Steps taken (rewards received, including the failure). */
   steps: number;
-  /** Average reward per step P (paper eq. 6). */
-  averageReward: number;
+  /** Average reward per step r̄_a (paper eq. 6). */
+  average_reward: number;
   /** How it fell, if it did. */
   failure: FailureKind | null;
-  /** Whether it converged back to the limit cycle (|ω_dv| below the threshold for the steps asked). */
+  /** Whether it converged back to the limit cycle. */
   converged: boolean;
 }
 
@@ -689,7 +689,8 @@ export interface StepDownInput {
 }
 
 /**
- * The end of a trial (in a simulation that ends trials): the tag, then its summary's fields.
+ * The end of a trial (in a simulation that ends trials): the tag, then the fields of the core's
+ * `TrialSummary` (its serde names, as `trials()` returns them).
  * Declared in TypeScript as `{ type: "trialEnd" } & TrialSummary` (`TRIAL_END_EVENT`).
  */
 export type TrialEndEvent = { type: "trialEnd" } & TrialSummary;
@@ -707,6 +708,7 @@ export interface VocabularyEntry {
 /** What `vocabulary()` returns: each list in code order (code 0 first where it means none). */
 export interface Vocabulary {
   controllerMode: VocabularyEntry[];
+  agentKind: VocabularyEntry[];
   tieBreak: VocabularyEntry[];
   failureKind: VocabularyEntry[];
   failureCause: VocabularyEntry[];

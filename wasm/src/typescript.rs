@@ -86,7 +86,7 @@ fn trace() -> Result<Registry, String> {
         crate::shapes::TrialEndTag,
     );
     tracer.trace_simple_type::<biped_core::SimConfig>().map_err(|e| err("SimConfig", e))?;
-    tracer.trace_simple_type::<crate::shapes::TrialSummary>().map_err(|e| err("TrialSummary", e))?;
+    tracer.trace_simple_type::<trial::TrialSummary>().map_err(|e| err("TrialSummary", e))?;
     tracer.trace_simple_type::<crate::shapes::HeelStrikeEvent>().map_err(|e| err("HeelStrikeEvent", e))?;
     tracer.trace_simple_type::<crate::shapes::FallEvent>().map_err(|e| err("FallEvent", e))?;
     tracer.trace_simple_type::<crate::shapes::NominalGait>().map_err(|e| err("NominalGait", e))?;

@@ -2,6 +2,7 @@
 //! headless Chromium (`WASM_BINDGEN_USE_BROWSER=1`, see `tests/web/run.sh`).
 #![cfg(target_arch = "wasm32")]
 
+use biped_core::control::linear_sarsa::LinearWeights;
 use biped_core::control::sarsa::QTable;
 use biped_core::sim::golden::GOLDEN_DIGEST;
 use biped_core::study::experiments::feedback_rule_policy;
@@ -260,20 +261,81 @@ fn a_short_learning_run_raises_p() {
     assert_eq!(bits(&back), bits(&native));
 }
 
+/// The configuration of a linear (function-approximation) agent, with `extra` fields.
+fn linear(extra: &str) -> JsValue {
+    js(&format!(r#"{{"learning":{{"agent_kind":"linear"}}{extra}}}"#))
+}
+
+fn message(e: js_sys::Error) -> String {
+    String::from(e.message())
+}
+
+#[wasm_bindgen_test]
+fn the_linear_agent_trains_and_its_weights_travel_as_the_q_table_does() {
+    let mut sim = Simulation::new(Some(linear(r#","trial_drops":[0.036],"seed":2"#))).unwrap();
+    assert_eq!(text(&get(&sim.config().unwrap(), "learning"), "agent_kind"), "linear");
+    let trials = sim.train_trials(6.0).unwrap();
+    assert_eq!(Array::from(&trials).length(), 6);
+    let weights = sim.policy().unwrap();
+    assert!(weights.starts_with(r#"{"format":"biped-rl/linear-weights","version":1,"#), "{}", &weights[..60]);
+    // The core (the CLI, the FMU) reads the page's weights; the page reads the core's JSON, and
+    // every value survives both ways bit for bit.
+    let native = LinearWeights::from_json(&weights).expect("the core reads the page's weights");
+    assert!(native.values().iter().filter(|w| **w != 0.0).count() > 10, "something was learned");
+    let mut other = Simulation::new(Some(linear(r#","mode":"learned""#))).unwrap();
+    other.load_policy(&s(&native.to_json().unwrap())).unwrap();
+    assert_eq!(other.policy().unwrap(), weights);
+    let back = LinearWeights::from_json(&other.policy().unwrap()).unwrap();
+    let bits = |w: &LinearWeights| w.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&back), bits(&native));
+    assert_eq!(other.greedy_policy(), sim.greedy_policy());
+    assert_eq!(sim.greedy_policy().len(), sim.state_centres().len());
+    // Each agent kind takes only its own policy, and says which it wanted.
+    let mut table = Simulation::new(None).unwrap();
+    let e = message(table.load_policy(&s(&weights)).unwrap_err());
+    assert!(e.contains("\"biped-rl/q-table\"") && e.contains("linear-weights"), "{e}");
+    let e = message(other.load_policy(&s(&table.policy().unwrap())).unwrap_err());
+    assert!(e.contains("\"biped-rl/linear-weights\""), "{e}");
+    assert_eq!(other.policy().unwrap(), weights, "a refused policy changes nothing");
+    // Weights of another coder do not fit.
+    let mut coarse =
+        Simulation::new(Some(js(r#"{"learning":{"agent_kind":"linear","linear":{"tilings":4}}}"#))).unwrap();
+    let e = message(coarse.load_policy(&s(&weights)).unwrap_err());
+    assert!(e.contains("coder"), "{e}");
+    // `reconfigure` keeps the weights while they fit, and starts afresh when they cannot.
+    sim.reconfigure(js(r#"{"pd":{"kp":3.2}}"#), None).unwrap();
+    assert_eq!(sim.policy().unwrap(), weights);
+    sim.reconfigure(js(r#"{"learning":{"agent_kind":"table"}}"#), None).unwrap();
+    assert!(sim.policy().unwrap().starts_with(r#"{"format":"biped-rl/q-table""#));
+    sim.reconfigure(js(r#"{"learning":{"agent_kind":"linear"}}"#), None).unwrap();
+    assert!(LinearWeights::from_json(&sim.policy().unwrap()).unwrap().values().iter().all(|w| *w == 0.0));
+}
+
 #[wasm_bindgen_test]
 fn snapshot_restore_continues_bit_identically() {
-    let mut a =
-        Simulation::new(Some(js(r#"{"mode":"learning","trial_drops":[0.02],"restart_after_fall":true}"#))).unwrap();
-    a.train_trials(3.0).unwrap();
-    events(&mut a, 1.3);
-    a.schedule_step_down(0.03).unwrap();
-    let mut b = Simulation::restore(&bytes(&a.snapshot().unwrap())).expect("own snapshot restores");
-    let (ea, eb) = (events(&mut a, 2.0), events(&mut b, 2.0));
-    assert_eq!(ea.len(), eb.len());
-    let (da, db) = (draw(&a), draw(&b));
-    assert_eq!(da.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), db.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
-    assert_eq!(a.policy().unwrap(), b.policy().unwrap());
-    assert_eq!(a.p_curve(), b.p_curve());
+    // An online learner of either agent kind, mid-walk with a drop scheduled.
+    for kind in ["table", "linear"] {
+        let config = format!(
+            r#"{{"mode":"learning","trial_drops":[0.02],"restart_after_fall":true,"learning":{{"agent_kind":"{kind}"}}}}"#
+        );
+        let mut a = Simulation::new(Some(js(&config))).unwrap();
+        a.train_trials(3.0).unwrap();
+        events(&mut a, 1.3);
+        a.schedule_step_down(0.03).unwrap();
+        let mut b = Simulation::restore(&bytes(&a.snapshot().unwrap())).expect("own snapshot restores");
+        let (ea, eb) = (events(&mut a, 2.0), events(&mut b, 2.0));
+        let json =
+            |v: &[JsValue]| v.iter().map(|e| JSON::stringify(e).unwrap().as_string().unwrap()).collect::<Vec<_>>();
+        assert_eq!(json(&ea), json(&eb), "{kind}");
+        let bits = |d: Vec<f64>| d.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(draw(&a)), bits(draw(&b)), "{kind}");
+        assert_eq!(a.policy().unwrap(), b.policy().unwrap(), "{kind}");
+        assert_eq!(a.p_curve(), b.p_curve(), "{kind}");
+        assert_eq!(a.snapshot().unwrap(), b.snapshot().unwrap(), "{kind}");
+    }
+    let mut a = Simulation::new(Some(js(r#"{"mode":"learning","trial_drops":[0.02]}"#))).unwrap();
+    events(&mut a, 0.5);
+    let b = Simulation::restore(&bytes(&a.snapshot().unwrap())).unwrap();
     // The bytes are the core's snapshot: the same again after a restore, and foreign bytes are
     // named as such.
     assert_eq!(b.snapshot().unwrap(), Simulation::restore(&bytes(&b.snapshot().unwrap())).unwrap().snapshot().unwrap());

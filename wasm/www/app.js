@@ -13,7 +13,8 @@ const ui = {
   reset: $('reset'), autorestart: $('autorestart'), policySource: $('policy-source'), walker: $('walker-choice'), modeNote: $('mode-note'),
   kp: $('kp'), kd: $('kd'), phid: $('phid'), drop: $('drop'), ahead: $('ahead'),
   stepdown: $('stepdown'), stepdownNow: $('stepdown-now'), trials: $('trials'), learn: $('learn'),
-  learnStop: $('learn-stop'), convergedValue: $('converged-value'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
+  learnStop: $('learn-stop'), convergedValue: $('converged-value'), agentKind: $('agent-kind'), seed: $('seed'),
+  agentNote: $('agent-note'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
   policySummary: $('policy-summary'), readout: $('readout'), record: $('record'), clip: $('clip'),
   clipStatus: $('clip-status'),
 };
@@ -30,7 +31,8 @@ const RESTART_AFTER = 2.0; // s of wall time lying fallen before standing up aga
 const PLOT_INTERVAL = 100; // ms between two redraws of the plots while the worker trains
 
 const app = {
-  display: null, training: null, page: null,
+  // page: the policy JSON learned in this page, of the agent kind pageKind ('table' or 'linear').
+  display: null, training: null, page: null, pageKind: 'table', request: null,
   // The walkers the page shows: the study's recommended variant (the default when the build shipped
   // it) and the paper's walker read faithfully, each with its configuration and shipped policy.
   walkers: { recommended: { config: null, policy: null }, paper: { config: {}, policy: null } }, mode: 'pd', playing: true,
@@ -151,19 +153,46 @@ function restartWalk() {
   app.floor.n = 0;
 }
 
+/// Gives the displayed walk the agent `kind` names (a policy fits only an agent of its own
+/// kind); when it changes, the walk restarts.
+function useAgentKind(kind) {
+  if (app.display.config().learning.agent_kind === kind) return;
+  app.display.reconfigure({ learning: { agent_kind: kind } }, false);
+  restartWalk();
+}
+
+/// Loads the policy `json` of an agent of `kind` into the displayed walk.
+function loadDisplayPolicy(json, kind) {
+  useAgentKind(kind);
+  app.display.loadPolicy(json);
+}
+
+/// The core's description of the chosen agent, with the linear agent's features and tilings.
+function showAgent() {
+  const kind = ui.agentKind.value;
+  let note = `${capitalised(describe('agentKind', kind))}.`;
+  if (kind === 'linear') {
+    const linear = app.display.config().learning.linear;
+    note += ` Features ${linear.features.join(', ')}; ${linear.tilings} tilings.`;
+  }
+  ui.agentNote.textContent = note;
+}
+
 function applyPolicy() {
   const src = ui.policySource.value;
-  let json = null, note = '';
+  let json = null, kind = 'table', note = '';
   if (app.mode === 'learning') {
     json = app.page;
+    kind = app.pageKind;
     note = app.learning
       ? 'Trials run in a Web Worker; the walker uses its latest greedy policy.'
       : (app.page ? 'Learning finished: the walker uses the policy learned in this page.' : 'Press “Learn from scratch”.');
   } else if (app.mode === 'learned') {
     json = src === 'shipped' ? shippedPolicy() : app.page;
+    kind = src === 'shipped' ? 'table' : app.pageKind;
     if (!json && src === 'shipped') note = 'No shipped policy (built with --no-policy): train one in Learning mode.';
     else if (!json) note = 'No policy learned in this page yet: switch to Learning.';
-    else if (src === 'page') note = 'Greedy policy learned in this page.';
+    else if (src === 'page') note = `Greedy policy learned in this page (${app.pageKind} agent).`;
     else if (ui.walker.value === 'recommended') note = 'Greedy policy trained at build time for the recommended variant (it walks the test scenario and every step-down of 1–40 mm).';
     else note = 'Greedy policy trained at build time (Fig. 9 protocol, best of 20).';
   } else {
@@ -171,7 +200,7 @@ function applyPolicy() {
   }
   ui.modeNote.textContent = note;
   try {
-    if (json) app.display.loadPolicy(json);
+    if (json) loadDisplayPolicy(json, kind);
     app.display.setMode(app.mode === 'pd' || !json ? 'pd' : 'learned');
   } catch (err) {
     showError(err);
@@ -194,6 +223,7 @@ function switchWalker() {
   app.training = null;
   app.learning = false;
   app.page = null;
+  app.pageKind = 'table';
   showGains(walker().config.pd);
   let next;
   try {
@@ -235,17 +265,26 @@ function startLearning() {
   app.learnTotal = n;
   app.explore = Math.round(0.75 * n);
   app.runs += 1;
+  const seed = Math.round(Number(ui.seed.value));
+  if (!(Number.isInteger(seed) && seed >= 1 && seed <= 1e6)) {
+    showError(Object.assign(new Error(`the seed must be an integer in 1..1000000, not ${ui.seed.value}`), { field: 'seed' }));
+    return;
+  }
   app.pCurve = [];
   app.trials = [];
   app.plotsDirty = true;
-  // The displayed walker, trained on one drop per trial from the cycle (the paper's Fig. 8).
+  // The displayed walker, trained on one drop per trial from the cycle (the paper's Fig. 8), by
+  // the chosen agent.
   const base = displayConfig();
   const config = {
-    ...base, trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed: app.runs,
-    learning: { ...base.learning, converged_value: ui.convergedValue.value },
+    ...base, trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed,
+    learning: { ...base.learning, converged_value: ui.convergedValue.value, agent_kind: ui.agentKind.value },
     trial: { ...base.trial, drops_per_trial: 1, start: 'on_cycle' },
   };
-  app.training = startTraining({ config, trials: n, exploreTrials: app.explore, epsilon: 0.3 }, onTrainerMessage);
+  app.page = null;
+  app.pageKind = ui.agentKind.value;
+  app.request = { config, trials: n, exploreTrials: app.explore, epsilon: 0.3 };
+  app.training = startTraining(app.request, onTrainerMessage);
   app.learning = true;
   ui.learn.disabled = true;
   ui.learnStop.disabled = false;
@@ -267,13 +306,13 @@ function finishLearning() {
 function usePagePolicy(json) {
   app.page = json;
   if (app.mode === 'learning' || (app.mode === 'learned' && ui.policySource.value === 'page')) {
-    try { app.display.loadPolicy(json); app.display.setMode('learned'); } catch (err) { showError(err); }
+    try { loadDisplayPolicy(json, app.pageKind); app.display.setMode('learned'); } catch (err) { showError(err); }
   }
 }
 
 function onTrainerMessage(m) {
   if (m.type === 'trial') {
-    app.pCurve.push(m.trial.averageReward);
+    app.pCurve.push(m.trial.average_reward);
     app.trials.push(m.trial);
     app.greedy = m.greedy;
     app.centres = m.centres;
@@ -491,6 +530,7 @@ function bind() {
     startLearning();
   });
   ui.learnStop.addEventListener('click', stopLearning);
+  ui.agentKind.addEventListener('change', showAgent);
   new ResizeObserver(() => { app.plotsDirty = true; }).observe(ui.pplot);
 }
 
@@ -525,6 +565,7 @@ async function main() {
   app.nominal = app.display.nominal();
   app.state = new Float64Array(Simulation.drawStateLength());
   bind();
+  showAgent();
   const checked = document.querySelector('input[name="mode"]:checked');
   setMode(checked ? checked.value : 'pd');
   setStatus(`Walking on the nominal gait: ω*_st = ${app.nominal.omegaSt.toFixed(3)} rad/s, ` +
@@ -544,6 +585,13 @@ window.bipedDemo = {
   get walker() { return ui.walker.value; },
   get config() { return app.display.config(); },
   get learnTotal() { return app.learnTotal; },
+  /** The last request sent to the training worker (configuration, trials, schedule). */
+  get request() { return app.request; },
+  /** The agent kind of the policy learned in this page, and of the displayed walk's agent. */
+  get pageKind() { return app.pageKind; },
+  /** The policy JSON learned in this page (null before a run ends or streams one). */
+  get pagePolicy() { return app.page; },
+  get agentKind() { return app.display.config().learning.agent_kind; },
   pCurve: () => app.pCurve.slice(),
   /** The last recorded clip: its size (bytes), type and first bytes, or null. */
   async clip() {
