@@ -188,7 +188,7 @@ test('bad calls throw Errors and leave the simulation usable', () => {
   throwsError(() => sim.reconfigure({ get pd() { throw new Error('getter'); } }), 'config');
   throwsError(() => sim.drawState(new Array(64).fill(0)), 'out');
   throwsError(() => sim.drawState(null), 'out');
-  throwsError(() => sim.floorProfile({ length: 4 }), 'out');
+  throwsError(() => sim.floorSegments({ length: 6 }), 'out');
   throwsError(() => Simulation.restore('abc'), 'bytes');
   throwsError(() => Simulation.restore(7), 'bytes');
   // Non-finite numbers are refused by name, never clamped (issue 15's list).
@@ -267,7 +267,7 @@ test('step(dt) advances as advance(dt) does and keeps the events for lastEvents(
   assert.deepEqual(viaStep.lastEvents(), [], 'a refused step leaves no events behind');
 });
 
-test('drawState and floorProfile read the live memory after it grows', () => {
+test('drawState and floorSegments read the live memory after it grows', () => {
   const sim = new Simulation({ terrain: [{ position: 0.5, height: 0.01 }] });
   const out = new Float64Array(Simulation.drawStateLength());
   sim.step(0.5);
@@ -280,9 +280,9 @@ test('drawState and floorProfile read the live memory after it grows', () => {
   assert.equal(sim.drawState(out), DrawIndex.Length);
   assert.equal(out[DrawIndex.Time], sim.time);
   assert.ok(out.every(Number.isFinite), 'every entry read from the grown memory');
-  const floor = new Float64Array(2);
-  assert.equal(sim.floorProfile(floor), 1);
-  assert.deepEqual(Array.from(floor), [0.5, -0.01]);
+  const floor = new Float64Array(3);
+  assert.equal(sim.floorSegments(floor), 1);
+  assert.deepEqual(Array.from(floor), [0.5, -0.01, 0]);
   big.free();
 });
 

@@ -29,13 +29,14 @@ pub const MAX_TRAIN_CHUNK: u32 = 100_000;
 const TS_TYPES: &'static str = include_str!("types.d.ts");
 
 /// Indices into the array filled by `Simulation.drawState` (the `DrawIndex.Length` entries of
-/// one frame). Positions are in the floor frame, m (x along the walk, y up); angles rad.
+/// one frame). Positions are in the slope frame, m (x along the walk, y up; with `walker.slope`
+/// 0, the level world); angles rad.
 #[wasm_bindgen]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DrawIndex {
     /// Time, s.
     Time = 0,
-    /// Stance leg angle from the floor normal, rad.
+    /// Stance leg angle from the stance segment's normal, rad.
     Q1,
     /// Swing leg angle, rad.
     Q2,
@@ -95,6 +96,9 @@ pub enum DrawIndex {
     FallKind,
     /// Controller mode code: 0 PD, 1 learned, 2 learning, 3 external.
     Mode,
+    /// Slope σ of the stance segment relative to the slope frame, rad, positive downhill (the
+    /// stance frame, in which `Q1` and `Q2` are measured from the normal, is turned by it).
+    StanceSlope,
     /// Number of entries (the length the output array needs).
     Length,
 }
@@ -118,10 +122,14 @@ impl Simulation {
         let j = s.joint;
         let model = w.model();
         let r = model.params.foot_radius;
+        // The core's positions, in the slope frame: the hip, and the feet's lowest points towards
+        // the stance floor. Each arc centre is a foot radius from its sole along the stance
+        // segment's normal (which is turned by the stance slope σ; up on a level floor).
         let hip = w.hip();
-        // The stance arc centre rolls on the stance floor; the swing one hangs from the hip.
-        let stance_arc = [s.x0 + r * j.q1, s.floor_y + r];
-        let swing_arc = model.arc_centre(hip, j.q2);
+        let (stance_sole, swing_sole) = w.feet();
+        let (sin, cos) = libm::sincos(s.stance_slope);
+        let arc = |sole: [f64; 2]| [sole[0] + r * sin, sole[1] + r * cos];
+        let (stance_arc, swing_arc) = (arc(stance_sole), arc(swing_sole));
         let landing = w.landing_floor_now();
         let phi_act = w.phi_act_now();
         let values: [(DrawIndex, f64); DrawIndex::Length as usize] = [
@@ -138,10 +146,10 @@ impl Simulation {
             (DrawIndex::StanceArcY, stance_arc[1]),
             (DrawIndex::SwingArcX, swing_arc[0]),
             (DrawIndex::SwingArcY, swing_arc[1]),
-            (DrawIndex::StanceSoleX, stance_arc[0]),
-            (DrawIndex::StanceSoleY, stance_arc[1] - r),
-            (DrawIndex::SwingSoleX, swing_arc[0]),
-            (DrawIndex::SwingSoleY, swing_arc[1] - r),
+            (DrawIndex::StanceSoleX, stance_sole[0]),
+            (DrawIndex::StanceSoleY, stance_sole[1]),
+            (DrawIndex::SwingSoleX, swing_sole[0]),
+            (DrawIndex::SwingSoleY, swing_sole[1]),
             (DrawIndex::StanceLeg, f64::from(s.stance_leg)),
             (DrawIndex::FootRadius, r),
             (DrawIndex::LegLength, model.params.leg_length),
@@ -156,6 +164,7 @@ impl Simulation {
             (DrawIndex::Fallen, if s.fallen.is_some() { 1.0 } else { 0.0 }),
             (DrawIndex::FallKind, convert::kind_code(w.fallen().map(|f| f.kind))),
             (DrawIndex::Mode, f64::from(self.inner.config().mode.code())),
+            (DrawIndex::StanceSlope, s.stance_slope),
         ];
         for (index, value) in values {
             if let Some(slot) = out.get_mut(index as usize) {
@@ -299,31 +308,31 @@ impl Simulation {
         convert::copy_to_f64_array(&buf, buf.len(), out)
     }
 
-    /// Number of step-down edges of the floor (grows when a scheduled step-down lands).
-    #[wasm_bindgen(js_name = floorEdgeCount)]
-    pub fn floor_edge_count(&self) -> usize {
-        self.inner.walker().state().terrain.edges().len()
+    /// Number of segments of the floor (grows when a scheduled step lands).
+    #[wasm_bindgen(js_name = floorSegmentCount)]
+    pub fn floor_segment_count(&self) -> usize {
+        self.inner.walker().terrain().segments().len()
     }
 
-    /// Writes the floor profile into `out` as pairs (edge position x, floor height beyond the
-    /// edge), m, sorted by x; the floor is at height 0 before the first edge. Returns the number
-    /// of edges written (at most `out.length / 2`).
-    #[wasm_bindgen(js_name = floorProfile)]
-    pub fn floor_profile(
+    /// Writes the floor into `out` as triples per segment, sorted by start: its start x (m), the
+    /// floor height just beyond the start's step (m) and its slope (rad, relative to
+    /// `walker.slope`, positive downhill: the height falls by tan(slope) per metre). The floor is
+    /// level at height 0 before the first segment. Returns the number of segments written (at
+    /// most `out.length / 3`).
+    #[wasm_bindgen(js_name = floorSegments)]
+    pub fn floor_segments(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: &JsValue,
     ) -> Result<usize, js_sys::Error> {
-        let edges = self.inner.walker().state().terrain.edges();
+        let terrain = self.inner.walker().terrain();
         let capacity = js_sys::Reflect::get(out, &"length".into()).ok().and_then(|v| v.as_f64()).unwrap_or(0.0);
-        let n = edges.len().min((capacity / 2.0) as usize);
-        let mut pairs = Vec::with_capacity(2 * n);
-        let mut height = 0.0;
-        for edge in edges.iter().take(n) {
-            height -= edge.height;
-            pairs.push(edge.position);
-            pairs.push(height);
+        let n = terrain.segments().len().min((capacity / 3.0) as usize);
+        let mut triples = Vec::with_capacity(3 * n);
+        for i in 0..n {
+            let line = terrain.line(i);
+            triples.extend([line.x, line.y, line.slope]);
         }
-        convert::copy_to_f64_array(&pairs, pairs.len(), out).map(|written| written / 2)
+        convert::copy_to_f64_array(&triples, triples.len(), out).map(|written| written / 3)
     }
 
     /// Lowers the floor under the next landing foot by `height` m (0 ≤ height ≤ 0.5).

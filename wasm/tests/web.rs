@@ -209,11 +209,12 @@ fn step_down_of_36_mm_fells_pd_and_the_feedback_policy_recovers() {
     assert_eq!(falls.len(), 1, "PD alone falls after a 36 mm step-down");
     assert!(num(&falls[0], "time") > num(&landing, "time"));
     assert_eq!(draw(&sim)[DrawIndex::Fallen as usize], 1.0);
-    let profile = Float64Array::new_with_length(8);
-    assert_eq!(sim.floor_edge_count(), 1);
-    assert_eq!(sim.floor_profile(&profile).unwrap(), 1);
-    assert!((profile.get_index(1) + 0.036).abs() < 1e-12, "floor beyond the edge is 36 mm lower");
-    assert_eq!(sim.floor_profile(&Float64Array::new_with_length(1)).unwrap(), 0, "no room: nothing written");
+    let segments = Float64Array::new_with_length(9);
+    assert_eq!(sim.floor_segment_count(), 1);
+    assert_eq!(sim.floor_segments(&segments).unwrap(), 1);
+    assert!((segments.get_index(1) + 0.036).abs() < 1e-12, "floor beyond the edge is 36 mm lower");
+    assert_eq!(segments.get_index(2), 0.0, "level");
+    assert_eq!(sim.floor_segments(&Float64Array::new_with_length(2)).unwrap(), 0, "no room: nothing written");
 
     // PD plus the hand-checkable monotone policy of the model notes, greedy.
     let mut sim = Simulation::new(Some(js(r#"{"mode":"learned"}"#))).unwrap();
@@ -365,7 +366,7 @@ fn reconfigure_merges_and_keeps_the_policy() {
     assert_eq!(Array::from(&get(&c, "trial_drops")).length(), 1, "untouched fields are kept");
     assert_eq!(sim.policy().unwrap(), policy);
     assert_eq!(sim.time(), 0.0);
-    assert_eq!(sim.floor_edge_count(), 1);
+    assert_eq!(sim.floor_segment_count(), 1);
     sim.reset(Some(false)).unwrap();
     assert_ne!(sim.policy().unwrap(), policy);
     sim.set_mode(&s("learning")).unwrap();

@@ -3,7 +3,7 @@
 // libraries.
 import init, { Simulation, DrawIndex as I, vocabulary } from './pkg/biped_wasm.js';
 import { startTraining } from './pkg/worker.js';
-import { Camera, drawWalker } from './render.js';
+import { Camera, Floor, drawWalker } from './render.js';
 import { drawPCurve, drawPolicy } from './plots.js';
 import { ClipRecorder, clipType } from './record.js';
 
@@ -37,7 +37,7 @@ const app = {
   // it) and the paper's walker read faithfully, each with its configuration and shipped policy.
   walkers: { recommended: { config: null, policy: null }, paper: { config: {}, policy: null } }, mode: 'pd', playing: true,
   pCurve: [], trials: [], greedy: null, centres: null, plotsDirty: true, lastPlot: 0,
-  state: null, floor: { profile: new Float64Array(128), n: 0 }, marks: [], planned: null,
+  state: null, floor: new Floor(), marks: [], planned: null,
   camera: new Camera(), drop: null, outcome: '', fallenFor: 0, nominal: null,
   learning: false, learnTotal: 20, explore: 15, runs: 0, lastOmega: NaN, ready: false, lastReadout: 0,
   error: null,
@@ -150,7 +150,7 @@ function restartWalk() {
   app.planned = null;
   app.fallenFor = 0;
   app.lastOmega = NaN;
-  app.floor.n = 0;
+  app.floor.clear();
 }
 
 /// Gives the displayed walk the agent `kind` names (a policy fits only an agent of its own
@@ -410,7 +410,7 @@ function frame(now) {
       handleEvents(app.display.lastEvents());
     }
     app.display.drawState(app.state);
-    if (app.display.floorEdgeCount() !== app.floor.n) app.floor.n = app.display.floorProfile(app.floor.profile);
+    if (app.display.floorSegmentCount() !== app.floor.n) app.floor.read(app.display);
   } catch (err) {
     showError(err);
     setPlaying(false);

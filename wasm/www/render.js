@@ -29,19 +29,36 @@ export class Camera {
   reset() { this.x = null; }
 }
 
-/** Floor height at x, m, from the profile pairs (edge x, height beyond it). */
-function floorAt(profile, n, x) {
-  let h = 0;
-  for (let i = 0; i < n; i++) {
-    if (profile[2 * i] < x) h = profile[2 * i + 1]; else break;
+/**
+ * The floor: the core's segments as triples (start x, height just beyond the start, slope), from
+ * `Simulation.floorSegments`; level at height 0 before the first. A point at a start belongs to
+ * the segment before (as in the core).
+ */
+export class Floor {
+  constructor() { this.segs = new Float64Array(3 * 64); this.n = 0; this.tan = new Float64Array(64); }
+  /** Reads the simulation's segments again (when their count changed). */
+  read(sim) {
+    const n = sim.floorSegmentCount();
+    if (3 * n > this.segs.length) { this.segs = new Float64Array(3 * n + 192); this.tan = new Float64Array(n + 64); }
+    this.n = sim.floorSegments(this.segs);
+    for (let i = 0; i < this.n; i++) this.tan[i] = Math.tan(this.segs[3 * i + 2]);
   }
-  return h;
+  clear() { this.n = 0; }
+  /** Index of the segment under x (−1 before the first), by bisection. */
+  index(x) {
+    let lo = 0, hi = this.n;
+    while (lo < hi) { const mid = (lo + hi) >> 1; if (this.segs[3 * mid] < x) lo = mid + 1; else hi = mid; }
+    return lo - 1;
+  }
+  /** Height of segment i's line at x, m (i = −1: the level floor at 0). */
+  lineAt(i, x) { return i < 0 ? 0 : this.segs[3 * i + 1] - this.tan[i] * (x - this.segs[3 * i]); }
+  heightAt(x) { return this.lineAt(this.index(x), x); }
 }
 
 /**
  * Draws one frame.
- * s: Float64Array draw state (indexed by DrawIndex); floor: {profile, n}; marks: footprints
- * [{x, y}]; planned: {x, height} of a step-down the page will schedule, or null.
+ * s: Float64Array draw state (indexed by DrawIndex); floor: a Floor; marks: footprints
+ * [{x, y}]; planned: {x, height} of a step the page will schedule (height > 0 down, < 0 up), or null.
  */
 export function drawWalker(canvas, camera, s, floor, marks, planned) {
   const { ctx, width, height } = fitCanvas(canvas);
@@ -56,18 +73,18 @@ export function drawWalker(canvas, camera, s, floor, marks, planned) {
 
   ctx.clearRect(0, 0, width, height);
 
-  // Floor: flat with step-downs, filled below.
+  // Floor: the segments (steps up and down, slopes) as a polyline, filled below.
   ctx.beginPath();
-  let y = floorAt(floor.profile, floor.n, x0);
-  ctx.moveTo(X(x0), Y(y));
-  for (let i = 0; i < floor.n; i++) {
-    const ex = floor.profile[2 * i];
-    if (ex <= x0 || ex >= x1) { if (ex < x1) y = floor.profile[2 * i + 1]; continue; }
-    ctx.lineTo(X(ex), Y(y));
-    y = floor.profile[2 * i + 1];
-    ctx.lineTo(X(ex), Y(y));
+  let i = floor.index(x0);
+  ctx.moveTo(X(x0), Y(floor.lineAt(i, x0)));
+  const steps = [];
+  for (i += 1; i < floor.n && floor.segs[3 * i] < x1; i++) {
+    const ex = floor.segs[3 * i], before = floor.lineAt(i - 1, ex), after = floor.segs[3 * i + 1];
+    ctx.lineTo(X(ex), Y(before));
+    ctx.lineTo(X(ex), Y(after));
+    if (Math.abs(after - before) >= 0.0005) steps.push([ex, before, after]);
   }
-  ctx.lineTo(X(x1), Y(y));
+  ctx.lineTo(X(x1), Y(floor.heightAt(x1)));
   ctx.lineTo(X(x1), height);
   ctx.lineTo(X(x0), height);
   ctx.closePath();
@@ -77,26 +94,24 @@ export function drawWalker(canvas, camera, s, floor, marks, planned) {
   ctx.lineWidth = 2;
   ctx.stroke();
 
-  // Edge labels.
+  // Step labels: −mm down, +mm up (below the lower side of the step).
   ctx.font = '12px system-ui, sans-serif';
   ctx.fillStyle = '#3b4654';
-  let prev = 0;
-  for (let i = 0; i < floor.n; i++) {
-    const ex = floor.profile[2 * i], h = floor.profile[2 * i + 1];
-    if (ex > x0 && ex < x1) ctx.fillText(`−${Math.round((prev - h) * 1000)} mm`, X(ex) + 4, Y(h) + 16);
-    prev = h;
+  for (const [ex, before, after] of steps) {
+    const mmStep = Math.round((after - before) * 1000);
+    ctx.fillText(`${mmStep > 0 ? '+' : '−'}${Math.abs(mmStep)} mm`, X(ex) + 4, Y(Math.min(before, after)) + 16);
   }
 
   // Distance ticks every 0.25 m.
   ctx.fillStyle = '#8893a1';
   for (let m = Math.ceil(x0 * 4) / 4; m < x1; m += 0.25) {
-    const fy = floorAt(floor.profile, floor.n, m);
+    const fy = floor.heightAt(m);
     ctx.fillRect(X(m) - 0.5, Y(fy), 1, 6);
     if (Math.round(m * 4) % 2 === 0) ctx.fillText(`${m.toFixed(1)} m`, X(m) + 3, Y(fy) + 30);
   }
 
   // A scheduled drop (next landing) and a planned edge (page-side).
-  if (s[I.PendingDrop] > 0) {
+  if (s[I.PendingDrop] !== 0) {
     const sx = s[I.SwingArcX];
     ctx.setLineDash([5, 4]);
     ctx.strokeStyle = '#c62828';
@@ -106,10 +121,11 @@ export function drawWalker(canvas, camera, s, floor, marks, planned) {
     ctx.stroke();
     ctx.setLineDash([]);
     ctx.fillStyle = '#c62828';
-    ctx.fillText(`next footfall −${Math.round(s[I.PendingDrop] * 1000)} mm`, X(sx - 0.1), Y(s[I.LandingFloorY]) + 16);
+    const pending = Math.round(s[I.PendingDrop] * 1000); // > 0: lower, < 0: higher
+    ctx.fillText(`next footfall ${pending > 0 ? '−' : '+'}${Math.abs(pending)} mm`, X(sx - 0.1), Y(s[I.LandingFloorY]) + 16);
   }
   if (planned) {
-    const fy = floorAt(floor.profile, floor.n, planned.x);
+    const fy = floor.heightAt(planned.x);
     ctx.setLineDash([4, 4]);
     ctx.strokeStyle = '#c62828';
     ctx.beginPath();
@@ -118,7 +134,7 @@ export function drawWalker(canvas, camera, s, floor, marks, planned) {
     ctx.stroke();
     ctx.setLineDash([]);
     ctx.fillStyle = '#c62828';
-    ctx.fillText(`step-down ${Math.round(planned.height * 1000)} mm`, X(planned.x) + 4, Y(fy) - 30);
+    ctx.fillText(`step-${planned.height >= 0 ? 'down' : 'up'} ${Math.round(Math.abs(planned.height) * 1000)} mm`, X(planned.x) + 4, Y(fy) - 30);
   }
 
   // Footprints.
@@ -134,8 +150,8 @@ export function drawWalker(canvas, camera, s, floor, marks, planned) {
   const hip = [s[I.HipX], s[I.HipY]];
   const stanceLeg = s[I.StanceLeg] | 0;
   const legs = [
-    { q: s[I.Q1], arc: [s[I.StanceArcX], s[I.StanceArcY]], stance: true, leg: stanceLeg },
-    { q: s[I.Q2], arc: [s[I.SwingArcX], s[I.SwingArcY]], stance: false, leg: 1 - stanceLeg },
+    { arc: [s[I.StanceArcX], s[I.StanceArcY]], stance: true, leg: stanceLeg },
+    { arc: [s[I.SwingArcX], s[I.SwingArcY]], stance: false, leg: 1 - stanceLeg },
   ];
   // Draw the swing leg first (behind).
   for (const g of [legs[1], legs[0]]) {
@@ -147,10 +163,11 @@ export function drawWalker(canvas, camera, s, floor, marks, planned) {
     ctx.moveTo(X(hip[0]), Y(hip[1]));
     ctx.lineTo(X(g.arc[0]), Y(g.arc[1]));
     ctx.stroke();
-    // Foot: a circular rocker of radius R about the arc centre, around the leg's downward axis.
-    // Canvas angles grow clockwise (y down); the leg axis points at angle atan2(cos q, -sin q) there.
-    const axis = Math.atan2(Math.cos(g.q), -Math.sin(g.q));
+    // Foot: a circular rocker of radius R about the arc centre, around the leg's downward axis
+    // (from the hip through the arc centre: the core's positions, in the slope frame, so that a
+    // walker on a sloped segment is drawn as it stands).
     const ax = X(g.arc[0]), ay = Y(g.arc[1]);
+    const axis = Math.atan2(ay - Y(hip[1]), ax - X(hip[0]));
     ctx.beginPath();
     ctx.moveTo(ax, ay);
     ctx.arc(ax, ay, R * scale, axis - FOOT_SPAN, axis + FOOT_SPAN);
