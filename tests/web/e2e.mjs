@@ -33,6 +33,17 @@ const WORKER_TRIALS = 500;
  */
 const LINEAR_TRIALS = 10;
 const LINEAR_SEED = 2;
+/** The rough floor: steps within ±ROUGH_H mm and slopes within ±ROUGH_S rad (floor seed ROUGH_SEED). */
+const ROUGH_H = 4, ROUGH_S = 0.01, ROUGH_SEED = 2;
+/** Heel strikes the PD walker takes on it (it walks 60 s, 134 steps, without a fall: docs/wasm.md). */
+const ROUGH_STEPS = 30;
+
+/** The package as Node loads it (to compute what the page should show). */
+async function nodePackage() {
+  const mod = await import(path.join(dist, 'pkg/biped_wasm.js'));
+  mod.initSync({ module: fs.readFileSync(path.join(dist, 'pkg/biped_wasm_bg.wasm')) });
+  return mod;
+}
 
 let browser, http, page;
 const problems = []; // console errors, page errors, failed or non-local requests
@@ -311,6 +322,91 @@ test(`the linear agent learns the 36 mm step-down in the worker in ${LINEAR_TRIA
   await page.selectOption('#policy-source', 'shipped');
   assert.equal(await page.evaluate(() => window.bipedDemo.agentKind), 'table');
   await page.selectOption('#agent-kind', 'table');
+});
+
+/** The recommended walker under PD alone at 4× speed, on the floor choice `floor`. */
+async function pdOnFloor(p, floor) {
+  await p.selectOption('#walker-choice', 'recommended');
+  await p.check('#mode-pd');
+  await p.selectOption('#speed', '4');
+  await p.selectOption('#floor-kind', floor);
+}
+
+test('step-ups: PD walks up 6 mm and stalls backward at 10 mm', async () => {
+  await pdOnFloor(page, 'up');
+  assert.equal(await page.locator('#stepdown').textContent(), 'Step up there');
+  // Planned 0.6 m ahead: the page schedules it at the heel strike before, so the swing foot is
+  // still above the raised floor (a step-up scheduled late in a swing, below the sole, is never
+  // landed on: the core detects no heel strike, and the walker falls even at 3 mm).
+  const stepUpAhead = async (mmHigh) => {
+    await setRange(page, '#drop', mmHigh);
+    await setRange(page, '#ahead', 0.6);
+    await page.click('#reset');
+    await page.click('#stepdown');
+  };
+  await stepUpAhead(6);
+  let s = await waitOutcome(page, 'recovered');
+  assert.match(s.text, /^Recovered with PD alone: 6 mm is within its tolerance/);
+  await stepUpAhead(10);
+  s = await waitOutcome(page, 'fell');
+  assert.match(s.text, /^Fell backward \d+\.\d\d s after a 10 mm step-up$/);
+  await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-step-up-stall.png') });
+  await setRange(page, '#drop', 36);
+  await setRange(page, '#ahead', 0.5);
+  await page.selectOption('#floor-kind', 'down');
+});
+
+test('a rough floor is drawn from the core\'s segments, walked, and trained on in the worker', async () => {
+  await pdOnFloor(page, 'rough');
+  assert.equal(await page.locator('#rough-controls').isVisible(), true);
+  await setRange(page, '#rough-h', ROUGH_H);
+  await setRange(page, '#rough-s', ROUGH_S);
+  await page.locator('#floor-seed').fill(String(ROUGH_SEED));
+  await page.locator('#floor-seed').dispatchEvent('change');
+  // The page's floor is the core's for the seed, as Node computes it through the package.
+  const { roughFloor } = await nodePackage();
+  const expected = roughFloor(0.5, 300, ROUGH_H / 1000, 0.2, 0.6, ROUGH_S, ROUGH_SEED);
+  assert.ok(expected.length > 400, `${expected.length} segments`);
+  assert.deepEqual(await page.evaluate(() => window.bipedDemo.config.floor), expected);
+  await page.waitForFunction((n) => window.bipedDemo.floorDrawn === n, expected.length, { timeout: 5000 });
+  await page.waitForFunction((n) => window.bipedDemo.roughSteps >= n, ROUGH_STEPS, { timeout: 90000 });
+  const s = await status(page);
+  assert.equal(s.outcome, 'walking', s.text);
+  assert.match(s.text, /^Walking the rough floor: \d+ steps, x = \d+\.\d\d m$/);
+  // Drawn as it is: the top of the floor's outline (its stroke colour) is not one row across the canvas.
+  const rows = await page.locator('#walker').evaluate((c) => {
+    const { width, height } = c;
+    // Read a copy (the page's own context is not made for repeated readbacks).
+    const copy = document.createElement('canvas');
+    Object.assign(copy, { width, height });
+    const ctx = copy.getContext('2d', { willReadFrequently: true });
+    ctx.drawImage(c, 0, 0);
+    const d = ctx.getImageData(0, 0, width, height).data;
+    const near = (i) => Math.abs(d[i] - 0x5f) + Math.abs(d[i + 1] - 0x6b) + Math.abs(d[i + 2] - 0x7a) < 24;
+    const tops = new Set();
+    for (let x = 2; x < width - 2; x += 3) {
+      for (let y = Math.floor(height * 0.5); y < height; y++) if (near(4 * (y * width + x))) { tops.add(y); break; }
+    }
+    return [...tops].sort((a, b) => a - b);
+  });
+  assert.ok(rows.length >= 3, `the floor outline lies on rows ${rows.join(', ')}`);
+  await page.locator('.stage').screenshot({ path: path.join(artifacts, 'e2e-rough-floor.png') });
+  // The worker trains online on this floor.
+  await page.locator('#trials').fill('5');
+  await page.click('#learn');
+  await page.waitForFunction(() => !window.bipedDemo.learning && window.bipedDemo.pCurve().length === 5, null, { timeout: 120000 });
+  const request = await page.evaluate(() => window.bipedDemo.request);
+  assert.equal(request.online, true);
+  assert.deepEqual(request.config.floor, expected);
+  // Online training on the rough floor in the Chromium worker is the native run's, bit for bit.
+  const native = nativeTraining(request);
+  const policy = await page.evaluate(() => window.bipedDemo.pagePolicy);
+  assert.equal(digestOf(policyValues(policy)), native.digest, 'Chromium worker policy = native policy');
+  assert.deepEqual(await page.evaluate(() => window.bipedDemo.pCurve()), native.p_curve);
+  assert.match(await page.locator('#p-summary').textContent(), /trial 5\/5/);
+  await page.check('#mode-pd');
+  await page.selectOption('#floor-kind', 'down');
+  assert.deepEqual(await page.evaluate(() => window.bipedDemo.config.floor), []);
 });
 
 test('keyboard: space toggles play/pause, controls are labelled and reachable', async () => {

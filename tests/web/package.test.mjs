@@ -30,8 +30,9 @@ const { Simulation, DrawIndex, benchNominalWalk } = mod;
  * Ceiling of the shipped module, gzip -9 bytes. Issue 13's target is 150 KB; the linear Sarsa(λ)
  * agent and the floor of segments (issues 24, 25) took the module from 141.7 KB to 171.0 KB
  * (2026-12-22; the size-tuned `--small` build: 165.3 KB), and offering the agent kind in the
- * package (linear weights in and out) to 173.4 KB, so that target is not met today
- * (docs/wasm.md says so). This ceiling stops any further growth unnoticed while the
+ * package (linear weights in and out) to 173.4 KB; the floor of segments in the configuration,
+ * with the package's floor API and the seeded rough-floor generator, to 177.3 KB, over this
+ * ceiling (2026-12-22, docs/wasm.md): this test fails until the size is brought back. This ceiling stops any further growth unnoticed while the
  * size is brought back (for example, the linear agent behind a cargo feature of biped-core).
  */
 const MAX_GZIP = 175 * 1024;

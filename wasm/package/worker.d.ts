@@ -17,6 +17,13 @@ export interface TrainRequest {
   epsilon?: number;
   /** Least time between two `policy` messages, ms (default 250). */
   policyInterval?: number;
+  /**
+   * Train online on the configuration's floor (`config.floor`, e.g. `roughFloor(...)`): the
+   * simulation walks it in learning mode, restarted on the cycle after each fall, and a trial
+   * ends on a fall, on the return to the gait or at the step cap. Default false: the off-line
+   * trials of `trainTrials` (a level floor with the `trial_drops`).
+   */
+  online?: boolean;
 }
 
 /** One finished trial, with the greedy policy after it: φ_act (rad) over the ω_dv interval centres (rad/s). */

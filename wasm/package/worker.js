@@ -6,7 +6,9 @@
 // summary, P and the greedy policy), the policy JSON (the Q-table, or the linear agent's weights:
 // `config.learning.agent_kind` chooses the agent) every `policyInterval` ms, and
 // `done` at the end or after `stop()`. The page's thread only receives messages, so its
-// animation keeps its frame rate. Types: worker.d.ts.
+// animation keeps its frame rate. With `online`, the trials are those of the simulation itself
+// walking its configuration's floor in learning mode (restarted after each fall), instead of the
+// off-line trials of `trainTrials` (level floor, `trial_drops`). Types: worker.d.ts.
 import init, { Simulation } from './biped_wasm.js';
 
 /** Starts a training worker for `request`; `onMessage` receives every message it posts. */
@@ -36,6 +38,9 @@ export function startTraining(request, onMessage) {
   };
 }
 
+/** Longest walk one online trial may take, s (the step cap ends a trial long before). */
+const MAX_ONLINE_TRIAL = 600;
+
 const inWorker = typeof WorkerGlobalScope !== 'undefined' && globalThis instanceof WorkerGlobalScope;
 if (inWorker) {
   let stopRequested = false;
@@ -60,15 +65,30 @@ if (inWorker) {
     }
     const epsilon = request.epsilon ?? 0.3;
     const interval = request.policyInterval ?? 250;
+    const online = request.online ?? false;
+    if (typeof online !== 'boolean') {
+      throw Object.assign(new Error(`invalid request \`online\` = ${online}: must be a boolean`), { field: 'online' });
+    }
     await init();
-    const sim = new Simulation(request.config);
+    const sim = new Simulation(online ? { ...request.config, mode: 'learning', restart_after_fall: true } : request.config);
+    // Online: walk until the next trial ends (a fall, the return to the gait or the step cap).
+    const ended = [];
+    const nextTrial = () => {
+      for (let t = 0; ended.length === 0; t += 0.25) {
+        if (t >= MAX_ONLINE_TRIAL) throw new Error(`no trial ended within ${MAX_ONLINE_TRIAL} s of walking`);
+        if (sim.step(0.25) > 0) {
+          for (const e of sim.lastEvents()) if (e.type === 'trialEnd') { const { type, ...trial } = e; ended.push(trial); }
+        }
+      }
+      return ended.shift();
+    };
     sim.setEpsilon(epsilon); // checks the value before the first trial
     const centres = sim.stateCentres();
     let lastPolicy = performance.now();
     try {
       for (let done = 0; done < total && !stopRequested; done++) {
         sim.setEpsilon(done < explore ? epsilon : 0);
-        const [trial] = sim.trainTrials(1);
+        const trial = online ? nextTrial() : sim.trainTrials(1)[0];
         post({ type: 'trial', trial, done: done + 1, total, greedy: sim.greedyPolicy(), centres });
         if (performance.now() - lastPolicy >= interval) {
           lastPolicy = performance.now();

@@ -1,6 +1,7 @@
 //! Conversions across the JS boundary: configuration objects in, events and summaries out,
 //! core errors as JS `Error`s that name the offending field. No logic of the model lives here.
 
+use biped_core::physics::terrain::FloorError;
 use biped_core::physics::walker::{FailureKind, SimError};
 use biped_core::sim::simulation::{SimConfig, SimEvent, SimulationError, Snapshot};
 use biped_core::util::coded::Coded;
@@ -298,6 +299,24 @@ pub fn events_to_js(events: &[SimEvent]) -> Array {
         out.push(&event_to_js(e));
     }
     out
+}
+
+/// A seed from JS (a number): an integer in `0..=2^53 − 1`, so that it survives a JS number.
+pub fn seed(name: &str, value: f64) -> Result<u64, js_sys::Error> {
+    if value.is_finite() && value >= 0.0 && value <= MAX_SAFE_SEED as f64 && value.fract() == 0.0 {
+        Ok(value as u64)
+    } else {
+        Err(error(&format!("invalid argument `{name}` = {value}: must be an integer in [0, 2^53 - 1]"), Some(name)))
+    }
+}
+
+/// A refused floor: the message, and `error.field` naming the field when there is one.
+pub fn floor_error(context: &str, e: &FloorError) -> js_sys::Error {
+    let field = match e {
+        FloorError::Field { field, .. } => Some(field.as_str()),
+        _ => None,
+    };
+    error(&format!("{context}: {e}"), field)
 }
 
 /// A count from JS (a number): must be an integer in `0..=max`.

@@ -335,6 +335,13 @@ impl Simulation {
         convert::copy_to_f64_array(&triples, triples.len(), out).map(|written| written / 3)
     }
 
+    /// Changes the floor under the next landing foot by `rise` m (> 0 a step-up, < 0 a
+    /// step-down; |rise| ≤ 0.5).
+    #[wasm_bindgen(js_name = scheduleFloorStep)]
+    pub fn schedule_floor_step(&mut self, rise: f64) -> Result<(), js_sys::Error> {
+        self.inner.schedule_floor_step(rise).map_err(|e| param_error(&e))
+    }
+
     /// Lowers the floor under the next landing foot by `height` m (0 ≤ height ≤ 0.5).
     #[wasm_bindgen(js_name = scheduleStepDown)]
     pub fn schedule_step_down(&mut self, height: f64) -> Result<(), js_sys::Error> {
@@ -517,6 +524,26 @@ pub fn vocabulary() -> JsValue {
         let _ = js_sys::Reflect::set(&out, &key.into(), &list);
     }
     out.into()
+}
+
+/// The segments of a seeded rough floor (the core's `RoughFloor`): from `start` over `length` m,
+/// steps uniform in ±`h` m every `minLength`–`maxLength` m, slopes uniform in ±`slope` rad; the
+/// same seed gives the same floor on every target. Put them in the configuration's `floor`.
+/// Throws an `Error` naming the bad value (e.g. `rise.high` for an `h` out of range).
+#[wasm_bindgen(js_name = roughFloor, unchecked_return_type = "Segment[]")]
+pub fn rough_floor(
+    start: f64,
+    length: f64,
+    h: f64,
+    #[wasm_bindgen(js_name = minLength)] min_length: f64,
+    #[wasm_bindgen(js_name = maxLength)] max_length: f64,
+    slope: f64,
+    seed: f64,
+) -> Result<JsValue, js_sys::Error> {
+    let seed = convert::seed("seed", seed)?;
+    let floor = biped_core::physics::terrain::RoughFloor::new(start, length, h, (min_length, max_length), slope);
+    let terrain = floor.generate(seed).map_err(|e| convert::floor_error("roughFloor", &e))?;
+    to_js(terrain.segments())
 }
 
 #[wasm_bindgen(js_name = goldenDigest)]

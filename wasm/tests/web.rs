@@ -4,11 +4,12 @@
 
 use biped_core::control::linear_sarsa::LinearWeights;
 use biped_core::control::sarsa::QTable;
+use biped_core::physics::terrain::{RoughFloor, Segment};
 use biped_core::sim::golden::GOLDEN_DIGEST;
 use biped_core::study::experiments::feedback_rule_policy;
 use biped_core::SimConfig;
 use biped_wasm::shapes::JsEvent;
-use biped_wasm::{golden_digest, DrawIndex, Simulation};
+use biped_wasm::{golden_digest, rough_floor, DrawIndex, Simulation};
 use js_sys::{Array, Float64Array, Reflect, Uint8Array, JSON};
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -227,6 +228,53 @@ fn step_down_of_36_mm_fells_pd_and_the_feedback_policy_recovers() {
     assert!(!pulses.is_empty(), "it recovered with a set-point pulse");
     let last = of_type(&evs, "heelStrike").pop().unwrap();
     assert!(num(&last, "omegaDv").abs() < 0.1, "back on the limit cycle");
+}
+
+#[wasm_bindgen_test]
+fn a_rough_floor_is_the_cores_and_the_walker_walks_it_with_signed_steps() {
+    let (h, s) = (0.002, 0.005);
+    let segments = rough_floor(0.5, 30.0, h, 0.2, 0.6, s, 3.0).expect("a valid rough floor");
+    let got: Vec<Segment> = serde_wasm_bindgen::from_value(segments.clone()).unwrap();
+    let core = RoughFloor::new(0.5, 30.0, h, (0.2, 0.6), s).generate(3).unwrap();
+    assert_eq!(got, core.segments(), "the core's floor for the seed");
+    assert!(got.len() >= 50 && got.iter().all(|g| g.rise.abs() <= h && g.slope.abs() <= s));
+    assert!(got.iter().any(|g| g.rise > 0.0) && got.iter().any(|g| g.rise < 0.0));
+    let config = js("{}");
+    Reflect::set(&config, &"floor".into(), &segments).unwrap();
+    let mut sim = Simulation::new(Some(config)).expect("a floor of segments is a valid configuration");
+    assert_eq!(sim.floor_segment_count(), got.len());
+    let out = Float64Array::new_with_length(3 * got.len() as u32);
+    assert_eq!(sim.floor_segments(&out).unwrap(), got.len());
+    for (i, g) in got.iter().enumerate() {
+        let i = 3 * i as u32;
+        assert_eq!((out.get_index(i), out.get_index(i + 2)), (g.start, g.slope));
+        assert_eq!(out.get_index(i + 1), core.line(i as usize / 3).y, "the height beyond the step");
+    }
+    // The walker meets steps of both signs (and slopes) on it; it is drawn where the core puts it.
+    let evs = events(&mut sim, 6.0);
+    let drops: Vec<f64> = of_type(&evs, "heelStrike").iter().map(|e| num(e, "drop")).collect();
+    assert!(drops.iter().any(|d| *d > 0.0) && drops.iter().any(|d| *d < 0.0), "{drops:?}");
+    let d = draw(&sim);
+    assert!(d.iter().all(|v| v.is_finite()));
+    let r = d[DrawIndex::FootRadius as usize];
+    let arc = (
+        d[DrawIndex::StanceArcX as usize] - d[DrawIndex::StanceSoleX as usize],
+        d[DrawIndex::StanceArcY as usize] - d[DrawIndex::StanceSoleY as usize],
+    );
+    assert!(((arc.0 * arc.0 + arc.1 * arc.1).sqrt() - r).abs() < 1e-12, "the arc centre a foot radius from the sole");
+    assert!((libm::atan2(arc.0, arc.1) - d[DrawIndex::StanceSlope as usize]).abs() < 1e-9, "along the stance normal");
+    // Bad distributions and seeds are refused by name.
+    for (h, seed, field) in [(0.9, 1.0, "rise.low"), (0.002, -1.0, "seed"), (0.002, 0.5, "seed")] {
+        let e = rough_floor(0.5, 30.0, h, 0.2, 0.6, 0.0, seed).expect_err("refused");
+        assert_eq!(get(&e, "field").as_string().as_deref(), Some(field), "{}", String::from(e.message()));
+    }
+    // A signed step under the next landing foot: up.
+    let mut level = Simulation::new(None).unwrap();
+    events(&mut level, 1.0);
+    level.schedule_floor_step(0.004).unwrap();
+    let up = of_type(&events(&mut level, 1.0), "heelStrike").into_iter().find(|e| num(e, "drop") != 0.0).unwrap();
+    assert!((num(&up, "drop") + 0.004).abs() < 1e-12, "landed 4 mm higher");
+    assert!(level.schedule_floor_step(0.6).is_err() && level.schedule_floor_step(f64::NAN).is_err());
 }
 
 #[wasm_bindgen_test]

@@ -1,7 +1,7 @@
 // The biped-rl demo: a walker simulated in WebAssembly, drawn in real time, learning in a Web
 // Worker (the package's `biped-wasm/worker` entry). No network beyond this page's own files; no
 // libraries.
-import init, { Simulation, DrawIndex as I, vocabulary } from './pkg/biped_wasm.js';
+import init, { Simulation, DrawIndex as I, roughFloor, vocabulary } from './pkg/biped_wasm.js';
 import { startTraining } from './pkg/worker.js';
 import { Camera, Floor, drawWalker } from './render.js';
 import { drawPCurve, drawPolicy } from './plots.js';
@@ -14,7 +14,9 @@ const ui = {
   kp: $('kp'), kd: $('kd'), phid: $('phid'), drop: $('drop'), ahead: $('ahead'),
   stepdown: $('stepdown'), stepdownNow: $('stepdown-now'), trials: $('trials'), learn: $('learn'),
   learnStop: $('learn-stop'), convergedValue: $('converged-value'), agentKind: $('agent-kind'), seed: $('seed'),
-  agentNote: $('agent-note'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
+  agentNote: $('agent-note'), floorKind: $('floor-kind'), stepsControls: $('steps-controls'),
+  roughControls: $('rough-controls'), roughH: $('rough-h'), roughS: $('rough-s'), floorSeed: $('floor-seed'),
+  floorNew: $('floor-new'), floorNote: $('floor-note'), pplot: $('pplot'), pSummary: $('p-summary'), policyplot: $('policyplot'),
   policySummary: $('policy-summary'), readout: $('readout'), record: $('record'), clip: $('clip'),
   clipStatus: $('clip-status'),
 };
@@ -29,16 +31,20 @@ const capitalised = (text) => text.charAt(0).toUpperCase() + text.slice(1);
 const RECOVERED_STEPS = 4; // heel strikes after the landing with the last |ω_dv| < 0.1 rad/s
 const RESTART_AFTER = 2.0; // s of wall time lying fallen before standing up again
 const PLOT_INTERVAL = 100; // ms between two redraws of the plots while the worker trains
+// The rough floor: segments from ROUGH_START over ROUGH_LENGTH m, each ROUGH_SEGMENT m long.
+const ROUGH_START = 0.5, ROUGH_LENGTH = 300, ROUGH_SEGMENT = [0.2, 0.6];
 
 const app = {
   // page: the policy JSON learned in this page, of the agent kind pageKind ('table' or 'linear').
   display: null, training: null, page: null, pageKind: 'table', request: null,
+  // The configuration's floor (`floor`: the core's segments; empty for the step choices).
+  floorSegments: [],
   // The walkers the page shows: the study's recommended variant (the default when the build shipped
   // it) and the paper's walker read faithfully, each with its configuration and shipped policy.
   walkers: { recommended: { config: null, policy: null }, paper: { config: {}, policy: null } }, mode: 'pd', playing: true,
   pCurve: [], trials: [], greedy: null, centres: null, plotsDirty: true, lastPlot: 0,
   state: null, floor: new Floor(), marks: [], planned: null,
-  camera: new Camera(), drop: null, outcome: '', fallenFor: 0, nominal: null,
+  camera: new Camera(), drop: null, outcome: '', rough: { steps: 0 }, fallenFor: 0, nominal: null,
   learning: false, learnTotal: 20, explore: 15, runs: 0, lastOmega: NaN, ready: false, lastReadout: 0,
   error: null,
 };
@@ -55,7 +61,12 @@ function walker() { return app.walkers[ui.walker.value]; }
 function shippedPolicy() { return walker().policy; }
 
 /// The displayed walk's configuration: the walker's, with the page's PD gains.
-function displayConfig() { return { ...walker().config, pd: { ...walker().config.pd, ...pdConfig() } }; }
+function displayConfig() {
+  return { ...walker().config, pd: { ...walker().config.pd, ...pdConfig() }, floor: app.floorSegments };
+}
+
+/// The floor choice: 'down' (the paper's step-downs), 'up' or 'rough'.
+function floorKind() { return ui.floorKind.value; }
 
 /// Puts gains on the sliders.
 function showGains(pd) {
@@ -77,9 +88,16 @@ function onHeelStrike(e) {
   app.marks.push({ x: e.contactX, y: e.contactY });
   if (app.marks.length > 80) app.marks.shift();
   app.lastOmega = e.omegaDv;
-  if (e.drop > 0.0005) {
+  if (floorKind() === 'rough') {
+    app.rough.steps += 1;
+    if (app.rough.steps % 5 === 0 || app.outcome !== 'walking') {
+      setStatus(`Walking the rough floor: ${app.rough.steps} steps, x = ${e.hipX.toFixed(2)} m`, 'walking',
+        `Steps within ±${ui.roughH.value} mm every ${ROUGH_SEGMENT[0]}–${ROUGH_SEGMENT[1]} m` +
+        `${Number(ui.roughS.value) > 0 ? `, slopes within ±${ui.roughS.value} rad` : ''}; ω_dv = ${e.omegaDv.toFixed(2)} rad/s.`);
+    }
+  } else if (Math.abs(e.drop) > 0.0005) {
     app.drop = { time: e.time, height: e.drop, omega: e.omegaDv, pulses: [], after: 0 };
-    setStatus(`Landed ${mm(e.drop)} mm lower: ω_dv = ${e.omegaDv.toFixed(2)} rad/s`, '',
+    setStatus(`Landed ${mm(Math.abs(e.drop))} mm ${e.drop > 0 ? 'lower' : 'higher'}: ω_dv = ${e.omegaDv.toFixed(2)} rad/s`, '',
       e.phiAct > 0 ? `The controller answers with a φ_act = ${e.phiAct.toFixed(1)} rad set-point pulse.` :
         (app.mode === 'pd' ? 'PD alone: no pulse.' : 'No pulse chosen.'));
   } else if (app.drop) {
@@ -90,10 +108,10 @@ function onHeelStrike(e) {
     const d = app.drop;
     const text = d.pulses.length
       ? `Recovered: φ_act = ${d.pulses[0].toFixed(1)} rad pulse after the drop`
-      : `Recovered with PD alone: ${mm(d.height)} mm is within its tolerance`;
+      : `Recovered with PD alone: ${mm(Math.abs(d.height))} mm is within its tolerance`;
     const more = d.pulses.length > 1 ? ` (then ${d.pulses.slice(1).map((p) => p.toFixed(1)).join(', ')} rad)` : '';
     setStatus(text + more, 'recovered',
-      `${mm(d.height)} mm step-down, ω_dv = ${d.omega.toFixed(2)} rad/s after the landing; back on the gait ` +
+      `${stepName(d.height)}, ω_dv = ${d.omega.toFixed(2)} rad/s after the landing; back on the gait ` +
       `(|ω_dv| < 0.1 rad/s) ${d.after} steps later.`);
     app.drop = null;
   }
@@ -108,8 +126,11 @@ function onFall(e) {
     const d = app.drop;
     const pulse = d.pulses.length ? `the φ_act = ${d.pulses.join(', ')} rad pulse was not enough` :
       (app.mode === 'pd' ? 'PD alone' : 'no pulse was chosen');
-    setStatus(`${kind} ${(e.time - d.time).toFixed(2)} s after a ${mm(d.height)} mm step-down`, 'fell',
+    setStatus(`${kind} ${(e.time - d.time).toFixed(2)} s after a ${stepName(d.height)}`, 'fell',
       `ω_dv = ${d.omega.toFixed(2)} rad/s after the landing, ${pulse}; ${cause}.`);
+  } else if (floorKind() === 'rough') {
+    setStatus(`${kind} after ${app.rough.steps} steps on the rough floor (±${ui.roughH.value} mm)`, 'fell',
+      `At x = ${app.state[I.HipX].toFixed(2)} m, t = ${e.time.toFixed(2)} s; ${cause}.`);
   } else {
     setStatus(`${kind} at t = ${e.time.toFixed(2)} s`, 'fell', `${cause}.`);
   }
@@ -124,14 +145,54 @@ function handleEvents(events) {
   }
 }
 
+/// "a 36 mm step-down" / "a 5 mm step-up" for a drop `h` (m, < 0: a step up).
+function stepName(h) { return `${mm(Math.abs(h))} mm step-${h >= 0 ? 'down' : 'up'}`; }
+
+/// The floor under the next landing foot steps by the height slider: down or up by the floor choice.
+function scheduleStep(h) {
+  app.display.scheduleFloorStep(floorKind() === 'up' ? h : -h);
+}
+
 function schedulePlanned() {
   const p = app.planned;
   app.planned = null;
   try {
-    app.display.scheduleStepDown(p.height);
+    scheduleStep(p.height);
   } catch (err) {
     showError(err);
   }
+}
+
+/// Builds the chosen floor: none for the step choices (steps come from the buttons), or a seeded
+/// rough floor of the core (`roughFloor`) in the configuration; the walk restarts on it.
+function applyFloor() {
+  const kind = floorKind();
+  ui.stepsControls.hidden = kind === 'rough';
+  ui.roughControls.hidden = kind !== 'rough';
+  ui.stepdown.textContent = kind === 'up' ? 'Step up there' : 'Step down there';
+  let segments = [];
+  if (kind === 'rough') {
+    const seed = Math.round(Number(ui.floorSeed.value));
+    try {
+      segments = roughFloor(ROUGH_START, ROUGH_LENGTH, Number(ui.roughH.value) / 1000, ROUGH_SEGMENT[0], ROUGH_SEGMENT[1],
+        Number(ui.roughS.value), seed);
+    } catch (err) {
+      showError(err);
+      return;
+    }
+  }
+  try {
+    app.display.reconfigure({ floor: segments }, true);
+  } catch (err) {
+    showError(err);
+    return;
+  }
+  app.floorSegments = segments;
+  restartWalk();
+  ui.floorNote.textContent = kind === 'rough'
+    ? `${segments.length} segments over ${ROUGH_LENGTH} m from x = ${ROUGH_START} m, drawn by the core from floor seed ${ui.floorSeed.value}; learning trains on this floor.`
+    : `A level floor; the buttons step it ${kind === 'up' ? 'up' : 'down'} by the height above.`;
+  setStatus(kind === 'rough' ? 'A new rough floor: walking on.' : `Floor: ${ui.floorKind.selectedOptions[0].textContent}.`);
 }
 
 // ---- Simulation lifecycle ----
@@ -151,6 +212,7 @@ function restartWalk() {
   app.fallenFor = 0;
   app.lastOmega = NaN;
   app.floor.clear();
+  app.rough = { steps: 0 };
 }
 
 /// Gives the displayed walk the agent `kind` names (a policy fits only an agent of its own
@@ -275,15 +337,20 @@ function startLearning() {
   app.plotsDirty = true;
   // The displayed walker, trained on one drop per trial from the cycle (the paper's Fig. 8), by
   // the chosen agent.
+  // On step-ups and rough floors the worker learns online, walking that floor from the start
+  // of the walk in every trial: a step-up of the chosen height 1 m ahead, or the rough floor.
   const base = displayConfig();
+  const kind = floorKind();
+  const online = kind !== 'down';
   const config = {
-    ...base, trial_drops: [Number(ui.drop.value) / 1000 || 0.036], seed,
+    ...base, trial_drops: online ? [] : [Number(ui.drop.value) / 1000 || 0.036], seed,
     learning: { ...base.learning, converged_value: ui.convergedValue.value, agent_kind: ui.agentKind.value },
     trial: { ...base.trial, drops_per_trial: 1, start: 'on_cycle' },
+    floor: kind === 'up' ? [{ start: 1, rise: Number(ui.drop.value) / 1000, slope: 0 }] : app.floorSegments,
   };
   app.page = null;
   app.pageKind = ui.agentKind.value;
-  app.request = { config, trials: n, exploreTrials: app.explore, epsilon: 0.3 };
+  app.request = { config, trials: n, exploreTrials: app.explore, epsilon: 0.3, online };
   app.training = startTraining(app.request, onTrainerMessage);
   app.learning = true;
   ui.learn.disabled = true;
@@ -421,7 +488,7 @@ function frame(now) {
     if (ui.autorestart.checked && app.fallenFor > RESTART_AFTER) restartWalk();
   }
   app.camera.follow(s[I.HipX], dtWall);
-  const planned = app.planned ? { x: app.planned.x, height: app.planned.height } : null;
+  const planned = app.planned ? { x: app.planned.x, height: app.planned.up ? -app.planned.height : app.planned.height } : null;
   drawWalker(ui.canvas, app.camera, s, app.floor, app.marks, planned);
   // At most once per frame, however many trials arrived; while the worker streams trials, ten
   // times a second (the walker's frames come first).
@@ -500,25 +567,26 @@ function bind() {
   }
   ui.policySource.addEventListener('change', applyPolicy);
   ui.walker.addEventListener('change', switchWalker);
-  const sliders = [[ui.kp, 'kp-out', 1], [ui.kd, 'kd-out', 2], [ui.phid, 'phid-out', 2], [ui.drop, 'drop-out', 0], [ui.ahead, 'ahead-out', 2]];
+  const sliders = [[ui.kp, 'kp-out', 1], [ui.kd, 'kd-out', 2], [ui.phid, 'phid-out', 2], [ui.drop, 'drop-out', 0], [ui.ahead, 'ahead-out', 2],
+    [ui.roughH, 'rough-h-out', 1], [ui.roughS, 'rough-s-out', 3]];
   for (const [el, out, digits] of sliders) {
     el.addEventListener('input', () => { $(out).textContent = Number(el.value).toFixed(digits); });
   }
   for (const el of [ui.kp, ui.kd, ui.phid]) el.addEventListener('change', reconfigure);
   ui.stepdown.addEventListener('click', () => {
     const h = Number(ui.drop.value) / 1000;
-    if (!(h > 0)) { setStatus('Set a step-down height above 0 mm first.'); return; }
-    app.planned = { x: app.state[I.HipX] + Number(ui.ahead.value), height: h };
-    setStatus(`Step-down of ${mm(h)} mm planned at x = ${app.planned.x.toFixed(2)} m.`);
+    if (!(h > 0)) { setStatus('Set a step height above 0 mm first.'); return; }
+    app.planned = { x: app.state[I.HipX] + Number(ui.ahead.value), height: h, up: floorKind() === 'up' };
+    setStatus(`${capitalised(stepName(app.planned.up ? -h : h))} planned at x = ${app.planned.x.toFixed(2)} m.`);
     if (app.planned.x <= app.state[I.StanceSoleX] + (app.nominal?.stepLength ?? 0.16)) schedulePlanned();
   });
   ui.stepdownNow.addEventListener('click', () => {
     const h = Number(ui.drop.value) / 1000;
-    if (!(h > 0)) { setStatus('Set a step-down height above 0 mm first.'); return; }
+    if (!(h > 0)) { setStatus('Set a step height above 0 mm first.'); return; }
     app.planned = null;
     try {
-      app.display.scheduleStepDown(h);
-      setStatus(`The floor under the next footfall drops by ${mm(h)} mm.`);
+      scheduleStep(h);
+      setStatus(`The floor under the next footfall ${floorKind() === 'up' ? 'rises' : 'drops'} by ${mm(h)} mm.`);
     } catch (err) { showError(err); }
   });
   ui.learn.addEventListener('click', () => {
@@ -531,6 +599,9 @@ function bind() {
   });
   ui.learnStop.addEventListener('click', stopLearning);
   ui.agentKind.addEventListener('change', showAgent);
+  ui.floorKind.addEventListener('change', applyFloor);
+  for (const el of [ui.roughH, ui.roughS, ui.floorSeed]) el.addEventListener('change', applyFloor);
+  ui.floorNew.addEventListener('click', () => { ui.floorSeed.value = String(Math.round(Number(ui.floorSeed.value) || 0) + 1); applyFloor(); });
   new ResizeObserver(() => { app.plotsDirty = true; }).observe(ui.pplot);
 }
 
@@ -592,6 +663,12 @@ window.bipedDemo = {
   /** The policy JSON learned in this page (null before a run ends or streams one). */
   get pagePolicy() { return app.page; },
   get agentKind() { return app.display.config().learning.agent_kind; },
+  /** The floor choice, the configuration's segments, and how many segments the page has drawn from. */
+  get floorKind() { return floorKind(); },
+  get floorSegments() { return app.floorSegments; },
+  get floorDrawn() { return app.floor.n; },
+  /** Heel strikes on the rough floor since the walk (re)started. */
+  get roughSteps() { return app.rough.steps; },
   pCurve: () => app.pCurve.slice(),
   /** The last recorded clip: its size (bytes), type and first bytes, or null. */
   async clip() {
