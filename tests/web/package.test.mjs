@@ -31,7 +31,7 @@ const { Simulation, DrawIndex, benchNominalWalk } = mod;
  * agent and the floor of segments (issues 24, 25) took the module from 141.7 KB to 171.0 KB
  * (2026-12-22; the size-tuned `--small` build: 165.3 KB), and offering the agent kind in the
  * package (linear weights in and out) to 173.4 KB; the floor of segments in the configuration,
- * with the package's floor API and the seeded rough-floor generator, to 177.3 KB, over this
+ * with the package's floor API and the seeded rough-floor generator, to 177.8 KB, over this
  * ceiling (2026-12-22, docs/wasm.md): this test fails until the size is brought back. This ceiling stops any further growth unnoticed while the
  * size is brought back (for example, the linear agent behind a cargo feature of biped-core).
  */
