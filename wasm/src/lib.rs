@@ -10,6 +10,9 @@ pub mod shapes;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod typescript;
 
+use biped_core::control::agent::Agent;
+use biped_core::control::linear_sarsa::{LINEAR_WEIGHTS_FORMAT, LINEAR_WEIGHTS_VERSION};
+use biped_core::control::sarsa::{Q_TABLE_FORMAT, Q_TABLE_VERSION};
 use biped_core::sim::golden;
 use biped_core::sim::simulation::{ControllerMode, SimEvent};
 use convert::{config_from_js, error, events_to_js, merge_into, param_error, sim_error, step_error, to_js};
@@ -26,13 +29,14 @@ pub const MAX_TRAIN_CHUNK: u32 = 100_000;
 const TS_TYPES: &'static str = include_str!("types.d.ts");
 
 /// Indices into the array filled by `Simulation.drawState` (the `DrawIndex.Length` entries of
-/// one frame). Positions are in the floor frame, m (x along the walk, y up); angles rad.
+/// one frame). Positions are in the slope frame, m (x along the walk, y up; with `walker.slope`
+/// 0, the level world); angles rad.
 #[wasm_bindgen]
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DrawIndex {
     /// Time, s.
     Time = 0,
-    /// Stance leg angle from the floor normal, rad.
+    /// Stance leg angle from the stance segment's normal, rad.
     Q1,
     /// Swing leg angle, rad.
     Q2,
@@ -92,6 +96,9 @@ pub enum DrawIndex {
     FallKind,
     /// Controller mode code: 0 PD, 1 learned, 2 learning, 3 external.
     Mode,
+    /// Slope σ of the stance segment relative to the slope frame, rad, positive downhill (the
+    /// stance frame, in which `Q1` and `Q2` are measured from the normal, is turned by it).
+    StanceSlope,
     /// Number of entries (the length the output array needs).
     Length,
 }
@@ -115,10 +122,14 @@ impl Simulation {
         let j = s.joint;
         let model = w.model();
         let r = model.params.foot_radius;
+        // The core's positions, in the slope frame: the hip, and the feet's lowest points towards
+        // the stance floor. Each arc centre is a foot radius from its sole along the stance
+        // segment's normal (which is turned by the stance slope σ; up on a level floor).
         let hip = w.hip();
-        // The stance arc centre rolls on the stance floor; the swing one hangs from the hip.
-        let stance_arc = [s.x0 + r * j.q1, s.floor_y + r];
-        let swing_arc = model.arc_centre(hip, j.q2);
+        let (stance_sole, swing_sole) = w.feet();
+        let (sin, cos) = libm::sincos(s.stance_slope);
+        let arc = |sole: [f64; 2]| [sole[0] + r * sin, sole[1] + r * cos];
+        let (stance_arc, swing_arc) = (arc(stance_sole), arc(swing_sole));
         let landing = w.landing_floor_now();
         let phi_act = w.phi_act_now();
         let values: [(DrawIndex, f64); DrawIndex::Length as usize] = [
@@ -135,10 +146,10 @@ impl Simulation {
             (DrawIndex::StanceArcY, stance_arc[1]),
             (DrawIndex::SwingArcX, swing_arc[0]),
             (DrawIndex::SwingArcY, swing_arc[1]),
-            (DrawIndex::StanceSoleX, stance_arc[0]),
-            (DrawIndex::StanceSoleY, stance_arc[1] - r),
-            (DrawIndex::SwingSoleX, swing_arc[0]),
-            (DrawIndex::SwingSoleY, swing_arc[1] - r),
+            (DrawIndex::StanceSoleX, stance_sole[0]),
+            (DrawIndex::StanceSoleY, stance_sole[1]),
+            (DrawIndex::SwingSoleX, swing_sole[0]),
+            (DrawIndex::SwingSoleY, swing_sole[1]),
             (DrawIndex::StanceLeg, f64::from(s.stance_leg)),
             (DrawIndex::FootRadius, r),
             (DrawIndex::LegLength, model.params.leg_length),
@@ -153,6 +164,7 @@ impl Simulation {
             (DrawIndex::Fallen, if s.fallen.is_some() { 1.0 } else { 0.0 }),
             (DrawIndex::FallKind, convert::kind_code(w.fallen().map(|f| f.kind))),
             (DrawIndex::Mode, f64::from(self.inner.config().mode.code())),
+            (DrawIndex::StanceSlope, s.stance_slope),
         ];
         for (index, value) in values {
             if let Some(slot) = out.get_mut(index as usize) {
@@ -197,7 +209,8 @@ impl Simulation {
 
     /// Rebuilds the simulation from the current configuration with `patch` deep-merged into it
     /// (e.g. `{ pd: { kp: 4 } }`); the walk restarts at t = 0 s, finished trials are cleared and
-    /// the Q-table is kept when `keepPolicy` (default true) and its shape still fits. On error
+    /// the policy (Q-table or linear weights) is kept when `keepPolicy` (default true) and it
+    /// still fits (the same agent kind, and the table's shape or the weights' coder). On error
     /// the simulation is left unchanged.
     pub fn reconfigure(
         &mut self,
@@ -208,13 +221,13 @@ impl Simulation {
         merge_into(&base, &convert::plain_copy(&patch, "the configuration patch must be plain data")?)?;
         let config = config_from_js(base)?;
         let mut next = biped_core::Simulation::new(config).map_err(|e| sim_error("reconfigure", &e))?;
-        if keep_policy.unwrap_or(true) {
-            let q = self.inner.controller().agent().q().clone();
-            let fits =
-                q.n_states() == next.config().learning.n_states() && q.n_actions() == next.config().learning.n_actions;
-            if fits {
-                next.load_policy(q).map_err(|e| sim_error("reconfigure", &e))?;
+        let agent = self.inner.controller().agent();
+        if keep_policy.unwrap_or(true) && next.config().learning.check_agent(agent).is_ok() {
+            match agent {
+                Agent::Table(a) => next.load_policy(a.q().clone()),
+                Agent::Linear(a) => next.load_weights(a.weights().clone()),
             }
+            .map_err(|e| sim_error("reconfigure", &e))?;
         }
         self.inner = next;
         Ok(())
@@ -295,31 +308,38 @@ impl Simulation {
         convert::copy_to_f64_array(&buf, buf.len(), out)
     }
 
-    /// Number of step-down edges of the floor (grows when a scheduled step-down lands).
-    #[wasm_bindgen(js_name = floorEdgeCount)]
-    pub fn floor_edge_count(&self) -> usize {
-        self.inner.walker().state().terrain.edges().len()
+    /// Number of segments of the floor (grows when a scheduled step lands).
+    #[wasm_bindgen(js_name = floorSegmentCount)]
+    pub fn floor_segment_count(&self) -> usize {
+        self.inner.walker().terrain().segments().len()
     }
 
-    /// Writes the floor profile into `out` as pairs (edge position x, floor height beyond the
-    /// edge), m, sorted by x; the floor is at height 0 before the first edge. Returns the number
-    /// of edges written (at most `out.length / 2`).
-    #[wasm_bindgen(js_name = floorProfile)]
-    pub fn floor_profile(
+    /// Writes the floor into `out` as triples per segment, sorted by start: its start x (m), the
+    /// floor height just beyond the start's step (m) and its slope (rad, relative to
+    /// `walker.slope`, positive downhill: the height falls by tan(slope) per metre). The floor is
+    /// level at height 0 before the first segment. Returns the number of segments written (at
+    /// most `out.length / 3`).
+    #[wasm_bindgen(js_name = floorSegments)]
+    pub fn floor_segments(
         &self,
         #[wasm_bindgen(unchecked_param_type = "Float64Array")] out: &JsValue,
     ) -> Result<usize, js_sys::Error> {
-        let edges = self.inner.walker().state().terrain.edges();
+        let terrain = self.inner.walker().terrain();
         let capacity = js_sys::Reflect::get(out, &"length".into()).ok().and_then(|v| v.as_f64()).unwrap_or(0.0);
-        let n = edges.len().min((capacity / 2.0) as usize);
-        let mut pairs = Vec::with_capacity(2 * n);
-        let mut height = 0.0;
-        for edge in edges.iter().take(n) {
-            height -= edge.height;
-            pairs.push(edge.position);
-            pairs.push(height);
+        let n = terrain.segments().len().min((capacity / 3.0) as usize);
+        let mut triples = Vec::with_capacity(3 * n);
+        for i in 0..n {
+            let line = terrain.line(i);
+            triples.extend([line.x, line.y, line.slope]);
         }
-        convert::copy_to_f64_array(&pairs, pairs.len(), out).map(|written| written / 2)
+        convert::copy_to_f64_array(&triples, triples.len(), out).map(|written| written / 3)
+    }
+
+    /// Changes the floor under the next landing foot by `rise` m (> 0 a step-up, < 0 a
+    /// step-down; |rise| ≤ 0.5).
+    #[wasm_bindgen(js_name = scheduleFloorStep)]
+    pub fn schedule_floor_step(&mut self, rise: f64) -> Result<(), js_sys::Error> {
+        self.inner.schedule_floor_step(rise).map_err(|e| param_error(&e))
     }
 
     /// Lowers the floor under the next landing foot by `height` m (0 ≤ height ≤ 0.5).
@@ -364,7 +384,7 @@ impl Simulation {
     pub fn train_trials(&mut self, n: f64) -> Result<JsValue, js_sys::Error> {
         let n = convert::count("n", n, MAX_TRAIN_CHUNK)?;
         let trials = self.inner.train_trials(n).map_err(|e| sim_error("trainTrials", &e))?;
-        convert::trials_to_js(&trials)
+        to_js(&trials)
     }
 
     /// Number of finished trials.
@@ -382,7 +402,7 @@ impl Simulation {
     /// Summaries of the finished trials.
     #[wasm_bindgen(unchecked_return_type = "TrialSummary[]")]
     pub fn trials(&self) -> Result<JsValue, js_sys::Error> {
-        convert::trials_to_js(self.inner.trials())
+        to_js(self.inner.trials())
     }
 
     /// The greedy policy: φ_act (rad) for each ω_dv interval (see `stateCentres`).
@@ -409,22 +429,36 @@ impl Simulation {
         (0..p.n_states()).map(|s| p.state_centre(s)).collect()
     }
 
-    /// The learned policy: the Q-table as JSON (format `biped-rl/q-table`, read by the CLI and
-    /// the FMU; every value round-trips exactly).
+    /// The learned policy as JSON: the Q-table (format `biped-rl/q-table`) of the table agent, or
+    /// the weights (format `biped-rl/linear-weights`) of the linear one; the CLI and the FMU read
+    /// both, and every value round-trips exactly.
     pub fn policy(&self) -> Result<String, js_sys::Error> {
-        convert::to_json_text(self.inner.controller().agent().q())
+        match self.inner.controller().agent() {
+            Agent::Table(a) => convert::to_json_text(a.q()),
+            Agent::Linear(a) => convert::to_json_text(a.weights()),
+        }
     }
 
-    /// Loads a policy written by `policy()` (or the CLI/FMU); its shape must fit the learning
-    /// parameters. Throws on malformed JSON, a foreign format or a wrong shape.
+    /// Loads a policy written by `policy()` (or the CLI/FMU) for this simulation's agent kind:
+    /// a Q-table for `agent_kind` table, linear weights for linear; its shape (or coder) must fit
+    /// the learning parameters. Throws on malformed JSON, a foreign format or a wrong shape.
     #[wasm_bindgen(js_name = loadPolicy)]
     pub fn load_policy(
         &mut self,
         #[wasm_bindgen(unchecked_param_type = "string")] json: &JsValue,
     ) -> Result<(), js_sys::Error> {
         let json = convert::string_arg("json", json)?;
-        let q = convert::q_table_from_json(&json)?;
-        self.inner.load_policy(q).map_err(|e| sim_error("loadPolicy", &e))
+        let loaded = match self.inner.controller().agent() {
+            Agent::Table(_) => {
+                self.inner.load_policy(convert::policy_from_json(&json, Q_TABLE_FORMAT, Q_TABLE_VERSION)?)
+            }
+            Agent::Linear(_) => self.inner.load_weights(convert::policy_from_json(
+                &json,
+                LINEAR_WEIGHTS_FORMAT,
+                LINEAR_WEIGHTS_VERSION,
+            )?),
+        };
+        loaded.map_err(|e| sim_error("loadPolicy", &e))
     }
 
     /// The whole state (plant, controllers, Q-table, traces, random generators, trials) as bytes:
@@ -465,19 +499,21 @@ impl Simulation {
 /// Digest of the cross-target determinism reference run (`biped_core::sim::golden`), hex; equal to
 /// `goldenExpected()` when this build computes bit-for-bit what the native build computes.
 /// The keys of [`vocabulary`]'s object, in its order (also its TypeScript declaration's).
-pub const VOCABULARY_KEYS: [&str; 5] = ["controllerMode", "tieBreak", "failureKind", "failureCause", "trialEnd"];
+pub const VOCABULARY_KEYS: [&str; 6] =
+    ["controllerMode", "agentKind", "tieBreak", "failureKind", "failureCause", "trialEnd"];
 
 /// The core's names of the coded values the package reports, each as `[{ name, code,
-/// description }]` in code order: `{ controllerMode, tieBreak, failureKind, failureCause,
-/// trialEnd }` (code 0 of the last three is "none"). Pages take their texts from here.
+/// description }]` in code order: `{ controllerMode, agentKind, tieBreak, failureKind,
+/// failureCause, trialEnd }` (code 0 of the last three is "none"). Pages take their texts from here.
 #[wasm_bindgen(unchecked_return_type = "Vocabulary")]
 pub fn vocabulary() -> JsValue {
-    use biped_core::control::{sarsa::TieBreak, trial::TrialEnd};
+    use biped_core::control::{agent::AgentKind, sarsa::TieBreak, trial::TrialEnd};
     use biped_core::physics::walker::{FailureCause, FailureKind};
     use convert::vocabulary_of;
     let out = js_sys::Object::new();
     let lists = [
         vocabulary_of::<ControllerMode>(),
+        vocabulary_of::<AgentKind>(),
         vocabulary_of::<TieBreak>(),
         vocabulary_of::<FailureKind>(),
         vocabulary_of::<FailureCause>(),
@@ -488,6 +524,26 @@ pub fn vocabulary() -> JsValue {
         let _ = js_sys::Reflect::set(&out, &key.into(), &list);
     }
     out.into()
+}
+
+/// The segments of a seeded rough floor (the core's `RoughFloor`): from `start` over `length` m,
+/// steps uniform in ±`h` m every `minLength`–`maxLength` m, slopes uniform in ±`slope` rad; the
+/// same seed gives the same floor on every target. Put them in the configuration's `floor`.
+/// Throws an `Error` naming the bad value (e.g. `rise.high` for an `h` out of range).
+#[wasm_bindgen(js_name = roughFloor, unchecked_return_type = "Segment[]")]
+pub fn rough_floor(
+    start: f64,
+    length: f64,
+    h: f64,
+    #[wasm_bindgen(js_name = minLength)] min_length: f64,
+    #[wasm_bindgen(js_name = maxLength)] max_length: f64,
+    slope: f64,
+    seed: f64,
+) -> Result<JsValue, js_sys::Error> {
+    let seed = convert::seed("seed", seed)?;
+    let floor = biped_core::physics::terrain::RoughFloor::new(start, length, h, (min_length, max_length), slope);
+    let terrain = floor.generate(seed).map_err(|e| convert::floor_error("roughFloor", &e))?;
+    to_js(terrain.segments())
 }
 
 #[wasm_bindgen(js_name = goldenDigest)]

@@ -2,12 +2,14 @@
 //! headless Chromium (`WASM_BINDGEN_USE_BROWSER=1`, see `tests/web/run.sh`).
 #![cfg(target_arch = "wasm32")]
 
+use biped_core::control::linear_sarsa::LinearWeights;
 use biped_core::control::sarsa::QTable;
+use biped_core::physics::terrain::{RoughFloor, Segment};
 use biped_core::sim::golden::GOLDEN_DIGEST;
 use biped_core::study::experiments::feedback_rule_policy;
 use biped_core::SimConfig;
 use biped_wasm::shapes::JsEvent;
-use biped_wasm::{golden_digest, DrawIndex, Simulation};
+use biped_wasm::{golden_digest, rough_floor, DrawIndex, Simulation};
 use js_sys::{Array, Float64Array, Reflect, Uint8Array, JSON};
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -208,11 +210,12 @@ fn step_down_of_36_mm_fells_pd_and_the_feedback_policy_recovers() {
     assert_eq!(falls.len(), 1, "PD alone falls after a 36 mm step-down");
     assert!(num(&falls[0], "time") > num(&landing, "time"));
     assert_eq!(draw(&sim)[DrawIndex::Fallen as usize], 1.0);
-    let profile = Float64Array::new_with_length(8);
-    assert_eq!(sim.floor_edge_count(), 1);
-    assert_eq!(sim.floor_profile(&profile).unwrap(), 1);
-    assert!((profile.get_index(1) + 0.036).abs() < 1e-12, "floor beyond the edge is 36 mm lower");
-    assert_eq!(sim.floor_profile(&Float64Array::new_with_length(1)).unwrap(), 0, "no room: nothing written");
+    let segments = Float64Array::new_with_length(9);
+    assert_eq!(sim.floor_segment_count(), 1);
+    assert_eq!(sim.floor_segments(&segments).unwrap(), 1);
+    assert!((segments.get_index(1) + 0.036).abs() < 1e-12, "floor beyond the edge is 36 mm lower");
+    assert_eq!(segments.get_index(2), 0.0, "level");
+    assert_eq!(sim.floor_segments(&Float64Array::new_with_length(2)).unwrap(), 0, "no room: nothing written");
 
     // PD plus the hand-checkable monotone policy of the model notes, greedy.
     let mut sim = Simulation::new(Some(js(r#"{"mode":"learned"}"#))).unwrap();
@@ -225,6 +228,53 @@ fn step_down_of_36_mm_fells_pd_and_the_feedback_policy_recovers() {
     assert!(!pulses.is_empty(), "it recovered with a set-point pulse");
     let last = of_type(&evs, "heelStrike").pop().unwrap();
     assert!(num(&last, "omegaDv").abs() < 0.1, "back on the limit cycle");
+}
+
+#[wasm_bindgen_test]
+fn a_rough_floor_is_the_cores_and_the_walker_walks_it_with_signed_steps() {
+    let (h, s) = (0.002, 0.005);
+    let segments = rough_floor(0.5, 30.0, h, 0.2, 0.6, s, 3.0).expect("a valid rough floor");
+    let got: Vec<Segment> = serde_wasm_bindgen::from_value(segments.clone()).unwrap();
+    let core = RoughFloor::new(0.5, 30.0, h, (0.2, 0.6), s).generate(3).unwrap();
+    assert_eq!(got, core.segments(), "the core's floor for the seed");
+    assert!(got.len() >= 50 && got.iter().all(|g| g.rise.abs() <= h && g.slope.abs() <= s));
+    assert!(got.iter().any(|g| g.rise > 0.0) && got.iter().any(|g| g.rise < 0.0));
+    let config = js("{}");
+    Reflect::set(&config, &"floor".into(), &segments).unwrap();
+    let mut sim = Simulation::new(Some(config)).expect("a floor of segments is a valid configuration");
+    assert_eq!(sim.floor_segment_count(), got.len());
+    let out = Float64Array::new_with_length(3 * got.len() as u32);
+    assert_eq!(sim.floor_segments(&out).unwrap(), got.len());
+    for (i, g) in got.iter().enumerate() {
+        let i = 3 * i as u32;
+        assert_eq!((out.get_index(i), out.get_index(i + 2)), (g.start, g.slope));
+        assert_eq!(out.get_index(i + 1), core.line(i as usize / 3).y, "the height beyond the step");
+    }
+    // The walker meets steps of both signs (and slopes) on it; it is drawn where the core puts it.
+    let evs = events(&mut sim, 6.0);
+    let drops: Vec<f64> = of_type(&evs, "heelStrike").iter().map(|e| num(e, "drop")).collect();
+    assert!(drops.iter().any(|d| *d > 0.0) && drops.iter().any(|d| *d < 0.0), "{drops:?}");
+    let d = draw(&sim);
+    assert!(d.iter().all(|v| v.is_finite()));
+    let r = d[DrawIndex::FootRadius as usize];
+    let arc = (
+        d[DrawIndex::StanceArcX as usize] - d[DrawIndex::StanceSoleX as usize],
+        d[DrawIndex::StanceArcY as usize] - d[DrawIndex::StanceSoleY as usize],
+    );
+    assert!(((arc.0 * arc.0 + arc.1 * arc.1).sqrt() - r).abs() < 1e-12, "the arc centre a foot radius from the sole");
+    assert!((libm::atan2(arc.0, arc.1) - d[DrawIndex::StanceSlope as usize]).abs() < 1e-9, "along the stance normal");
+    // Bad distributions and seeds are refused by name.
+    for (h, seed, field) in [(0.9, 1.0, "rise.low"), (0.002, -1.0, "seed"), (0.002, 0.5, "seed")] {
+        let e = rough_floor(0.5, 30.0, h, 0.2, 0.6, 0.0, seed).expect_err("refused");
+        assert_eq!(get(&e, "field").as_string().as_deref(), Some(field), "{}", String::from(e.message()));
+    }
+    // A signed step under the next landing foot: up.
+    let mut level = Simulation::new(None).unwrap();
+    events(&mut level, 1.0);
+    level.schedule_floor_step(0.004).unwrap();
+    let up = of_type(&events(&mut level, 1.0), "heelStrike").into_iter().find(|e| num(e, "drop") != 0.0).unwrap();
+    assert!((num(&up, "drop") + 0.004).abs() < 1e-12, "landed 4 mm higher");
+    assert!(level.schedule_floor_step(0.6).is_err() && level.schedule_floor_step(f64::NAN).is_err());
 }
 
 #[wasm_bindgen_test]
@@ -260,20 +310,81 @@ fn a_short_learning_run_raises_p() {
     assert_eq!(bits(&back), bits(&native));
 }
 
+/// The configuration of a linear (function-approximation) agent, with `extra` fields.
+fn linear(extra: &str) -> JsValue {
+    js(&format!(r#"{{"learning":{{"agent_kind":"linear"}}{extra}}}"#))
+}
+
+fn message(e: js_sys::Error) -> String {
+    String::from(e.message())
+}
+
+#[wasm_bindgen_test]
+fn the_linear_agent_trains_and_its_weights_travel_as_the_q_table_does() {
+    let mut sim = Simulation::new(Some(linear(r#","trial_drops":[0.036],"seed":2"#))).unwrap();
+    assert_eq!(text(&get(&sim.config().unwrap(), "learning"), "agent_kind"), "linear");
+    let trials = sim.train_trials(6.0).unwrap();
+    assert_eq!(Array::from(&trials).length(), 6);
+    let weights = sim.policy().unwrap();
+    assert!(weights.starts_with(r#"{"format":"biped-rl/linear-weights","version":1,"#), "{}", &weights[..60]);
+    // The core (the CLI, the FMU) reads the page's weights; the page reads the core's JSON, and
+    // every value survives both ways bit for bit.
+    let native = LinearWeights::from_json(&weights).expect("the core reads the page's weights");
+    assert!(native.values().iter().filter(|w| **w != 0.0).count() > 10, "something was learned");
+    let mut other = Simulation::new(Some(linear(r#","mode":"learned""#))).unwrap();
+    other.load_policy(&s(&native.to_json().unwrap())).unwrap();
+    assert_eq!(other.policy().unwrap(), weights);
+    let back = LinearWeights::from_json(&other.policy().unwrap()).unwrap();
+    let bits = |w: &LinearWeights| w.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&back), bits(&native));
+    assert_eq!(other.greedy_policy(), sim.greedy_policy());
+    assert_eq!(sim.greedy_policy().len(), sim.state_centres().len());
+    // Each agent kind takes only its own policy, and says which it wanted.
+    let mut table = Simulation::new(None).unwrap();
+    let e = message(table.load_policy(&s(&weights)).unwrap_err());
+    assert!(e.contains("\"biped-rl/q-table\"") && e.contains("linear-weights"), "{e}");
+    let e = message(other.load_policy(&s(&table.policy().unwrap())).unwrap_err());
+    assert!(e.contains("\"biped-rl/linear-weights\""), "{e}");
+    assert_eq!(other.policy().unwrap(), weights, "a refused policy changes nothing");
+    // Weights of another coder do not fit.
+    let mut coarse =
+        Simulation::new(Some(js(r#"{"learning":{"agent_kind":"linear","linear":{"tilings":4}}}"#))).unwrap();
+    let e = message(coarse.load_policy(&s(&weights)).unwrap_err());
+    assert!(e.contains("coder"), "{e}");
+    // `reconfigure` keeps the weights while they fit, and starts afresh when they cannot.
+    sim.reconfigure(js(r#"{"pd":{"kp":3.2}}"#), None).unwrap();
+    assert_eq!(sim.policy().unwrap(), weights);
+    sim.reconfigure(js(r#"{"learning":{"agent_kind":"table"}}"#), None).unwrap();
+    assert!(sim.policy().unwrap().starts_with(r#"{"format":"biped-rl/q-table""#));
+    sim.reconfigure(js(r#"{"learning":{"agent_kind":"linear"}}"#), None).unwrap();
+    assert!(LinearWeights::from_json(&sim.policy().unwrap()).unwrap().values().iter().all(|w| *w == 0.0));
+}
+
 #[wasm_bindgen_test]
 fn snapshot_restore_continues_bit_identically() {
-    let mut a =
-        Simulation::new(Some(js(r#"{"mode":"learning","trial_drops":[0.02],"restart_after_fall":true}"#))).unwrap();
-    a.train_trials(3.0).unwrap();
-    events(&mut a, 1.3);
-    a.schedule_step_down(0.03).unwrap();
-    let mut b = Simulation::restore(&bytes(&a.snapshot().unwrap())).expect("own snapshot restores");
-    let (ea, eb) = (events(&mut a, 2.0), events(&mut b, 2.0));
-    assert_eq!(ea.len(), eb.len());
-    let (da, db) = (draw(&a), draw(&b));
-    assert_eq!(da.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), db.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
-    assert_eq!(a.policy().unwrap(), b.policy().unwrap());
-    assert_eq!(a.p_curve(), b.p_curve());
+    // An online learner of either agent kind, mid-walk with a drop scheduled.
+    for kind in ["table", "linear"] {
+        let config = format!(
+            r#"{{"mode":"learning","trial_drops":[0.02],"restart_after_fall":true,"learning":{{"agent_kind":"{kind}"}}}}"#
+        );
+        let mut a = Simulation::new(Some(js(&config))).unwrap();
+        a.train_trials(3.0).unwrap();
+        events(&mut a, 1.3);
+        a.schedule_step_down(0.03).unwrap();
+        let mut b = Simulation::restore(&bytes(&a.snapshot().unwrap())).expect("own snapshot restores");
+        let (ea, eb) = (events(&mut a, 2.0), events(&mut b, 2.0));
+        let json =
+            |v: &[JsValue]| v.iter().map(|e| JSON::stringify(e).unwrap().as_string().unwrap()).collect::<Vec<_>>();
+        assert_eq!(json(&ea), json(&eb), "{kind}");
+        let bits = |d: Vec<f64>| d.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(draw(&a)), bits(draw(&b)), "{kind}");
+        assert_eq!(a.policy().unwrap(), b.policy().unwrap(), "{kind}");
+        assert_eq!(a.p_curve(), b.p_curve(), "{kind}");
+        assert_eq!(a.snapshot().unwrap(), b.snapshot().unwrap(), "{kind}");
+    }
+    let mut a = Simulation::new(Some(js(r#"{"mode":"learning","trial_drops":[0.02]}"#))).unwrap();
+    events(&mut a, 0.5);
+    let b = Simulation::restore(&bytes(&a.snapshot().unwrap())).unwrap();
     // The bytes are the core's snapshot: the same again after a restore, and foreign bytes are
     // named as such.
     assert_eq!(b.snapshot().unwrap(), Simulation::restore(&bytes(&b.snapshot().unwrap())).unwrap().snapshot().unwrap());
@@ -303,7 +414,7 @@ fn reconfigure_merges_and_keeps_the_policy() {
     assert_eq!(Array::from(&get(&c, "trial_drops")).length(), 1, "untouched fields are kept");
     assert_eq!(sim.policy().unwrap(), policy);
     assert_eq!(sim.time(), 0.0);
-    assert_eq!(sim.floor_edge_count(), 1);
+    assert_eq!(sim.floor_segment_count(), 1);
     sim.reset(Some(false)).unwrap();
     assert_ne!(sim.policy().unwrap(), policy);
     sim.set_mode(&s("learning")).unwrap();
