@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{2f2b213c-a26d-850f-8a7e-82e046b9915c}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{e75612a0-7492-8b4d-8546-02e7b5d99c78}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -64,6 +64,10 @@
     <EnumerationType name="AgentKind">
       <Item name="table" value="0" description="tabular Sarsa(lambda) over the omega_dv grid (the paper&apos;s agent)"/>
       <Item name="linear" value="1" description="linear Sarsa(lambda) over tile-coded features (the paper&apos;s future work)"/>
+    </EnumerationType>
+    <EnumerationType name="ContactRule">
+      <Item name="footholds" value="0" description="faces are ignored: the floor counts only where a foot lands"/>
+      <Item name="faces" value="1" description="a swing sole that passes a step-up face below its top trips"/>
     </EnumerationType>
     <EnumerationType name="TrialEnd">
       <Item name="none" value="0" description="none"/>
@@ -170,9 +174,14 @@
     <Float64 name="width_stance_angle" valueReference="81" description="Tile width of the feature stance_angle, rad, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="0.0" start="0.1"/>
     <Float64 name="width_inter_leg_angle" valueReference="82" description="Tile width of the feature inter_leg_angle, rad, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="Angle" min="0.0" start="0.2"/>
     <Float64 name="width_hip_rate" valueReference="83" description="Tile width of the feature hip_rate, rad/s, range &gt; 0" causality="parameter" variability="fixed" initial="exact" declaredType="AngularVelocity" min="0.0" start="0.5"/>
+    <String name="floor_profile" valueReference="84" description="Floor profile JSON (biped-rl/floor: segments of start, rise and slope), absolute or relative to the FMU resources; read and checked when it is set (a bad profile is an error naming its field and changes nothing); empty: a level floor. The step_down_&lt;k&gt; slots are added onto it" causality="parameter" variability="fixed" initial="exact">
+      <Start value=""/>
+    </String>
+    <Enumeration name="contact_rule" valueReference="85" description="What a step-up&apos;s vertical face does to the swing foot: footholds (ignored: the floor counts only where a foot lands) or faces (a swing sole passing a face below its top trips, failure_kind tripped)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactRule" min="0" max="1" start="0"/>
     <Float64 name="set_point_offset" valueReference="100" description="Offset added to the hip set-point phi_d; used in controller_mode 3 only, rad" causality="input" variability="continuous" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
     <Float64 name="step_down_height" valueReference="101" description="Step-down under the next landing foot: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike, m" causality="input" variability="discrete" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
     <Float64 name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi3DoStep stopped (controller_mode 3 with stop_at_heel_strike): applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi3DoStep that begins at a heel strike, rad" causality="input" variability="discrete" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
+    <Float64 name="floor_step" valueReference="103" description="Floor step under the next landing foot (&gt; 0 a step-up, &lt; 0 a step-down): a change to a non-zero value (seen at the start of a doStep) changes the floor at the next heel strike, m" causality="input" variability="discrete" declaredType="Length" min="-0.5" max="0.5" start="0.0"/>
     <Float64 name="q1" valueReference="200" description="Stance leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
     <Float64 name="q2" valueReference="201" description="Swing leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
     <Float64 name="q1d" valueReference="202" description="Stance leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity"/>
@@ -200,6 +209,8 @@
     <Int32 name="trial_steps_done" valueReference="224" description="Steps (rewards, the failure included) of the last finished trial (0 before)" causality="output" variability="discrete" initial="calculated"/>
     <Enumeration name="failure_kind" valueReference="225" description="How the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureKind" min="0" max="4"/>
     <Enumeration name="failure_cause" valueReference="226" description="What was detected when the walker lying fallen fell (none while it walks)" causality="output" variability="discrete" initial="calculated" declaredType="FailureCause" min="0" max="9"/>
+    <Float64 name="floor_height" valueReference="227" description="Height of the floor under the hip, m (slope frame; a scheduled floor step not yet landed is not counted)" causality="output" variability="continuous" initial="calculated" declaredType="Length"/>
+    <Float64 name="floor_slope" valueReference="228" description="Slope of the floor segment under the hip relative to the parameter slope, rad, positive downhill" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="200"/>
@@ -229,6 +240,8 @@
     <Output valueReference="224"/>
     <Output valueReference="225"/>
     <Output valueReference="226"/>
+    <Output valueReference="227"/>
+    <Output valueReference="228"/>
     <InitialUnknown valueReference="200"/>
     <InitialUnknown valueReference="201"/>
     <InitialUnknown valueReference="202"/>
@@ -256,5 +269,7 @@
     <InitialUnknown valueReference="224"/>
     <InitialUnknown valueReference="225"/>
     <InitialUnknown valueReference="226"/>
+    <InitialUnknown valueReference="227"/>
+    <InitialUnknown valueReference="228"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -6,7 +6,8 @@
 //!     [--stop 20] [--h 0.001] [--mode 0..3] [--policy Q_TABLE.json] \
 //!     [--step-down POSITION HEIGHT]... [--input-drop TIME HEIGHT] [--out FILE] \
 //!     [--linear] [--seed N] [--trial-step-down HEIGHT] [--restart-after-fall] \
-//!     [--steps-before-drop N] [--explore-trials N] [--max-steps N]
+//!     [--steps-before-drop N] [--explore-trials N] [--max-steps N] \
+//!     [--floor PROFILE.json] [--input-floor-step TIME RISE] [--contact-rule CODE]
 //! ```
 //!
 //! The master is the one fmpy implements: communication points t_n = n·h, each step from t_n
@@ -14,18 +15,21 @@
 //! `--input-drop` schedules a step-down at the first communication point ≥ TIME (the FMU's
 //! `step_down_height` input changing at that time). `--linear` makes the agent the linear
 //! Sarsa(λ) one (the FMU's `agent_kind` 1), `--seed` and `--trial-step-down` are the FMU's `seed`
-//! and `trial_step_down`, and the last four the FMU's parameters of those names. The output is
+//! and `trial_step_down`, and the last four the FMU's parameters of those names. `--floor` is the
+//! FMU's `floor_profile` (a `biped-rl/floor` file), `--input-floor-step` the `floor_step` input
+//! changing at TIME (as `--input-drop`), `--contact-rule` the `contact_rule` code. The output is
 //! `{"time": [...], "q1": [...], ...}` with one value per communication point (t_0 included).
 //! The mapping from the core's `Observation` to the output names is written out here on purpose
 //! (not taken from the FMU's variable table), so the comparison also checks that table.
 
 use biped_core::control::agent::AgentKind;
-use biped_core::physics::terrain::StepDown;
+use biped_core::physics::params::ContactRule;
+use biped_core::physics::terrain::{StepDown, Terrain};
 use biped_core::sim::simulation::ControllerMode;
 use biped_core::{Observation, SimConfig, Simulation};
 use std::collections::BTreeMap;
 
-fn columns(o: &Observation) -> [(&'static str, f64); 27] {
+fn columns(o: &Observation) -> [(&'static str, f64); 29] {
     [
         ("q1", o.q1),
         ("q2", o.q2),
@@ -54,6 +58,8 @@ fn columns(o: &Observation) -> [(&'static str, f64); 27] {
         ("trial_steps_done", f64::from(o.last_trial_steps)),
         ("failure_kind", f64::from(o.failure_kind)),
         ("failure_cause", f64::from(o.failure_cause)),
+        ("floor_height", o.floor_height),
+        ("floor_slope", o.floor_slope),
     ]
 }
 
@@ -65,6 +71,8 @@ fn main() -> Result<(), String> {
     let (mut stop, mut h, mut mode, mut policy, mut out) = (20.0, 0.001, 0i64, None, None);
     let mut terrain = Vec::new();
     let mut input_drop: Option<(f64, f64)> = None;
+    let mut input_rise: Option<(f64, f64)> = None;
+    let (mut floor, mut contact) = (Vec::new(), None);
     let (mut linear, mut seed, mut trial_drop, mut restart) = (false, None, 0.0, false);
     let (mut before_drop, mut explore, mut max_steps) = (None, None, None);
     let mut i = 0;
@@ -98,13 +106,26 @@ fn main() -> Result<(), String> {
                 input_drop = Some((num(i + 1)?, num(i + 2)?));
                 i += 1;
             }
+            "--input-floor-step" => {
+                input_rise = Some((num(i + 1)?, num(i + 2)?));
+                i += 1;
+            }
+            "--floor" => {
+                let p = args.get(i + 1).ok_or("--floor: missing file")?;
+                let text = std::fs::read_to_string(p).map_err(|e| format!("{p}: {e}"))?;
+                floor = Terrain::from_json(&text).map_err(|e| format!("{p}: {e}"))?.segments().to_vec();
+            }
+            "--contact-rule" => {
+                contact = Some(ContactRule::from_code(num(i + 1)? as i64).ok_or("--contact-rule: an unknown code")?)
+            }
             other => return Err(format!("unknown argument `{other}`")),
         }
         i += 2;
     }
     let mode = ControllerMode::from_code(mode).ok_or("mode must be 0..3")?;
     // The FMU starts as the recommended variant of the learning study (its start values).
-    let mut config = SimConfig { mode, terrain, ..biped_core::sim::presets::recommended_config() };
+    let mut config = SimConfig { mode, terrain, floor, ..biped_core::sim::presets::recommended_config() };
+    config.options.contact_rule = contact.unwrap_or(config.options.contact_rule);
     if linear {
         config.learning.agent_kind = AgentKind::Linear;
     }
@@ -135,12 +156,18 @@ fn main() -> Result<(), String> {
     let n_steps = (stop / h).round() as u64;
     let mut t = 0.0;
     record(t, &sim);
-    let mut dropped = false;
+    let (mut dropped, mut risen) = (false, false);
     for n in 0..n_steps {
         if let Some((at, height)) = input_drop {
             if !dropped && t >= at * (1.0 - 1e-12) {
                 sim.schedule_step_down(height).map_err(|e| e.to_string())?;
                 dropped = true;
+            }
+        }
+        if let Some((at, rise)) = input_rise {
+            if !risen && t >= at * (1.0 - 1e-12) {
+                sim.schedule_floor_step(rise).map_err(|e| e.to_string())?;
+                risen = true;
             }
         }
         let next = (n + 1) as f64 * h;

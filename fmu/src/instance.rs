@@ -5,7 +5,8 @@ use crate::fmi2::model_description::guid;
 use crate::logging::{Category, Logger};
 use crate::machine::State;
 use crate::state::{decode, encode, Header};
-use crate::variables::{by_vr, fmu_name_of_core_param, Access, Causality, Values, VarType, Variable};
+use crate::variables::{by_name, by_vr, fmu_name_of_core_param, Access, Causality, Values, VarType, Variable};
+use biped_core::physics::terrain::{Segment, Terrain};
 use biped_core::sim::simulation::ControllerMode;
 use biped_core::util::files::{read_text, FileKind};
 use biped_core::{Observation, SimEvent, Simulation, SimulationError};
@@ -68,6 +69,8 @@ pub struct Instance {
     /// Outputs of the current simulation state, computed when first read (None: not yet).
     obs: Option<Observation>,
     applied_step_down: f64,
+    /// `floor_step` last seen at the start of a step, m.
+    applied_floor_step: f64,
     /// `set_point_offset` last passed to the core, rad (NaN: pass it at the next step).
     applied_offset: f64,
     events: Vec<SimEvent>,
@@ -208,6 +211,7 @@ impl Instance {
             sim: None,
             obs: None,
             applied_step_down: 0.0,
+            applied_floor_step: 0.0,
             applied_offset: f64::NAN,
             events: Vec::new(),
             strings: Vec::new(),
@@ -263,7 +267,9 @@ impl Instance {
         Ok(())
     }
 
-    fn policy_path(&self, file: &str) -> Res<PathBuf> {
+    /// The file a String parameter `var` names: absolute, a `file:` URI, or relative to the
+    /// FMU's resources (never leaving them).
+    fn resource_path(&self, var: &str, file: &str) -> Res<PathBuf> {
         let p = if let Some(uri_path) = file.strip_prefix("file:").and_then(|_| path_from_file_uri(file)) {
             uri_path
         } else {
@@ -275,7 +281,7 @@ impl Instance {
         // A relative path names a file of the FMU's own resources; `..` would leave them.
         if p.components().any(|c| matches!(c, std::path::Component::ParentDir)) {
             return Err(error(format!(
-                "policy_file `{file}` is relative and contains `..`: a relative path names a file \
+                "{var} `{file}` is relative and contains `..`: a relative path names a file \
                  under the FMU's resources/ and may not leave it (give an absolute path or a file: URI \
                  for a file elsewhere)"
             )));
@@ -283,10 +289,25 @@ impl Instance {
         match &self.resources.dir {
             Some(dir) => Ok(dir.join(p)),
             None => Err(error(format!(
-                "policy_file `{file}` is relative but the FMU has no resource directory ({})",
+                "{var} `{file}` is relative but the FMU has no resource directory ({})",
                 self.resources.problem()
             ))),
         }
+    }
+
+    /// The segments of the floor profile `file` (empty: a level floor), read as a policy file
+    /// is (bounded) and checked by the core; the error names the file and the field.
+    fn read_floor(&self, file: &str) -> Result<Vec<Segment>, String> {
+        if file.is_empty() {
+            return Ok(Vec::new());
+        }
+        let path = self.resource_path("floor_profile", file).map_err(|f| f.message)?;
+        let text = read_text(&path, FileKind::FloorProfile).map_err(|e| format!("floor_profile: {e}"))?;
+        let floor = Terrain::from_json(&text).map_err(|e| format!("floor_profile `{}`: {e}", path.display()))?;
+        self.logger.debug(Category::Events, || {
+            format!("read the floor profile {} ({} segments)", path.display(), floor.segments().len())
+        });
+        Ok(floor.segments().to_vec())
     }
 
     fn load_policy(&self, sim: &mut Simulation, path: &Path, what: &str) -> Res {
@@ -312,7 +333,7 @@ impl Instance {
         let config = v.sim_config();
         let mut sim = Simulation::new(config).map_err(|e| error(describe_sim_error(&e)))?;
         if !v.policy_file.is_empty() {
-            let path = self.policy_path(&v.policy_file.clone())?;
+            let path = self.resource_path("policy_file", &v.policy_file.clone())?;
             self.load_policy(&mut sim, &path, "policy_file")?;
         } else if v.config.mode == ControllerMode::Learned {
             let dir = self.resources.dir.as_ref().ok_or_else(|| {
@@ -348,6 +369,17 @@ impl Instance {
             }
             self.applied_step_down = h;
         }
+        let rise = v.floor_step;
+        if rise != self.applied_floor_step {
+            if rise != 0.0 {
+                sim.schedule_floor_step(rise).map_err(|e| error(format!("floor_step: {e}")))?;
+                let t = self.time;
+                self.logger.debug(Category::Events, || {
+                    format!("t = {t} s: floor step of {rise} m scheduled under the next landing foot")
+                });
+            }
+            self.applied_floor_step = rise;
+        }
         Ok(())
     }
 
@@ -355,6 +387,7 @@ impl Instance {
     pub fn exit_initialization_mode(&mut self) -> Res {
         self.ensure_sim().map_err(|f| error(format!("fmi2ExitInitializationMode: {}", f.message)))?;
         self.applied_step_down = 0.0;
+        self.applied_floor_step = 0.0;
         self.apply_inputs()?;
         self.obs = None;
         self.time = self.start_time;
@@ -382,6 +415,7 @@ impl Instance {
         self.sim = None;
         self.obs = None;
         self.applied_step_down = 0.0;
+        self.applied_floor_step = 0.0;
         self.applied_offset = f64::NAN;
         self.events.clear();
         self.strings.clear();
@@ -506,8 +540,21 @@ impl Instance {
         )
     }
 
-    /// fmi2SetString; `vals[i]` is `Err` when the host passed NULL or invalid UTF-8.
+    /// fmi2SetString; `vals[i]` is `Err` when the host passed NULL or invalid UTF-8. A floor
+    /// profile is read and checked here, before anything changes.
     pub fn set_string(&mut self, vrs: &[u32], vals: &[Result<String, &'static str>]) -> Res {
+        let floor_vr = by_name("floor_profile").map(|v| v.vr);
+        let mut floor = None;
+        for (i, (&vr, val)) in vrs.iter().zip(vals).enumerate() {
+            // A profile is read only where it may be set (otherwise the batch below refuses).
+            let settable = by_vr(vr).is_some_and(|v| self.check_settable(v).is_ok());
+            if let (true, true, Ok(file)) = (Some(vr) == floor_vr, settable, val) {
+                let segments = self
+                    .read_floor(file)
+                    .map_err(|m| error(format!("fmi2SetString: element {i}: {m}; no value was changed")))?;
+                floor = Some(segments);
+            }
+        }
         let idx: Vec<usize> = (0..vals.len()).collect();
         self.set_batch(
             "fmi2SetString",
@@ -520,7 +567,11 @@ impl Instance {
                     set(values, s.clone());
                 }
             },
-        )
+        )?;
+        if let Some(segments) = floor {
+            self.values.config.floor = segments;
+        }
+        Ok(())
     }
 
     /// Makes outputs readable: in initialisation mode they are computed from the current parameters.
@@ -759,6 +810,7 @@ impl Instance {
             time: self.time,
             last_successful_time: self.last_successful_time,
             applied_step_down: self.applied_step_down,
+            applied_floor_step: self.applied_floor_step,
         }
     }
 
@@ -811,6 +863,7 @@ impl Instance {
         self.time = h.time;
         self.last_successful_time = h.last_successful_time;
         self.applied_step_down = h.applied_step_down;
+        self.applied_floor_step = h.applied_floor_step;
         self.applied_offset = f64::NAN;
         self.values = d.values;
         self.obs = None;

@@ -5,25 +5,27 @@
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `BPDFMUST` |
-//! | 4 | format version (u32, currently 1) |
+//! | 4 | format version (u32, currently 2) |
 //! | 8 | total length in bytes (u64) |
 //! | 4 + n | GUID (u32 length + UTF-8): a state of another interface version is rejected |
 //! | 1 | state-machine state (u8) |
 //! | 1 | flags: bit 0 terminate requested, bit 1 stop time defined, bit 2 core snapshot present |
-//! | 5 × 8 | start time, stop time, time (= next communication point), last successful time, s; last seen `step_down_height` input, m (f64) |
+//! | 6 × 8 | start time, stop time, time (= next communication point), last successful time, s; last seen `step_down_height` and `floor_step` inputs, m (f64) |
 //! | … | every parameter and input in table order: Real f64, Integer i32, Boolean u8, String u32 length + UTF-8 |
+//! | 4 + n | the floor read from `floor_profile` (u32 length + `biped-rl/floor` JSON; 0 bytes: level), checked again when read |
 //! | 8 + n | core snapshot (u64 length + `Simulation::snapshot()` JSON: plant, controller, Q-table, traces, RNGs, trials) |
 //! | 8 | FNV-1a 64 checksum of everything before it |
 
 use crate::machine::State;
 use crate::variables::{Access, Values, VARIABLES};
+use biped_core::physics::terrain::Terrain;
 use biped_core::util::hash::fnv1a64;
 use biped_core::Simulation;
 
 /// Magic bytes at the start of a serialized state.
 pub const MAGIC: &[u8; 8] = b"BPDFMUST";
-/// Current format version.
-pub const VERSION: u32 = 1;
+/// Current format version (2: the floor and the last `floor_step`).
+pub const VERSION: u32 = 2;
 const CHECKSUM_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// The FMU-level part of a state (everything but the core simulation).
@@ -43,6 +45,8 @@ pub struct Header {
     pub last_successful_time: f64,
     /// Last seen value of the `step_down_height` input, m.
     pub applied_step_down: f64,
+    /// Last seen value of the `floor_step` input, m.
+    pub applied_floor_step: f64,
 }
 
 /// Writes a state into `out` (cleared first; its capacity is reused).
@@ -63,6 +67,7 @@ pub fn encode(guid: &str, header: &Header, values: &Values, core: Option<&[u8]>,
         header.time,
         header.last_successful_time,
         header.applied_step_down,
+        header.applied_floor_step,
     ] {
         out.extend_from_slice(&x.to_le_bytes());
     }
@@ -75,6 +80,13 @@ pub fn encode(guid: &str, header: &Header, values: &Values, core: Option<&[u8]>,
             Access::RealOut(_) | Access::IntegerOut(_) | Access::BooleanOut(_) => {}
         }
     }
+    let floor = if values.config.floor.is_empty() {
+        String::new()
+    } else {
+        // The segments were checked when they were read, so they form a floor again.
+        Terrain::from_segments(values.config.floor.clone()).and_then(|t| t.to_json()).unwrap_or_default()
+    };
+    put_bytes32(out, floor.as_bytes());
     let core = core.unwrap_or(&[]);
     out.extend_from_slice(&(core.len() as u64).to_le_bytes());
     out.extend_from_slice(core);
@@ -192,7 +204,7 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
     if flags & !0b111 != 0 {
         return Err("invalid flags".into());
     }
-    let mut times = [0.0; 5];
+    let mut times = [0.0; 6];
     for t in &mut times {
         *t = r.f64("the times")?;
         if !t.is_finite() {
@@ -229,6 +241,11 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
             Access::RealOut(_) | Access::IntegerOut(_) | Access::BooleanOut(_) => {}
         }
     }
+    let floor = std::str::from_utf8(r.bytes32("the floor")?).map_err(|_| "the floor is not UTF-8")?;
+    if !floor.is_empty() {
+        let t = Terrain::from_json(floor).map_err(|e| format!("the floor in the state: {e}"))?;
+        values.config.floor = t.segments().to_vec();
+    }
     let n = r.u64("the core snapshot length")?;
     let n = usize::try_from(n).map_err(|_| "core snapshot too long")?;
     let core = r.take(n, "the core snapshot")?;
@@ -250,6 +267,7 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
         time: times[2],
         last_successful_time: times[3],
         applied_step_down: times[4],
+        applied_floor_step: times[5],
     };
     Ok(Decoded { header, values, sim })
 }
@@ -268,6 +286,7 @@ mod tests {
             time: 1.5,
             last_successful_time: 1.5,
             applied_step_down: 0.02,
+            applied_floor_step: -0.004,
         }
     }
 
@@ -276,6 +295,11 @@ mod tests {
         let sim = Simulation::new(SimConfig::default()).unwrap();
         let mut values = Values { policy_file: "p.json".into(), ..Values::default() };
         values.config.pd.kp = 4.0;
+        values.config.floor = biped_core::physics::terrain::RoughFloor::new(1.0, 3.0, 0.005, (0.2, 0.6), 0.01)
+            .generate(3)
+            .unwrap()
+            .segments()
+            .to_vec();
         let mut buf = Vec::new();
         encode("{g}", &header(), &values, Some(&sim.snapshot()), &mut buf);
         let d = decode("{g}", &buf).unwrap();

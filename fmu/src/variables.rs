@@ -9,6 +9,7 @@ use biped_core::control::agent::AgentKind;
 use biped_core::control::learning::{ChainedEpisode, ConvergedValue, RewardDeviation, Truncation, Untriggered};
 use biped_core::control::sarsa::TieBreak;
 use biped_core::control::trial::TrialEnd;
+use biped_core::physics::params::ContactRule;
 use biped_core::physics::terrain::StepDown;
 use biped_core::physics::walker::{FailureCause, FailureKind};
 use biped_core::sim::simulation::ControllerMode;
@@ -35,6 +36,9 @@ pub struct Values {
     pub stop_at_heel_strike: bool,
     /// Q-table JSON file (empty: the shipped `resources/policy.json` in mode 1, a zero table in mode 2).
     pub policy_file: String,
+    /// Floor profile JSON file (empty: a level floor); its segments, read and checked when it is
+    /// set, are `config.floor`.
+    pub floor_profile: String,
     /// Input: set-point offset added to φ_d in mode 3, rad.
     pub set_point_offset: f64,
     /// Input: step-down under the next landing foot, m (edge-triggered, see the documentation).
@@ -42,6 +46,8 @@ pub struct Values {
     /// Input: set-point pulse φ_act of the step that starts at the heel strike where
     /// `fmi2DoStep` stopped (mode 3 with `stop_at_heel_strike`), rad.
     pub step_action: f64,
+    /// Input: floor step under the next landing foot, m (> 0 up, < 0 down; edge-triggered).
+    pub floor_step: f64,
 }
 
 /// The configuration behind the FMU's start values: the recommended variant of the learning
@@ -81,9 +87,11 @@ impl Default for Values {
             stop_on_fall: false,
             stop_at_heel_strike: false,
             policy_file: String::new(),
+            floor_profile: String::new(),
             set_point_offset: 0.0,
             step_down_height: 0.0,
             step_action: 0.0,
+            floor_step: 0.0,
         }
     }
 }
@@ -806,10 +814,30 @@ const TABLE: &[Variable] = &[
     spec_param!(81, learning.linear.width_stance_angle),
     spec_param!(82, learning.linear.width_inter_leg_angle),
     spec_param!(83, learning.linear.width_hip_rate),
+    // --- the floor (a profile of segments; faces of step-ups) ---
+    Variable {
+        name: "floor_profile",
+        vr: 84,
+        causality: P,
+        variability: FIXED,
+        meta: own(None, None, None, "Floor profile JSON (biped-rl/floor: segments of start, rise and slope), absolute or relative to the FMU resources; read and checked when it is set (a bad profile is an error naming its field and changes nothing); empty: a level floor. The step_down_<k> slots are added onto it"),
+        access: Access::String(|v| v.floor_profile.as_str(), |v, x| v.floor_profile = x),
+    },
+    Variable {
+        name: "contact_rule",
+        vr: 85,
+        causality: P,
+        variability: FIXED,
+        meta: Meta::Coded { ty: enum_type::<ContactRule>(), description: "What a step-up's vertical face does to the swing foot: footholds (ignored: the floor counts only where a foot lands) or faces (a swing sole passing a face below its top trips, failure_kind tripped)" },
+        access: Access::Integer(|v| v.config.options.contact_rule.code(), |v, x| {
+            v.config.options.contact_rule = ContactRule::from_code(i64::from(x)).unwrap_or_default()
+        }),
+    },
     // --- inputs ---
     real_input!(100, table::EXTERNAL_OFFSET, Continuous, set_point_offset),
     real_input!(101, table::SCHEDULED_STEP_DOWN, Discrete, step_down_height),
     real_input!(102, table::STEP_ACTION, Discrete, step_action),
+    real_input!(103, table::SCHEDULED_FLOOR_STEP, Discrete, floor_step),
     // --- outputs ---
     real_out!("q1", 200, RAD, "Stance leg angle from the floor normal, rad", |o| o.q1),
     real_out!("q2", 201, RAD, "Swing leg angle from the floor normal, rad", |o| o.q2),
@@ -858,6 +886,8 @@ const TABLE: &[Variable] = &[
     count_out!("trial_steps_done", 224, "Steps (rewards, the failure included) of the last finished trial (0 before)", |o| i32::try_from(o.last_trial_steps).unwrap_or(i32::MAX)),
     coded_out!("failure_kind", 225, FailureKind, "How the walker lying fallen fell (none while it walks)", |o| o.failure_kind),
     coded_out!("failure_cause", 226, FailureCause, "What was detected when the walker lying fallen fell (none while it walks)", |o| o.failure_cause),
+    real_out!("floor_height", 227, M, "Height of the floor under the hip, m (slope frame; a scheduled floor step not yet landed is not counted)", |o| o.floor_height),
+    real_out!("floor_slope", 228, RAD, "Slope of the floor segment under the hip relative to the parameter slope, rad, positive downhill", |o| o.floor_slope),
 ];
 
 /// The variable with value reference `vr`.

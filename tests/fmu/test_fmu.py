@@ -65,7 +65,7 @@ def test_model_description_content(md):
 
 
 def test_the_coded_values_are_enumerations_named_by_the_core(md, md3):
-    """controller_mode, tie_break, trial_end and the failure outputs carry the core's names as
+    """controller_mode, tie_break, trial_end, contact_rule and the failure outputs carry the core's names as
     Enumeration items (the core's codes as their values), the same in both descriptions, and
     the Python layer reads its names from there."""
     from biped_studies.fmu import FmuModel
@@ -80,6 +80,7 @@ def test_the_coded_values_are_enumerations_named_by_the_core(md, md3):
                                            "negative_contact_force", "impact_pulls", "impact_reverses",
                                            "trailing_foot_stuck", "scuffing", "tripped_on_face"], 0),
         "agent_kind": ("AgentKind", ["table", "linear"], 0),
+        "contact_rule": ("ContactRule", ["footholds", "faces"], 0),
     }
     for description in (md, md3):
         by = {v.name: v for v in description.modelVariables}

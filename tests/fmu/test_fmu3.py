@@ -402,7 +402,7 @@ def test_both_fmus_reproduce_the_reference_result_bit_for_bit(fmu_path, fmu3_pat
     assert float(opt["RelTol"]) == 1e-9 and list(inputs.dtype.names) == ["time", "step_down_height"]
     assert inputs["step_down_height"].max() > 0, "the input is a step-down"
     names = [n for n in ref.dtype.names if n != "time"]
-    assert len(names) == 27 and len(ref) == 1001
+    assert len(names) == 29 and len(ref) == 1001
     for path in (fmu_path, fmu3_path):
         res = simulate_fmu(path, start_time=float(opt["StartTime"]), stop_time=float(opt["StopTime"]),
                            output_interval=float(opt["StepSize"]), input=inputs, output=names)

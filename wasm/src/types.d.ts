@@ -79,7 +79,7 @@ export interface SimOptions {
   step_time_limit: number;
   /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). [default false] */
   scuff_is_failure: boolean;
-  /** What a step-up's face does to the swing foot (default: faces are ignored). */
+  /** What a step-up's face does to the swing foot (default: faces are ignored). [default footholds] */
   contact_rule: ContactRule;
   /** Relative error tolerance of the integrator. [range [1e-14, 0.01]] [default 1e-9] */
   rtol: number;
@@ -550,7 +550,7 @@ export interface SimOptionsInput {
   step_time_limit?: number;
   /** Count the swing sole passing below the floor (scuffing) as a failure (off in the paper's reading). [default false] */
   scuff_is_failure?: boolean;
-  /** What a step-up's face does to the swing foot (default: faces are ignored). */
+  /** What a step-up's face does to the swing foot (default: faces are ignored). [default footholds] */
   contact_rule?: ContactRule;
   /** Relative error tolerance of the integrator. [range [1e-14, 0.01]] [default 1e-9] */
   rtol?: number;

@@ -32,13 +32,18 @@ pub enum FileKind {
     Params,
     /// A study file of the Python studies (TOML or JSON).
     Study,
+    /// A floor profile (`biped-rl/floor` JSON): at most
+    /// [`crate::util::spec::MAX_FLOOR_PROFILE_BYTES`], the size its parser accepts.
+    FloorProfile,
 }
 
 impl FileKind {
-    /// The largest file of this kind that is read, bytes (16 MiB for every kind).
+    /// The largest file of this kind that is read, bytes (16 MiB for every kind; a floor
+    /// profile's is its parser's limit).
     pub const fn limit(self) -> u64 {
         match self {
             Self::Policy | Self::Params | Self::Study => 16 * MIB,
+            Self::FloorProfile => crate::util::spec::MAX_FLOOR_PROFILE_BYTES as u64,
         }
     }
 
@@ -48,6 +53,7 @@ impl FileKind {
             Self::Policy => "policy file",
             Self::Params => "parameter file",
             Self::Study => "study file",
+            Self::FloorProfile => "floor profile",
         }
     }
 }

@@ -386,6 +386,8 @@ pub const STEP_ACTION: &ParamSpec = at(63);
 pub const PULSE_AMPLITUDE: &ParamSpec = at(64);
 /// The scheduled floor step, signed.
 pub const SCHEDULED_FLOOR_STEP: &ParamSpec = at(65);
+/// What a step-up's face does to the swing foot.
+pub const CONTACT_RULE: &ParamSpec = at(66);
 
 /// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
 /// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
@@ -581,11 +583,19 @@ pub const PARAMETERS: &[ParamSpec] = &[
     input("pulse.amplitude", "", "rad", SET_POINT_RANGE, "Amplitude φ_act of a set-point pulse the host puts in effect"),
     input(
         "floor_step",
-        "",
+        "floor_step",
         "m",
         RISE_RANGE,
-        "Floor step under the next landing foot (> 0 a step-up, < 0 a step-down), applied at the next heel strike",
+        "Floor step under the next landing foot (> 0 a step-up, < 0 a step-down): a change to a non-zero value (seen at the start of a doStep) changes the floor at the next heel strike",
     ),
+    row(
+        "options.contact_rule",
+        Kind::Enumeration,
+        "",
+        ANY,
+        "What a step-up's vertical face does to the swing foot: footholds (ignored, the floor counts only where a foot lands) or faces (a swing sole passing a face below its top trips)",
+    )
+    .with_flag(),
 ];
 
 /// The entry whose serde key is `key`.

@@ -126,11 +126,12 @@ impl Target for FmuState {
                         0 => d.header.state = State::from_code(i64::from(rng.below(9) as u8)).unwrap_or(State::Fatal),
                         1 => {
                             let x = *rng.pick(&EDGE_F64);
-                            match rng.below(5) {
+                            match rng.below(6) {
                                 0 => d.header.time = x,
                                 1 => d.header.start_time = x,
                                 2 => d.header.stop_time = (!rng.one_in(3)).then_some(x),
                                 3 => d.header.last_successful_time = x,
+                                4 => d.header.applied_floor_step = x,
                                 _ => d.header.applied_step_down = x,
                             }
                         }

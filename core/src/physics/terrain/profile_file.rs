@@ -12,7 +12,7 @@
 //! with a counting visitor, so a list beyond [`MAX_FLOOR_SEGMENTS`] stops at the first extra.
 
 use super::{FloorError, Segment, Terrain};
-use crate::util::envelope;
+use crate::util::envelope::{self, EnvelopeError};
 use crate::util::spec::{MAX_FLOOR_PROFILE_BYTES, MAX_FLOOR_SEGMENTS};
 use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -92,11 +92,23 @@ impl Terrain {
         if text.len() > MAX_FLOOR_PROFILE_BYTES {
             return Err(FloorError::TooLarge { bytes: text.len(), limit: MAX_FLOOR_PROFILE_BYTES });
         }
-        envelope::check(text, FLOOR_FORMAT, FLOOR_VERSION)?;
-        let mut de = serde_json::Deserializer::from_str(text);
-        let file: FloorFile = serde_path_to_error::deserialize(&mut de)
-            .map_err(|e| FloorError::Json(format!("{}: {}", e.path(), e.inner())))?;
-        de.end().map_err(|e| FloorError::Json(e.to_string()))?;
+        let read = || {
+            let mut de = serde_json::Deserializer::from_str(text);
+            let file: FloorFile = serde_path_to_error::deserialize(&mut de)
+                .map_err(|e| (e.path().to_string(), FloorError::Json(format!("{}: {}", e.path(), e.inner()))))?;
+            de.end().map_err(|e| (String::new(), FloorError::Json(e.to_string())))?;
+            Ok(file)
+        };
+        if let Err(e) = envelope::check(text, FLOOR_FORMAT, FLOOR_VERSION) {
+            // Not JSON (a NaN, a cut-off file): the path-tracking reader names the field it stopped in.
+            if let (EnvelopeError::Json(_), Err((path, named))) = (&e, read()) {
+                if path != "." && !path.is_empty() {
+                    return Err(named);
+                }
+            }
+            return Err(e.into());
+        }
+        let file = read().map_err(|(_, e)| e)?;
         Terrain::from_segments(file.segments.0)
     }
 }
