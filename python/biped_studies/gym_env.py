@@ -9,6 +9,8 @@ without importing first)
   [−1, 1] mapped linearly onto 0–2 rad;
 * ``BipedRandomStepDown-v0`` — as the first, the step-down's height drawn per episode from the
   paper's heights (``step_down="random"``);
+* ``BipedRoughFloor-v0`` — a random rough floor per episode (``terrain="rough"``, see below),
+  the episode ``distance`` (5 m) long;
 * ``BipedScenario-v0`` — the paper's test scenario as one episode (``task="scenario"``): the
   step-downs 12, 14, …, 40 mm, each scheduled at the first heel strike at or after its time
   (2 s, 4 s, …, 30 s from the start; the env can act only at heel strikes, so each lands one
@@ -44,6 +46,24 @@ An episode is the paper's trial (§III), run by the core's trial state machine i
   the scenario), ``fell``, ``converged``, ``step_down_m``, ``heel_strike_time`` (s, exact),
   ``time`` (s, FMU time), ``omega_dv``, ``phi_act``, ``step``, ``on_lower_floor``.
 
+**Terrain** (``terrain=``): ``"step_downs"`` (the default: the step-down of ``step_down`` above),
+``"flat"`` (no step-down), or a rough floor: ``"rough"`` (the defaults of :class:`RoughFloor`),
+a :class:`RoughFloor` or a dict of its fields (``h``: steps uniform in ±h m at each segment's
+start; ``segment``: segment lengths uniform in [a, b] m; ``slope``: each segment's slope uniform
+in ±s rad; ``start``: where the first segment starts, m, level before it). Each episode draws a
+new floor from the env's ``np_random`` (so ``reset(seed=s)`` gives the same floor), writes it as
+a ``biped-rl/floor`` profile into the env's temporary directory and re-initialises the FMU with
+``floor_profile`` naming it (the FMU reads and checks the file; a floor has at most 100,000
+segments). On a rough floor:
+
+* the episode is a walk of ``distance`` m: ``truncated`` when the hip passes ``distance`` m
+  (outcome ``"truncated"``), ``terminated`` on a fall (−100); ``max_steps`` caps the steps too
+  (a walker that stalls without falling);
+* the reward is the FMU's 5 − φ_act(k−1) − ω_dv(k) per heel strike, as above (the trial does not
+  end on convergence: one trial per episode);
+* the observation is as above (``[ω_dv]``, or ``observation="full"``); ``info`` adds
+  ``floor_height`` (m, the floor under the hip) and ``hip_x`` (m), as on every terrain.
+
 The walker is the paper's (``configuration="paper"``, the default); ``configuration="recommended"``
 takes the FMU's own start values, the walker whose policy the FMU ships. ``fmu_params`` override
 either.
@@ -62,10 +82,13 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import json
 import math
 import operator
 import os
+import shutil
 import sys
+import tempfile
 import time as _time
 from typing import Any, Mapping, Sequence
 
@@ -83,12 +106,14 @@ ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
 ENV_ID_RANDOM = "BipedRandomStepDown-v0"
 ENV_ID_SCENARIO = "BipedScenario-v0"
+ENV_ID_ROUGH = "BipedRoughFloor-v0"
 MAX_EPISODE_STEPS = 200
 #: The scenario's 34 s are about 80 nominal steps; the cap only stops a walker that stalls.
 SCENARIO_MAX_STEPS = 400
 
 #: Outputs read after every step (one fmi2GetReal and one fmi2GetInteger).
-REAL_OUTPUTS = ("omega_dv", "last_reward", "last_heel_strike_time", "q1", "q2", "q1d", "q2d", "hip_y", "hip_x")
+REAL_OUTPUTS = ("omega_dv", "last_reward", "last_heel_strike_time", "q1", "q2", "q1d", "q2d", "hip_y", "hip_x",
+                "floor_height")
 INTEGER_OUTPUTS = ("trial_count", "trial_end")
 
 #: Outputs a rendered frame draws (read after every frame-sized step).
@@ -147,6 +172,14 @@ class _FmuSteps:
     def read(self) -> None:
         """The outputs the env reads after every step, into ``real`` and ``integer``."""
         self._get(self._real_vr, self.real, self._int_vr, self.integer)
+
+    def restart(self, params: Mapping[str, Any]) -> None:
+        """Re-initialises the FMU with ``params`` (a new floor) and saves its start state anew."""
+        self.walker.start(params)
+        self._dll, self._comp = self.walker.slave.dll, self.walker.slave.component
+        self.walker.save("start")
+        self.time = 0.0
+        self.read()
 
     def restore(self) -> None:
         """Back to the state right after initialisation (t = 0)."""
@@ -209,6 +242,71 @@ SCENARIO_END = SCENARIO_FIRST + SCENARIO_INTERVAL * (len(SCENARIO_HEIGHTS) - 1) 
 def scenario_drop_time(i: int) -> float:
     """When the scenario's step-down i is due, s from the episode's start."""
     return SCENARIO_FIRST + SCENARIO_INTERVAL * i
+
+
+#: The floor profile format the FMU's ``floor_profile`` reads (the core's ``biped-rl/floor``).
+FLOOR_FORMAT, FLOOR_VERSION = "biped-rl/floor", 1
+#: Most segments a floor may have (the core's ``MAX_FLOOR_SEGMENTS``).
+MAX_FLOOR_SEGMENTS = 100_000
+
+
+@dataclasses.dataclass(frozen=True)
+class RoughFloor:
+    """A rough floor's distributions: steps uniform in ±``h`` m at each segment's start, segment
+    lengths uniform in ``segment`` = [a, b] m, slopes uniform in ±``slope`` rad (relative to the
+    walker's slope), from ``start`` m (level before it)."""
+
+    h: float = 0.003
+    segment: tuple[float, float] = (0.2, 0.6)
+    slope: float = 0.0
+    start: float = 0.5
+
+    def __post_init__(self) -> None:
+        pair = isinstance(self.segment, (tuple, list)) and len(self.segment) == 2
+        a, b = self.segment if pair else (None, None)
+        num = lambda x: isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)  # noqa: E731
+        if not (num(self.h) and 0.0 <= self.h <= 0.5):
+            raise ValueError(f"RoughFloor.h must be a height in [0, 0.5] m, got {self.h!r}")
+        if not (num(a) and num(b) and 0.0 < a <= b):
+            raise ValueError(f"RoughFloor.segment must be lengths (a, b) m with 0 < a <= b, got {self.segment!r}")
+        if not (num(self.slope) and 0.0 <= self.slope < 0.5):
+            raise ValueError(f"RoughFloor.slope must be in [0, 0.5) rad, got {self.slope!r}")
+        if not num(self.start):
+            raise ValueError(f"RoughFloor.start must be a finite position, m, got {self.start!r}")
+        object.__setattr__(self, "segment", (float(a), float(b)))
+
+    @classmethod
+    def of(cls, spec: Any) -> "RoughFloor":
+        """A RoughFloor from itself, ``"rough"`` (the defaults) or a dict of its fields."""
+        if isinstance(spec, cls):
+            return spec
+        if spec == "rough":
+            return cls()
+        if isinstance(spec, Mapping):
+            unknown = set(spec) - {f.name for f in dataclasses.fields(cls)}
+            if unknown:
+                raise ValueError(f"unknown rough-floor fields {sorted(unknown)} (known: h, segment, slope, start)")
+            return cls(**spec)
+        raise ValueError(f"terrain must be 'step_downs', 'flat', 'rough', a RoughFloor or a dict of its fields, "
+                         f"got {spec!r}")
+
+    def segments(self, rng: np.random.Generator, until: float) -> list[dict[str, float]]:
+        """The segments of one floor drawn with ``rng`` up to ``until`` m (per segment: its
+        length, its rise, its slope)."""
+        a, b = self.segment
+        if (until - self.start) / a > MAX_FLOOR_SEGMENTS:
+            raise ValueError(f"a rough floor to {until} m with segments of {a} m has more than "
+                             f"{MAX_FLOOR_SEGMENTS} segments")
+        out, x = [], self.start
+        while x < until:
+            length, rise, slope = rng.uniform(a, b), rng.uniform(-self.h, self.h), rng.uniform(-self.slope, self.slope)
+            out.append({"start": float(x), "rise": float(rise), "slope": float(slope)})
+            x += length
+        return out
+
+    def profile(self, rng: np.random.Generator, until: float) -> str:
+        """One floor as ``biped-rl/floor`` JSON (see :meth:`segments`)."""
+        return json.dumps({"format": FLOOR_FORMAT, "version": FLOOR_VERSION, "segments": self.segments(rng, until)})
 
 
 RENDER_MODES = ["rgb_array", "rgb_array_list", "human"]
@@ -286,6 +384,8 @@ class BipedStepDownEnv(gym.Env):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (480, 320),
         task: str = "step-down",
+        terrain: Any = "step_downs",
+        distance: float = 5.0,
     ):
         super().__init__()
         _check_render_mode(render_mode, RENDER_MODES)
@@ -296,6 +396,17 @@ class BipedStepDownEnv(gym.Env):
         if task not in ("step-down", "scenario"):
             raise ValueError(f"task must be 'step-down' or 'scenario', got {task!r}")
         self.task = task
+        # The terrain: today's step-down, none, or a rough floor drawn per episode.
+        self.rough = None if terrain in ("step_downs", "flat") else RoughFloor.of(terrain)
+        if self.rough is not None and task != "step-down":
+            raise ValueError("a rough floor is a task of its own: give terrain with task='step-down'")
+        if not (isinstance(distance, (int, float)) and not isinstance(distance, bool) and math.isfinite(distance)
+                and distance > 0.0):
+            raise ValueError(f"distance must be a positive length, m, got {distance!r}")
+        self.terrain = terrain if self.rough is None else self.rough
+        self.distance = float(distance)
+        if terrain == "flat" or self.rough is not None:
+            step_down = None
         # The ranges are the FMU's (its model description, generated from the core's table).
         self.model = load_model(find_fmu(fmu_path))
         self._check_height("step_down", step_down)
@@ -339,6 +450,8 @@ class BipedStepDownEnv(gym.Env):
         user = dict(fmu_params or {})
         owned = {"controller_mode", "stop_at_heel_strike", "end_trials", "restart_after_fall", "stop_on_fall",
                  "trial_step_down", "steps_before_drop", "trial_max_steps"}
+        if self.rough is not None:
+            owned.add("floor_profile")
         if owned & user.keys():
             raise ValueError(f"fmu_params must not set {sorted(owned & user.keys())}: the environment sets them")
         self.fmu_params = {
@@ -355,9 +468,18 @@ class BipedStepDownEnv(gym.Env):
             "converge_steps": int(converge_steps),
             "converge_threshold": float(converge_threshold),
         }
-        if task == "scenario":
-            # One long episode: the trial ends only in a fall; the env ends it after the scenario.
+        if task == "scenario" or self.rough is not None:
+            # One long episode: the trial ends only in a fall; the env ends it (after the scenario,
+            # or when the hip has passed `distance` on a rough floor).
             self.fmu_params["end_trials"] = False
+        self._floor_dir = None
+        if self.rough is not None:
+            # Each episode's floor is written here (and read by the FMU when it is set).
+            self._floor_dir = tempfile.mkdtemp(prefix="biped-floor-")
+            self._floor_file = os.path.join(self._floor_dir, "floor.json")
+            with open(self._floor_file, "w") as f:
+                f.write(json.dumps({"format": FLOOR_FORMAT, "version": FLOOR_VERSION, "segments": []}))
+            self.fmu_params["floor_profile"] = self._floor_file
         self.configuration = configuration  # checked by FmuModel.start_values
         self._fmu = _FmuSteps(self.model, self.fmu_params, "gym", configuration)
         self._k = 0
@@ -415,6 +537,8 @@ class BipedStepDownEnv(gym.Env):
             "phi_act": phi,
             "step": self._k,
             "on_lower_floor": self._height > 0.0 and self._k >= self.drop_landing,
+            "hip_x": float(r[8]),
+            "floor_height": float(r[9]),
         }
 
     def action_to_phi(self, action: Any) -> float:
@@ -451,7 +575,12 @@ class BipedStepDownEnv(gym.Env):
         # The drop at landing 1 must be scheduled before the first doStep, which only a restored
         # FMU (that saw no drop yet) guarantees; otherwise the core's new trial is used as it is.
         # A scenario always starts from the restored start (its times count from there).
-        if (seed is not None or not self._core_restarted or (self.drop_landing == 1 and height > 0.0)
+        if self.rough is not None:
+            # A new floor from the env's np_random: written, then read by the re-initialised FMU.
+            with open(self._floor_file, "w") as f:
+                f.write(self.rough.profile(self.np_random, self.distance + 1.0))
+            self._fmu.restart(self.fmu_params)
+        elif (seed is not None or not self._core_restarted or (self.drop_landing == 1 and height > 0.0)
                 or self.task == "scenario"):
             self._fmu.restore()
         self._height = 0.0 if self.task == "scenario" else height
@@ -564,7 +693,10 @@ class BipedStepDownEnv(gym.Env):
             if self.task == "scenario" and fmu.time >= SCENARIO_END:
                 outcome = "completed"
                 self._done = True
-            elif self.task == "scenario" and self._k >= self.max_steps:
+            elif self.rough is not None and fmu.real[8] >= self.distance:
+                outcome = "truncated"  # the walk of `distance` m is done
+                self._done = True
+            elif (self.task == "scenario" or self.rough is not None) and self._k >= self.max_steps:
                 # The core's step cap ends only trials that end without a fall: this one cannot.
                 outcome = "truncated"
                 self._done = True
@@ -578,6 +710,9 @@ class BipedStepDownEnv(gym.Env):
         if fmu is not None:
             fmu.close()
             self._fmu = None
+        if getattr(self, "_floor_dir", None) is not None:
+            shutil.rmtree(self._floor_dir, ignore_errors=True)
+            self._floor_dir = None
         super().close()
 
 
@@ -617,6 +752,8 @@ class BipedStepDownVectorEnv(VectorEnv):
             "phi_act": np.zeros(num_envs),
             "step": np.zeros(num_envs, dtype=np.int64),
             "on_lower_floor": np.zeros(num_envs, dtype=bool),
+            "hip_x": np.zeros(num_envs),
+            "floor_height": np.zeros(num_envs),
         }
 
     @property
@@ -636,6 +773,8 @@ class BipedStepDownVectorEnv(VectorEnv):
         a["phi_act"][k] = phi
         a["step"][k] = env._k
         a["on_lower_floor"][k] = env._height > 0.0 and env._k >= env.drop_landing
+        a["hip_x"][k] = r[8]
+        a["floor_height"][k] = r[9]
 
     def _infos(self) -> dict[str, Any]:
         mask = np.ones(self.num_envs, dtype=bool)
@@ -698,6 +837,8 @@ TASKS = {
                     "one step-down per episode, its height drawn from the paper's {12, 16, ..., 40} mm"),
     ENV_ID_SCENARIO: ({"continuous": False, "task": "scenario"},
                       "the paper's test scenario as one episode: 15 step-downs of 12-40 mm, 2 s apart, 34 s"),
+    ENV_ID_ROUGH: ({"continuous": False, "terrain": "rough"},
+                   "a random rough floor per episode (steps in ±3 mm every 0.2-0.6 m from 0.5 m), a walk of 5 m"),
 }
 
 
