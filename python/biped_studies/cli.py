@@ -129,6 +129,12 @@ GRID_FLAGS: dict[str, tuple[GridFlag, ...]] = {
         GridFlag("heights_mm", "height", parse_floats, "step-down heights, mm (default 12,16,...,40)", _mm_to_m),
     ),
     "learning": (GridFlag("seeds", "seed", parse_ints, "seeds (default 1:20)"),),
+    "terrain": (
+        GridFlag("h_mm", "h", parse_floats, "rough-floor step bounds h, mm (steps in ±h; default 2,4,6,8)", _mm_to_m),
+        GridFlag("controllers", "controller", lambda t: [c.strip() for c in t.split(",") if c.strip()],
+                 "controllers: pd, shipped (default both)"),
+        GridFlag("floor_seeds", "floor_seed", parse_ints, "floor seeds (default 1:10)"),
+    ),
 }
 
 
@@ -182,6 +188,12 @@ def build_parser() -> argparse.ArgumentParser:
     le.add_argument("--trials", type=int, default=None, help="trials per experiment (default 20)")
     le.add_argument("--step-down", type=float, default=None, help="trial_step_down, m (default 0.036)")
     _common(le)
+
+    te = sub.add_parser("terrain", help="rough floors (issue 24): fall rate and mean steps to fall over h x "
+                                        "controller (pd, shipped policy) x floor seeds")
+    _grid_flags(te, "terrain")
+    te.add_argument("--max-steps", type=int, default=None, help="steps of a walk that has not fallen (default 250)")
+    _common(te)
 
     b = sub.add_parser("bench", help="throughput (runs/s) in-process and with 1, 2, ... LocalCluster workers; "
                                      "--kind gym: Gymnasium env steps/s for 1 env and vectors of 8 and 32; "
@@ -245,6 +257,9 @@ def study_from_args(args: argparse.Namespace) -> Study:
             base["max_steps"] = args.max_steps
         if args.drop_via:
             base["drop_via"] = args.drop_via
+    elif name == "terrain":
+        if args.max_steps is not None:
+            base["max_steps"] = args.max_steps
     elif name == "learning":
         if args.trials is not None:
             base["n_trials"] = args.trials
@@ -292,6 +307,10 @@ def summarize(name: str, df: pd.DataFrame) -> str:
         notes = {n for n in ok.get("note", []) if n}
         for n in notes:
             lines.append(f"  note: {n}")
+    elif name == "terrain" and len(ok):
+        from .terrain import lines as terrain_lines
+
+        lines.extend(terrain_lines(ok))
     err = df[df["status"] != "ok"] if "status" in df else df.iloc[0:0]
     for _, r in err.head(20).iterrows():
         lines.append(f"  ERROR run {r['run_id']} ({run_label(r.get('spec'))}): {str(r['error']).splitlines()[0][:240]}")

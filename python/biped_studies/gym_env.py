@@ -101,6 +101,7 @@ from gymnasium.vector.utils import batch_space
 from .fmu import FmuModel, Walker, find_fmu, load_model
 from .protocols import PAPER_HEIGHTS, trial_ends
 from .render import FloorProfile, Pose, WalkerRenderer
+from .terrain import FLOOR_FORMAT, FLOOR_VERSION, RoughFloor
 
 ENV_ID = "BipedStepDown-v0"
 ENV_ID_CONTINUOUS = "BipedStepDownContinuous-v0"
@@ -242,71 +243,6 @@ SCENARIO_END = SCENARIO_FIRST + SCENARIO_INTERVAL * (len(SCENARIO_HEIGHTS) - 1) 
 def scenario_drop_time(i: int) -> float:
     """When the scenario's step-down i is due, s from the episode's start."""
     return SCENARIO_FIRST + SCENARIO_INTERVAL * i
-
-
-#: The floor profile format the FMU's ``floor_profile`` reads (the core's ``biped-rl/floor``).
-FLOOR_FORMAT, FLOOR_VERSION = "biped-rl/floor", 1
-#: Most segments a floor may have (the core's ``MAX_FLOOR_SEGMENTS``).
-MAX_FLOOR_SEGMENTS = 100_000
-
-
-@dataclasses.dataclass(frozen=True)
-class RoughFloor:
-    """A rough floor's distributions: steps uniform in ±``h`` m at each segment's start, segment
-    lengths uniform in ``segment`` = [a, b] m, slopes uniform in ±``slope`` rad (relative to the
-    walker's slope), from ``start`` m (level before it)."""
-
-    h: float = 0.003
-    segment: tuple[float, float] = (0.2, 0.6)
-    slope: float = 0.0
-    start: float = 0.5
-
-    def __post_init__(self) -> None:
-        pair = isinstance(self.segment, (tuple, list)) and len(self.segment) == 2
-        a, b = self.segment if pair else (None, None)
-        num = lambda x: isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)  # noqa: E731
-        if not (num(self.h) and 0.0 <= self.h <= 0.5):
-            raise ValueError(f"RoughFloor.h must be a height in [0, 0.5] m, got {self.h!r}")
-        if not (num(a) and num(b) and 0.0 < a <= b):
-            raise ValueError(f"RoughFloor.segment must be lengths (a, b) m with 0 < a <= b, got {self.segment!r}")
-        if not (num(self.slope) and 0.0 <= self.slope < 0.5):
-            raise ValueError(f"RoughFloor.slope must be in [0, 0.5) rad, got {self.slope!r}")
-        if not num(self.start):
-            raise ValueError(f"RoughFloor.start must be a finite position, m, got {self.start!r}")
-        object.__setattr__(self, "segment", (float(a), float(b)))
-
-    @classmethod
-    def of(cls, spec: Any) -> "RoughFloor":
-        """A RoughFloor from itself, ``"rough"`` (the defaults) or a dict of its fields."""
-        if isinstance(spec, cls):
-            return spec
-        if spec == "rough":
-            return cls()
-        if isinstance(spec, Mapping):
-            unknown = set(spec) - {f.name for f in dataclasses.fields(cls)}
-            if unknown:
-                raise ValueError(f"unknown rough-floor fields {sorted(unknown)} (known: h, segment, slope, start)")
-            return cls(**spec)
-        raise ValueError(f"terrain must be 'step_downs', 'flat', 'rough', a RoughFloor or a dict of its fields, "
-                         f"got {spec!r}")
-
-    def segments(self, rng: np.random.Generator, until: float) -> list[dict[str, float]]:
-        """The segments of one floor drawn with ``rng`` up to ``until`` m (per segment: its
-        length, its rise, its slope)."""
-        a, b = self.segment
-        if (until - self.start) / a > MAX_FLOOR_SEGMENTS:
-            raise ValueError(f"a rough floor to {until} m with segments of {a} m has more than "
-                             f"{MAX_FLOOR_SEGMENTS} segments")
-        out, x = [], self.start
-        while x < until:
-            length, rise, slope = rng.uniform(a, b), rng.uniform(-self.h, self.h), rng.uniform(-self.slope, self.slope)
-            out.append({"start": float(x), "rise": float(rise), "slope": float(slope)})
-            x += length
-        return out
-
-    def profile(self, rng: np.random.Generator, until: float) -> str:
-        """One floor as ``biped-rl/floor`` JSON (see :meth:`segments`)."""
-        return json.dumps({"format": FLOOR_FORMAT, "version": FLOOR_VERSION, "segments": self.segments(rng, until)})
 
 
 RENDER_MODES = ["rgb_array", "rgb_array_list", "human"]

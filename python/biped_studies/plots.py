@@ -170,4 +170,10 @@ def learning_long(df: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-PLOTS = {"stability-map": stability_map, "tolerance": tolerance, "learning": learning}
+def terrain(df: pd.DataFrame, out_dir, formats: Sequence[str] = ("png", "svg")) -> list[Path]:
+    from .terrain import plot
+
+    return plot(df, out_dir, formats)
+
+
+PLOTS = {"stability-map": stability_map, "tolerance": tolerance, "learning": learning, "terrain": terrain}

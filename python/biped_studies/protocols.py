@@ -331,10 +331,13 @@ def learning(walker: Walker, params: Mapping[str, Any], protocol: Mapping[str, A
     }
 
 
+from . import terrain as _terrain  # noqa: E402  (it imports this module's names lazily)
+
 PROTOCOLS: dict[str, Callable[[Walker, Mapping[str, Any], Mapping[str, Any]], dict[str, Any]]] = {
     "stability-map": stability,
     "tolerance": tolerance,
     "learning": learning,
+    "terrain": _terrain.protocol,
 }
 
 #: Keys of a run that are protocol settings (everything else is an FMU variable).
@@ -343,4 +346,5 @@ PROTOCOL_KEYS: dict[str, frozenset[str]] = {
     "tolerance": frozenset({"height", "drop_after_steps", "converge_steps", "converge_threshold", "max_steps", "dt",
                             "drop_via", "max_step_time"}),
     "learning": frozenset({"n_trials", "dt", "converge_steps", "converge_threshold", "max_time", "explore_trials"}),
+    "terrain": _terrain.PROTOCOL_KEYS,
 }

@@ -210,6 +210,9 @@ def default_grid(study: str) -> tuple[dict[str, list[Any]], dict[str, Any]]:
         return {"kp": [2.0, 2.5, 3.0, 3.5, 4.0], "kd": [0.2, 0.3, 0.4], "height": list(PAPER_HEIGHTS)}, {}
     if study == "learning":
         return {"seed": list(range(1, 21))}, {"trial_step_down": 0.036, "n_trials": 20}
+    if study == "terrain":
+        return {"h": [0.002, 0.004, 0.006, 0.008], "controller": ["pd", "shipped"],
+                "floor_seed": list(range(1, 11))}, {"max_steps": 250}
     raise ValueError(study)
 
 
