@@ -30,10 +30,9 @@ import numpy as np
 from . import files
 from .fmu import find_fmu, load_model
 from .sarsa_agent import SharedSarsaLambda, train
+from .terrain import POLICY_OF
 
 AGENTS = ("random", "pd", "shipped", "sarsa")
-#: The shipped policy of each walker (FMU resources).
-POLICY_OF = {"paper": "policy_paper.json", "recommended": "policy.json"}
 #: Student's t quantiles, 97.5 %, by degrees of freedom (the 95 % interval of a mean); beyond 30, 1.96.
 _T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228,
          12: 2.179, 15: 2.131, 20: 2.086, 25: 2.060, 30: 2.042}
