@@ -50,6 +50,7 @@ pub fn all_targets() -> Vec<Box<dyn Target>> {
         Box::new(targets::params::Params::new()),
         Box::new(targets::snapshot::PostcardSnapshot::new()),
         Box::new(targets::variables::Variables::new()),
+        Box::new(targets::floor::Floor::new()),
     ]
 }
 

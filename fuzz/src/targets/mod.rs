@@ -1,5 +1,6 @@
 //! The fuzz targets, one entry point each.
 
+pub mod floor;
 pub mod fmu_state;
 pub mod params;
 pub mod policy_json;

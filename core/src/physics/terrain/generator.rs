@@ -111,6 +111,11 @@ impl RoughFloor {
             let rise = self.rise.draw(&mut rng);
             let slope = self.slope.draw(&mut rng);
             segments.push(Segment { start: x, rise, slope });
+            // Far along the walk a length may be below x's resolution (x + len == x): the count,
+            // not the distance, then bounds the loop.
+            if segments.len() > MAX_FLOOR_SEGMENTS {
+                return Err(FloorError::TooManySegments { limit: MAX_FLOOR_SEGMENTS });
+            }
             x += len;
         }
         Terrain::from_segments(segments)
