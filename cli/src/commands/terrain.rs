@@ -1,15 +1,21 @@
-//! `biped terrain`: the PD walker's tolerance of a single step-down and a single step-up on the
-//! general floor, under both contact rules (bisection to --resolution).
+//! `biped terrain`: ceilings on uneven floors for PD alone and for the shipped learned policy
+//! (the paper's walker and the recommended preset): single step-down and step-up tolerances
+//! under both contact rules, the slope range of the nominal gait by continuation (and why the
+//! uphill branch stops), and first-passage times and the ceiling on seeded rough floors.
 
 use crate::args::{ParamArgs, Resolved};
 use crate::commands::tolerance::{pd_walker, Bisection};
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
+use biped_core::control::sarsa::QTable;
 use biped_core::physics::params::ContactRule;
-use biped_core::study::terrain::FloorStepRule;
+use biped_core::study::terrain::{
+    bisect_tolerance, slope_range, FirstPassage, FloorStepRule, FloorWalker, RoughStudy, SlopeRange,
+};
 use clap::Args;
 use serde::Serialize;
+use std::path::PathBuf;
 
 /// Flags of `biped terrain`.
 #[derive(Debug, Clone, Args)]
@@ -19,7 +25,13 @@ half a nominal step ahead, so the first swing lands beyond the step. A run survi
 --steps heel strikes without a fall ([options] step_time_limit, 3 s by default, bounds a step).
 Contact rules: footholds (faces ignored; the floor counts where a foot lands) and faces (a swing
 sole passing a step-up's face below its top trips). The tolerance is found by bisection between 0
-and --upper to --resolution; it assumes survival is monotone in the height.")]
+and --upper to --resolution; it assumes survival is monotone in the height.
+Rough floors: steps uniform in ±h every 0.2–0.6 m (slopes in ±--rough-slope), seeds --seed,
+--seed+1, … (--floors of them). The mean first-passage time (MFPT) is the censoring-aware
+estimate Σ steps / falls (geometric first passage, runs capped at --cap counted as censored).
+The ceiling is the largest h (bisection to --resolution) at which ≥ 90 % of the floors are walked
+for --ceiling-steps. The learned policies are the shipped ones, trained here (seed
+--policy-seed) unless --policy-paper / --policy-recommended give their Q-table JSON.")]
 pub struct TerrainArgs {
     /// Parameters.
     #[command(flatten)]
@@ -30,6 +42,42 @@ pub struct TerrainArgs {
     /// Heel strikes a run must take without a fall.
     #[arg(long, value_name = "N", default_value_t = 25)]
     pub steps: u32,
+    /// Rough floors per height.
+    #[arg(long, value_name = "N", default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub floors: u32,
+    /// Base seed of the rough floors.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub seed: u64,
+    /// Cap of a first-passage run, steps.
+    #[arg(long, value_name = "N", default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub cap: u32,
+    /// Heights h of the MFPT curve, mm (comma-separated).
+    #[arg(long, value_name = "MM,...", value_delimiter = ',', default_values_t = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0])]
+    pub heights: Vec<f64>,
+    /// Steps a rough floor must be walked for the ceiling.
+    #[arg(long, value_name = "N", default_value_t = 250, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub ceiling_steps: u32,
+    /// Upper end of the rough-floor ceiling bisection, m.
+    #[arg(long, value_name = "M", default_value_t = 0.02)]
+    pub ceiling_upper: f64,
+    /// Segment slopes of the rough floors in ±S rad (0: level segments).
+    #[arg(long, value_name = "RAD", default_value_t = 0.0)]
+    pub rough_slope: f64,
+    /// Base seed of the Fig. 9 protocols whose policies ship (when not given as files).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub policy_seed: u64,
+    /// The paper walker's learned policy (Q-table JSON) instead of training it.
+    #[arg(long, value_name = "FILE")]
+    pub policy_paper: Option<PathBuf>,
+    /// The recommended preset's learned policy (Q-table JSON) instead of training it.
+    #[arg(long, value_name = "FILE")]
+    pub policy_recommended: Option<PathBuf>,
+    /// Skip the slope continuations.
+    #[arg(long)]
+    pub no_slopes: bool,
+    /// Directory for terrain.json, terrain.md and the figures (none when absent).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// One bisection's result.
@@ -45,11 +93,45 @@ pub struct Tolerance {
     pub failed_m: f64,
 }
 
+/// One walker with one controller.
+#[derive(Debug, Clone, Serialize)]
+pub struct ControllerReport {
+    /// `paper` or `recommended`.
+    pub walker: &'static str,
+    /// `pd` or `learned`.
+    pub controller: &'static str,
+    /// Step-down and step-up tolerances under each contact rule.
+    pub steps: Vec<Tolerance>,
+    /// First-passage times on rough floors, one per height.
+    pub mfpt: Vec<FirstPassage>,
+    /// Rough-floor ceiling (largest h passed, smallest failed), m.
+    pub ceiling_m: (f64, f64),
+}
+
+/// The slope range of one walker's nominal gait.
+#[derive(Debug, Clone, Serialize)]
+pub struct SlopeReport {
+    /// `paper` or `recommended`.
+    pub walker: &'static str,
+    /// The branches.
+    pub range: SlopeRange,
+}
+
 /// The JSON result of `biped terrain`.
 #[derive(Debug, Clone, Serialize)]
 pub struct TerrainReport {
-    /// Step-down and step-up under each contact rule (PD alone).
+    /// Step-down and step-up under each contact rule (PD alone, the given parameters).
     pub pd: Vec<Tolerance>,
+    /// PD and learned, paper walker and recommended preset.
+    pub controllers: Vec<ControllerReport>,
+    /// Slope ranges (PD gait; a policy that never fires on the cycle walks the same gait).
+    pub slopes: Vec<SlopeReport>,
+    /// The rough floors.
+    pub rough: RoughStudy,
+    /// Cap of a first-passage run, steps.
+    pub cap: u32,
+    /// Steps for the ceiling.
+    pub ceiling_steps: u32,
     /// Bisection resolution, m.
     pub resolution_m: f64,
     /// Upper end of the bisections, m.
@@ -60,21 +142,33 @@ pub struct TerrainReport {
     pub params: Resolved,
 }
 
-/// Runs `biped terrain`.
-pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
-    let resolved = args.params.resolve()?;
-    let Bisection { upper, resolution } = args.bisection;
-    args.bisection.check(&biped_core::sim::spec::SEGMENT_RISE, "a floor segment's rise")?;
-    if args.steps == 0 {
-        return Err(CliError::Usage("invalid --steps 0: must be ≥ 1".into()));
+fn policy(file: &Option<PathBuf>, train: impl FnOnce() -> Result<QTable, CliError>) -> Result<QTable, CliError> {
+    match file {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| CliError::io("read", p, &e))?;
+            QTable::from_json(&text).map_err(|e| CliError::Usage(format!("invalid policy {}: {e}", p.display())))
+        }
+        None => train(),
     }
-    let walker = pd_walker(&resolved.config)?;
+}
+
+fn runtime(e: impl std::fmt::Display) -> CliError {
+    CliError::Runtime(e.to_string())
+}
+
+fn step_tolerances(
+    upper: f64,
+    resolution: f64,
+    steps: u32,
+    survives: &(dyn Fn(f64, &FloorStepRule) -> bool + Sync),
+) -> Vec<Tolerance> {
     let cases: Vec<(f64, &'static str, ContactRule)> =
         ContactRule::ALL.iter().flat_map(|&rule| [(-1.0, "step_down", rule), (1.0, "step_up", rule)]).collect();
     let results = biped_core::study::analysis::par_map(&cases, |&(sign, _, contact)| {
-        walker.floor_tolerance(sign, &FloorStepRule { steps: args.steps, contact }, upper, resolution)
+        let rule = FloorStepRule { steps, contact };
+        bisect_tolerance(upper, resolution, |h| survives(sign * h, &rule))
     });
-    let pd = cases
+    cases
         .iter()
         .zip(results)
         .map(|(&(_, direction, rule), (survived_m, failed_m))| Tolerance {
@@ -83,9 +177,167 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             survived_m,
             failed_m,
         })
-        .collect();
-    let report = TerrainReport { pd, resolution_m: resolution, upper_m: upper, steps: args.steps, params: resolved };
+        .collect()
+}
+
+/// Runs `biped terrain`.
+pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
+    let resolved = args.params.resolve()?;
+    let Bisection { upper, resolution } = args.bisection;
+    args.bisection.check(&biped_core::sim::spec::SEGMENT_RISE, "a floor segment's rise")?;
+    if args.steps == 0 {
+        return Err(CliError::Usage("invalid --steps 0: must be ≥ 1".into()));
+    }
+    if let Some(h) = args.heights.iter().find(|h| !(h.is_finite() && **h >= 0.0 && **h <= 500.0)) {
+        return Err(CliError::Usage(format!("invalid --heights {h}: each must be in [0, 500] mm")));
+    }
+    if !(args.ceiling_upper > resolution && biped_core::sim::spec::SEGMENT_RISE.admits(args.ceiling_upper)) {
+        return Err(CliError::Usage(format!(
+            "invalid --ceiling-upper {}: must be > --resolution and a valid rise",
+            args.ceiling_upper
+        )));
+    }
+    if !(args.rough_slope >= 0.0 && biped_core::sim::spec::SEGMENT_SLOPE.admits(args.rough_slope)) {
+        return Err(CliError::Usage(format!(
+            "invalid --rough-slope {}: must be ≥ 0 and a valid segment slope",
+            args.rough_slope
+        )));
+    }
+    let walker = pd_walker(&resolved.config)?;
+    let pd = step_tolerances(upper, resolution, args.steps, &|rise, rule| walker.floor_step(rise, rule).survived);
+
+    let paper_config = resolved.config.clone();
+    let recommended = biped_core::sim::presets::recommended_config();
+    let seed = args.policy_seed;
+    let paper_q = policy(&args.policy_paper, || biped_core::study::experiments::default_policy(seed).map_err(runtime))?;
+    let rec_q = policy(&args.policy_recommended, || {
+        let v = biped_core::study::shipped_variant();
+        biped_core::study::shipped_policy(&v, seed)
+            .map_err(runtime)?
+            .map(|s| s.q)
+            .ok_or_else(|| CliError::Runtime(format!("no experiment of `{}` (seed {seed}) is fit to ship", v.name)))
+    })?;
+    let study = RoughStudy { floors: args.floors, seed: args.seed, slope: args.rough_slope, ..RoughStudy::default() };
+    let heights: Vec<f64> = args.heights.iter().map(|h| h * 1e-3).collect();
+    let mut controllers = Vec::new();
+    for (name, config, q) in [("paper", &paper_config, paper_q), ("recommended", &recommended, rec_q)] {
+        for (controller, q) in [("pd", None), ("learned", Some(q))] {
+            let w = FloorWalker::new(config, q).map_err(runtime)?;
+            let steps = step_tolerances(upper, resolution, args.steps, &|rise, rule| w.survives_step(rise, rule));
+            let mfpt = w.first_passage(&study, &heights, args.cap).map_err(runtime)?;
+            let ceiling_m =
+                w.rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution).map_err(runtime)?;
+            controllers.push(ControllerReport { walker: name, controller, steps, mfpt, ceiling_m });
+        }
+    }
+    let mut slopes = Vec::new();
+    if !args.no_slopes {
+        for (name, config) in [("paper", &paper_config), ("recommended", &recommended)] {
+            let range = slope_range(config, config.walker.slope - 0.05, config.walker.slope + 0.06).map_err(runtime)?;
+            slopes.push(SlopeReport { walker: name, range });
+        }
+    }
+    let report = TerrainReport {
+        pd,
+        controllers,
+        slopes,
+        rough: study,
+        cap: args.cap,
+        ceiling_steps: args.ceiling_steps,
+        resolution_m: resolution,
+        upper_m: upper,
+        steps: args.steps,
+        params: resolved,
+    };
+    if let Some(dir) = &args.out {
+        crate::figures::terrain::write(dir, &report, &paper_config)?;
+    }
     emit(global, &report, || human(&report))
+}
+
+fn mm(x: f64) -> String {
+    format!("{:.2} mm", 1e3 * x)
+}
+
+/// The report as Markdown (terrain.md).
+pub fn markdown(r: &TerrainReport) -> String {
+    let mut out = String::from("## Uneven floors (`biped terrain`)\n\n");
+    out.push_str(&format!(
+        "Single steps: bisection 0–{} mm to {} mm, {} heel strikes to survive. Rough floors: {} floors \
+         (seeds {}…), steps in ±h every {}–{} m, slopes in ±{} rad, contact `{}`; MFPT = Σ steps / falls \
+         (runs capped at {} steps are censored); ceiling = largest h with ≥ 90 % of the floors walked for {} steps.\n\n",
+        1e3 * r.upper_m,
+        1e3 * r.resolution_m,
+        r.steps,
+        r.rough.floors,
+        r.rough.seed,
+        r.rough.spacing.0,
+        r.rough.spacing.1,
+        r.rough.slope,
+        r.rough.contact.name(),
+        r.cap,
+        r.ceiling_steps
+    ));
+    out.push_str("| walker | controller | step-down footholds | step-up footholds | step-down faces | step-up faces | rough ceiling |\n|---|---|---|---|---|---|---|\n");
+    for c in &r.controllers {
+        let t = |d: &str, rule: &str| {
+            c.steps
+                .iter()
+                .find(|s| s.direction == d && s.contact_rule == rule)
+                .map_or(String::new(), |s| format!("{:.2}–{:.2} mm", 1e3 * s.survived_m, 1e3 * s.failed_m))
+        };
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {:.2}–{:.2} mm |\n",
+            c.walker,
+            c.controller,
+            t("step_down", "footholds"),
+            t("step_up", "footholds"),
+            t("step_down", "faces"),
+            t("step_up", "faces"),
+            1e3 * c.ceiling_m.0,
+            1e3 * c.ceiling_m.1
+        ));
+    }
+    out.push_str("\nMean first-passage time (steps; `≥ cap` when no floor was fallen on):\n\n| h (mm) |");
+    for c in &r.controllers {
+        out.push_str(&format!(" {} {} |", c.walker, c.controller));
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---|".repeat(r.controllers.len()));
+    out.push('\n');
+    if let Some(first) = r.controllers.first() {
+        for (i, p) in first.mfpt.iter().enumerate() {
+            out.push_str(&format!("| {:.1} |", 1e3 * p.h));
+            for c in &r.controllers {
+                let f = &c.mfpt[i];
+                match f.mfpt {
+                    Some(m) => out.push_str(&format!(" {m:.0} ({} censored) |", f.censored)),
+                    None => out.push_str(&format!(" ≥ {} |", f.cap)),
+                }
+            }
+            out.push('\n');
+        }
+    }
+    for s in &r.slopes {
+        out.push_str(&format!("\n**Slope range, {} walker.** ", s.walker));
+        for (dir, b) in [("Uphill", &s.range.uphill), ("Downhill", &s.range.downhill)] {
+            out.push_str(&format!(
+                "{dir}: stable to {:.4} rad, branch to {:.4} rad{}; it ends: {}. ",
+                b.stable_to,
+                b.reached,
+                if b.folds.is_empty() { String::new() } else { format!(", folds at {:?} rad", b.folds) },
+                b.end
+            ));
+        }
+        if let (Some(first), Some(last)) = (s.range.uphill.gait.first(), s.range.uphill.gait.last()) {
+            out.push_str(&format!(
+                "Along the uphill branch from {:.4} to {:.4} rad: the smallest stance rate in a step {:.3} → {:.3} rad/s, the step {:.3} → {:.3} s, the hip angle above φ_min at the strike {:.3} → {:.3} rad, the scuff {:.2} → {:.2} mm.\n",
+                first.slope, last.slope, first.min_stance_rate, last.min_stance_rate, first.step_duration, last.step_duration,
+                first.strike_margin, last.strike_margin, 1e3 * first.scuff_depth, 1e3 * last.scuff_depth
+            ));
+        }
+    }
+    out
 }
 
 fn human(r: &TerrainReport) -> String {
@@ -97,9 +349,10 @@ fn human(r: &TerrainReport) -> String {
     );
     let mut t = TextTable::with_header(["step", "contact rule", "survived", "failed"]).align_right(2).align_right(3);
     for p in &r.pd {
-        let mm = |x: f64| format!("{:.2} mm", 1e3 * x);
         t.row([p.direction.replace('_', "-"), p.contact_rule.to_string(), mm(p.survived_m), mm(p.failed_m)]);
     }
     out.push_str(&t.render(2));
+    out.push('\n');
+    out.push_str(&markdown(r));
     out
 }

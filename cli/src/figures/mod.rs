@@ -3,6 +3,7 @@
 pub mod fig4;
 pub mod fig5;
 pub mod learning;
+pub mod terrain;
 
 use crate::error::CliError;
 use crate::plot::PlotError;
