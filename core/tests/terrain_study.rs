@@ -53,3 +53,28 @@ fn a_level_rough_floor_of_zero_height_is_walked_to_the_cap() {
     assert_eq!(fp[0].censored, 3);
     assert!(w.rough_ceiling(&tiny(), 30, 0.9, 0.02, 0.002).unwrap().0 > 0.0);
 }
+
+/// The heel strikes of a greedy walk over a 5 mm step-up: (ω_dv, whether the agent acted).
+fn strikes_after_a_step_up(symmetric_trigger: bool) -> Vec<(f64, bool)> {
+    use biped_core::sim::simulation::{ControllerMode, Simulation};
+    let mut c = SimConfig { mode: ControllerMode::Learned, ..SimConfig::default() };
+    c.learning.symmetric_trigger = symmetric_trigger;
+    let mut sim = Simulation::new(c).unwrap();
+    sim.schedule_floor_step(0.005).unwrap();
+    let mut out = Vec::new();
+    while sim.observe().heel_strikes < 6 && sim.walker().fallen().is_none() {
+        sim.advance_to_next_step(1.0, &mut out).unwrap();
+    }
+    sim.controller().trial_steps().iter().map(|s| (s.omega_dv, s.action.is_some())).collect()
+}
+
+#[test]
+fn the_symmetric_trigger_fires_after_a_step_up_and_the_paper_trigger_does_not() {
+    let paper = strikes_after_a_step_up(false);
+    let symmetric = strikes_after_a_step_up(true);
+    // The step-up slows the walker: ω_dv < −0.1 at some strike, where only |ω_dv| triggers.
+    assert!(paper.iter().any(|&(w, _)| w < -0.1), "{paper:?}");
+    assert!(paper.iter().all(|&(w, acted)| !acted || w > 0.1), "{paper:?}");
+    assert!(symmetric.iter().any(|&(w, acted)| acted && w < -0.1), "{symmetric:?}");
+    assert!(symmetric.iter().all(|&(w, acted)| acted == (w.abs() > 0.1)), "{symmetric:?}");
+}

@@ -151,6 +151,12 @@ export interface LearningParams {
   agent_kind: AgentKind;
   /** The linear agent's features and tiling (used with `AgentKind::Linear`). */
   linear: LinearParams;
+  /**
+   * Symmetric trigger (extension, not in the paper): the agent acts when |ω_dv| exceeds
+   * `trigger`, so also after the slow steps a step-up causes (false: the paper's ω_dv >
+   * trigger). [default false]
+   */
+  symmetric_trigger: boolean;
 }
 
 /** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
@@ -619,6 +625,12 @@ export interface LearningParamsInput {
   agent_kind?: AgentKind;
   /** The linear agent's features and tiling (used with `AgentKind::Linear`). */
   linear?: LinearParamsInput;
+  /**
+   * Symmetric trigger (extension, not in the paper): the agent acts when |ω_dv| exceeds
+   * `trigger`, so also after the slow steps a step-up causes (false: the paper's ω_dv >
+   * trigger). [default false]
+   */
+  symmetric_trigger?: boolean;
 }
 
 /**

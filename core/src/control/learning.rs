@@ -73,6 +73,10 @@ pub struct LearningParams {
     pub agent_kind: AgentKind,
     /// The linear agent's features and tiling (used with [`AgentKind::Linear`]).
     pub linear: LinearParams,
+    /// Symmetric trigger (extension, not in the paper): the agent acts when |ω_dv| exceeds
+    /// `trigger`, so also after the slow steps a step-up causes (false: the paper's ω_dv >
+    /// trigger).
+    pub symmetric_trigger: bool,
 }
 
 /// Learning episodes of a trial with chained drops.
@@ -161,11 +165,22 @@ impl Default for LearningParams {
             duration_step: 0.05,
             agent_kind: AgentKind::Table,
             linear: LinearParams::default(),
+            symmetric_trigger: false,
         }
     }
 }
 
 impl LearningParams {
+    /// Whether a step of ω_dv (rad/s) triggers the agent: ω_dv > trigger (the paper), or
+    /// |ω_dv| > trigger with [`LearningParams::symmetric_trigger`].
+    pub fn triggers(&self, omega_dv: f64) -> bool {
+        if self.symmetric_trigger {
+            omega_dv.abs() > self.trigger
+        } else {
+            omega_dv > self.trigger
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
         self.sarsa.validate().map_err(|e| match e {
@@ -626,7 +641,7 @@ impl LearningController {
         if p.steps == 0 {
             return;
         }
-        let v = if m.omega_dv > self.params.trigger {
+        let v = if self.params.triggers(m.omega_dv) {
             self.agent.state_value(&self.params.agent_state(m)).unwrap_or(0.0)
         } else {
             self.params.walk_on_value()
@@ -678,7 +693,7 @@ impl LearningController {
     }
 
     fn decide(&mut self, m: &Measured) -> Result<(Option<u32>, Option<u32>), AgentError> {
-        if m.omega_dv <= self.params.trigger {
+        if !self.params.triggers(m.omega_dv) {
             return Ok((None, None));
         }
         let s = self.params.agent_state(m);
@@ -696,7 +711,7 @@ impl LearningController {
 
     /// Chooses an action by the exploring policy without making it pending (no update follows).
     fn act_unlearned(&mut self, m: &Measured) -> Result<(Option<u32>, Option<u32>), AgentError> {
-        if m.omega_dv <= self.params.trigger {
+        if !self.params.triggers(m.omega_dv) {
             return Ok((None, None));
         }
         let s = self.params.agent_state(m);

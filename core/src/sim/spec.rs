@@ -190,6 +190,7 @@ mod tests {
             (STEP_ACTION, "step_action"),
             (PULSE_AMPLITUDE, "pulse.amplitude"),
             (SCHEDULED_FLOOR_STEP, "floor_step"),
+            (SYMMETRIC_TRIGGER, "symmetric_trigger"),
         ];
         assert_eq!(named.len(), PARAMETERS.len(), "a row without a name");
         for (row, name) in named {

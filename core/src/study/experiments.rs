@@ -569,7 +569,7 @@ pub fn run_scenario_of(
                     if strike.drop > 0.0 {
                         out.drops_met += 1;
                     }
-                    let triggered = policy.is_some() && *omega_dv > lp.trigger;
+                    let triggered = policy.is_some() && lp.triggers(*omega_dv);
                     if *phi_act > 0.0 {
                         out.actions += 1;
                     }

@@ -386,6 +386,8 @@ pub const STEP_ACTION: &ParamSpec = at(63);
 pub const PULSE_AMPLITUDE: &ParamSpec = at(64);
 /// The scheduled floor step, signed.
 pub const SCHEDULED_FLOOR_STEP: &ParamSpec = at(65);
+/// The symmetric trigger |ω_dv| > trigger (learning extension).
+pub const SYMMETRIC_TRIGGER: &ParamSpec = at(66);
 
 /// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
 /// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
@@ -586,6 +588,15 @@ pub const PARAMETERS: &[ParamSpec] = &[
         RISE_RANGE,
         "Floor step under the next landing foot (> 0 a step-up, < 0 a step-down), applied at the next heel strike",
     ),
+    row(
+        "learning.symmetric_trigger",
+        Kind::Flag,
+        "",
+        ANY,
+        "Symmetric trigger (extension): the agent acts when |omega_dv| exceeds the trigger, also after slow steps (false: the paper's omega_dv > trigger)",
+    )
+    .fmu("")
+    .with_flag(),
 ];
 
 /// The entry whose serde key is `key`.
