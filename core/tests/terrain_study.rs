@@ -78,3 +78,19 @@ fn the_symmetric_trigger_fires_after_a_step_up_and_the_paper_trigger_does_not() 
     assert!(symmetric.iter().any(|&(w, acted)| acted && w < -0.1), "{symmetric:?}");
     assert!(symmetric.iter().all(|&(w, acted)| acted == (w.abs() > 0.1)), "{symmetric:?}");
 }
+
+#[test]
+fn signed_drops_keep_the_drawn_heights_and_turn_about_half_into_step_ups() {
+    use biped_core::control::trial::TrialSetup;
+    use rand::SeedableRng;
+    let heights = [0.001, 0.002, 0.003, 0.004];
+    let paper = TrialSetup { drops_per_trial: 40, ..TrialSetup::default() };
+    let mixed = TrialSetup { signed_drops: true, ..paper };
+    let a = paper.plan(&heights, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3));
+    let b = mixed.plan(&heights, &mut rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3));
+    assert_eq!(a.gaps, b.gaps);
+    assert!(a.heights.iter().zip(&b.heights).all(|(x, y)| x == &y.abs()));
+    let ups = b.heights.iter().filter(|h| **h < 0.0).count();
+    assert!((10..=30).contains(&ups), "{ups} step-ups of 40");
+    assert!(a.heights.iter().all(|h| *h > 0.0));
+}

@@ -301,6 +301,11 @@ export interface TrialSetup {
   drop_gap_max: number;
   /** Where a trial starts after a trial that did not fall. */
   start: TrialStart;
+  /**
+   * Mixed floors (extension): each drawn drop is a step-down or, with probability ½, a
+   * step-up of the same height (a negative plan height); false: the paper's step-downs. [default false]
+   */
+  signed_drops: boolean;
 }
 
 /** Where a trial following a fall-free trial starts. */
@@ -714,6 +719,11 @@ export interface TrialSetupInput {
   drop_gap_max?: number;
   /** Where a trial starts after a trial that did not fall. */
   start?: TrialStart;
+  /**
+   * Mixed floors (extension): each drawn drop is a step-down or, with probability ½, a
+   * step-up of the same height (a negative plan height); false: the paper's step-downs. [default false]
+   */
+  signed_drops?: boolean;
 }
 
 /**

@@ -11,7 +11,7 @@ use crate::table::TextTable;
 use biped_core::control::sarsa::QTable;
 use biped_core::physics::params::ContactRule;
 use biped_core::study::terrain::{
-    bisect_tolerance, slope_range, FirstPassage, FloorStepRule, FloorWalker, RoughStudy, SlopeRange,
+    bisect_tolerance, slope_range, FirstPassage, FloorStepRule, FloorWalker, MixedTraining, RoughStudy, SlopeRange,
 };
 use clap::Args;
 use serde::Serialize;
@@ -72,6 +72,22 @@ pub struct TerrainArgs {
     /// The recommended preset's learned policy (Q-table JSON) instead of training it.
     #[arg(long, value_name = "FILE")]
     pub policy_recommended: Option<PathBuf>,
+    /// Also train the table agent on mixed floors (symmetric trigger, signed chained drops) for
+    /// the paper walker and report its rough-floor ceilings and MFPT.
+    #[arg(long)]
+    pub train_mixed: bool,
+    /// Experiments of the mixed-floor training.
+    #[arg(long, value_name = "N", default_value_t = 8, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub mixed_experiments: u32,
+    /// Trials per experiment of the mixed-floor training.
+    #[arg(long, value_name = "N", default_value_t = 150, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    pub mixed_trials: u32,
+    /// Signed drops per trial of the mixed-floor training.
+    #[arg(long, value_name = "N", default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub mixed_drops: u32,
+    /// Drop heights of the mixed-floor training, mm (each a step-down or a step-up).
+    #[arg(long, value_name = "MM,...", value_delimiter = ',', default_values_t = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0])]
+    pub mixed_heights: Vec<f64>,
     /// Skip the slope continuations.
     #[arg(long)]
     pub no_slopes: bool,
@@ -117,6 +133,23 @@ pub struct SlopeReport {
     pub range: SlopeRange,
 }
 
+/// The mixed-floor training's policies on the rough floors (paper walker).
+#[derive(Debug, Clone, Serialize)]
+pub struct MixedReport {
+    /// How they were trained.
+    pub training: MixedTraining,
+    /// Each experiment's rough-floor ceiling (largest passed, smallest failed), m.
+    pub ceilings_m: Vec<(f64, f64)>,
+    /// The experiment with the highest ceiling (first of ties).
+    pub best: usize,
+    /// Its first-passage times at the report's heights.
+    pub best_mfpt: Vec<FirstPassage>,
+    /// The paper PD walker's ceiling, m, for the ratio.
+    pub pd_ceiling_m: (f64, f64),
+    /// Best ceiling / PD's (largest passed heights).
+    pub ratio: f64,
+}
+
 /// The JSON result of `biped terrain`.
 #[derive(Debug, Clone, Serialize)]
 pub struct TerrainReport {
@@ -126,6 +159,8 @@ pub struct TerrainReport {
     pub controllers: Vec<ControllerReport>,
     /// Slope ranges (PD gait; a policy that never fires on the cycle walks the same gait).
     pub slopes: Vec<SlopeReport>,
+    /// The mixed-floor training (with --train-mixed).
+    pub mixed: Option<MixedReport>,
     /// The rough floors.
     pub rough: RoughStudy,
     /// Cap of a first-passage run, steps.
@@ -230,6 +265,38 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             controllers.push(ControllerReport { walker: name, controller, steps, mfpt, ceiling_m });
         }
     }
+    let mixed = if args.train_mixed {
+        if let Some(h) = args.mixed_heights.iter().find(|h| !(h.is_finite() && **h >= 0.0 && **h <= 100.0)) {
+            return Err(CliError::Usage(format!("invalid --mixed-heights {h}: each must be in [0, 100] mm")));
+        }
+        let training = MixedTraining {
+            experiments: args.mixed_experiments,
+            trials: args.mixed_trials,
+            drops: args.mixed_drops,
+            heights: args.mixed_heights.iter().map(|h| h * 1e-3).collect(),
+            seed: args.policy_seed,
+        };
+        let config = training.config(&paper_config);
+        let policies = training.train(&paper_config).map_err(runtime)?;
+        let walkers = policies
+            .into_iter()
+            .map(|q| FloorWalker::new(&config, Some(q)))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(runtime)?;
+        let ceilings_m = biped_core::study::analysis::par_map(&walkers, |w| {
+            w.rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution)
+        })
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(runtime)?;
+        let best = (0..ceilings_m.len()).fold(0, |b, i| if ceilings_m[i].0 > ceilings_m[b].0 { i } else { b });
+        let best_mfpt = walkers[best].first_passage(&study, &heights, args.cap).map_err(runtime)?;
+        let pd_ceiling_m = controllers[0].ceiling_m;
+        let ratio = ceilings_m[best].0 / pd_ceiling_m.0.max(1e-12);
+        Some(MixedReport { training, ceilings_m, best, best_mfpt, pd_ceiling_m, ratio })
+    } else {
+        None
+    };
     let mut slopes = Vec::new();
     if !args.no_slopes {
         for (name, config) in [("paper", &paper_config), ("recommended", &recommended)] {
@@ -241,6 +308,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
         pd,
         controllers,
         slopes,
+        mixed,
         rough: study,
         cap: args.cap,
         ceiling_steps: args.ceiling_steps,
@@ -317,6 +385,25 @@ pub fn markdown(r: &TerrainReport) -> String {
             }
             out.push('\n');
         }
+    }
+    if let Some(m) = &r.mixed {
+        out.push_str(&format!(
+            "\n**Mixed-floor training** (paper walker, symmetric trigger, {} signed drops per trial of {:?} mm, {} experiments × {} trials): ceilings {} mm; the best (experiment {}) {:.2} mm = {:.2}× PD's {:.2} mm. Its MFPT: {}.\n",
+            m.training.drops,
+            m.training.heights.iter().map(|h| 1e3 * h).collect::<Vec<_>>(),
+            m.training.experiments,
+            m.training.trials,
+            m.ceilings_m.iter().map(|c| format!("{:.2}", 1e3 * c.0)).collect::<Vec<_>>().join(", "),
+            m.best + 1,
+            1e3 * m.ceilings_m[m.best].0,
+            m.ratio,
+            1e3 * m.pd_ceiling_m.0,
+            m.best_mfpt
+                .iter()
+                .map(|p| format!("{:.1} mm: {}", 1e3 * p.h, p.mfpt.map_or(format!("≥ {}", p.cap), |v| format!("{v:.0}"))))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
     }
     for s in &r.slopes {
         out.push_str(&format!("\n**Slope range, {} walker.** ", s.walker));

@@ -55,7 +55,7 @@ impl TrialContext {
         let mut events = Vec::new();
         loop {
             if let Some(h) = controller.trial_mut().take_due_drop() {
-                walker.schedule_step_down(h)?;
+                schedule_drop(walker, h)?;
             }
             if walker.fallen().is_some() {
                 // `run_on` was given a walker that had already fallen: it takes no more steps.
@@ -113,5 +113,15 @@ impl TrialRunner {
         let summary = self.ctx.run_on(&mut walker, controller, plan, index)?;
         self.walker = Some(walker);
         Ok(summary)
+    }
+}
+
+/// Schedules a plan height: a step-down of `h` m, or for `h` < 0 (signed drops) a step-up of
+/// −`h` m under the next landing foot.
+pub fn schedule_drop(walker: &mut Walker, h: f64) -> Result<(), crate::physics::params::ParamError> {
+    if h < 0.0 {
+        walker.schedule_floor_step(-h)
+    } else {
+        walker.schedule_step_down(h)
     }
 }

@@ -46,6 +46,9 @@ pub struct TrialSetup {
     pub drop_gap_max: f64,
     /// Where a trial starts after a trial that did not fall.
     pub start: TrialStart,
+    /// Mixed floors (extension): each drawn drop is a step-down or, with probability ½, a
+    /// step-up of the same height (a negative plan height); false: the paper's step-downs.
+    pub signed_drops: bool,
 }
 
 impl Default for TrialSetup {
@@ -58,6 +61,7 @@ impl Default for TrialSetup {
             drop_gap_min: 1.5,
             drop_gap_max: 3.0,
             start: TrialStart::OnCycle,
+            signed_drops: false,
         }
     }
 }
@@ -78,9 +82,16 @@ impl TrialSetup {
     /// Draws a trial's plan from `rng`: `drops_per_trial` heights picked from `heights`, then
     /// the gaps between them (a single-drop trial draws no gap).
     pub fn plan(&self, heights: &[f64], rng: &mut Xoshiro256PlusPlus) -> TrialPlan {
-        let drops: Vec<f64> = (0..self.drops_per_trial).map(|_| pick(heights, rng)).collect();
+        let mut drops: Vec<f64> = (0..self.drops_per_trial).map(|_| pick(heights, rng)).collect();
         let span = self.drop_gap_max - self.drop_gap_min;
         let gaps = (1..self.drops_per_trial).map(|_| self.drop_gap_min + span * uniform01(rng)).collect();
+        if self.signed_drops {
+            for h in &mut drops {
+                if uniform01(rng) < 0.5 {
+                    *h = -*h;
+                }
+            }
+        }
         TrialPlan { heights: drops, gaps }
     }
 }
@@ -89,7 +100,8 @@ impl TrialSetup {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrialPlan {
-    /// Step-down heights in order, m (0: a drop that lowers nothing).
+    /// Step-down heights in order, m (0: a drop that lowers nothing; < 0: a step-up of −h, with
+    /// [`TrialSetup::signed_drops`]).
     pub heights: Vec<f64>,
     /// Gap before each drop after the first, s (one fewer than `heights`).
     pub gaps: Vec<f64>,

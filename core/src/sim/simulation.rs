@@ -378,7 +378,7 @@ impl Simulation {
 
     fn schedule_due_drop(&mut self) -> Result<(), ParamError> {
         match self.controller.trial_mut().take_due_drop() {
-            Some(h) => self.walker.schedule_step_down(h),
+            Some(h) => crate::control::runner::schedule_drop(&mut self.walker, h),
             None => Ok(()),
         }
     }

@@ -191,6 +191,7 @@ mod tests {
             (PULSE_AMPLITUDE, "pulse.amplitude"),
             (SCHEDULED_FLOOR_STEP, "floor_step"),
             (SYMMETRIC_TRIGGER, "symmetric_trigger"),
+            (SIGNED_DROPS, "signed_drops"),
         ];
         assert_eq!(named.len(), PARAMETERS.len(), "a row without a name");
         for (row, name) in named {

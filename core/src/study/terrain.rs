@@ -442,3 +442,48 @@ impl FloorWalker {
         Ok(frames)
     }
 }
+
+/// Training on mixed floors: the tabular agent of `config` with the symmetric trigger
+/// ([`crate::control::learning::LearningParams::symmetric_trigger`]) learns through the trial
+/// machine from trials of `drops` chained signed drops ([`crate::control::trial::TrialSetup::signed_drops`])
+/// of the heights `heights` m; `experiments` experiments of `trials` trials (exploration off
+/// after 130/150 of them), base seed `seed`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MixedTraining {
+    /// Experiments.
+    pub experiments: u32,
+    /// Trials per experiment.
+    pub trials: u32,
+    /// Drops per trial.
+    pub drops: u32,
+    /// Drop heights, m (each a step-down or a step-up).
+    pub heights: Vec<f64>,
+    /// Base seed.
+    pub seed: u64,
+}
+
+impl MixedTraining {
+    /// The configuration it trains and walks: `config` with the symmetric trigger and signed
+    /// chained drops.
+    pub fn config(&self, config: &SimConfig) -> SimConfig {
+        let mut c = config.clone();
+        c.learning.symmetric_trigger = true;
+        c.trial.signed_drops = true;
+        c.trial.drops_per_trial = self.drops;
+        c
+    }
+
+    /// The greedy policies of the experiments, in order.
+    pub fn train(&self, config: &SimConfig) -> Result<Vec<QTable>, SimulationError> {
+        let exp = crate::study::experiments::LearningExperiment {
+            config: self.config(config),
+            experiments: self.experiments,
+            trials: self.trials,
+            explore_trials: crate::study::experiments::explore_off(self.trials, 130, 150),
+            heights: self.heights.clone(),
+            seed: self.seed,
+            mode: crate::control::learning::AgentMode::Learning,
+        };
+        Ok(exp.run()?.runs.into_iter().map(|r| r.q).collect())
+    }
+}

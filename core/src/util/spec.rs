@@ -388,6 +388,8 @@ pub const PULSE_AMPLITUDE: &ParamSpec = at(64);
 pub const SCHEDULED_FLOOR_STEP: &ParamSpec = at(65);
 /// The symmetric trigger |ω_dv| > trigger (learning extension).
 pub const SYMMETRIC_TRIGGER: &ParamSpec = at(66);
+/// Signed trial drops (mixed floors).
+pub const SIGNED_DROPS: &ParamSpec = at(67);
 
 /// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
 /// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
@@ -594,6 +596,15 @@ pub const PARAMETERS: &[ParamSpec] = &[
         "",
         ANY,
         "Symmetric trigger (extension): the agent acts when |omega_dv| exceeds the trigger, also after slow steps (false: the paper's omega_dv > trigger)",
+    )
+    .fmu("")
+    .with_flag(),
+    row(
+        "trial.signed_drops",
+        Kind::Flag,
+        "",
+        ANY,
+        "Mixed floors (extension): each trial drop is a step-down or, with probability 1/2, a step-up of the same height",
     )
     .fmu("")
     .with_flag(),
