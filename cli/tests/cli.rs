@@ -62,7 +62,17 @@ fn cycle_writes_fig5_svg_and_csv() {
 
 #[test]
 fn terrain_json_gives_pd_step_tolerances_under_both_contact_rules() {
-    let v = json(&["terrain", "--json"]);
+    // A small rough-floor study (the default one takes about a minute): the PD bisections are the default's.
+    let small = ["--floors", "2", "--cap", "30", "--ceiling-steps", "20", "--heights", "3,9", "--no-slopes"];
+    let v = json(&[&["terrain", "--json"][..], &small].concat());
+    let controllers = v["controllers"].as_array().unwrap();
+    assert_eq!(controllers.len(), 4, "PD and learned, paper walker and recommended preset");
+    for c in controllers {
+        assert_eq!(c["steps"].as_array().unwrap().len(), 4);
+        assert_eq!(c["mfpt"].as_array().unwrap().len(), 2);
+        let ceiling = c["ceiling_m"].as_array().unwrap();
+        assert!(ceiling[0].as_f64().unwrap() <= ceiling[1].as_f64().unwrap());
+    }
     let pd = v["pd"].as_array().unwrap();
     assert_eq!(pd.len(), 4);
     let find = |dir: &str, rule: &str| {
