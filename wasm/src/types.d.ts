@@ -151,6 +151,12 @@ export interface LearningParams {
   agent_kind: AgentKind;
   /** The linear agent's features and tiling (used with `AgentKind::Linear`). */
   linear: LinearParams;
+  /**
+   * Symmetric trigger (extension, not in the paper): the agent acts when |ω_dv| exceeds
+   * `trigger`, so also after the slow steps a step-up causes (false: the paper's ω_dv >
+   * trigger). [default false]
+   */
+  symmetric_trigger: boolean;
 }
 
 /** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
@@ -295,6 +301,11 @@ export interface TrialSetup {
   drop_gap_max: number;
   /** Where a trial starts after a trial that did not fall. */
   start: TrialStart;
+  /**
+   * Mixed floors (extension): each drawn drop is a step-down or, with probability ½, a
+   * step-up of the same height (a negative plan height); false: the paper's step-downs. [default false]
+   */
+  signed_drops: boolean;
 }
 
 /** Where a trial following a fall-free trial starts. */
@@ -619,6 +630,12 @@ export interface LearningParamsInput {
   agent_kind?: AgentKind;
   /** The linear agent's features and tiling (used with `AgentKind::Linear`). */
   linear?: LinearParamsInput;
+  /**
+   * Symmetric trigger (extension, not in the paper): the agent acts when |ω_dv| exceeds
+   * `trigger`, so also after the slow steps a step-up causes (false: the paper's ω_dv >
+   * trigger). [default false]
+   */
+  symmetric_trigger?: boolean;
 }
 
 /**
@@ -702,6 +719,11 @@ export interface TrialSetupInput {
   drop_gap_max?: number;
   /** Where a trial starts after a trial that did not fall. */
   start?: TrialStart;
+  /**
+   * Mixed floors (extension): each drawn drop is a step-down or, with probability ½, a
+   * step-up of the same height (a negative plan height); false: the paper's step-downs. [default false]
+   */
+  signed_drops?: boolean;
 }
 
 /**

@@ -4,6 +4,7 @@ pub mod beyond;
 pub mod fig4;
 pub mod fig5;
 pub mod learning;
+pub mod terrain;
 
 use crate::error::CliError;
 use crate::plot::PlotError;
