@@ -62,6 +62,13 @@ pub struct LinearParams {
     pub width_inter_leg_angle: f64,
     /// Tile width of the hip rate, rad/s (default 0.5).
     pub width_hip_rate: f64,
+    /// Starting value of Q(s, 0) (no pulse: PD alone) in every state, in reward units (default
+    /// 0). A value above what a pulse earns makes "no pulse" the greedy action wherever it has
+    /// not been learnt worse, the linear analogue of the table's `unvisited_zero` rule.
+    pub initial_no_pulse: f64,
+    /// Starting value of Q(s, a) for every pulse a ≥ 1, in reward units (default 0; above the
+    /// returns, optimistic initial values that make every untried pulse worth a try).
+    pub initial_pulse: f64,
 }
 
 impl Default for LinearParams {
@@ -76,6 +83,8 @@ impl Default for LinearParams {
             width_stance_angle: 0.1,
             width_inter_leg_angle: 0.2,
             width_hip_rate: 0.5,
+            initial_no_pulse: 0.0,
+            initial_pulse: 0.0,
         }
     }
 }
@@ -90,7 +99,16 @@ impl LinearParams {
         table::WIDTH_STEP_DURATION.check(self.width_step_duration)?;
         table::WIDTH_STANCE_ANGLE.check(self.width_stance_angle)?;
         table::WIDTH_INTER_LEG_ANGLE.check(self.width_inter_leg_angle)?;
-        table::WIDTH_HIP_RATE.check(self.width_hip_rate)
+        table::WIDTH_HIP_RATE.check(self.width_hip_rate)?;
+        table::INITIAL_NO_PULSE.check(self.initial_no_pulse)?;
+        table::INITIAL_PULSE.check(self.initial_pulse)
+    }
+
+    /// The starting weights of a fresh agent over `coder` with `n_actions` actions: Q(s, 0) =
+    /// [`LinearParams::initial_no_pulse`] and Q(s, a ≥ 1) = [`LinearParams::initial_pulse`] in
+    /// every state ([`LinearWeights::starting_at`]); all zero with the defaults.
+    pub fn initial_weights(&self, coder: TileCoder, n_actions: u32) -> Result<LinearWeights, LinearSarsaError> {
+        LinearWeights::starting_at(coder, n_actions, self.initial_no_pulse, self.initial_pulse)
     }
 
     /// The tile width of `feature`, in its unit.
@@ -335,6 +353,35 @@ mod tests {
         for f in Feature::ALL {
             let row = table::find(&format!("width_{}", f.name())).expect("a width row per feature");
             assert_eq!(row.unit, f.unit(), "{f:?}");
+        }
+    }
+
+    #[test]
+    fn initial_values_start_every_state_and_default_to_zero() {
+        use crate::control::learning::LearningParams;
+        let p = LinearParams { features: FeatureSet::of(&[Feature::OmegaDv]), ..LinearParams::default() };
+        let coder = p.coder((-2.0, 2.0), 21).unwrap();
+        assert_eq!(p.initial_weights(coder.clone(), 21).unwrap(), LinearWeights::new(coder, 21).unwrap());
+        // A fresh linear agent of the learning parameters: Q(s, 0) = 50, Q(s, a ≥ 1) = −1
+        // everywhere (8 tilings: weights 6.25 and −0.125, sums exact).
+        let linear = LinearParams { initial_no_pulse: 50.0, initial_pulse: -1.0, ..p };
+        let l = LearningParams { agent_kind: AgentKind::Linear, linear, ..LearningParams::default() };
+        let agent = l.new_agent(3).unwrap();
+        let w = agent.weights().unwrap();
+        assert!(w.values().chunks(l.n_actions as usize).all(|r| r[0] == 6.25 && r[1..].iter().all(|&x| x == -0.125)));
+        for omega in [-1.9, 0.0, 0.3, 1.7] {
+            let mut s = AgentState { index: 0, values: [0.0; MAX_FEATURES], len: 1 };
+            s.values[0] = omega;
+            let mut q = vec![0.0; l.n_actions as usize];
+            agent.action_values(&s, &mut q).unwrap();
+            assert_eq!(q[0], 50.0, "{omega}");
+            assert!(q[1..].iter().all(|&x| x == -1.0), "{omega}");
+        }
+        for bad in [f64::NAN, 1000.5, -2000.0] {
+            let e = LinearParams { initial_no_pulse: bad, ..p }.validate().unwrap_err();
+            assert_eq!(e.name, "initial_no_pulse");
+            let e = LinearParams { initial_pulse: bad, ..p }.validate().unwrap_err();
+            assert_eq!(e.name, "initial_pulse");
         }
     }
 

@@ -226,7 +226,7 @@ impl LearningParams {
         (self.state_min, self.state_max)
     }
 
-    /// A fresh agent of [`LearningParams::agent_kind`] (zero values, RNG seeded by `seed`).
+    /// A fresh agent of [`LearningParams::agent_kind`] (zero values, or the linear agent's [`LinearParams::initial_weights`]; RNG seeded by `seed`).
     pub fn new_agent(&self, seed: u64) -> Result<Agent, ParamError> {
         let failed = |e: AgentError| ParamError { name: "learning", value: f64::NAN, rule: e.to_string().into() };
         Ok(match self.agent_kind {
@@ -235,7 +235,8 @@ impl LearningParams {
             ),
             AgentKind::Linear => {
                 let coder = self.linear.coder(self.omega_grid(), self.n_actions)?;
-                Agent::Linear(LinearSarsaAgent::new(coder, self.n_actions, self.sarsa, seed).map_err(failed)?)
+                let weights = self.linear.initial_weights(coder, self.n_actions).map_err(failed)?;
+                Agent::Linear(LinearSarsaAgent::with_weights(weights, self.sarsa, seed).map_err(failed)?)
             }
         })
     }

@@ -165,6 +165,18 @@ impl LinearWeights {
         Ok(Self { coder, n_actions, values: vec![0.0; len] })
     }
 
+    /// Weights whose every state starts at `Q(s, 0) = no_pulse` and `Q(s, a) = pulse` for
+    /// `a ≥ 1` (reward units): each weight of action 0 is `no_pulse / n`, each other one
+    /// `pulse / n`, for `n` tilings (with hashing, a state whose tilings share an index counts
+    /// it twice). `(0, 0)` is [`LinearWeights::new`], bit for bit; non-finite values are refused.
+    pub fn starting_at(coder: TileCoder, n_actions: u32, no_pulse: f64, pulse: f64) -> Result<Self, LinearSarsaError> {
+        let len = weights_len(&coder, n_actions)?;
+        let n = coder.tilings() as f64;
+        let (w0, w1) = (no_pulse / n, pulse / n);
+        let values = (0..len).map(|k| if k % n_actions as usize == 0 { w0 } else { w1 }).collect();
+        Self::from_values(coder, n_actions, values)
+    }
+
     /// Weights from index-major values (`values[i·n_actions + a]`), all finite.
     pub fn from_values(coder: TileCoder, n_actions: u32, values: Vec<f64>) -> Result<Self, LinearSarsaError> {
         check_values::<Self>(coder.n_indices(), n_actions, weights_len(&coder, n_actions)?, &values)?;
@@ -723,6 +735,41 @@ mod tests {
         assert!(agent.traces().iter().all(|&e| e == 0.0));
         assert_all_close(agent.weights().values(), &w, "w kept");
         assert_eq!(agent.state_value(&[0.1]).unwrap(), w[0] + w[6]);
+    }
+
+    #[test]
+    fn starting_values_are_split_over_the_tilings() {
+        let c = || coder(&[(0.0, 1.0, 2)], 2, None);
+        // (0, 0) is the zero start, bit for bit.
+        assert_eq!(LinearWeights::starting_at(c(), 3, 0.0, 0.0).unwrap(), LinearWeights::new(c(), 3).unwrap());
+        // Q(s, 0) = 10 and Q(s, a ≥ 1) = 4 over 2 tilings: weights 5 and 2, index-major.
+        let w = LinearWeights::starting_at(c(), 3, 10.0, 4.0).unwrap();
+        assert_eq!(&w.values()[..6], &[5.0, 2.0, 2.0, 5.0, 2.0, 2.0]);
+        assert!(w.values().chunks(3).all(|r| r == [5.0, 2.0, 2.0]));
+        let mut q = [0.0; 3];
+        w.action_values_of(&[0.7], &mut q).unwrap();
+        assert_eq!(q, [10.0, 4.0, 4.0]);
+        let bad = LinearWeights::starting_at(c(), 3, f64::NAN, 0.0).unwrap_err();
+        assert!(matches!(bad, LinearSarsaError::NonFiniteWeight { index: 0, action: 0, .. }), "{bad}");
+
+        // The start is learnt away where it is tried: start(0.1) takes the greedy no pulse
+        // (Q = [10, 4, 4]); end(2): δ = 2 − 10 = −8, (α/n)·δ = −2 on F(0.1) = {0, 3}, action 0,
+        // so w(0,0) = w(3,0) = 3. Q(0.1, ·) = [6, 4, 4]; Q(0.3, 0) = w(0,0) + w(4,0) = 3 + 5 = 8;
+        // Q(0.9, ·) = [10, 4, 4], untouched.
+        let params = greedy_params(TraceKind::Replacing);
+        let mut agent = LinearSarsaAgent::with_weights(w, params, 1).unwrap();
+        agent.begin_episode();
+        assert_eq!(agent.start(&[0.1]).unwrap(), 0);
+        agent.end_episode(2.0).unwrap();
+        let row = |a: &LinearSarsaAgent, x: f64| {
+            let mut q = [0.0; 3];
+            a.weights().action_values_of(&[x], &mut q).unwrap();
+            q
+        };
+        assert_eq!(row(&agent, 0.1), [6.0, 4.0, 4.0]);
+        assert_eq!(row(&agent, 0.3)[0], 8.0);
+        assert_eq!(row(&agent, 0.9), [10.0, 4.0, 4.0]);
+        assert_eq!(agent.greedy_action(&[0.1]).unwrap(), 0);
     }
 
     /// Drives an agent through `n` transitions of a random environment (deterministic in `env`);

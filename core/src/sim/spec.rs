@@ -193,6 +193,8 @@ mod tests {
             (CONTACT_RULE, "contact_rule"),
             (SYMMETRIC_TRIGGER, "symmetric_trigger"),
             (SIGNED_DROPS, "signed_drops"),
+            (INITIAL_NO_PULSE, "initial_no_pulse"),
+            (INITIAL_PULSE, "initial_pulse"),
         ];
         assert_eq!(named.len(), PARAMETERS.len(), "a row without a name");
         for (row, name) in named {

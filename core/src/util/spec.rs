@@ -85,6 +85,9 @@ const NON_NEGATIVE: Range = (Some(Incl(0.0)), None);
 const ANY: Range = (None, None);
 /// A count from one to a thousand (actions, convergence steps, drops per trial).
 const ONE_TO_THOUSAND: Range = (Some(Incl(1.0)), Some(Incl(1000.0)));
+/// Starting action values of the linear agent, in reward units (the rewards are c − φ − ω_dv ≈ 5
+/// a step and −100 a fall, so ±1000 bounds any useful start).
+const INITIAL_Q_RANGE: Range = (Some(Incl(-1000.0)), Some(Incl(1000.0)));
 
 /// A settable value as every adapter presents it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -392,6 +395,10 @@ pub const CONTACT_RULE: &ParamSpec = at(66);
 pub const SYMMETRIC_TRIGGER: &ParamSpec = at(67);
 /// Signed trial drops (mixed floors).
 pub const SIGNED_DROPS: &ParamSpec = at(68);
+/// The linear agent's starting value of Q(s, 0), no pulse.
+pub const INITIAL_NO_PULSE: &ParamSpec = at(69);
+/// The linear agent's starting value of Q(s, a) for the pulses a ≥ 1.
+pub const INITIAL_PULSE: &ParamSpec = at(70);
 
 /// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
 /// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
@@ -615,6 +622,22 @@ pub const PARAMETERS: &[ParamSpec] = &[
         "",
         ANY,
         "Mixed floors (extension): each trial drop is a step-down or, with probability 1/2, a step-up of the same height",
+    )
+    .fmu("")
+    .with_flag(),
+    real(
+        "learning.linear.initial_no_pulse",
+        "",
+        INITIAL_Q_RANGE,
+        "Starting value of the linear agent's Q(s, 0) (no pulse, PD alone) in every state, in reward units: each weight of action 0 starts at this / tilings (0: zero start)",
+    )
+    .fmu("")
+    .with_flag(),
+    real(
+        "learning.linear.initial_pulse",
+        "",
+        INITIAL_Q_RANGE,
+        "Starting value of the linear agent's Q(s, a) for every pulse a >= 1 in every state, in reward units (0: zero start)",
     )
     .fmu("")
     .with_flag(),
