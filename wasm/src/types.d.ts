@@ -263,6 +263,17 @@ export interface LinearParams {
   width_inter_leg_angle: number;
   /** Tile width of the hip rate, rad/s (default 0.5). [range > 0] [default 0.5] */
   width_hip_rate: number;
+  /**
+   * Starting value of Q(s, 0) (no pulse: PD alone) in every state, in reward units (default
+   * 0). A value above what a pulse earns makes "no pulse" the greedy action wherever it has
+   * not been learnt worse, the linear analogue of the table's `unvisited_zero` rule. [range [−1000, 1000]] [default 0]
+   */
+  initial_no_pulse: number;
+  /**
+   * Starting value of Q(s, a) for every pulse a ≥ 1, in reward units (default 0; above the
+   * returns, optimistic initial values that make every untried pulse worth a try). [range [−1000, 1000]] [default 0]
+   */
+  initial_pulse: number;
 }
 
 /** One measured input of the agent's state. */
@@ -690,6 +701,17 @@ export interface LinearParamsInput {
   width_inter_leg_angle?: number;
   /** Tile width of the hip rate, rad/s (default 0.5). [range > 0] [default 0.5] */
   width_hip_rate?: number;
+  /**
+   * Starting value of Q(s, 0) (no pulse: PD alone) in every state, in reward units (default
+   * 0). A value above what a pulse earns makes "no pulse" the greedy action wherever it has
+   * not been learnt worse, the linear analogue of the table's `unvisited_zero` rule. [range [−1000, 1000]] [default 0]
+   */
+  initial_no_pulse?: number;
+  /**
+   * Starting value of Q(s, a) for every pulse a ≥ 1, in reward units (default 0; above the
+   * returns, optimistic initial values that make every untried pulse worth a try). [range [−1000, 1000]] [default 0]
+   */
+  initial_pulse?: number;
 }
 
 /**
