@@ -266,12 +266,14 @@ export interface LinearParams {
   /**
    * Starting value of Q(s, 0) (no pulse: PD alone) in every state, in reward units (default
    * 0). A value above what a pulse earns makes "no pulse" the greedy action wherever it has
-   * not been learnt worse, the linear analogue of the table's `unvisited_zero` rule. [range [−1000, 1000]] [default 0]
+   * not been learnt worse, the linear analogue of the table's `unvisited_zero` rule; 50 (the
+   * walk-on value c/(1 − γ)) with `initial_pulse` 20 keeps the promises about twice as often
+   * in `biped beyond` (docs/beyond.md). [range [−1000, 1000]] [default 0]
    */
   initial_no_pulse: number;
   /**
    * Starting value of Q(s, a) for every pulse a ≥ 1, in reward units (default 0; above the
-   * returns, optimistic initial values that make every untried pulse worth a try). [range [−1000, 1000]] [default 0]
+   * returns it is an optimistic start that makes every untried pulse worth a try). [range [−1000, 1000]] [default 0]
    */
   initial_pulse: number;
 }
@@ -704,12 +706,14 @@ export interface LinearParamsInput {
   /**
    * Starting value of Q(s, 0) (no pulse: PD alone) in every state, in reward units (default
    * 0). A value above what a pulse earns makes "no pulse" the greedy action wherever it has
-   * not been learnt worse, the linear analogue of the table's `unvisited_zero` rule. [range [−1000, 1000]] [default 0]
+   * not been learnt worse, the linear analogue of the table's `unvisited_zero` rule; 50 (the
+   * walk-on value c/(1 − γ)) with `initial_pulse` 20 keeps the promises about twice as often
+   * in `biped beyond` (docs/beyond.md). [range [−1000, 1000]] [default 0]
    */
   initial_no_pulse?: number;
   /**
    * Starting value of Q(s, a) for every pulse a ≥ 1, in reward units (default 0; above the
-   * returns, optimistic initial values that make every untried pulse worth a try). [range [−1000, 1000]] [default 0]
+   * returns it is an optimistic start that makes every untried pulse worth a try). [range [−1000, 1000]] [default 0]
    */
   initial_pulse?: number;
 }
