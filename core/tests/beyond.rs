@@ -21,6 +21,7 @@ fn tiny() -> BeyondOptions {
         groups: vec![2],
         group_checkpoints: vec![6],
         hidden: true,
+        ceiling_policies: 0,
     }
 }
 
@@ -134,5 +135,31 @@ fn the_cost_workload_runs_either_agent_the_same_way_twice() {
         assert_eq!(size.bytes, 8 * size.values);
         let learned = a1.weights().map_or(a1.q().values(), |w| w.values());
         assert!(learned.iter().any(|v| *v != 0.0), "{}: the steps updated the values", c.name);
+    }
+}
+
+#[test]
+fn rough_floor_ceilings_are_measured_for_either_agent_kind_and_repeat() {
+    use biped_core::study::beyond::rough_ceilings;
+    use biped_core::study::terrain::{FloorWalker, RoughStudy};
+    for c in pair() {
+        let config = &c.variant.config;
+        let trained = |seed| {
+            let mut agent = config.learning.new_agent(seed).unwrap();
+            let states = cost_states(config, 40, seed);
+            agent_steps(&mut agent, &states, 4.0, 0.9).unwrap();
+            agent
+        };
+        let agents = vec![trained(3)];
+        let k = rough_ceilings(config, &agents).unwrap();
+        assert_eq!(k, rough_ceilings(config, &agents).unwrap(), "{}: deterministic", c.name);
+        assert_eq!(k.policies.len(), 1);
+        // PD through this path is the terrain study's PD walker on the same floors.
+        let pd = FloorWalker::new(config, None).unwrap();
+        let (walked, _) = pd.rough_ceiling(&RoughStudy::default(), 250, 0.9, 0.012, 0.25e-3).unwrap();
+        assert_eq!(k.pd, walked, "{}", c.name);
+        assert!(k.pd > 0.0 && k.pd < 0.012, "{}: PD's ceiling {} m is inside the bisection", c.name, k.pd);
+        assert!(k.policies[0] < 0.012, "{}", c.name);
+        assert_eq!(k.median(), k.policies[0]);
     }
 }

@@ -55,6 +55,10 @@ pub struct BeyondArgs {
     /// Skip the hidden-height test (train on every 4 mm, test every mm of 1-60).
     #[arg(long)]
     pub no_hidden: bool,
+    /// Rough-floor ceilings (the terrain study's 20 floors, 250 steps, 90 %) of the first N fully
+    /// trained policies of each contender, beside PD alone (0: none).
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub ceilings: u32,
     /// Only contenders whose name contains this (`table`, `linear`, `step_duration`, ...).
     #[arg(long)]
     pub only: Option<String>,
@@ -160,6 +164,7 @@ fn options(args: &BeyondArgs) -> Result<BeyondOptions, CliError> {
         groups,
         group_checkpoints: args.group_checkpoints.clone(),
         hidden: !args.no_hidden,
+        ceiling_policies: args.ceilings,
     };
     o.validate().map_err(CliError::Usage)?;
     Ok(o)
@@ -313,6 +318,28 @@ pub fn markdown(out: &BeyondOutput, command: &str) -> String {
                         mm(h.best_ceiling)
                     );
                 }
+            }
+        }
+    }
+    if r.contenders.iter().any(|c| c.rough_ceilings.is_some()) {
+        s.push_str(
+            "\nRough-floor ceilings, trained on step-downs only: the largest h (steps in ±h every \
+             0.2–0.6 m) at which ≥ 90 % of 20 seeded floors are walked for 250 steps (bisection to \
+             0.25 mm), for the first fully trained policies.\n\n\
+             | agent | PD alone | policies | median | each |\n|---|---|---|---|---|\n",
+        );
+        for c in &r.contenders {
+            if let Some(k) = &c.rough_ceilings {
+                let each: Vec<String> = k.policies.iter().map(|h| mm(*h)).collect();
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} |",
+                    c.name,
+                    mm(k.pd),
+                    k.policies.len(),
+                    mm(k.median()),
+                    each.join(", ")
+                );
             }
         }
     }

@@ -27,6 +27,7 @@ use crate::study::experiments::{
     PolicyCheck, Scenario,
 };
 use crate::study::shipping::shipped_variant;
+use crate::study::terrain::{FloorWalker, LearnedPolicy, RoughStudy};
 use crate::study::variants::{experiment, StudyVariant, PROMISE_HEIGHT};
 use crate::util::draw::uniform01;
 use rand::SeedableRng;
@@ -73,6 +74,10 @@ pub struct BeyondOptions {
     pub group_checkpoints: Vec<u32>,
     /// Run the hidden-height test.
     pub hidden: bool,
+    /// Rough-floor ceilings of the first this many fully trained policies (0: none), on the
+    /// terrain study's floors ([`RoughStudy::default`]: 20 floors, steps every 0.2–0.6 m).
+    #[serde(default)]
+    pub ceiling_policies: u32,
 }
 
 impl Default for BeyondOptions {
@@ -89,6 +94,7 @@ impl Default for BeyondOptions {
             groups: OTHER_GROUPS.to_vec(),
             group_checkpoints: vec![50, 150],
             hidden: true,
+            ceiling_policies: 0,
         }
     }
 }
@@ -389,6 +395,60 @@ pub struct ContenderResult {
     pub groups: Vec<SeedGroup>,
     /// Table or weights size.
     pub size: PolicySize,
+    /// Rough-floor ceilings of the first fully trained policies (if measured).
+    #[serde(default)]
+    pub rough_ceilings: Option<RoughCeilings>,
+}
+
+/// Rough-floor ceilings (trained on step-downs only): the largest h (steps in ±h) at which
+/// ≥ 90 % of the terrain study's 20 floors are walked for [`CEILING_STEPS`] heel strikes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoughCeilings {
+    /// PD alone on the same walker, m (largest walked).
+    pub pd: f64,
+    /// Each policy's ceiling, m (largest walked), in experiment order.
+    pub policies: Vec<f64>,
+}
+
+impl RoughCeilings {
+    /// The median of the policies' ceilings, m.
+    pub fn median(&self) -> f64 {
+        let mut v = self.policies.clone();
+        v.sort_by(f64::total_cmp);
+        match v.len() {
+            0 => f64::NAN,
+            n if n % 2 == 1 => v[n / 2],
+            n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
+        }
+    }
+}
+
+/// Heel strikes a rough floor must be walked for to count (the terrain study's).
+pub const CEILING_STEPS: u32 = 250;
+/// Bisection of the rough-floor ceilings: between 0 and this, m ...
+const CEILING_UPPER: f64 = 0.012;
+/// ... to this resolution, m.
+const CEILING_RESOLUTION: f64 = 0.25e-3;
+
+/// The rough-floor ceilings of PD alone and of `agents`' greedy policies on `config`'s walker.
+pub fn rough_ceilings(config: &SimConfig, agents: &[Agent]) -> Result<RoughCeilings, SimulationError> {
+    let study = RoughStudy::default();
+    let ceiling = |policy: Option<LearnedPolicy>| {
+        FloorWalker::with_policy(config, policy)?
+            .rough_ceiling(&study, CEILING_STEPS, 0.9, CEILING_UPPER, CEILING_RESOLUTION)
+            .map(|(walked, _)| walked)
+    };
+    let pd = ceiling(None)?;
+    let policies = agents
+        .iter()
+        .map(|a| {
+            ceiling(Some(match a.weights() {
+                Some(w) => LearnedPolicy::Linear(w.clone()),
+                None => LearnedPolicy::Table(a.q().clone()),
+            }))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(RoughCeilings { pd, policies })
 }
 
 impl ContenderResult {
@@ -661,6 +721,13 @@ pub fn run_contender(
         }
     }
     let size = policy_size(&v.config.learning.new_agent(o.seed).map_err(SimulationError::from)?);
+    let rough_ceilings = if o.ceiling_policies > 0 {
+        progress(&format!("{}: rough-floor ceilings", c.name));
+        let n = (o.ceiling_policies as usize).min(finals.len());
+        Some(rough_ceilings(&v.config, &finals[..n])?)
+    } else {
+        None
+    };
     Ok(ContenderResult {
         name: c.name.clone(),
         config: v.config.clone(),
@@ -670,6 +737,7 @@ pub fn run_contender(
         generalisation,
         groups,
         size,
+        rough_ceilings,
     })
 }
 

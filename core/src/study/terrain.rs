@@ -109,6 +109,16 @@ pub fn bisect_tolerance(upper: f64, resolution: f64, mut passes: impl FnMut(f64)
     (lo, hi)
 }
 
+/// A greedy learned policy of either agent kind (owned; [`crate::study::experiments::Policy`]
+/// borrows).
+#[derive(Debug, Clone, PartialEq)]
+pub enum LearnedPolicy {
+    /// A Q-table (agent_kind table).
+    Table(QTable),
+    /// Linear weights (agent_kind linear).
+    Linear(crate::control::linear_sarsa::LinearWeights),
+}
+
 /// A walker with its controller, walking through [`Simulation`] on a given floor: PD alone
 /// (no policy) or PD plus a greedy learned policy ([`ControllerMode::Learned`]).
 #[derive(Debug, Clone)]
@@ -117,7 +127,7 @@ pub struct FloorWalker {
     /// are replaced on every walk.
     pub config: SimConfig,
     /// The learned policy (None: PD alone).
-    pub policy: Option<QTable>,
+    pub policy: Option<LearnedPolicy>,
     /// The nominal step length, m (where the first floor change is put: half of it ahead).
     pub step_length: f64,
 }
@@ -135,6 +145,11 @@ impl FloorWalker {
     /// Prepares `config` (with `policy`, if any); fails when it has no nominal cycle or the
     /// policy does not fit its learning parameters.
     pub fn new(config: &SimConfig, policy: Option<QTable>) -> Result<Self, SimulationError> {
+        Self::with_policy(config, policy.map(LearnedPolicy::Table))
+    }
+
+    /// [`FloorWalker::new`] with a policy of either agent kind (it must be `config`'s kind).
+    pub fn with_policy(config: &SimConfig, policy: Option<LearnedPolicy>) -> Result<Self, SimulationError> {
         let mut config = config.clone();
         config.terrain.clear();
         config.floor.clear();
@@ -153,8 +168,10 @@ impl FloorWalker {
         c.floor = floor;
         c.options.contact_rule = contact;
         let mut sim = Simulation::new(c)?;
-        if let Some(q) = &self.policy {
-            sim.load_policy(q.clone())?;
+        match &self.policy {
+            Some(LearnedPolicy::Table(q)) => sim.load_policy(q.clone())?,
+            Some(LearnedPolicy::Linear(w)) => sim.load_weights(w.clone())?,
+            None => {}
         }
         Ok(sim)
     }
