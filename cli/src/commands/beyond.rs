@@ -239,6 +239,11 @@ fn mm(x: f64) -> String {
     format!("{:.0} mm", 1e3 * x)
 }
 
+/// A rough-floor ceiling, mm to the bisection's 0.25 mm (whole millimetres would round 1.5 to 2).
+fn ceiling_mm(x: f64) -> String {
+    format!("{:.2} mm", 1e3 * x)
+}
+
 /// The report section "beyond the paper: function approximation".
 pub fn markdown(out: &BeyondOutput, command: &str) -> String {
     let r = &out.report;
@@ -330,14 +335,14 @@ pub fn markdown(out: &BeyondOutput, command: &str) -> String {
         );
         for c in &r.contenders {
             if let Some(k) = &c.rough_ceilings {
-                let each: Vec<String> = k.policies.iter().map(|h| mm(*h)).collect();
+                let each: Vec<String> = k.policies.iter().map(|h| ceiling_mm(*h)).collect();
                 let _ = writeln!(
                     s,
                     "| {} | {} | {} | {} | {} |",
                     c.name,
-                    mm(k.pd),
+                    ceiling_mm(k.pd),
                     k.policies.len(),
-                    mm(k.median()),
+                    ceiling_mm(k.median()),
                     each.join(", ")
                 );
             }
