@@ -91,8 +91,29 @@ fn terrain_json_gives_pd_step_tolerances_under_both_contact_rules() {
     let (_, faces_failed) = find("step_up", "faces");
     assert!(faces_failed <= 0.001, "{faces_failed}");
     assert_eq!(find("step_down", "faces").0, down, "a step-down has no face");
-    let o = biped(&["terrain", "--upper", "0.9"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // The constant push-offs (default 0.1, 0.3, 0.5 N·s) add energy: each survives a higher
+    // step-up than PD alone (measured 6.64, 7.03 and 7.81 mm against 6.25 mm, docs/terrain.md).
+    let push = v["push_off"].as_array().unwrap();
+    assert_eq!(push.iter().map(|p| num(p, "impulse")).collect::<Vec<_>>(), [0.1, 0.3, 0.5]);
+    let (pd_up, _) = find("step_up", "footholds");
+    for p in push {
+        let up = p["steps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["direction"] == "step_up" && t["contact_rule"] == "footholds")
+            .unwrap();
+        assert!(num(up, "survived_m") > pd_up, "push-off {}: {up} vs PD {pd_up}", p["impulse"]);
+    }
+    for bad in [
+        &["terrain", "--upper", "0.9"][..],
+        &["terrain", "--push-offs", "1.5"],
+        &["terrain", "--push-offs", "nan"],
+        &["terrain", "--mixed-actuator", "jet_pack"],
+    ] {
+        let o = biped(bad);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+    }
 }
 
 #[test]

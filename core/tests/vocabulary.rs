@@ -4,9 +4,11 @@
 
 use biped_core::control::agent::AgentKind;
 use biped_core::control::features::Feature;
+use biped_core::control::learning::Actuator;
 use biped_core::control::sarsa::{TieBreak, TraceKind};
 use biped_core::control::trial::TrialEnd;
 use biped_core::gait::continuation::ContinuationParam;
+use biped_core::physics::params::ContactRule;
 use biped_core::physics::walker::{FailureCause, FailureKind};
 use biped_core::sim::presets::{Preset, Semantics};
 use biped_core::study::Protocol;
@@ -28,6 +30,8 @@ fn every_coded_enum_keeps_the_convention() {
         vocabulary_problems::<AgentKind>(),
         vocabulary_problems::<TraceKind>(),
         vocabulary_problems::<Feature>(),
+        vocabulary_problems::<ContactRule>(),
+        vocabulary_problems::<Actuator>(),
     ]
     .concat();
     assert!(problems.is_empty(), "{problems:#?}");

@@ -157,6 +157,13 @@ export interface LearningParams {
    * trigger). [default false]
    */
   symmetric_trigger: boolean;
+  /**
+   * What the action drives (extension): the paper's hip pulse, or a push-off along the
+   * trailing leg. The step reward charges action a as a · action_step either way. [default hip_pulse]
+   */
+  actuator: Actuator;
+  /** Spacing of the push-off actions, N·s (with `Actuator::PushOff`). [range (0, 1]] [default 0.02] */
+  push_off_step: number;
 }
 
 /** Learning and exploration parameters of Sarsa(λ) (all dimensionless except `temperature`). */
@@ -290,6 +297,13 @@ export type Feature =
   | "inter_leg_angle"
   /** The hip rate φ_r' = q1'⁺ − q2'⁺ just after the impact, rad/s. */
   | "hip_rate";
+
+/** What the agent's action drives. */
+export type Actuator =
+  /** A set-point pulse φ_act = a · action_step at the heel strike (the paper's). */
+  | "hip_pulse"
+  /** An impulsive push-off a · push_off_step along the trailing leg just before the next heel strike (extension; Byl & Tedrake's actuated compass gait): it adds energy. */
+  | "push_off";
 
 /** How a trial is set up (the paper's open choices, as named parameters). */
 export interface TrialSetup {
@@ -649,6 +663,13 @@ export interface LearningParamsInput {
    * trigger). [default false]
    */
   symmetric_trigger?: boolean;
+  /**
+   * What the action drives (extension): the paper's hip pulse, or a push-off along the
+   * trailing leg. The step reward charges action a as a · action_step either way. [default hip_pulse]
+   */
+  actuator?: Actuator;
+  /** Spacing of the push-off actions, N·s (with `Actuator::PushOff`). [range (0, 1]] [default 0.02] */
+  push_off_step?: number;
 }
 
 /**

@@ -75,6 +75,7 @@ fn trace() -> Result<Registry, String> {
         params::ContactRule,
         sarsa::TraceKind,
         sarsa::TieBreak,
+        learning::Actuator,
         learning::ConvergedValue,
         learning::Truncation,
         learning::Untriggered,

@@ -8,11 +8,13 @@ use crate::commands::tolerance::{pd_walker, Bisection};
 use crate::error::CliError;
 use crate::output::{emit, Global};
 use crate::table::TextTable;
+use biped_core::control::learning::Actuator;
 use biped_core::control::sarsa::QTable;
 use biped_core::physics::params::ContactRule;
 use biped_core::study::terrain::{
     bisect_tolerance, slope_range, FirstPassage, FloorStepRule, FloorWalker, MixedTraining, RoughStudy, SlopeRange,
 };
+use biped_core::util::files::{read_text, FileKind};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -88,6 +90,17 @@ pub struct TerrainArgs {
     /// Drop heights of the mixed-floor training, mm (each a step-down or a step-up).
     #[arg(long, value_name = "MM,...", value_delimiter = ',', default_values_t = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0])]
     pub mixed_heights: Vec<f64>,
+    /// What the mixed-floor training's action drives: `hip_pulse` (the paper's) or `push_off`
+    /// (an impulse along the trailing leg just before the next heel strike).
+    #[arg(long, value_name = "NAME", default_value = "hip_pulse")]
+    pub mixed_actuator: String,
+    /// Constant push-offs along the trailing leg at every heel strike to measure with PD alone
+    /// (paper walker), N·s (comma-separated).
+    #[arg(long, value_name = "NS,...", value_delimiter = ',', default_values_t = [0.1, 0.3, 0.5])]
+    pub push_offs: Vec<f64>,
+    /// Skip the constant push-off rows.
+    #[arg(long)]
+    pub no_push_offs: bool,
     /// Skip the slope continuations.
     #[arg(long)]
     pub no_slopes: bool,
@@ -116,6 +129,19 @@ pub struct ControllerReport {
     pub walker: &'static str,
     /// `pd` or `learned`.
     pub controller: &'static str,
+    /// Step-down and step-up tolerances under each contact rule.
+    pub steps: Vec<Tolerance>,
+    /// First-passage times on rough floors, one per height.
+    pub mfpt: Vec<FirstPassage>,
+    /// Rough-floor ceiling (largest h passed, smallest failed), m.
+    pub ceiling_m: (f64, f64),
+}
+
+/// PD alone (paper walker) with a constant push-off at every heel strike.
+#[derive(Debug, Clone, Serialize)]
+pub struct PushOffReport {
+    /// The push-off along the trailing leg, N·s.
+    pub impulse: f64,
     /// Step-down and step-up tolerances under each contact rule.
     pub steps: Vec<Tolerance>,
     /// First-passage times on rough floors, one per height.
@@ -159,6 +185,8 @@ pub struct TerrainReport {
     pub controllers: Vec<ControllerReport>,
     /// Slope ranges (PD gait; a policy that never fires on the cycle walks the same gait).
     pub slopes: Vec<SlopeReport>,
+    /// PD with constant push-offs (paper walker).
+    pub push_off: Vec<PushOffReport>,
     /// The mixed-floor training (with --train-mixed).
     pub mixed: Option<MixedReport>,
     /// The rough floors.
@@ -180,7 +208,7 @@ pub struct TerrainReport {
 fn policy(file: &Option<PathBuf>, train: impl FnOnce() -> Result<QTable, CliError>) -> Result<QTable, CliError> {
     match file {
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| CliError::io("read", p, &e))?;
+            let text = read_text(p, FileKind::Policy).map_err(|e| CliError::Usage(format!("policy: {e}")))?;
             QTable::from_json(&text).map_err(|e| CliError::Usage(format!("invalid policy {}: {e}", p.display())))
         }
         None => train(),
@@ -238,6 +266,13 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             args.rough_slope
         )));
     }
+    let actuator = Actuator::from_name(&args.mixed_actuator).ok_or_else(|| {
+        let names: Vec<_> = Actuator::ALL.iter().map(|a| a.name()).collect();
+        CliError::Usage(format!("invalid --mixed-actuator `{}`: one of {}", args.mixed_actuator, names.join(", ")))
+    })?;
+    if let Some(p) = args.push_offs.iter().find(|p| !biped_core::sim::spec::PUSH_OFF.admits(**p)) {
+        return Err(CliError::Usage(format!("invalid --push-offs {p}: each must be a push-off in [0, 1] N·s")));
+    }
     let walker = pd_walker(&resolved.config)?;
     let pd = step_tolerances(upper, resolution, args.steps, &|rise, rule| walker.floor_step(rise, rule).survived);
 
@@ -275,6 +310,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             drops: args.mixed_drops,
             heights: args.mixed_heights.iter().map(|h| h * 1e-3).collect(),
             seed: args.policy_seed,
+            actuator,
         };
         let config = training.config(&paper_config);
         let policies = training.train(&paper_config).map_err(runtime)?;
@@ -297,6 +333,15 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
     } else {
         None
     };
+    let mut push_off = Vec::new();
+    for &impulse in if args.no_push_offs { &[][..] } else { &args.push_offs[..] } {
+        let w = FloorWalker::new(&paper_config, None).and_then(|w| w.with_push_off(impulse)).map_err(runtime)?;
+        let steps = step_tolerances(upper, resolution, args.steps, &|rise, rule| w.survives_step(rise, rule));
+        let mfpt = w.first_passage(&study, &heights, args.cap).map_err(runtime)?;
+        let ceiling_m =
+            w.rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution).map_err(runtime)?;
+        push_off.push(PushOffReport { impulse, steps, mfpt, ceiling_m });
+    }
     let mut slopes = Vec::new();
     if !args.no_slopes {
         for (name, config) in [("paper", &paper_config), ("recommended", &recommended)] {
@@ -308,6 +353,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
         pd,
         controllers,
         slopes,
+        push_off,
         mixed,
         rough: study,
         cap: args.cap,
@@ -348,23 +394,7 @@ pub fn markdown(r: &TerrainReport) -> String {
     ));
     out.push_str("| walker | controller | step-down footholds | step-up footholds | step-down faces | step-up faces | rough ceiling |\n|---|---|---|---|---|---|---|\n");
     for c in &r.controllers {
-        let t = |d: &str, rule: &str| {
-            c.steps
-                .iter()
-                .find(|s| s.direction == d && s.contact_rule == rule)
-                .map_or(String::new(), |s| format!("{:.2}–{:.2} mm", 1e3 * s.survived_m, 1e3 * s.failed_m))
-        };
-        out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2}–{:.2} mm |\n",
-            c.walker,
-            c.controller,
-            t("step_down", "footholds"),
-            t("step_up", "footholds"),
-            t("step_down", "faces"),
-            t("step_up", "faces"),
-            1e3 * c.ceiling_m.0,
-            1e3 * c.ceiling_m.1
-        ));
+        out.push_str(&format!("| {} | {} | {} |\n", c.walker, c.controller, step_cells(&c.steps, c.ceiling_m)));
     }
     out.push_str("\nMean first-passage time (steps; `≥ cap` when no floor was fallen on):\n\n| h (mm) |");
     for c in &r.controllers {
@@ -377,18 +407,30 @@ pub fn markdown(r: &TerrainReport) -> String {
         for (i, p) in first.mfpt.iter().enumerate() {
             out.push_str(&format!("| {:.1} |", 1e3 * p.h));
             for c in &r.controllers {
-                let f = &c.mfpt[i];
-                match f.mfpt {
-                    Some(m) => out.push_str(&format!(" {m:.0} ({} censored) |", f.censored)),
-                    None => out.push_str(&format!(" ≥ {} |", f.cap)),
-                }
+                out.push_str(&format!(" {} |", mfpt_cell(&c.mfpt[i])));
             }
             out.push('\n');
         }
     }
+    if !r.push_off.is_empty() {
+        out.push_str(
+            "\n**PD with a constant push-off** along the trailing leg at every heel strike (paper walker, \
+             `--push-offs`):\n\n| push-off | step-down footholds | step-up footholds | step-down faces | step-up faces | rough ceiling | MFPT |\n|---|---|---|---|---|---|---|\n",
+        );
+        for p in &r.push_off {
+            let mfpt: Vec<_> = p.mfpt.iter().map(|f| format!("{:.1} mm: {}", 1e3 * f.h, mfpt_cell(f))).collect();
+            out.push_str(&format!(
+                "| {:.2} N·s | {} | {} |\n",
+                p.impulse,
+                step_cells(&p.steps, p.ceiling_m),
+                mfpt.join("; ")
+            ));
+        }
+    }
     if let Some(m) = &r.mixed {
         out.push_str(&format!(
-            "\n**Mixed-floor training** (paper walker, symmetric trigger, {} signed drops per trial of {:?} mm, {} experiments × {} trials): ceilings {} mm; the best (experiment {}) {:.2} mm = {:.2}× PD's {:.2} mm. Its MFPT: {}.\n",
+            "\n**Mixed-floor training** (paper walker, action `{}`, symmetric trigger, {} signed drops per trial of {:?} mm, {} experiments × {} trials): ceilings {} mm; the best (experiment {}) {:.2} mm = {:.2}× PD's {:.2} mm. Its MFPT: {}.\n",
+            m.training.actuator.name(),
             m.training.drops,
             m.training.heights.iter().map(|h| 1e3 * h).collect::<Vec<_>>(),
             m.training.experiments,
@@ -425,6 +467,33 @@ pub fn markdown(r: &TerrainReport) -> String {
         }
     }
     out
+}
+
+/// The step tolerance cells (both directions under both rules) and the rough ceiling of a row.
+fn step_cells(steps: &[Tolerance], ceiling_m: (f64, f64)) -> String {
+    let t = |d: &str, rule: &str| {
+        steps
+            .iter()
+            .find(|s| s.direction == d && s.contact_rule == rule)
+            .map_or(String::new(), |s| format!("{:.2}–{:.2} mm", 1e3 * s.survived_m, 1e3 * s.failed_m))
+    };
+    format!(
+        "{} | {} | {} | {} | {:.2}–{:.2} mm",
+        t("step_down", "footholds"),
+        t("step_up", "footholds"),
+        t("step_down", "faces"),
+        t("step_up", "faces"),
+        1e3 * ceiling_m.0,
+        1e3 * ceiling_m.1
+    )
+}
+
+/// An MFPT cell: the mean, or `≥ cap` when no floor was fallen on.
+fn mfpt_cell(f: &FirstPassage) -> String {
+    match f.mfpt {
+        Some(m) => format!("{m:.0} ({} censored)", f.censored),
+        None => format!("≥ {}", f.cap),
+    }
 }
 
 fn human(r: &TerrainReport) -> String {

@@ -173,6 +173,7 @@ pub(crate) fn heel_strike_at(time: f64, post: crate::physics::dynamics::Joint) -
         scuff_depth: 0.0,
         impulse: [0.0, 1.0],
         friction_needed: 0.1,
+        push_off: 0.0,
     }
 }
 

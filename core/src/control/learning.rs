@@ -77,6 +77,24 @@ pub struct LearningParams {
     /// `trigger`, so also after the slow steps a step-up causes (false: the paper's ω_dv >
     /// trigger).
     pub symmetric_trigger: bool,
+    /// What the action drives (extension): the paper's hip pulse, or a push-off along the
+    /// trailing leg. The step reward charges action a as a · action_step either way.
+    pub actuator: Actuator,
+    /// Spacing of the push-off actions, N·s (with [`Actuator::PushOff`]).
+    pub push_off_step: f64,
+}
+
+crate::coded_enum! {
+    /// What the agent's action drives.
+    #[derive(Default)]
+    pub enum Actuator {
+        /// A set-point pulse φ_act = a · action_step at the heel strike (the paper's).
+        #[default]
+        HipPulse = 0 => "hip_pulse": "a hip set-point pulse phi_act = a * action_step after the heel strike (the paper's)",
+        /// An impulsive push-off a · push_off_step along the trailing leg just before the next
+        /// heel strike (extension; Byl & Tedrake's actuated compass gait): it adds energy.
+        PushOff = 1 => "push_off": "a push-off impulse a * push_off_step along the trailing leg just before the next heel strike (extension)",
+    }
 }
 
 /// Learning episodes of a trial with chained drops.
@@ -166,6 +184,8 @@ impl Default for LearningParams {
             agent_kind: AgentKind::Table,
             linear: LinearParams::default(),
             symmetric_trigger: false,
+            actuator: Actuator::HipPulse,
+            push_off_step: 0.02,
         }
     }
 }
@@ -203,6 +223,15 @@ impl LearningParams {
             self.action_step,
             table::PULSE_AMPLITUDE.admits(largest),
             "the largest action (n_actions - 1)·action_step must be a set-point pulse the walker accepts",
+        )?;
+        table::PUSH_OFF_STEP.check(self.push_off_step)?;
+        // Like the linear agent's relations below, this one matters only to its actuator.
+        check(
+            "push_off_step",
+            self.push_off_step,
+            self.actuator != Actuator::PushOff
+                || table::PUSH_OFF.admits(self.push_off_step * f64::from(self.n_actions - 1)),
+            "the largest action (n_actions - 1)·push_off_step must be a push-off the walker accepts",
         )?;
         table::TRIGGER.check(self.trigger)?;
         table::PULSE_DURATION.check(self.pulse_duration)?;
@@ -343,9 +372,18 @@ impl LearningParams {
         self.state_min + (f64::from(s % self.n_omega_states().max(1)) + 0.5) * self.state_step
     }
 
-    /// The set-point offset of action `a`, rad.
+    /// The set-point offset of action `a`, rad; with [`Actuator::PushOff`] what the step reward
+    /// charges for it (the pulse of the same index).
     pub fn action_value(&self, a: u32) -> f64 {
         f64::from(a) * self.action_step
+    }
+
+    /// The push-off impulse of action `a`, N·s (0 unless the actuator is the push-off).
+    pub fn push_off_value(&self, a: u32) -> f64 {
+        match self.actuator {
+            Actuator::HipPulse => 0.0,
+            Actuator::PushOff => f64::from(a) * self.push_off_step,
+        }
     }
 
     /// The reward of a step that ends with `omega_dv` after a pulse of `last_phi_act` rad.
@@ -411,9 +449,14 @@ pub struct LearningController {
     mode: AgentMode,
     agent: Agent,
     trial: Trial,
+    /// What the reward charges for the last action (its pulse φ_act, rad, with the hip pulse).
     last_phi_act: f64,
     pending: Option<PendingReturn>,
     error: Option<String>,
+    /// The push-off chosen at the heel strike just handled, N·s, until the walker asks for it
+    /// (always set with [`Actuator::PushOff`]); transient, so not part of the state.
+    #[serde(skip)]
+    next_push_off: Option<f64>,
 }
 
 impl LearningController {
@@ -432,6 +475,7 @@ impl LearningController {
             last_phi_act: 0.0,
             pending: None,
             error: None,
+            next_push_off: None,
         })
     }
 
@@ -769,15 +813,25 @@ impl HeelStrikeHook for LearningController {
         if let Some(end) = outcome.end {
             self.close_at_end(end, reward, &m, action.is_some());
         }
-        let phi_act = action.map_or(0.0, |a| self.params.action_value(a));
+        // The reward charges action a as a · action_step whichever actuator it drives.
+        let charged = action.map_or(0.0, |a| self.params.action_value(a));
+        self.last_phi_act = charged;
+        // Off, the controller leaves the push-off to the walker's input.
+        let pushing = self.params.actuator == Actuator::PushOff && self.mode != AgentMode::Off;
+        let push = if outcome.end.is_some() { 0.0 } else { action.map_or(0.0, |a| self.params.push_off_value(a)) };
+        self.next_push_off = pushing.then_some(push);
+        let phi_act = if pushing { 0.0 } else { charged };
         self.trial.record_action(state, action, phi_act);
-        self.last_phi_act = phi_act;
         if phi_act == 0.0 || outcome.end.is_some() {
             return None;
         }
         let until =
             if self.params.pulse_duration > 0.0 { strike.time + self.params.pulse_duration } else { f64::INFINITY };
         Some(Pulse { amplitude: phi_act, until })
+    }
+
+    fn push_off(&self) -> Option<f64> {
+        self.next_push_off
     }
 }
 

@@ -241,8 +241,9 @@ pub struct Observation {
 pub const SNAPSHOT_FORMAT: &str = "biped-rl/simulation";
 /// Current snapshot version (3: the controller's agent is `{"table": …}` or `{"linear": …}`,
 /// and the learning parameters have `agent_kind` and `linear`; 4: the walker's floor is segments
-/// with slopes, its state has the stance segment's slope, the options the contact rule).
-pub const SNAPSHOT_VERSION: u32 = 4;
+/// with slopes, its state has the stance segment's slope, the options the contact rule; 5: the
+/// walker's push-off input, the learning parameters' actuator and push-off step).
+pub const SNAPSHOT_VERSION: u32 = 5;
 
 /// The bookkeeping of trials, shared by the running simulation and its snapshot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -412,6 +413,13 @@ impl Simulation {
     /// step-down), under the options' contact rule.
     pub fn schedule_floor_step(&mut self, rise: f64) -> Result<(), ParamError> {
         self.walker.schedule_floor_step(rise)
+    }
+
+    /// Sets the push-off impulse along the trailing leg at each following heel strike, N·s (0:
+    /// none); with `learning.actuator` push_off a learning or greedy agent sets it at each heel
+    /// strike instead.
+    pub fn set_push_off(&mut self, impulse: f64) -> Result<(), ParamError> {
+        self.walker.set_push_off(impulse)
     }
 
     /// Replaces the Q-table (the learned policy); its shape must match the learning parameters.

@@ -195,6 +195,9 @@ mod tests {
             (SIGNED_DROPS, "signed_drops"),
             (INITIAL_NO_PULSE, "initial_no_pulse"),
             (INITIAL_PULSE, "initial_pulse"),
+            (ACTUATOR, "actuator"),
+            (PUSH_OFF_STEP, "push_off_step"),
+            (PUSH_OFF, "push_off"),
         ];
         assert_eq!(named.len(), PARAMETERS.len(), "a row without a name");
         for (row, name) in named {

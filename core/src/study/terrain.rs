@@ -130,6 +130,9 @@ pub struct FloorWalker {
     pub policy: Option<LearnedPolicy>,
     /// The nominal step length, m (where the first floor change is put: half of it ahead).
     pub step_length: f64,
+    /// A constant push-off along the trailing leg at every heel strike, N·s (0: none; see
+    /// [`FloorWalker::with_push_off`]).
+    pub push_off: f64,
 }
 
 /// How a walk over a floor ended.
@@ -158,9 +161,18 @@ impl FloorWalker {
         config.end_trials = false;
         config.mode = if policy.is_some() { ControllerMode::Learned } else { ControllerMode::Pd };
         let step_length = nominal_cycle(&config)?.step_length;
-        let w = Self { config, policy, step_length };
+        let w = Self { config, policy, step_length, push_off: 0.0 };
         w.simulation(Vec::new(), ContactRule::Footholds)?;
         Ok(w)
+    }
+
+    /// The same walker pushing off with `impulse` N·s at every heel strike (the walker's input;
+    /// a policy with `learning.actuator` push_off replaces it at each step). Its first step
+    /// starts from the cycle without push-off, which the push-off then leaves.
+    pub fn with_push_off(mut self, impulse: f64) -> Result<Self, SimulationError> {
+        self.push_off = impulse;
+        self.simulation(Vec::new(), ContactRule::Footholds)?;
+        Ok(self)
     }
 
     fn simulation(&self, floor: Vec<Segment>, contact: ContactRule) -> Result<Simulation, SimulationError> {
@@ -173,6 +185,7 @@ impl FloorWalker {
             Some(LearnedPolicy::Linear(w)) => sim.load_weights(w.clone())?,
             None => {}
         }
+        sim.set_push_off(self.push_off)?;
         Ok(sim)
     }
 
@@ -477,16 +490,20 @@ pub struct MixedTraining {
     pub heights: Vec<f64>,
     /// Base seed.
     pub seed: u64,
+    /// What the learned action drives (the hip pulse, or the push-off along the trailing leg).
+    #[serde(default)]
+    pub actuator: crate::control::learning::Actuator,
 }
 
 impl MixedTraining {
-    /// The configuration it trains and walks: `config` with the symmetric trigger and signed
-    /// chained drops.
+    /// The configuration it trains and walks: `config` with the symmetric trigger, signed chained
+    /// drops and the actuator.
     pub fn config(&self, config: &SimConfig) -> SimConfig {
         let mut c = config.clone();
         c.learning.symmetric_trigger = true;
         c.trial.signed_drops = true;
         c.trial.drops_per_trial = self.drops;
+        c.learning.actuator = self.actuator;
         c
     }
 

@@ -69,6 +69,8 @@ pub const STEP_DOWN_RANGE: Range = (Some(Incl(0.0)), Some(Incl(0.5)));
 pub const SLOPE_RANGE: Range = (Some(Excl(-0.5)), Some(Excl(0.5)));
 /// A floor segment's rise at its start (> 0 a step-up, < 0 a step-down), m.
 pub const RISE_RANGE: Range = (Some(Incl(-0.5)), Some(Incl(0.5)));
+/// Push-off impulses along the trailing leg (the walker's input, the largest learned action), N·s.
+pub const PUSH_OFF_RANGE: Range = (Some(Incl(0.0)), Some(Incl(1.0)));
 /// Most segments a floor profile may have (a longer one is refused before it is read whole).
 pub const MAX_FLOOR_SEGMENTS: usize = 100_000;
 /// Largest floor-profile document read, bytes (100,000 segments of 17-digit numbers fit).
@@ -399,6 +401,12 @@ pub const SIGNED_DROPS: &ParamSpec = at(68);
 pub const INITIAL_NO_PULSE: &ParamSpec = at(69);
 /// The linear agent's starting value of Q(s, a) for the pulses a ≥ 1.
 pub const INITIAL_PULSE: &ParamSpec = at(70);
+/// What the learned action drives: the hip pulse or the push-off.
+pub const ACTUATOR: &ParamSpec = at(71);
+/// Spacing of the learned push-off actions, N·s.
+pub const PUSH_OFF_STEP: &ParamSpec = at(72);
+/// The push-off impulse along the trailing leg at each heel strike (input), N·s.
+pub const PUSH_OFF: &ParamSpec = at(73);
 
 /// A field of a floor segment: no `SimConfig` key (floors come from profile files and the
 /// generator), so it stays out of [`PARAMETERS`]; `name` is the field's serde name.
@@ -641,6 +649,30 @@ pub const PARAMETERS: &[ParamSpec] = &[
     )
     .fmu("")
     .with_flag(),
+    row(
+        "learning.actuator",
+        Kind::Enumeration,
+        "",
+        ANY,
+        "What the learned action drives (extension): hip_pulse (the paper's set-point pulse) or push_off (an impulse along the trailing leg just before the next heel strike); the reward charges action a as a * action_step either way",
+    )
+    .fmu("")
+    .with_flag(),
+    real(
+        "learning.push_off_step",
+        "N·s",
+        (Some(Excl(0.0)), Some(Incl(1.0))),
+        "Spacing of the push-off actions (learning.actuator push_off): action a pushes a * push_off_step",
+    )
+    .fmu("")
+    .with_flag(),
+    input(
+        "push_off",
+        "",
+        "N·s",
+        PUSH_OFF_RANGE,
+        "Push-off impulse along the trailing leg just before each heel strike (extension; 0: none), until changed; a learning controller with learning.actuator push_off sets it at each heel strike",
+    ),
 ];
 
 /// The entry whose serde key is `key`.

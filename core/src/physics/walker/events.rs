@@ -85,6 +85,9 @@ pub struct HeelStrike {
     pub impulse: Vec2,
     /// Largest |tangential/normal| force ratio at the stance foot seen at integrator nodes.
     pub friction_needed: f64,
+    /// Push-off impulse along the trailing leg just before this impact, N·s (0: none).
+    #[serde(default)]
+    pub push_off: f64,
 }
 
 /// Something that happened inside an `advance` interval.
@@ -109,6 +112,12 @@ pub struct Pulse {
 pub trait HeelStrikeHook {
     /// Called after each impact (post state relabelled); returns a set-point pulse, if any.
     fn on_heel_strike(&mut self, strike: &HeelStrike) -> Option<Pulse>;
+
+    /// Asked after [`HeelStrikeHook::on_heel_strike`]: the push-off impulse for the next heel
+    /// strike, N·s, when this controller drives the push-off (`None`: the walker's input stays).
+    fn push_off(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A hook that never acts: the PD controller alone.

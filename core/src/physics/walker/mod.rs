@@ -20,7 +20,7 @@ pub use stepping::SwingOde;
 use stepping::SwingOde as Ode;
 
 use crate::physics::dynamics::{Joint, Model, Vec2};
-use crate::physics::impact::{impact_momentum_balance, ImpactResult};
+use crate::physics::impact::{impact_after_push_off, ImpactResult, PushOff};
 use crate::physics::integrator::{find_root, Dop853, StepOutcome, System, Tolerances};
 use crate::physics::params::{ContactRule, ParamError, PdParams, SimOptions, WalkerParams};
 use crate::physics::terrain::{FloorLine, StepDown, Terrain};
@@ -129,6 +129,7 @@ impl Walker {
             deferred_rise: 0.0,
             external_offset: 0.0,
             pulse: None,
+            push_off: 0.0,
             steps: 0,
             step_start: time,
             landing_x: 0.0,
@@ -267,6 +268,14 @@ impl Walker {
             self.state.pulse = pulse;
             self.restart_stepper();
         }
+        Ok(())
+    }
+
+    /// Sets the push-off impulse along the trailing leg at each following heel strike, N·s
+    /// (0: none); a controller that drives the push-off replaces it at each heel strike.
+    pub fn set_push_off(&mut self, impulse: f64) -> Result<(), ParamError> {
+        crate::util::spec::PUSH_OFF.check(impulse)?;
+        self.state.push_off = impulse;
         Ok(())
     }
 

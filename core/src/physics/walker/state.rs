@@ -29,6 +29,10 @@ pub struct WalkerState {
     pub external_offset: f64,
     /// Active set-point pulse.
     pub pulse: Option<Pulse>,
+    /// Push-off impulse along the trailing leg at each heel strike, N·s (0: none; extension,
+    /// model notes §8: the energy a step-up takes must come from somewhere).
+    #[serde(default)]
+    pub push_off: f64,
     /// Heel strikes so far.
     pub steps: u32,
     /// Time of the last heel strike (start of this step), s.

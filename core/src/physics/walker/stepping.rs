@@ -269,6 +269,13 @@ impl Walker {
         }
     }
 
+    /// The impact map with the push-off in effect, if any (`trailing_normal`: the trailing
+    /// foot's floor normal in the impact's frame).
+    fn impact(&self, pre: &Joint, hip: Vec2, trailing_normal: Vec2) -> Option<ImpactResult> {
+        let push = PushOff { impulse: self.state.push_off, floor_normal: trailing_normal };
+        impact_after_push_off(&self.model, pre, hip, push)
+    }
+
     /// The impact's checks (model notes §1); `None` once the failure is recorded.
     fn checked_impact(
         &mut self,
@@ -301,7 +308,8 @@ impl Walker {
     fn level_strike(&mut self, hook: &mut dyn HeelStrikeHook, events: &mut Vec<Event>) {
         let pre = self.state.joint;
         let hip = self.hip();
-        let Some(imp) = self.checked_impact(impact_momentum_balance(&self.model, &pre, hip), pre, events) else {
+        let imp = self.impact(&pre, hip, [0.0, 1.0]);
+        let Some(imp) = self.checked_impact(imp, pre, events) else {
             return;
         };
         let r = self.model.params.foot_radius;
@@ -336,14 +344,14 @@ impl Walker {
         let pre = Joint { q1: turned(pre_old.q1), q2: turned(pre_old.q2), ..pre_old };
         let hip_g = self.hip();
         let hip = if new == old { self.stance_hip() } else { new.stance_of(hip_g) };
-        let mut imp = impact_momentum_balance(&self.model, &pre, hip);
+        let (s, c) = libm::sincos(-turn);
+        let mut imp = self.impact(&pre, hip, [s, c]);
         if let (Some(i), false) = (imp.as_mut(), turn == 0.0) {
             // The trailing arc centre's velocity (its contact point's normal velocity) along
             // the old stance floor's normal, which is the new frame's normal turned by −turn.
             let d = self.model.d;
             let v =
                 [i.hip_velocity[0] - d * libm::cos(pre.q1) * i.q1d, i.hip_velocity[1] + d * libm::sin(pre.q1) * i.q1d];
-            let (s, c) = libm::sincos(-turn);
             i.trailing_lift_speed = v[0] * s + v[1] * c;
         }
         let Some(imp) = self.checked_impact(imp, pre_old, events) else {
@@ -409,6 +417,7 @@ impl Walker {
             scuff_depth: self.state.scuff_depth,
             impulse: l.impulse,
             friction_needed: self.state.friction_needed,
+            push_off: self.state.push_off,
         };
         self.state.joint = l.post;
         self.state.stance_leg ^= 1;
@@ -420,6 +429,9 @@ impl Walker {
         self.state.scuff_depth = 0.0;
         self.state.friction_needed = 0.0;
         self.state.pulse = hook.on_heel_strike(&strike);
+        if let Some(push) = hook.push_off() {
+            self.state.push_off = push;
+        }
         events.push(Event::HeelStrike(strike));
         self.restart_stepper();
     }
