@@ -64,18 +64,7 @@ fn main() {
         for _ in 0..repeat {
             // SAFETY: strings and callbacks outlive the instance; arrays have the lengths passed.
             unsafe {
-                let c = lib.fmi2Instantiate(
-                    name.as_ptr(),
-                    fmi2::fmi2Type_fmi2CoSimulation,
-                    guid.as_ptr(),
-                    std::ptr::null(),
-                    &cb,
-                    0,
-                    0,
-                );
-                assert!(!c.is_null());
-                assert_eq!(lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-                assert_eq!(lib.fmi2EnterInitializationMode(c), 0);
+                let c = biped_fmu_host::enter_initialisation(&lib, &name, &guid, &cb);
                 assert_eq!(lib.fmi2SetReal(c, [rtol_vr].as_ptr(), 1, [rtol].as_ptr()), 0);
                 assert_eq!(lib.fmi2ExitInitializationMode(c), 0);
                 let t0 = Instant::now();

@@ -229,18 +229,7 @@ fn twenty_seconds_through_both_interfaces() {
     let mut two = Vec::with_capacity(three.len());
     // SAFETY: valid strings and callbacks that outlive the instance; arrays of the lengths passed.
     unsafe {
-        let c = lib2.fmi2Instantiate(
-            c"two".as_ptr(),
-            fmi_sys::fmi2::fmi2Type_fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &cb,
-            0,
-            0,
-        );
-        assert!(!c.is_null());
-        assert_eq!(lib2.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-        assert_eq!(lib2.fmi2EnterInitializationMode(c), 0);
+        let c = biped_fmu_host::enter_initialisation(&lib2, c"two", &guid, &cb);
         assert_eq!(lib2.fmi2ExitInitializationMode(c), 0);
         let mut y = [0.0; NAMES.len()];
         let mut t = 0.0;

@@ -25,6 +25,30 @@ pub fn callbacks(logger: fmi2CallbackLogger) -> fmi2CallbackFunctions {
     }
 }
 
+/// Instantiates a Co-Simulation FMU through its loaded library `lib` (no resources, not visible,
+/// no debug logging), sets up the experiment from time 0 (no tolerance, no stop time) and enters
+/// Initialization Mode, asserting that each call succeeds; the caller sets its start values and
+/// exits Initialization Mode.
+///
+/// # Safety
+///
+/// `lib` must be a loaded FMI 2.0 library, and `cb` must outlive the instance.
+pub unsafe fn enter_initialisation(
+    lib: &Fmi2Binding,
+    name: &std::ffi::CStr,
+    guid: &std::ffi::CStr,
+    cb: &fmi2CallbackFunctions,
+) -> fmi2Component {
+    // SAFETY: NUL-terminated strings; the caller guarantees `lib` and the lifetime of `cb`.
+    unsafe {
+        let c = lib.fmi2Instantiate(name.as_ptr(), fmi2Type_fmi2CoSimulation, guid.as_ptr(), ptr::null(), cb, 0, 0);
+        assert!(!c.is_null(), "fmi2Instantiate failed");
+        assert_eq!(lib.fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2Status_fmi2OK);
+        assert_eq!(lib.fmi2EnterInitializationMode(c), fmi2Status_fmi2OK);
+        c
+    }
+}
+
 /// The FMI 2.0 functions the host calls (the fmi-sys typedefs of the standard's headers, so the
 /// compiler checks each signature) and the GUID to instantiate with. Fill it with
 /// [`fmi2_functions!`]; every entry is then `Some`. The host's `unsafe` calls rely on the
