@@ -8,52 +8,96 @@ use crate::plot::{Colour, Figure, LegendPosition, LinePlot, Marker};
 use biped_core::physics::params::ContactRule;
 use biped_core::physics::terrain::Terrain;
 use biped_core::sim::simulation::SimConfig;
-use biped_core::study::terrain::FloorWalker;
+use biped_core::study::terrain::{FirstPassage, FloorWalker};
 use std::path::{Path, PathBuf};
 
-/// The MFPT curves: one line per walker and controller (a censored-only height is drawn at the
-/// cap).
+/// One bar and one curve of the figures: a label, the ceiling (passed, failed), m, the MFPT
+/// curve (if measured) and a palette index (0 PD, 1 learned, 2 push-off).
+struct Row<'a> {
+    label: String,
+    ceiling_m: (f64, f64),
+    mfpt: &'a [FirstPassage],
+    palette: usize,
+}
+
+/// Every controller of the report: PD and learned per walker, PD with each constant push-off,
+/// and the best mixed-floor policy.
+fn rows(r: &TerrainReport) -> Vec<Row<'_>> {
+    let mut rows: Vec<Row> = r
+        .controllers
+        .iter()
+        .map(|c| Row {
+            label: format!("{} {}", c.walker, c.controller),
+            ceiling_m: c.ceiling_m,
+            mfpt: &c.mfpt,
+            palette: usize::from(c.controller != "pd"),
+        })
+        .collect();
+    rows.extend(r.push_off.iter().map(|p| Row {
+        label: format!("paper PD + push-off {:.2} N·s", p.impulse),
+        ceiling_m: p.ceiling_m,
+        mfpt: &p.mfpt,
+        palette: 2,
+    }));
+    if let Some(m) = &r.mixed {
+        rows.push(Row {
+            label: format!("paper mixed-floor {} (best)", m.training.actuator.name()),
+            ceiling_m: m.ceilings_m[m.best],
+            mfpt: &m.best_mfpt,
+            palette: 3,
+        });
+    }
+    rows
+}
+
+/// The MFPT curves: one line per controller (a censored-only height is drawn at the cap).
 pub fn mfpt_plot(r: &TerrainReport) -> LinePlot {
     let mut plot = LinePlot::new(
         "Mean first-passage time on rough floors (steps in ±h every 0.2–0.6 m)",
         "h [mm]",
-        "MFPT [steps] (Σ steps / falls)",
+        "log10 MFPT [steps] (Σ steps / falls)",
     )
     .legend(LegendPosition::UpperRight);
-    for c in &r.controllers {
-        let xs: Vec<f64> = c.mfpt.iter().map(|p| 1e3 * p.h).collect();
-        let ys: Vec<f64> =
-            c.mfpt.iter().map(|p| p.mfpt.unwrap_or(f64::from(p.cap)).min(f64::from(p.cap) * 10.0)).collect();
-        plot = plot.series(&format!("{} {}", c.walker, c.controller), &xs, &ys);
-        plot = plot.points("", &xs, &ys, Marker::Dot);
+    // MFPTs span four decades: a log scale, drawn as log10 of the value.
+    for (i, row) in rows(r).iter().enumerate() {
+        let xs: Vec<f64> = row.mfpt.iter().map(|p| 1e3 * p.h).collect();
+        let ys: Vec<f64> = row
+            .mfpt
+            .iter()
+            .map(|p| libm::log10(p.mfpt.unwrap_or(f64::from(p.cap)).min(f64::from(p.cap) * 10.0)))
+            .collect();
+        let colour = Colour::palette(i);
+        plot = plot.series(&row.label, &xs, &ys).colour(colour);
+        plot = plot.points("", &xs, &ys, Marker::Dot).colour(colour);
     }
-    plot.hline(f64::from(r.cap)).size(720, 480)
+    plot.hline(libm::log10(f64::from(r.cap))).size(720, 480)
 }
 
-/// The rough-floor ceilings as bars (one per walker and controller; whisker: the bisection's
-/// failed height).
+/// The rough-floor ceilings as bars (one per controller, numbered as in the legend; whisker:
+/// the bisection's failed height).
 pub fn ceiling_plot(r: &TerrainReport) -> LinePlot {
+    let rows = rows(r);
     let mut plot = LinePlot::new(
         format!(
             "Rough-floor ceiling: largest h with ≥ 90 % of {} floors walked {} steps",
             r.rough.floors, r.ceiling_steps
         ),
-        "walker / controller (1 paper PD, 2 paper learned, 3 recommended PD, 4 recommended learned)",
+        "controller (bars numbered from 1 in legend order)",
         "ceiling h [mm]",
     )
     .legend(LegendPosition::UpperLeft);
-    for (i, c) in r.controllers.iter().enumerate() {
+    for (i, row) in rows.iter().enumerate() {
         let x = i as f64 + 1.0;
-        let colour = if c.controller == "pd" { Colour::palette(0) } else { Colour::palette(1) };
+        let colour = Colour::palette(row.palette);
         plot = plot
-            .series(&format!("{} {}", c.walker, c.controller), &[x, x], &[0.0, 1e3 * c.ceiling_m.0])
+            .series(&format!("{} {}", i + 1, row.label), &[x, x], &[0.0, 1e3 * row.ceiling_m.0])
             .colour(colour)
             .width(40)
-            .points("", &[x], &[1e3 * c.ceiling_m.1], Marker::Circle)
+            .points("", &[x], &[1e3 * row.ceiling_m.1], Marker::Circle)
             .colour(colour);
     }
-    plot.x_range(0.3, r.controllers.len() as f64 + 0.7)
-        .y_range(0.0, 1.3e3 * r.controllers.iter().map(|c| c.ceiling_m.1).fold(1e-3, f64::max))
+    plot.x_range(0.3, rows.len() as f64 + 0.7)
+        .y_range(0.0, 1.6e3 * rows.iter().map(|c| c.ceiling_m.1).fold(1e-3, f64::max))
         .size(720, 480)
 }
 
