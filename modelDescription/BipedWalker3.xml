@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of biped-fmu (fmu/src/variables.rs); do not edit.
      Regenerate modelDescription/BipedWalker3.xml with: cargo xtask fmu, option write-model-description -->
-<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{e75612a0-7492-8b4d-8546-02e7b5d99c78}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
+<fmiModelDescription fmiVersion="3.0" modelName="BipedWalker" instantiationToken="{07dea66c-a631-880b-a014-aea51f653184}" description="Planar two-link walker with curved feet, PD hip control and a Sarsa(lambda) learning controller that recovers from step-downs (biped-rl)" author="biped-rl" version="0.1.0" generationTool="biped-fmu 0.1.0" variableNamingConvention="flat">
   <CoSimulation modelIdentifier="BipedWalker" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="true" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -37,6 +37,9 @@
     <Unit name="J">
       <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
+    <Unit name="N.s">
+      <BaseUnit kg="1" m="1" s="-1"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <Float64Type name="Length" quantity="Length" unit="m"/>
@@ -50,6 +53,7 @@
     <Float64Type name="RotationalStiffness" quantity="RotationalStiffness" unit="N.m/rad"/>
     <Float64Type name="RotationalDamping" quantity="RotationalDamping" unit="N.m.s/rad"/>
     <Float64Type name="Energy" quantity="Energy" unit="J"/>
+    <Float64Type name="Impulse" quantity="Impulse" unit="N.s"/>
     <EnumerationType name="ControllerMode">
       <Item name="pd" value="0" description="the PD controller alone"/>
       <Item name="learned" value="1" description="PD plus the learned policy, greedy"/>
@@ -182,6 +186,7 @@
     <Float64 name="step_down_height" valueReference="101" description="Step-down under the next landing foot: a change to a value &gt; 0 (seen at the start of a doStep) lowers the floor at the next heel strike, m" causality="input" variability="discrete" declaredType="Length" min="0.0" max="0.5" start="0.0"/>
     <Float64 name="step_action" valueReference="102" description="Set-point pulse phi_act of the step that starts at the heel strike where fmi3DoStep stopped (controller_mode 3 with stop_at_heel_strike): applied from that heel strike for pulse_duration and charged in that step&apos;s reward 5 - phi_act - omega_dv by the core&apos;s trial state machine; read at the start of each fmi3DoStep that begins at a heel strike, rad" causality="input" variability="discrete" declaredType="Angle" min="-3.0" max="3.0" start="0.0"/>
     <Float64 name="floor_step" valueReference="103" description="Floor step under the next landing foot (&gt; 0 a step-up, &lt; 0 a step-down): a change to a non-zero value (seen at the start of a doStep) changes the floor at the next heel strike, m" causality="input" variability="discrete" declaredType="Length" min="-0.5" max="0.5" start="0.0"/>
+    <Float64 name="push_off" valueReference="104" description="Push-off impulse along the trailing leg just before each heel strike (extension; 0: none), until changed; a learning controller with learning.actuator push_off sets it at each heel strike, N.s" causality="input" variability="discrete" declaredType="Impulse" min="0.0" max="1.0" start="0.0"/>
     <Float64 name="q1" valueReference="200" description="Stance leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
     <Float64 name="q2" valueReference="201" description="Swing leg angle from the floor normal, rad" causality="output" variability="continuous" initial="calculated" declaredType="Angle"/>
     <Float64 name="q1d" valueReference="202" description="Stance leg angular rate, rad/s" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity"/>

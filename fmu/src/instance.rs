@@ -73,6 +73,9 @@ pub struct Instance {
     applied_floor_step: f64,
     /// `set_point_offset` last passed to the core, rad (NaN: pass it at the next step).
     applied_offset: f64,
+    /// `push_off` last passed to the core, N·s (None: pass it at the next step); passed only
+    /// when it changes, so a learning agent's own push-offs (`learning.actuator` push_off) stand.
+    applied_push_off: Option<f64>,
     events: Vec<SimEvent>,
     strings: Vec<CString>,
     states: Vec<*mut FmuState>,
@@ -213,6 +216,7 @@ impl Instance {
             applied_step_down: 0.0,
             applied_floor_step: 0.0,
             applied_offset: f64::NAN,
+            applied_push_off: None,
             events: Vec::new(),
             strings: Vec::new(),
             states: Vec::new(),
@@ -347,6 +351,7 @@ impl Instance {
         }
         self.obs = None;
         self.applied_offset = f64::NAN;
+        self.applied_push_off = None;
         self.sim = Some(sim);
         Ok(())
     }
@@ -379,6 +384,11 @@ impl Instance {
                 });
             }
             self.applied_floor_step = rise;
+        }
+        let push = v.push_off;
+        if self.applied_push_off != Some(push) {
+            sim.set_push_off(push).map_err(|e| error(format!("push_off: {e}")))?;
+            self.applied_push_off = Some(push);
         }
         Ok(())
     }
@@ -417,6 +427,7 @@ impl Instance {
         self.applied_step_down = 0.0;
         self.applied_floor_step = 0.0;
         self.applied_offset = f64::NAN;
+        self.applied_push_off = None;
         self.events.clear();
         self.strings.clear();
         self.state = State::Instantiated;
@@ -811,6 +822,7 @@ impl Instance {
             last_successful_time: self.last_successful_time,
             applied_step_down: self.applied_step_down,
             applied_floor_step: self.applied_floor_step,
+            applied_push_off: self.applied_push_off,
         }
     }
 
@@ -864,6 +876,7 @@ impl Instance {
         self.last_successful_time = h.last_successful_time;
         self.applied_step_down = h.applied_step_down;
         self.applied_floor_step = h.applied_floor_step;
+        self.applied_push_off = h.applied_push_off;
         self.applied_offset = f64::NAN;
         self.values = d.values;
         self.obs = None;
@@ -1080,6 +1093,37 @@ mod tests {
         early.get_real(&q, &mut a).unwrap();
         full.get_real(&q, &mut b).unwrap();
         assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+    }
+
+    /// The push-off of each heel strike in the events of the instance's next step (1 s, ending
+    /// early at a heel strike).
+    fn push_offs_of_step(i: &mut Instance) -> Vec<f64> {
+        i.step(i.time(), 1.0, true).unwrap();
+        i.events
+            .iter()
+            .filter_map(|e| if let SimEvent::HeelStrike { strike, .. } = e { Some(strike.push_off) } else { None })
+            .collect()
+    }
+
+    #[test]
+    fn push_off_reaches_the_core_at_the_next_step_and_travels_in_fmu_states() {
+        let mut i = initialised();
+        assert_eq!(push_offs_of_step(&mut i), [0.0], "none by default");
+        i.set_real(&[vr("push_off")], &[0.3]).unwrap();
+        assert_eq!(push_offs_of_step(&mut i), [0.3]);
+        for bad in [f64::NAN, -0.1, 1.5] {
+            let e = i.set_real(&[vr("push_off")], &[bad]).unwrap_err();
+            assert!(e.message.contains("`push_off`") && e.message.contains("no value was changed"), "{}", e.message);
+        }
+        assert_eq!(i.values().push_off, 0.3);
+        // A change not yet passed to the core is passed after the state is restored.
+        i.set_real(&[vr("push_off")], &[0.2]).unwrap();
+        let s = i.get_fmu_state(std::ptr::null_mut()).unwrap();
+        let first = push_offs_of_step(&mut i);
+        i.set_fmu_state(s).unwrap();
+        assert_eq!(push_offs_of_step(&mut i), first);
+        assert_eq!(first, [0.2]);
+        i.free_fmu_state(s).unwrap();
     }
 
     #[test]

@@ -5,12 +5,12 @@
 //! | bytes | content |
 //! |---|---|
 //! | 8 | magic `BPDFMUST` |
-//! | 4 | format version (u32, currently 2) |
+//! | 4 | format version (u32, currently 3) |
 //! | 8 | total length in bytes (u64) |
 //! | 4 + n | GUID (u32 length + UTF-8): a state of another interface version is rejected |
 //! | 1 | state-machine state (u8) |
-//! | 1 | flags: bit 0 terminate requested, bit 1 stop time defined, bit 2 core snapshot present |
-//! | 6 × 8 | start time, stop time, time (= next communication point), last successful time, s; last seen `step_down_height` and `floor_step` inputs, m (f64) |
+//! | 1 | flags: bit 0 terminate requested, bit 1 stop time defined, bit 2 core snapshot present, bit 3 a `push_off` was passed to the core |
+//! | 7 × 8 | start time, stop time, time (= next communication point), last successful time, s; last seen `step_down_height` and `floor_step` inputs, m; `push_off` last passed to the core, N·s (0 without bit 3) (f64) |
 //! | … | every parameter and input in table order: Real f64, Integer i32, Boolean u8, String u32 length + UTF-8 |
 //! | 4 + n | the floor read from `floor_profile` (u32 length + `biped-rl/floor` JSON; 0 bytes: level), checked again when read |
 //! | 8 + n | core snapshot (u64 length + `Simulation::snapshot()` JSON: plant, controller, Q-table, traces, RNGs, trials) |
@@ -24,8 +24,8 @@ use biped_core::Simulation;
 
 /// Magic bytes at the start of a serialized state.
 pub const MAGIC: &[u8; 8] = b"BPDFMUST";
-/// Current format version (2: the floor and the last `floor_step`).
-pub const VERSION: u32 = 2;
+/// Current format version (2: the floor and the last `floor_step`; 3: the last `push_off`).
+pub const VERSION: u32 = 3;
 const CHECKSUM_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
 
 /// The FMU-level part of a state (everything but the core simulation).
@@ -47,6 +47,8 @@ pub struct Header {
     pub applied_step_down: f64,
     /// Last seen value of the `floor_step` input, m.
     pub applied_floor_step: f64,
+    /// `push_off` last passed to the core, N·s (None: it is passed at the next step).
+    pub applied_push_off: Option<f64>,
 }
 
 /// Writes a state into `out` (cleared first; its capacity is reused).
@@ -59,7 +61,8 @@ pub fn encode(guid: &str, header: &Header, values: &Values, core: Option<&[u8]>,
     out.push(header.state as u8);
     let flags = u8::from(header.terminate_requested)
         | (u8::from(header.stop_time.is_some()) << 1)
-        | (u8::from(core.is_some()) << 2);
+        | (u8::from(core.is_some()) << 2)
+        | (u8::from(header.applied_push_off.is_some()) << 3);
     out.push(flags);
     for x in [
         header.start_time,
@@ -68,6 +71,7 @@ pub fn encode(guid: &str, header: &Header, values: &Values, core: Option<&[u8]>,
         header.last_successful_time,
         header.applied_step_down,
         header.applied_floor_step,
+        header.applied_push_off.unwrap_or(0.0),
     ] {
         out.extend_from_slice(&x.to_le_bytes());
     }
@@ -201,15 +205,18 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
         return Err("a state in Fatal cannot be restored".into());
     }
     let flags = r.u8("the flags")?;
-    if flags & !0b111 != 0 {
+    if flags & !0b1111 != 0 {
         return Err("invalid flags".into());
     }
-    let mut times = [0.0; 6];
+    let mut times = [0.0; 7];
     for t in &mut times {
         *t = r.f64("the times")?;
         if !t.is_finite() {
             return Err("non-finite time in the state".into());
         }
+    }
+    if flags & 0b1000 != 0 && !biped_core::sim::spec::PUSH_OFF.admits(times[6]) {
+        return Err(format!("the last push_off in the state, {} N.s, is outside its range", times[6]));
     }
     let mut values = Values::default();
     for v in VARIABLES {
@@ -268,6 +275,7 @@ pub fn decode(guid: &str, bytes: &[u8]) -> Result<Decoded, String> {
         last_successful_time: times[3],
         applied_step_down: times[4],
         applied_floor_step: times[5],
+        applied_push_off: (flags & 0b1000 != 0).then_some(times[6]),
     };
     Ok(Decoded { header, values, sim })
 }
@@ -287,6 +295,7 @@ mod tests {
             last_successful_time: 1.5,
             applied_step_down: 0.02,
             applied_floor_step: -0.004,
+            applied_push_off: Some(0.3),
         }
     }
 

@@ -48,6 +48,9 @@ pub struct Values {
     pub step_action: f64,
     /// Input: floor step under the next landing foot, m (> 0 up, < 0 down; edge-triggered).
     pub floor_step: f64,
+    /// Input: push-off impulse along the trailing leg at each following heel strike, N·s
+    /// (passed to the core when it changes).
+    pub push_off: f64,
 }
 
 /// The configuration behind the FMU's start values: the recommended variant of the learning
@@ -92,6 +95,7 @@ impl Default for Values {
             step_down_height: 0.0,
             step_action: 0.0,
             floor_step: 0.0,
+            push_off: 0.0,
         }
     }
 }
@@ -481,6 +485,7 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("N.m/rad", [1, 2, -2, -1]),
     ("N.m.s/rad", [1, 2, -1, -1]),
     ("J", [1, 2, -2, 0]),
+    ("N.s", [1, 1, -1, 0]),
 ];
 
 const P: Causality = Causality::Parameter;
@@ -835,6 +840,7 @@ const TABLE: &[Variable] = &[
     real_input!(101, table::SCHEDULED_STEP_DOWN, Discrete, step_down_height),
     real_input!(102, table::STEP_ACTION, Discrete, step_action),
     real_input!(103, table::SCHEDULED_FLOOR_STEP, Discrete, floor_step),
+    real_input!(104, table::PUSH_OFF, Discrete, push_off),
     // --- outputs ---
     real_out!("q1", 200, RAD, "Stance leg angle from the floor normal, rad", |o| o.q1),
     real_out!("q2", 201, RAD, "Swing leg angle from the floor normal, rad", |o| o.q2),

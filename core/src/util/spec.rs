@@ -668,7 +668,7 @@ pub const PARAMETERS: &[ParamSpec] = &[
     .with_flag(),
     input(
         "push_off",
-        "",
+        "push_off",
         "N·s",
         PUSH_OFF_RANGE,
         "Push-off impulse along the trailing leg just before each heel strike (extension; 0: none), until changed; a learning controller with learning.actuator push_off sets it at each heel strike",

@@ -28,6 +28,7 @@ pub const QUANTITIES: &[(&str, &str)] = &[
     ("N.m/rad", "RotationalStiffness"),
     ("N.m.s/rad", "RotationalDamping"),
     ("J", "Energy"),
+    ("N.s", "Impulse"),
 ];
 
 /// The declared type of a unit.
