@@ -7,7 +7,8 @@
 //!     [--step-down POSITION HEIGHT]... [--input-drop TIME HEIGHT] [--out FILE] \
 //!     [--linear] [--seed N] [--trial-step-down HEIGHT] [--restart-after-fall] \
 //!     [--steps-before-drop N] [--explore-trials N] [--max-steps N] \
-//!     [--floor PROFILE.json] [--input-floor-step TIME RISE] [--contact-rule CODE]
+//!     [--floor PROFILE.json] [--input-floor-step TIME RISE] [--contact-rule CODE] \
+//!     [--input-push-off TIME IMPULSE]... [--paper]
 //! ```
 //!
 //! The master is the one fmpy implements: communication points t_n = n·h, each step from t_n
@@ -17,7 +18,11 @@
 //! Sarsa(λ) one (the FMU's `agent_kind` 1), `--seed` and `--trial-step-down` are the FMU's `seed`
 //! and `trial_step_down`, and the last four the FMU's parameters of those names. `--floor` is the
 //! FMU's `floor_profile` (a `biped-rl/floor` file), `--input-floor-step` the `floor_step` input
-//! changing at TIME (as `--input-drop`), `--contact-rule` the `contact_rule` code. The output is
+//! changing at TIME (as `--input-drop`), `--contact-rule` the `contact_rule` code.
+//! `--input-push-off` is the `push_off` input (N·s) changing at TIME (0: from the start; the FMU
+//! passes it to the core at the next step, as here; repeatable). `--paper` starts from the paper's
+//! walker (`SimConfig::default()`, the FMU's `resources/paper_start_values.json`) instead of the
+//! FMU's start values. The output is
 //! `{"time": [...], "q1": [...], ...}` with one value per communication point (t_0 included).
 //! The mapping from the core's `Observation` to the output names is written out here on purpose
 //! (not taken from the FMU's variable table), so the comparison also checks that table.
@@ -72,8 +77,10 @@ fn main() -> Result<(), String> {
     let mut terrain = Vec::new();
     let mut input_drop: Option<(f64, f64)> = None;
     let mut input_rise: Option<(f64, f64)> = None;
+    let mut input_push: Vec<(f64, f64)> = Vec::new();
     let (mut floor, mut contact) = (Vec::new(), None);
     let (mut linear, mut seed, mut trial_drop, mut restart) = (false, None, 0.0, false);
+    let mut paper = false;
     let (mut before_drop, mut explore, mut max_steps) = (None, None, None);
     let mut i = 0;
     while i < args.len() {
@@ -89,6 +96,11 @@ fn main() -> Result<(), String> {
             }
             "--linear" => {
                 linear = true;
+                i += 1;
+                continue;
+            }
+            "--paper" => {
+                paper = true;
                 i += 1;
                 continue;
             }
@@ -110,6 +122,10 @@ fn main() -> Result<(), String> {
                 input_rise = Some((num(i + 1)?, num(i + 2)?));
                 i += 1;
             }
+            "--input-push-off" => {
+                input_push.push((num(i + 1)?, num(i + 2)?));
+                i += 1;
+            }
             "--floor" => {
                 let p = args.get(i + 1).ok_or("--floor: missing file")?;
                 let text = std::fs::read_to_string(p).map_err(|e| format!("{p}: {e}"))?;
@@ -124,7 +140,8 @@ fn main() -> Result<(), String> {
     }
     let mode = ControllerMode::from_code(mode).ok_or("mode must be 0..3")?;
     // The FMU starts as the recommended variant of the learning study (its start values).
-    let mut config = SimConfig { mode, terrain, floor, ..biped_core::sim::presets::recommended_config() };
+    let base = if paper { SimConfig::default() } else { biped_core::sim::presets::recommended_config() };
+    let mut config = SimConfig { mode, terrain, floor, ..base };
     config.options.contact_rule = contact.unwrap_or(config.options.contact_rule);
     if linear {
         config.learning.agent_kind = AgentKind::Linear;
@@ -157,6 +174,8 @@ fn main() -> Result<(), String> {
     let mut t = 0.0;
     record(t, &sim);
     let (mut dropped, mut risen) = (false, false);
+    input_push.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut pushes = input_push.into_iter().peekable();
     for n in 0..n_steps {
         if let Some((at, height)) = input_drop {
             if !dropped && t >= at * (1.0 - 1e-12) {
@@ -169,6 +188,14 @@ fn main() -> Result<(), String> {
                 sim.schedule_floor_step(rise).map_err(|e| e.to_string())?;
                 risen = true;
             }
+        }
+        // Each push-off is passed at the first communication point at or after its time.
+        while let Some(&(at, impulse)) = pushes.peek() {
+            if t < at * (1.0 - 1e-12) {
+                break;
+            }
+            sim.set_push_off(impulse).map_err(|e| e.to_string())?;
+            pushes.next();
         }
         let next = (n + 1) as f64 * h;
         sim.advance(next - t).map_err(|e| e.to_string())?;
