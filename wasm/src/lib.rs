@@ -348,6 +348,15 @@ impl Simulation {
         self.inner.schedule_step_down(height).map_err(|e| param_error(&e))
     }
 
+    /// Sets the push-off impulse along the trailing leg applied just before every following heel
+    /// strike, N·s (0 ≤ impulse ≤ 1; 0: none), until changed; throws naming `push_off` and
+    /// changes nothing for a value outside, NaN included. With `learning.actuator` "push_off" a
+    /// learning or greedy agent sets it at each heel strike instead.
+    #[wasm_bindgen(js_name = setPushOff)]
+    pub fn set_push_off(&mut self, impulse: f64) -> Result<(), js_sys::Error> {
+        self.inner.set_push_off(impulse).map_err(|e| param_error(&e))
+    }
+
     /// The controller mode.
     #[wasm_bindgen(getter, unchecked_return_type = "ControllerMode")]
     pub fn mode(&self) -> String {
