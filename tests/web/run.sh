@@ -9,6 +9,8 @@
 #      TypeScript declarations (tsc), gzip size <= 175 KB (the ceiling) and the golden digest
 #      (both fail the run), errors that are never traps, exact snapshots and policies, the linear
 #      agent's weights equal to a native run's (wasm/examples/native_training.rs)
+#      then the push-off (push_off.test.mjs): setPushOff against the native core
+#      (fmu/examples/native_trajectory.rs) and its refusals
 #   6. the example page outside wasm/www, using the package through its exports (example.test.mjs)
 #   7. the demo end to end in headless Chromium (e2e.mjs; screenshots in tests/artifacts/)
 #   8. the benchmark (bench.mjs): size and speed figures, ratios to native measured in the same
@@ -64,6 +66,7 @@ if [ "$build" = 1 ]; then
   step "cargo xtask wasm" cargo xtask wasm
 fi
 step "package: manifest, publint, attw, types, size, golden, errors, snapshots" node --test tests/web/package.test.mjs
+step "push-off through the package (setPushOff)" node --test tests/web/push_off.test.mjs
 step "example page through the package's exports" node --test tests/web/example.test.mjs
 step "demo end to end (headless Chromium)" node --test tests/web/e2e.mjs
 if [ "$bench" = 1 ]; then
