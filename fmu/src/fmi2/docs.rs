@@ -128,8 +128,9 @@ serde snapshot). It also holds the FMU's time and next communication point, the 
 terminate flag, the state-machine state and every parameter and input value. Restoring a state and continuing gives
 bit-identical results. <code>fmi2GetFMUstate</code> reuses the state passed in <code>*FMUstate</code> when it is not NULL.
 States the host did not free are freed by <code>fmi2FreeInstance</code>.
-The serialized bytes are a small binary header: magic <code>BPDFMUST</code>, format version 1, total length, the GUID,
-state-machine state, flags, the times, the parameter and input values in table order, then the core's versioned JSON
+The serialized bytes are a small binary header: magic <code>BPDFMUST</code>, format version 3, total length, the GUID,
+state-machine state, flags, the times and the last <code>step_down_height</code>, <code>floor_step</code> and
+<code>push_off</code> inputs passed to the core, the parameter and input values in table order, then the core's versioned JSON
 snapshot and an FNV-1a checksum. Garbage, truncated, corrupted or foreign bytes (another GUID) make
 <code>fmi2DeSerializeFMUstate</code> return <code>fmi2Error</code>, and nothing is changed.</p>
 
