@@ -33,7 +33,8 @@ const { Simulation, DrawIndex, benchNominalWalk } = mod;
  * kind in the package to 173.4 KB, and the package's floor API with the seeded rough-floor
  * generator to 177.8 KB (2026-12-22, docs/wasm.md). The ceiling was 175 KB until those two
  * features were offered in the demo; it was raised to 180 KB with them, deliberately and once.
- * Bringing the size back (for example, the linear agent or the generator behind a cargo feature
+ * The push-off (181.9 KB) did not raise it: the parameter table's doc lines left the module
+ * instead (biped-core's `param-docs` feature, off for the web: 179.5 KB). Bringing the size back (for example, the linear agent or the generator behind a cargo feature
  * of biped-core) is open work.
  */
 const MAX_GZIP = 180 * 1024;

@@ -108,7 +108,8 @@ pub struct ParamSpec {
     pub min: Option<Bound>,
     /// Upper end of the accepted range, if any.
     pub max: Option<Bound>,
-    /// What the parameter is, in one line (no unit, no default: adapters add those).
+    /// What the parameter is, in one line (no unit, no default: adapters add those); empty
+    /// when the crate is built without the `param-docs` feature.
     pub doc: &'static str,
     /// Name of the FMU variable that sets it (`<k>` for a terrain slot's number); empty: none.
     pub fmu: &'static str,
@@ -119,7 +120,18 @@ pub struct ParamSpec {
 /// A row; the name is the key's last segment and the FMU variable has that name.
 const fn row(key: &'static str, kind: Kind, unit: &'static str, range: Range, doc: &'static str) -> ParamSpec {
     let name = last_segment(key);
-    ParamSpec { name, key, kind, unit, min: range.0, max: range.1, doc, fmu: name, cli_flag: false }
+    ParamSpec { name, key, kind, unit, min: range.0, max: range.1, doc: kept(doc), fmu: name, cli_flag: false }
+}
+
+/// A doc line as the table keeps it: the line with the `param-docs` feature (the CLI's help, the
+/// model descriptions, docs/parameters.md), empty without it (the wasm module, which never shows
+/// them, is about 4 KB smaller gzipped without their text).
+const fn kept(doc: &'static str) -> &'static str {
+    if cfg!(feature = "param-docs") {
+        doc
+    } else {
+        ""
+    }
 }
 
 /// A real parameter that the CLI also sets by a flag.
