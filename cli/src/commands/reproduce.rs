@@ -49,7 +49,7 @@ pub fn run(args: &ReproduceArgs, global: &Global) -> Result<(), CliError> {
     };
     ensure_dir(&args.out)?;
     let start = Instant::now();
-    let bar = crate::progress::bar(5, "reproduce", global.hide_progress());
+    let bar = crate::progress::bar(3, "reproduce", global.hide_progress());
     let mut first = true;
     let quiet = global.hide_progress() || global.json;
     let rep = reproduce(&options, &mut |phase| {

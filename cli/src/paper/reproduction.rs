@@ -9,15 +9,15 @@ use biped_core::sim::presets::Preset;
 use biped_core::sim::presets::Semantics;
 use biped_core::sim::simulation::{nominal_cycle, SimConfig, SimulationError};
 use biped_core::study::analysis::{
-    grid, stability_map, stability_map_gain, MapGain, MapMethod, PdWalker, StabilityPoint, SurvivalRule, PAPER_HEIGHTS,
+    grid, stability_map_gain, stability_maps, MapGain, MapGrid, PdWalker, StabilityPoint, SurvivalRule, PAPER_HEIGHTS,
 };
 use biped_core::study::experiments::{
     check_policy, feedback_rule_policy, millimetre_heights, run_scenario, LearningCurve, LearningExperiment,
     PolicyCheck, Scenario, ScenarioResult,
 };
 use biped_core::study::{
-    evaluate, keeps_promises, pulse_bound, recommend, variant, Protocol, PulseBound, PulseCheck, StudyVariant,
-    VariantResult,
+    judge, promises_of, pulse_bound, recommend, ship_by_promises, variant, Protocol, PulseBound, PulseCheck,
+    StudyVariant, VariantResult,
 };
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -169,7 +169,8 @@ pub struct Reproduction {
     pub recommended_index: usize,
     /// The claim table.
     pub claims: Vec<Claim>,
-    /// Wall time per phase.
+    /// Wall time per phase, s (Fig. 4 runs beside the study, the two columns beside each other:
+    /// each phase its own wall time).
     pub timings: Vec<PhaseTime>,
 }
 
@@ -208,25 +209,38 @@ pub fn reproduce_study_variants(base: &SimConfig) -> Vec<StudyVariant> {
     out
 }
 
-/// Runs one column: Figs. 8 and 9, the test scenario, the policies' checks, energy.
+/// The study's variants with a stable gait, their results and their training, in list order.
+type Study = (Vec<StudyVariant>, Vec<VariantResult>, Vec<Trained>);
+
+/// A study variant's training and judgement, kept for the columns to reuse.
+struct Trained {
+    /// The variant's Fig. 9 experiment.
+    experiment: LearningExperiment,
+    /// Its learning curve.
+    curve: LearningCurve,
+    /// The promises each run's policy keeps ([`judge`]).
+    promises: Vec<(bool, bool)>,
+}
+
+/// Runs one column: Figs. 8 and 9, the test scenario, the policies' checks, energy. The Fig. 9
+/// experiments and policy checks that `known` (the study's run of the same experiment with
+/// fewer experiments) already holds are taken from it: the same bits, not computed again.
 fn column(
     name: &str,
     config: &SimConfig,
     heights: &[f64],
     options: &ReproduceOptions,
     selection: Selection,
+    known: Option<&Trained>,
 ) -> Result<Column, SimulationError> {
     let cycle = nominal_cycle(config)?;
     let pdw = PdWalker { walker: config.walker, pd: config.pd, options: config.options, cycle: cycle.clone() };
-    let pd_tolerance = pdw.tolerance(&SurvivalRule::of(config), 0.05, 0.0005);
-    let pd_heights = check_policy(config, None, &PAPER_HEIGHTS)?;
     // Fig. 8 is defined by its protocol: one 36 mm drop per trial, every trial from the cycle.
     let mut single = config.clone();
     single.trial.drops_per_trial = 1;
     single.trial.start = TrialStart::OnCycle;
     let fixed_exp =
         scaled(LearningExperiment::fixed_step(single, options.seed), options.experiments, options.trials_fixed);
-    let (fixed, fixed_baseline) = (fixed_exp.run()?, fixed_exp.baseline().run()?);
     let random_exp = LearningExperiment {
         heights: heights.to_vec(),
         ..scaled(
@@ -235,9 +249,27 @@ fn column(
             options.trials_random,
         )
     };
-    let (random, random_baseline) = (random_exp.run()?, random_exp.baseline().run()?);
+    // The four learning runs and the PD checks are independent: run side by side.
+    let ((pd_tolerance, pd_heights), ((fixed, fixed_baseline), (random, random_baseline))) = rayon::join(
+        || (pdw.tolerance(&SurvivalRule::of(config), 0.05, 0.0005), check_policy(config, None, &PAPER_HEIGHTS)),
+        || {
+            rayon::join(
+                || rayon::join(|| fixed_exp.run(), || fixed_exp.baseline().run()),
+                || {
+                    rayon::join(
+                        || random_exp.run_reusing(known.map(|k| (&k.experiment, &k.curve))),
+                        || random_exp.baseline().run(),
+                    )
+                },
+            )
+        },
+    );
+    let (pd_heights, fixed, fixed_baseline, random, random_baseline) =
+        (pd_heights?, fixed?, fixed_baseline?, random?, random_baseline?);
+    let known_promises = known.map(|k| (&k.experiment.config, &k.curve.runs[..], &k.promises[..]));
+    let promises = promises_of(config, &random.runs, known_promises)?;
     let shipped = match selection {
-        Selection::Shipped => biped_core::study::ship_from(config, &random)?,
+        Selection::Shipped => ship_by_promises(config, &random, &promises)?,
         Selection::MostRobust => None,
     };
     // The shipped choice was judged by the pulse bound; the most robust one is checked here.
@@ -266,28 +298,39 @@ fn column(
             (q, i, check, why, None)
         }
     };
-    let sc = Scenario::default();
-    let scenario = run_scenario(config, Some(&scenario_policy), &sc)?;
-    let scenario_pd = run_scenario(config, None, &sc)?;
     let mut scenario_passes = 0;
     let mut all_heights_passes = 0;
-    for run in &random.runs {
-        let (heights, scenario) = keeps_promises(config, &run.q)?;
-        all_heights_passes += u32::from(heights);
-        scenario_passes += u32::from(scenario);
+    for (heights, scenario) in &promises {
+        all_heights_passes += u32::from(*heights);
+        scenario_passes += u32::from(*scenario);
     }
+    let sc = Scenario::default();
     let flat = Scenario { heights: Vec::new(), first: 0.0, interval: 0.0, tail: 20.0, sample_dt: 0.01 };
-    let flat_learned = run_scenario(config, Some(&scenario_policy), &flat)?;
-    let flat_pd = run_scenario(config, None, &flat)?;
-    let disturbed_energy = disturbed_energy(config, &scenario_policy, &millimetre_heights(40))?;
-    let (pulse_bound, pulses) = match judged {
-        Some(judged) => judged,
-        None => {
-            let bound = pulse_bound(config)?;
-            let pulses = bound.check(config, &scenario_policy)?;
-            (bound, pulses)
-        }
-    };
+    // The scenario policy's walks, PD's and the pulse bound are independent: run side by side.
+    let walk = |policy: Option<&QTable>, sc: &Scenario| run_scenario(config, policy, sc);
+    let ((scenario, scenario_pd), ((flat_learned, flat_pd), (disturbed_energy, judged))) = rayon::join(
+        || rayon::join(|| walk(Some(&scenario_policy), &sc), || walk(None, &sc)),
+        || {
+            rayon::join(
+                || rayon::join(|| walk(Some(&scenario_policy), &flat), || walk(None, &flat)),
+                || {
+                    rayon::join(
+                        || disturbed_energy(config, &scenario_policy, &millimetre_heights(40)),
+                        || match judged {
+                            Some(judged) => Ok::<_, SimulationError>(judged),
+                            None => {
+                                let bound = pulse_bound(config)?;
+                                let pulses = bound.check(config, &scenario_policy)?;
+                                Ok((bound, pulses))
+                            }
+                        },
+                    )
+                },
+            )
+        },
+    );
+    let (scenario, scenario_pd, flat_learned, flat_pd) = (scenario?, scenario_pd?, flat_learned?, flat_pd?);
+    let (disturbed_energy, (pulse_bound, pulses)) = (disturbed_energy?, judged?);
     Ok(Column {
         name: name.to_string(),
         config: config.clone(),
@@ -318,87 +361,141 @@ fn column(
 /// Mean hip work per metre over single step-downs (at t = 2 s, 8 s of walking) that both PD
 /// alone and the policy overcome: (heights, learned J/m, PD J/m).
 fn disturbed_energy(config: &SimConfig, q: &QTable, heights: &[f64]) -> Result<(Vec<f64>, f64, f64), SimulationError> {
-    let pd = check_policy(config, None, heights)?;
-    let learned = check_policy(config, Some(q), heights)?;
+    let (pd, learned) = rayon::join(|| check_policy(config, None, heights), || check_policy(config, Some(q), heights));
+    let (pd, learned) = (pd?, learned?);
     let both: Vec<f64> = heights
         .iter()
         .zip(pd.survived.iter().zip(&learned.survived))
         .filter(|(_, (a, b))| **a && **b)
         .map(|(h, _)| *h)
         .collect();
-    let (mut wl, mut wp) = (0.0, 0.0);
-    for h in &both {
+    let works = biped_core::study::analysis::par_map(&both, |h| {
         let sc = Scenario { heights: vec![*h], first: 2.0, interval: 0.0, tail: 8.0, sample_dt: 0.01 };
-        wl += run_scenario(config, Some(q), &sc)?.work_per_metre();
-        wp += run_scenario(config, None, &sc)?.work_per_metre();
+        Ok::<_, SimulationError>((
+            run_scenario(config, Some(q), &sc)?.work_per_metre(),
+            run_scenario(config, None, &sc)?.work_per_metre(),
+        ))
+    });
+    // Summed in the order of the heights, as one walk after the other.
+    let (mut wl, mut wp) = (0.0, 0.0);
+    for w in works {
+        let (l, p) = w?;
+        wl += l;
+        wp += p;
     }
     let n = both.len().max(1) as f64;
     Ok((both, wl / n, wp / n))
 }
 
-/// Runs the whole reproduction; `phase` is told the name of each phase as it starts.
-pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Result<Reproduction, SimulationError> {
-    let config = SimConfig::default();
-    let mut timings = Vec::new();
-    let mut clock = Instant::now();
-    let lap = |name: &str, timings: &mut Vec<PhaseTime>, clock: &mut Instant| {
-        timings.push(PhaseTime { phase: name.to_string(), seconds: clock.elapsed().as_secs_f64() });
-        *clock = Instant::now();
-    };
+/// `f`'s result with its wall time, s.
+fn timed<T>(f: impl FnOnce() -> Result<T, SimulationError>) -> Result<(T, f64), SimulationError> {
+    let t = Instant::now();
+    f().map(|r| (r, t.elapsed().as_secs_f64()))
+}
 
-    phase("plant: limit cycle and Fig. 5");
-    let cycle = nominal_cycle(&config)?;
-    let stride = sample_cycle(&config.walker, &config.pd, &config.options, &cycle.section, 2, 0.002)
-        .map_err(|e| SimulationError::NoGait(e.to_string()))?;
-    lap("plant", &mut timings, &mut clock);
-
-    phase("Fig. 4: stable (kp, kd) region");
-    let map_phi_d = vec![0.3, 0.5, 1.0];
-    let kps = grid(0.5, 20.0, options.map_steps);
-    let kds = grid(0.05, 2.0, options.map_steps);
-    let (w, o) = (&config.walker, &config.options);
-    let map = stability_map(w, o, &map_phi_d, &kps, &kds, MapMethod::Continuation, &|| {});
-    let fixed_map = stability_map(w, o, &map_phi_d, &kps, &kds, MapMethod::FixedGuesses, &|| {});
-    let map_gain = stability_map_gain(&fixed_map, &map);
-    lap("fig4", &mut timings, &mut clock);
-
-    phase("faithful column: PD tolerance, Figs. 8-12");
-    let faithful = column("faithful", &config, &PAPER_HEIGHTS, options, Selection::MostRobust)?;
-    let rule_ceiling =
-        check_policy(&config, Some(&feedback_rule_policy(&config, 1.25)), &millimetre_heights(60))?.ceiling;
-    lap("faithful", &mut timings, &mut clock);
-
-    phase("learning study");
-    let mut study = Vec::new();
-    let mut variants = Vec::new();
-    for v in reproduce_study_variants(&config) {
-        let exp = biped_core::study::experiment(&v, options.variant_experiments, options.trials_random, options.seed);
-        match evaluate(&v.name, &v.description, &exp) {
-            Ok((r, _)) => {
-                study.push(r);
+/// The learning study of `reproduce` ([`reproduce_study_variants`]), its variants trained and
+/// judged side by side: the variants with a stable gait, their results (in the order of the
+/// list) and what the columns may reuse.
+fn learning_study(config: &SimConfig, options: &ReproduceOptions) -> Result<Study, SimulationError> {
+    let all = reproduce_study_variants(config);
+    let outcomes = biped_core::study::analysis::par_map(&all, |v| {
+        let experiment =
+            biped_core::study::experiment(v, options.variant_experiments, options.trials_random, options.seed);
+        let curve = experiment.run()?;
+        let (result, promises) = judge(&v.name, &v.description, &experiment, &curve)?;
+        Ok((result, Trained { experiment, curve, promises }))
+    });
+    let (mut variants, mut study, mut trained) = (Vec::new(), Vec::new(), Vec::new());
+    for (v, outcome) in all.into_iter().zip(outcomes) {
+        match outcome {
+            Ok((r, t)) => {
                 variants.push(v);
+                study.push(r);
+                trained.push(t);
             }
             Err(SimulationError::NoGait(_)) => continue,
             Err(e) => return Err(e),
         }
     }
-    let recommended_index = recommend(&study).unwrap_or(0);
-    lap("study", &mut timings, &mut clock);
+    Ok((variants, study, trained))
+}
 
-    phase("recommended column: Figs. 8-12");
+/// Runs the whole reproduction; `phase` is told the name of each phase as it starts.
+pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Result<Reproduction, SimulationError> {
+    let config = SimConfig::default();
+    phase("plant: limit cycle and Fig. 5");
+    let ((cycle, stride), plant_time) = timed(|| {
+        let cycle = nominal_cycle(&config)?;
+        let stride = sample_cycle(&config.walker, &config.pd, &config.options, &cycle.section, 2, 0.002)
+            .map_err(|e| SimulationError::NoGait(e.to_string()))?;
+        Ok((cycle, stride))
+    })?;
+
+    // The Fig. 4 map and the learning study are independent, and so are the two columns once the
+    // study is known: each pair runs side by side (every result is computed by the same code as
+    // one after the other, so the same bits). A phase's time is its own wall time.
+    phase("Fig. 4 and the learning study");
+    let map_phi_d = vec![0.3, 0.5, 1.0];
+    let kps = grid(0.5, 20.0, options.map_steps);
+    let kds = grid(0.05, 2.0, options.map_steps);
+    let (w, o) = (&config.walker, &config.options);
+    let ((map, fixed_map, fig4_time), study) = rayon::join(
+        || {
+            let t = Instant::now();
+            let grid = MapGrid { walker: w, options: o, phi_ds: &map_phi_d, kps: &kps, kds: &kds };
+            let (map, fixed_map) = stability_maps(grid);
+            (map, fixed_map, t.elapsed().as_secs_f64())
+        },
+        || timed(|| learning_study(&config, options)),
+    );
+    let map_gain = stability_map_gain(&fixed_map, &map);
+    let ((variants, study, trained), study_time) = study?;
+    let recommended_index = recommend(&study).unwrap_or(0);
+
+    phase("faithful and recommended columns: PD tolerance, Figs. 8-12");
     let rv = &variants[recommended_index];
-    let recommended = column(&rv.name, &rv.config, &rv.heights, options, Selection::Shipped)?;
-    let rule = feedback_rule_policy(&rv.config, 1.5);
-    let recommended_rule = RuleCheck {
-        gain: 1.5,
-        scenario_walked: run_scenario(&rv.config, Some(&rule), &Scenario::default())?.passed(),
-        heights_overcome: check_policy(&rv.config, Some(&rule), &millimetre_heights(40))?
-            .survived
-            .iter()
-            .filter(|s| **s)
-            .count(),
-    };
-    lap("recommended", &mut timings, &mut clock);
+    // The study's run of the faithful configuration (if any) and of the recommended variant.
+    let faithful_known = variants.iter().position(|v| v.config == config && v.heights == PAPER_HEIGHTS);
+    let (faithful, recommended) = rayon::join(
+        || {
+            timed(|| {
+                let known = faithful_known.map(|i| &trained[i]);
+                let faithful = column("faithful", &config, &PAPER_HEIGHTS, options, Selection::MostRobust, known)?;
+                let rule = feedback_rule_policy(&config, 1.25);
+                let rule_ceiling = check_policy(&config, Some(&rule), &millimetre_heights(60))?.ceiling;
+                Ok((faithful, rule_ceiling))
+            })
+        },
+        || {
+            timed(|| {
+                let known = Some(&trained[recommended_index]);
+                let recommended = column(&rv.name, &rv.config, &rv.heights, options, Selection::Shipped, known)?;
+                let rule = feedback_rule_policy(&rv.config, 1.5);
+                let (scenario, heights) = rayon::join(
+                    || run_scenario(&rv.config, Some(&rule), &Scenario::default()),
+                    || check_policy(&rv.config, Some(&rule), &millimetre_heights(40)),
+                );
+                let recommended_rule = RuleCheck {
+                    gain: 1.5,
+                    scenario_walked: scenario?.passed(),
+                    heights_overcome: heights?.survived.iter().filter(|s| **s).count(),
+                };
+                Ok((recommended, recommended_rule))
+            })
+        },
+    );
+    let (((faithful, rule_ceiling), faithful_time), ((recommended, recommended_rule), recommended_time)) =
+        (faithful?, recommended?);
+    let timings = [
+        ("plant", plant_time),
+        ("fig4", fig4_time),
+        ("faithful", faithful_time),
+        ("study", study_time),
+        ("recommended", recommended_time),
+    ]
+    .into_iter()
+    .map(|(phase, seconds)| PhaseTime { phase: phase.to_string(), seconds })
+    .collect();
 
     let mut rep = Reproduction {
         options: options.clone(),

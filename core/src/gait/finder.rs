@@ -157,7 +157,70 @@ const EXTRA_SPREAD: [SectionState; 5] =
 /// Finds a period-1 walking gait for the parameters with no guess needed (see the module
 /// documentation for the order of the starts). Returns the first stable gait; when only unstable
 /// gaits were reached, the first of those; when none, [`GaitError::NoGait`] with every start.
+///
+/// The last few gaits found are remembered: asked again for the same parameters and finder
+/// settings (bit for bit), it returns a copy of the gait found before — the same result, since
+/// the search is deterministic — instead of searching again (a study asks for the nominal gait
+/// of the same walker for every trial set-up, check and walk).
 pub fn find_gait(
+    params: &WalkerParams,
+    pd: &PdParams,
+    options: &SimOptions,
+    finder: &GaitFinder,
+) -> Result<FoundGait, GaitError> {
+    #[cfg(feature = "parallel")]
+    {
+        remembered::find(params, pd, options, finder)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        search_gait(params, pd, options, finder)
+    }
+}
+
+/// The gaits [`find_gait`] remembers (native builds with the `parallel` feature, where the
+/// studies run; the WebAssembly package, whose size has a budget, searches every time).
+#[cfg(feature = "parallel")]
+mod remembered {
+    use super::{search_gait, FoundGait, GaitError, GaitFinder, PdParams, SimOptions, WalkerParams};
+    use std::sync::{Mutex, OnceLock};
+
+    /// How many gaits are remembered (the oldest is forgotten first).
+    const GAITS: usize = 16;
+
+    /// (key of the parameters and settings, the gait).
+    fn memory() -> &'static Mutex<Vec<(String, FoundGait)>> {
+        static MEMORY: OnceLock<Mutex<Vec<(String, FoundGait)>>> = OnceLock::new();
+        MEMORY.get_or_init(|| Mutex::new(Vec::new()))
+    }
+
+    /// The remembered gait of the key, or a search whose gait is then remembered.
+    pub(super) fn find(
+        params: &WalkerParams,
+        pd: &PdParams,
+        options: &SimOptions,
+        finder: &GaitFinder,
+    ) -> Result<FoundGait, GaitError> {
+        // Debug formatting tells every f64 bit pattern apart (but NaN payloads; a NaN
+        // parameter fails validation and is never remembered).
+        let key = format!("{params:?}{pd:?}{options:?}{finder:?}");
+        let known = memory().lock().ok().and_then(|m| m.iter().find(|(k, _)| *k == key).map(|(_, f)| f.clone()));
+        if let Some(found) = known {
+            return Ok(found);
+        }
+        let found = search_gait(params, pd, options, finder)?;
+        if let Ok(mut m) = memory().lock() {
+            if m.len() >= GAITS {
+                m.remove(0);
+            }
+            m.push((key, found.clone()));
+        }
+        Ok(found)
+    }
+}
+
+/// [`find_gait`]'s search.
+fn search_gait(
     params: &WalkerParams,
     pd: &PdParams,
     options: &SimOptions,

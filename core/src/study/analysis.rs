@@ -342,20 +342,45 @@ pub struct MapGrid<'a> {
 /// The Fig. 4 map from the fixed guesses alone, point by point ([`stability_point`]), in grid
 /// order; `progress` is called once per point, from any thread.
 pub fn fixed_guess_map(grid: MapGrid, progress: &(dyn Fn() + Sync)) -> Vec<StabilityPoint> {
-    let MapGrid { walker, options, phi_ds, kps, kds } = grid;
-    let mut points = Vec::with_capacity(phi_ds.len() * kps.len() * kds.len());
-    for &phi_d in phi_ds {
-        for &kp in kps {
-            for &kd in kds {
-                points.push((phi_d, kp, kd));
-            }
-        }
-    }
-    par_map(&points, |&(phi_d, kp, kd)| {
+    let MapGrid { walker, options, .. } = grid;
+    par_map(&grid_points(grid), |&(phi_d, kp, kd)| {
         let p = stability_point(walker, options, phi_d, kp, kd);
         progress();
         p
     })
+}
+
+/// Every (φ_d, kp, kd) of the grids, in grid order.
+fn grid_points(grid: MapGrid) -> Vec<(f64, f64, f64)> {
+    let mut points = Vec::with_capacity(grid.phi_ds.len() * grid.kps.len() * grid.kds.len());
+    for &phi_d in grid.phi_ds {
+        for &kp in grid.kps {
+            for &kd in grid.kds {
+                points.push((phi_d, kp, kd));
+            }
+        }
+    }
+    points
+}
+
+/// The gait of (φ_d, kp, kd) from the fixed guesses, as [`stability_point`] finds it.
+fn fixed_guess_cycle(
+    walker: &WalkerParams,
+    options: &SimOptions,
+    (phi_d, kp, kd): (f64, f64, f64),
+) -> Option<LimitCycle> {
+    let pd = PdParams { kp, kd, phi_d, passive: false };
+    find_cycle(walker, &pd, options, &map_solver()).ok()
+}
+
+/// Both maps of [`MapMethod`] at once, `(continuation, fixed guesses)`: the same points as two
+/// calls of [`stability_map`], but each point's gait from the fixed guesses is solved once and
+/// serves both (the continuation map falls back on it where its neighbours give no stable gait).
+pub fn stability_maps(grid: MapGrid) -> (Vec<StabilityPoint>, Vec<StabilityPoint>) {
+    let points = grid_points(grid);
+    let found = par_map(&points, |&p| fixed_guess_cycle(grid.walker, grid.options, p));
+    let fixed = points.iter().zip(&found).map(|(&(phi_d, kp, kd), c)| point_of(phi_d, kp, kd, c.as_ref())).collect();
+    (continuation_from(grid, &|| {}, &|i| found[i].clone()), fixed)
 }
 
 /// The Fig. 4 map by continuation, in grid order; `progress` is called once per point of the
@@ -368,23 +393,35 @@ pub fn fixed_guess_map(grid: MapGrid, progress: &(dyn Fn() + Sync)) -> Vec<Stabi
 /// neighbour (kp ± 1, kd ± 1) of the previous round, in parallel: the stable region grows into
 /// the part the fixed guesses cannot reach. The result does not depend on the number of threads.
 pub fn continuation_map(grid: MapGrid, progress: &(dyn Fn() + Sync)) -> Vec<StabilityPoint> {
+    let points = grid_points(grid);
+    continuation_from(grid, progress, &|i| fixed_guess_cycle(grid.walker, grid.options, points[i]))
+}
+
+/// [`continuation_map`] with `fixed(i)` the gait of point `i` (grid order) from the fixed guesses.
+fn continuation_from(
+    grid: MapGrid,
+    progress: &(dyn Fn() + Sync),
+    fixed: &(dyn Fn(usize) -> Option<LimitCycle> + Sync),
+) -> Vec<StabilityPoint> {
     let MapGrid { walker, options, phi_ds, kps, kds } = grid;
     let (nk, nd) = (kps.len(), kds.len());
-    let rows: Vec<(f64, f64)> = phi_ds.iter().flat_map(|&phi_d| kps.iter().map(move |&kp| (phi_d, kp))).collect();
-    let swept: Vec<Vec<Cell>> = par_map(&rows, |&(phi_d, kp)| {
+    let rows: Vec<(usize, f64, f64)> = phi_ds
+        .iter()
+        .flat_map(|&phi_d| kps.iter().map(move |&kp| (phi_d, kp)))
+        .enumerate()
+        .map(|(r, (phi_d, kp))| (r, phi_d, kp))
+        .collect();
+    let swept: Vec<Vec<Cell>> = par_map(&rows, |&(r, phi_d, kp)| {
         let mut row: Vec<Cell> = Vec::with_capacity(nd);
-        for &kd in kds {
+        for (b, &kd) in kds.iter().enumerate() {
             let prev = row.last().and_then(|c| c.section);
             let near = prev.and_then(|g| from_neighbour(walker, options, (phi_d, kp, kd), g));
             let cell = match near {
                 Some(c) if c.stable => cell_of(phi_d, kp, kd, Some(c)),
-                near => {
-                    let pd = PdParams { kp, kd, phi_d, passive: false };
-                    match find_cycle(walker, &pd, options, &map_solver()).ok() {
-                        Some(c) if c.stable || near.is_none() => cell_of(phi_d, kp, kd, Some(c)),
-                        _ => cell_of(phi_d, kp, kd, near),
-                    }
-                }
+                near => match fixed(r * nd + b) {
+                    Some(c) if c.stable || near.is_none() => cell_of(phi_d, kp, kd, Some(c)),
+                    _ => cell_of(phi_d, kp, kd, near),
+                },
             };
             row.push(cell);
             progress();

@@ -72,13 +72,34 @@ impl LearningExperiment {
 
     /// Runs every experiment (in parallel) and aggregates the learning curve.
     pub fn run(&self) -> Result<LearningCurve, SimulationError> {
+        self.run_reusing(None)
+    }
+
+    /// [`run`](Self::run), taking from `known` — the curve of an experiment that differs from
+    /// this one at most in its count of experiments — the runs the two share: experiment `e`
+    /// depends only on the configuration, the trials, the heights, the base seed, the mode and
+    /// `e`, so a shared run has the same bits. Any other `known` is ignored.
+    pub fn run_reusing(
+        &self,
+        known: Option<(&LearningExperiment, &LearningCurve)>,
+    ) -> Result<LearningCurve, SimulationError> {
         self.config.validate()?;
         let nominal = nominal_cycle(&self.config)?;
-        let indices: Vec<u32> = (0..self.experiments).collect();
-        let runs = par_map(&indices, |e| self.run_one(&nominal, *e));
-        let mut experiments = Vec::with_capacity(runs.len());
-        for r in runs {
-            experiments.push(r?);
+        let shared: &[ExperimentRun] = match known {
+            Some((exp, curve)) if LearningExperiment { experiments: self.experiments, ..exp.clone() } == *self => {
+                &curve.runs
+            }
+            _ => &[],
+        };
+        let reused = |e: u32| shared.iter().find(|r| r.index == e);
+        let missing: Vec<u32> = (0..self.experiments).filter(|e| reused(*e).is_none()).collect();
+        let mut computed = par_map(&missing, |e| self.run_one(&nominal, *e)).into_iter();
+        let mut experiments = Vec::with_capacity(self.experiments as usize);
+        for e in 0..self.experiments {
+            match reused(e) {
+                Some(r) => experiments.push(r.clone()),
+                None => experiments.push(computed.next().expect("one computed run per missing index")?),
+            }
         }
         Ok(LearningCurve::from_runs(experiments, nominal.omega_st))
     }
@@ -154,10 +175,66 @@ pub struct ExperimentRun {
 }
 
 impl ExperimentRun {
+    /// The Q-table of a table agent's run (None for a linear agent).
+    pub fn table(&self) -> Option<&QTable> {
+        self.weights.is_none().then_some(&self.q)
+    }
+
     /// The learned policy: the weights of a linear agent, else the Q-table.
     pub fn policy(&self) -> Policy<'_> {
         self.weights.as_ref().map_or(Policy::Table(&self.q), Policy::Linear)
     }
+}
+
+/// What a Q-table's greedy policy does and nothing more: per state, the actions tied at the
+/// row's largest value, and whether that value is 0 (`TieBreak::UnvisitedZero` gives action 0 to
+/// an all-zero row). A greedy controller (`AgentMode::Greedy`) reads no more of the table: its
+/// action is the single tied one or one index draw among the tied ones (`control::sarsa`'s
+/// `greedy_in_row`), so two tables with the same key walk the same on the same configuration —
+/// the same actions, the same draws, the same bits. The Fig. 9 policies of one configuration
+/// often share it (rows never visited tie everywhere), which lets their checks be walked once.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct GreedyKey {
+    n_actions: u32,
+    /// Per state: one flag per action (tied at the maximum), then whether the maximum is 0.
+    flags: Vec<bool>,
+}
+
+impl GreedyKey {
+    /// The key of `q`.
+    pub fn of(q: &QTable) -> Self {
+        let n_a = q.n_actions() as usize;
+        let mut flags = Vec::with_capacity(q.values().len() + q.n_states() as usize);
+        for row in q.values().chunks(n_a.max(1)) {
+            // The maximum as the greedy rule takes it (NaN-ignoring fold).
+            let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            flags.extend(row.iter().map(|v| *v == max));
+            flags.push(max == 0.0);
+        }
+        Self { n_actions: q.n_actions(), flags }
+    }
+}
+
+/// `f` of every item in parallel, in the order of `items`, computed once per distinct greedy
+/// policy: items whose `table` has the same [`GreedyKey`] share the first one's result (`f` must
+/// depend on the item only through the greedy walks of that table). Items without a table
+/// (`None`, e.g. a linear agent) are computed each.
+pub fn per_greedy_policy<T: Sync, R: Clone + Send>(
+    items: &[T],
+    table: impl Fn(&T) -> Option<&QTable>,
+    f: impl Fn(&T) -> R + Sync + Send,
+) -> Vec<R> {
+    let keys: Vec<Option<GreedyKey>> = items.iter().map(|i| table(i).map(GreedyKey::of)).collect();
+    // For each item, the first item with its key (itself when the key is new or absent).
+    let first: Vec<usize> = (0..items.len())
+        .map(|i| match &keys[i] {
+            Some(k) => keys[..i].iter().position(|o| o.as_ref() == Some(k)).unwrap_or(i),
+            None => i,
+        })
+        .collect();
+    let walked: Vec<usize> = (0..items.len()).filter(|&i| first[i] == i).collect();
+    let results = par_map(&walked, |&i| f(&items[i]));
+    (0..items.len()).map(|i| results[walked.binary_search(&first[i]).expect("a walked item")].clone()).collect()
 }
 
 /// A learned policy of either agent kind, as a greedy controller acts on it.
@@ -416,9 +493,10 @@ pub fn select_best_policy(
     config: &SimConfig,
     curve: &LearningCurve,
 ) -> Result<(QTable, u32, PolicyCheck), SimulationError> {
+    let checks = per_greedy_policy(&curve.runs, |r| Some(&r.q), |r| check_policy(config, Some(&r.q), &PAPER_HEIGHTS));
     let mut best: Option<(QTable, u32, PolicyCheck, usize)> = None;
-    for run in &curve.runs {
-        let check = check_policy(config, Some(&run.q), &PAPER_HEIGHTS)?;
+    for (run, check) in curve.runs.iter().zip(checks) {
+        let check = check?;
         // Heights walked on without a fall count most, then returns to the nominal cycle.
         let score =
             100 * check.walked_on.iter().filter(|s| **s).count() + check.survived.iter().filter(|s| **s).count();

@@ -14,8 +14,9 @@ pub mod shipping;
 pub mod terrain;
 pub mod variants;
 
-pub use pulse::{keeps_promises, pulse_bound, PulseBound, PulseCheck};
-pub use shipping::{ship_from, shipped_policy, shipped_variant, ShippedPolicy};
+pub use pulse::{keeps_promises, promises_of, pulse_bound, KnownPromises, PulseBound, PulseCheck};
+pub use shipping::{ship_by_promises, ship_from, shipped_policy, shipped_variant, ShippedPolicy};
 pub use variants::{
-    evaluate, experiment, recommend, study_variants, variant, Protocol, StudyVariant, VariantResult, PROMISE_HEIGHT,
+    evaluate, experiment, judge, recommend, study_variants, variant, Protocol, StudyVariant, VariantResult,
+    PROMISE_HEIGHT,
 };

@@ -3,7 +3,7 @@
 
 use crate::control::sarsa::QTable;
 use crate::sim::simulation::{SimConfig, SimulationError};
-use crate::study::experiments::{check_policy, millimetre_heights, run_scenario, Scenario};
+use crate::study::experiments::{check_policy, millimetre_heights, run_scenario, ExperimentRun, Scenario};
 use serde::{Deserialize, Serialize};
 
 /// The two promises a greedy policy `q` keeps on `config`'s walker: (every step-down 1–40 mm
@@ -12,6 +12,39 @@ pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), Si
     let heights = check_policy(config, Some(q), &millimetre_heights(40))?.survived.iter().all(|s| *s);
     let scenario = run_scenario(config, Some(q), &Scenario::default())?.passed();
     Ok((heights, scenario))
+}
+
+/// Known promises of Q-table policies: a configuration, runs trained on it and, per run, its
+/// promises as [`keeps_promises`] finds them (e.g. from [`crate::study::judge`]).
+pub type KnownPromises<'a> = (&'a SimConfig, &'a [ExperimentRun], &'a [(bool, bool)]);
+
+/// [`keeps_promises`] of the Q-table of every run of `runs` on `config`, walked in parallel, in
+/// the order of `runs`. A run of `known` on the same configuration with the same index and
+/// Q-table (both without linear weights) is not walked again: its promises are taken as known.
+pub fn promises_of(
+    config: &SimConfig,
+    runs: &[ExperimentRun],
+    known: Option<KnownPromises<'_>>,
+) -> Result<Vec<(bool, bool)>, SimulationError> {
+    let known_of = |run: &ExperimentRun| {
+        let (c, known_runs, promises) = known?;
+        if c != config || run.weights.is_some() {
+            return None;
+        }
+        let i = known_runs.iter().position(|k| k.index == run.index && k.weights.is_none() && k.q == run.q)?;
+        promises.get(i).copied()
+    };
+    // The promises are walked by the Q-table's greedy policy: once per distinct one.
+    crate::study::experiments::per_greedy_policy(
+        runs,
+        |r| Some(&r.q),
+        |run| match known_of(run) {
+            Some(p) => Ok(p),
+            None => keeps_promises(config, &run.q),
+        },
+    )
+    .into_iter()
+    .collect()
 }
 
 /// Which of the heights 1–40 mm (1 mm steps) PD alone overcomes on `config`'s walker.

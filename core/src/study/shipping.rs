@@ -3,8 +3,8 @@
 use crate::control::sarsa::QTable;
 use crate::sim::presets::{SHIPPED_PRESET, SHIPPED_SEMANTICS};
 use crate::sim::simulation::{SimConfig, SimulationError};
-use crate::study::experiments::LearningCurve;
-use crate::study::pulse::{keeps_promises, pulse_bound, PulseBound, PulseCheck};
+use crate::study::experiments::{ExperimentRun, LearningCurve};
+use crate::study::pulse::{promises_of, pulse_bound, PulseBound, PulseCheck};
 use crate::study::variants::{experiment, variant, Protocol, StudyVariant};
 
 /// The variant whose policy the FMU (`resources/policy.json`, its default) and the web demo
@@ -45,15 +45,33 @@ pub fn shipped_policy(v: &StudyVariant, seed: u64) -> Result<Option<ShippedPolic
 /// pulse is avoidable ([`PulseBound`]), then least after any of them (ties to the earlier
 /// experiment); None when none keeps both promises.
 pub fn ship_from(config: &SimConfig, curve: &LearningCurve) -> Result<Option<ShippedPolicy>, SimulationError> {
+    ship_by_promises(config, curve, &promises_of(config, &curve.runs, None)?)
+}
+
+/// [`ship_from`] with the promises of each run's policy known (`promises[i]` those of
+/// `curve.runs[i]`, as [`crate::study::promises_of`] finds them).
+pub fn ship_by_promises(
+    config: &SimConfig,
+    curve: &LearningCurve,
+    promises: &[(bool, bool)],
+) -> Result<Option<ShippedPolicy>, SimulationError> {
+    if promises.len() != curve.runs.len() {
+        return Err(SimulationError::Policy(format!(
+            "{} promises for {} experiments",
+            promises.len(),
+            curve.runs.len()
+        )));
+    }
     let bound = pulse_bound(config)?;
+    let keeping_runs: Vec<&ExperimentRun> =
+        curve.runs.iter().zip(promises).filter(|(_, p)| **p == (true, true)).map(|(r, _)| r).collect();
+    let checks =
+        crate::study::experiments::per_greedy_policy(&keeping_runs, |r| Some(&r.q), |run| bound.check(config, &run.q));
     let mut best: Option<ShippedPolicy> = None;
     let (mut keeping, mut forced_only) = (0, 0);
-    for run in &curve.runs {
-        if keeps_promises(config, &run.q)? != (true, true) {
-            continue;
-        }
+    for (run, pulses) in keeping_runs.into_iter().zip(checks) {
         keeping += 1;
-        let pulses = bound.check(config, &run.q)?;
+        let pulses = pulses?;
         forced_only += u32::from(pulses.pulses_only_where_forced());
         let key = |p: &PulseCheck| (p.largest_avoidable, p.largest);
         if best.as_ref().is_none_or(|b| key(&pulses) < key(&b.pulses)) {

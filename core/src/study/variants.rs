@@ -7,7 +7,7 @@ use crate::sim::presets::{Preset, Semantics};
 use crate::sim::simulation::{nominal_cycle, SimConfig, SimulationError};
 use crate::study::analysis::{PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use crate::study::experiments::{
-    check_policy_of, millimetre_heights, run_scenario_of, LearningCurve, LearningExperiment, Scenario,
+    check_policy_of, millimetre_heights, run_scenario_of, ExperimentRun, LearningCurve, LearningExperiment, Scenario,
 };
 use serde::{Deserialize, Serialize};
 
@@ -86,8 +86,22 @@ pub fn evaluate(
     description: &str,
     exp: &LearningExperiment,
 ) -> Result<(VariantResult, LearningCurve), SimulationError> {
-    let config = &exp.config;
     let curve = exp.run()?;
+    let (result, _) = judge(name, description, exp, &curve)?;
+    Ok((result, curve))
+}
+
+/// Judges the policies of `curve`, the learning curve of `exp` ([`evaluate`] without the
+/// training). Also returns, per experiment, the promises its greedy policy keeps: (every
+/// step-down 1–40 mm overcome with a return to the cycle, the test scenario walked) — for a
+/// Q-table agent what [`crate::study::keeps_promises`] finds, without walking them again.
+pub fn judge(
+    name: &str,
+    description: &str,
+    exp: &LearningExperiment,
+    curve: &LearningCurve,
+) -> Result<(VariantResult, Vec<(bool, bool)>), SimulationError> {
+    let config = &exp.config;
     let cycle = nominal_cycle(config)?;
     let pdw = PdWalker { walker: config.walker, pd: config.pd, options: config.options, cycle };
     let pd_tolerance = pdw.tolerance(&SurvivalRule::of(config), 0.05, 0.0005);
@@ -117,8 +131,16 @@ pub fn evaluate(
         both: 0,
         falls: Vec::new(),
     };
-    for run in &curve.runs {
+    // Each policy's walks in parallel (they are independent), read in experiment order.
+    // A linear agent's policy has no greedy key: each is walked.
+    let walks = crate::study::experiments::per_greedy_policy(&curve.runs, ExperimentRun::table, |run| {
         let chk = check_policy_of(config, Some(run.policy()), &heights)?;
+        let walked = run_scenario_of(config, Some(run.policy()), &sc)?.passed();
+        Ok::<_, SimulationError>((chk, walked))
+    });
+    let mut promises = Vec::with_capacity(walks.len());
+    for walk in walks {
+        let (chk, walked) = walk?;
         r.ceilings.push(chk.ceiling);
         r.ceilings_no_fall.push(chk.ceiling_no_fall);
         let all_40 = chk.survived[..to_40].iter().all(|s| *s);
@@ -136,9 +158,9 @@ pub fn evaluate(
                 }
             }
         }
-        let walked = run_scenario_of(config, Some(run.policy()), &sc)?.passed();
         r.scenario_passes += u32::from(walked);
         r.both += u32::from(walked && all_40);
+        promises.push((all_40, walked));
     }
     r.falls.sort();
     (r.median_ceiling, r.best_ceiling) = median_and_max(&r.ceilings);
@@ -147,7 +169,7 @@ pub fn evaluate(
     let from = exp.explore_trials as usize;
     r.greedy_p = curve.mean_over(from, n);
     r.greedy_fell = curve.fell_over(from, n);
-    Ok((r, curve))
+    Ok((r, promises))
 }
 
 fn median_and_max(xs: &[f64]) -> (f64, f64) {
