@@ -9,10 +9,11 @@ cd "$ROOT"
 OUT="${1:-out}"
 # Only what this job needs: no browser, emulator or Python test packages (those: --for test).
 scripts/setup.sh --for main
-cargo run --release -p biped-cli -- reproduce --out "$OUT"
-# Beyond the paper: uneven-floor ceilings (docs/terrain.md) and the table against tile coding
-# (docs/beyond.md), each a report section with its figures, at their default (small) sizes.
+# Beyond the paper: uneven-floor ceilings (docs/terrain.md) first, so that the report quotes them
+# in its section "Uneven floors (beyond the paper)"; then the paper itself; then the table against
+# tile coding (docs/beyond.md), a report of its own with its figures; at their default sizes.
 cargo run --release -p biped-cli -- terrain --out "$OUT/terrain"
+cargo run --release -p biped-cli -- reproduce --out "$OUT" --terrain "$OUT/terrain/terrain.json"
 cargo run --release -p biped-cli -- beyond --out "$OUT/beyond"
 cargo xtask fmu
 cargo xtask wasm

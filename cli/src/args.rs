@@ -8,7 +8,7 @@ use biped_core::sim::presets::Preset;
 use biped_core::sim::spec::{self as table, Kind, ParamSpec};
 use biped_core::{ParamError, SimConfig};
 use clap::{Arg, ArgMatches};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 const WALKER: &str = "Walker (plant) parameters";
@@ -251,7 +251,7 @@ pub fn check_flag(flag: &str, p: &ParamSpec, v: f64) -> Result<(), CliError> {
 }
 
 /// A validated configuration and where it came from.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Resolved {
     /// The preset applied first.
     pub preset: Preset,

@@ -2,12 +2,14 @@
 //! tolerance, the learning experiments, the test scenario, the 40 mm question — written as
 //! figures (SVG), data (CSV/JSON), `REPORT.md` and `summary.json`.
 
+use crate::commands::terrain::{markdown_body, TerrainReport};
 use crate::error::CliError;
 use crate::figures::{fig4, fig5, learning};
 use crate::output::{ensure_dir, write_file, Global};
 use crate::paper::reproduction::{explore_off, mm, reproduce, Claim, Column, ReproduceOptions, Reproduction};
 use biped_core::physics::walker::FailureKind;
 use biped_core::study::analysis::{grid, PAPER_HEIGHTS};
+use biped_core::util::files::{read_text, FileKind};
 use clap::Args;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -35,6 +37,126 @@ pub struct ReproduceArgs {
     /// Experiments per variant of the learning study.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub variant_experiments: u32,
+    /// A `terrain.json` written by `biped terrain --out DIR`: REPORT.md gets the section "Uneven
+    /// floors (beyond the paper)" with its ceilings and figures, summary.json a `terrain` member.
+    #[arg(long, value_name = "FILE")]
+    pub terrain: Option<PathBuf>,
+}
+
+/// The uneven-floor results of a `biped terrain` run, as `reproduce --terrain` quotes them.
+struct TerrainInput {
+    /// The report read from the file.
+    report: TerrainReport,
+    /// The folder of the file relative to the output folder, `/`-separated (empty: the same).
+    folder: String,
+    /// The figures found beside the file, by name.
+    figures: Vec<&'static str>,
+}
+
+/// The figures `biped terrain --out` writes beside terrain.json, with their alt texts.
+const TERRAIN_FIGURES: [(&str, &str); 3] = [
+    ("terrain_mfpt.svg", "MFPT on rough floors"),
+    ("terrain_ceiling.svg", "rough-floor ceilings"),
+    ("terrain_walk.svg", "a walk over a rough floor"),
+];
+
+/// Reads `--terrain FILE` (bounded read): a usage error when it is missing, too large or not a
+/// `biped terrain` report.
+fn read_terrain(path: &Path) -> Result<TerrainReport, CliError> {
+    let text = read_text(path, FileKind::Study).map_err(|e| CliError::Usage(format!("--terrain: {e}")))?;
+    let report: TerrainReport = serde_json::from_str(&text).map_err(|e| {
+        CliError::Usage(format!("--terrain `{}`: not a terrain.json of `biped terrain`: {e}", path.display()))
+    })?;
+    if report.controllers.is_empty() {
+        return Err(CliError::Usage(format!("--terrain `{}`: the report has no controllers", path.display())));
+    }
+    Ok(report)
+}
+
+/// The terrain report of `path` as the report in `out` (an existing folder) links it.
+fn terrain_input(report: TerrainReport, path: &Path, out: &Path) -> TerrainInput {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let figures = TERRAIN_FIGURES.iter().filter(|(f, _)| dir.join(f).is_file()).map(|(f, _)| *f).collect();
+    TerrainInput { folder: relative_folder(dir, out), report, figures }
+}
+
+/// `dir` relative to `base` (both made absolute), `/`-separated; `dir` itself when no relative
+/// path exists (another drive).
+fn relative_folder(dir: &Path, base: &Path) -> String {
+    let absolute = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let (dir, base) = (absolute(dir), absolute(base));
+    let (d, b): (Vec<_>, Vec<_>) = (dir.components().collect(), base.components().collect());
+    let common = d.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return dir.display().to_string();
+    }
+    let up = std::iter::repeat_n("..".to_string(), b.len() - common);
+    let down = d[common..].iter().map(|c| c.as_os_str().to_string_lossy().into_owned());
+    up.chain(down).collect::<Vec<_>>().join("/")
+}
+
+/// `name` inside the terrain folder, as a Markdown link target.
+fn in_folder(folder: &str, name: &str) -> String {
+    if folder.is_empty() {
+        name.to_string()
+    } else {
+        format!("{folder}/{name}")
+    }
+}
+
+/// The section "Uneven floors (beyond the paper)": the terrain command's own Markdown under this
+/// report's heading, with its figures linked.
+fn terrain_section(t: &TerrainInput) -> String {
+    let mut s = String::from("## Uneven floors (beyond the paper)\n\n");
+    let _ = writeln!(
+        s,
+        "From `{}`, written by `biped terrain` (its own report: `{}`): PD alone and the learned policies (the shipped ones, unless that run was given other Q-tables) on the paper walker and the recommended preset — single step-downs and step-ups under both contact rules, the slope range of the nominal gait, and first-passage times and the ceiling on seeded rough floors.\n",
+        in_folder(&t.folder, "terrain.json"),
+        in_folder(&t.folder, "terrain.md")
+    );
+    for (file, alt) in TERRAIN_FIGURES.iter().filter(|(f, _)| t.figures.contains(f)) {
+        let _ = writeln!(s, "![{alt}]({})\n", in_folder(&t.folder, file));
+    }
+    s.push_str(&markdown_body(&t.report));
+    s.push('\n');
+    s
+}
+
+/// The `terrain` member of summary.json: the ceilings of each walker and controller and the
+/// slope ranges, m and rad.
+fn terrain_summary(t: &TerrainInput) -> serde_json::Value {
+    let controllers: Vec<serde_json::Value> = t
+        .report
+        .controllers
+        .iter()
+        .map(|c| {
+            serde_json::json!({
+                "walker": c.walker,
+                "controller": c.controller,
+                "steps": c.steps,
+                "rough_ceiling_m": c.ceiling_m,
+                "mfpt": c.mfpt.iter().map(|p| serde_json::json!({
+                    "h_m": p.h, "mfpt_steps": p.mfpt, "censored": p.censored, "floors": p.steps.len(), "cap": p.cap,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let slopes: Vec<serde_json::Value> = t
+        .report
+        .slopes
+        .iter()
+        .map(|s| {
+            let branch = |b: &biped_core::study::terrain::SlopeBranch| {
+                serde_json::json!({ "stable_to_rad": b.stable_to, "reached_rad": b.reached, "end": b.end })
+            };
+            serde_json::json!({ "walker": s.walker, "uphill": branch(&s.range.uphill), "downhill": branch(&s.range.downhill) })
+        })
+        .collect();
+    serde_json::json!({
+        "source": in_folder(&t.folder, "terrain.json"),
+        "controllers": controllers,
+        "slopes": slopes,
+    })
 }
 
 /// Runs the reproduction and writes the report.
@@ -47,7 +169,10 @@ pub fn run(args: &ReproduceArgs, global: &Global) -> Result<(), CliError> {
         map_steps: args.map_steps as usize,
         variant_experiments: args.variant_experiments,
     };
+    // A bad --terrain file stops the run before anything is written or computed.
+    let terrain = args.terrain.as_deref().map(|p| read_terrain(p).map(|r| (r, p))).transpose()?;
     ensure_dir(&args.out)?;
+    let terrain = terrain.map(|(r, p)| terrain_input(r, p, &args.out));
     let start = Instant::now();
     let bar = crate::progress::bar(3, "reproduce", global.hide_progress());
     let mut first = true;
@@ -70,9 +195,16 @@ pub fn run(args: &ReproduceArgs, global: &Global) -> Result<(), CliError> {
     let compute = start.elapsed().as_secs_f64();
     let files = write_all(&args.out, &rep)?;
     let total = start.elapsed().as_secs_f64();
-    let report = report_markdown(&rep, compute, total);
+    let report = report_markdown(&rep, compute, total, terrain.as_ref().map(terrain_section).as_deref());
     write_file(&args.out.join("REPORT.md"), &report)?;
-    let summary = serde_json::to_string_pretty(&rep.claims).map_err(|e| CliError::Runtime(e.to_string()))?;
+    // The claim table; with --terrain, beside the uneven-floor results.
+    let summary = match &terrain {
+        None => serde_json::to_string_pretty(&rep.claims),
+        Some(t) => {
+            serde_json::to_string_pretty(&serde_json::json!({ "claims": rep.claims, "terrain": terrain_summary(t) }))
+        }
+    }
+    .map_err(|e| CliError::Runtime(e.to_string()))?;
     write_file(&args.out.join("summary.json"), &summary)?;
     let held = rep.claims.iter().filter(|c| c.holds).count();
     let held_rec = rep.claims.iter().filter(|c| c.recommended_holds).count();
@@ -269,9 +401,10 @@ fn column_section(s: &mut String, prefix: &str, col: &Column, o: &ReproduceOptio
     );
 }
 
-/// The report: claims first, then each figure with its numbers, the learning study and the
-/// assumptions where the paper is silent.
-pub fn report_markdown(r: &Reproduction, compute: f64, total: f64) -> String {
+/// The report: claims first, then each figure with its numbers, the learning study, the
+/// `terrain` section when given (Markdown with its heading) and the assumptions where the paper
+/// is silent.
+pub fn report_markdown(r: &Reproduction, compute: f64, total: f64, terrain: Option<&str>) -> String {
     let mut s = String::new();
     let c = &r.cycle;
     let o = &r.options;
@@ -417,6 +550,9 @@ pub fn report_markdown(r: &Reproduction, compute: f64, total: f64) -> String {
             writeln!(s, "* {}: {}", v.name, if falls.is_empty() { "no falls".to_string() } else { falls.join(", ") });
     }
     let _ = writeln!(s, "\n{}", study_reading(r));
+    if let Some(section) = terrain {
+        s.push_str(section);
+    }
     let _ = writeln!(s, "## Assumptions where the paper is silent\n\n{}", ASSUMPTIONS);
     s
 }

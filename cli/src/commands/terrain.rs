@@ -14,7 +14,7 @@ use biped_core::study::terrain::{
     bisect_tolerance, slope_range, FirstPassage, FloorStepRule, FloorWalker, MixedTraining, RoughStudy, SlopeRange,
 };
 use clap::Args;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// Flags of `biped terrain`.
@@ -97,12 +97,12 @@ pub struct TerrainArgs {
 }
 
 /// One bisection's result.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Tolerance {
     /// `step_down` or `step_up`.
-    pub direction: &'static str,
+    pub direction: String,
     /// `footholds` or `faces`.
-    pub contact_rule: &'static str,
+    pub contact_rule: String,
     /// Largest height survived, m.
     pub survived_m: f64,
     /// Smallest height failed, m (= survived_m when --upper is survived).
@@ -110,12 +110,12 @@ pub struct Tolerance {
 }
 
 /// One walker with one controller.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ControllerReport {
     /// `paper` or `recommended`.
-    pub walker: &'static str,
+    pub walker: String,
     /// `pd` or `learned`.
-    pub controller: &'static str,
+    pub controller: String,
     /// Step-down and step-up tolerances under each contact rule.
     pub steps: Vec<Tolerance>,
     /// First-passage times on rough floors, one per height.
@@ -125,16 +125,16 @@ pub struct ControllerReport {
 }
 
 /// The slope range of one walker's nominal gait.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SlopeReport {
     /// `paper` or `recommended`.
-    pub walker: &'static str,
+    pub walker: String,
     /// The branches.
     pub range: SlopeRange,
 }
 
 /// The mixed-floor training's policies on the rough floors (paper walker).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MixedReport {
     /// How they were trained.
     pub training: MixedTraining,
@@ -151,7 +151,7 @@ pub struct MixedReport {
 }
 
 /// The JSON result of `biped terrain`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct TerrainReport {
     /// Step-down and step-up under each contact rule (PD alone, the given parameters).
     pub pd: Vec<Tolerance>,
@@ -207,8 +207,8 @@ fn step_tolerances(
         .iter()
         .zip(results)
         .map(|(&(_, direction, rule), (survived_m, failed_m))| Tolerance {
-            direction,
-            contact_rule: rule.name(),
+            direction: direction.to_string(),
+            contact_rule: rule.name().to_string(),
             survived_m,
             failed_m,
         })
@@ -262,7 +262,8 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             let mfpt = w.first_passage(&study, &heights, args.cap).map_err(runtime)?;
             let ceiling_m =
                 w.rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution).map_err(runtime)?;
-            controllers.push(ControllerReport { walker: name, controller, steps, mfpt, ceiling_m });
+            let (walker, controller) = (name.to_string(), controller.to_string());
+            controllers.push(ControllerReport { walker, controller, steps, mfpt, ceiling_m });
         }
     }
     let mixed = if args.train_mixed {
@@ -301,7 +302,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
     if !args.no_slopes {
         for (name, config) in [("paper", &paper_config), ("recommended", &recommended)] {
             let range = slope_range(config, config.walker.slope - 0.05, config.walker.slope + 0.06).map_err(runtime)?;
-            slopes.push(SlopeReport { walker: name, range });
+            slopes.push(SlopeReport { walker: name.to_string(), range });
         }
     }
     let report = TerrainReport {
@@ -329,7 +330,13 @@ fn mm(x: f64) -> String {
 
 /// The report as Markdown (terrain.md).
 pub fn markdown(r: &TerrainReport) -> String {
-    let mut out = String::from("## Uneven floors (`biped terrain`)\n\n");
+    format!("## Uneven floors (`biped terrain`)\n\n{}", markdown_body(r))
+}
+
+/// The report's Markdown below its heading (terrain.md; `biped reproduce --terrain` quotes it in
+/// a section of its own).
+pub fn markdown_body(r: &TerrainReport) -> String {
+    let mut out = String::new();
     out.push_str(&format!(
         "Single steps: bisection 0–{} mm to {} mm, {} heel strikes to survive. Rough floors: {} floors \
          (seeds {}…), steps in ±h every {}–{} m, slopes in ±{} rad, contact `{}`; MFPT = Σ steps / falls \
