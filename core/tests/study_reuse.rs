@@ -1,16 +1,14 @@
 //! What `biped reproduce` shares instead of computing twice gives the same bits as computing it:
-//! runs of a learning experiment taken from one with another count, checks walked once per
-//! greedy policy, the two Fig. 4 maps from one set of fixed-guess solves, judged promises, and
+//! runs of a learning experiment taken from one with another count, checks walked only as far as
+//! their reader needs, the two Fig. 4 maps from one set of fixed-guess solves, judged promises, and
 //! remembered gaits.
 
-use biped_core::control::sarsa::QTable;
 use biped_core::sim::simulation::{nominal_cycle, SimConfig};
 use biped_core::study::analysis::{grid, stability_map, stability_maps, MapGrid, MapMethod};
 use biped_core::study::experiments::{
-    check_policy, feedback_rule_policy, per_greedy_policy, run_scenario, GreedyKey, LearningExperiment, Scenario,
+    check_policy, check_policy_until, feedback_rule_policy, LearningExperiment, Policy,
 };
 use biped_core::study::{experiment, judge, keeps_promises, promises_of, shipped_variant};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn small(experiments: u32, seed: u64) -> LearningExperiment {
     LearningExperiment {
@@ -36,42 +34,30 @@ fn runs_taken_from_an_experiment_with_another_count_are_the_same_bits() {
     assert_eq!(three.run_reusing(Some((&other, &other_curve))).unwrap(), direct);
 }
 
-/// `q` with every value doubled: the same ties, the same zero rows, other values.
-fn doubled(q: &QTable) -> QTable {
-    QTable::from_values(q.n_states(), q.n_actions(), q.values().iter().map(|v| 2.0 * v).collect()).unwrap()
-}
-
 #[test]
-fn tables_with_the_same_greedy_key_walk_the_same_and_are_walked_once() {
+fn a_check_walked_until_the_first_fall_reads_as_the_full_check() {
     let config = SimConfig::default();
-    let trained = small(1, 3).run().unwrap().runs[0].q.clone();
-    let twice = doubled(&trained);
-    assert_ne!(trained, twice);
-    assert_eq!(GreedyKey::of(&trained), GreedyKey::of(&twice));
-    let rule = feedback_rule_policy(&config, 1.25);
-    assert_ne!(GreedyKey::of(&rule), GreedyKey::of(&trained));
-    let heights = [0.004, 0.016, 0.036];
-    for (a, b) in [(&trained, &twice), (&rule, &doubled(&rule))] {
-        assert_eq!(
-            check_policy(&config, Some(a), &heights).unwrap(),
-            check_policy(&config, Some(b), &heights).unwrap()
-        );
-        let sc = Scenario::default();
-        assert_eq!(run_scenario(&config, Some(a), &sc).unwrap(), run_scenario(&config, Some(b), &sc).unwrap());
+    let heights = biped_core::study::experiments::millimetre_heights(50);
+    let paper: Vec<usize> = (0..heights.len()).filter(|i| (i + 1) % 4 == 0 && (12..=40).contains(&(i + 1))).collect();
+    for q in [feedback_rule_policy(&config, 1.25), small(1, 3).run().unwrap().runs[0].q.clone()] {
+        let full = check_policy(&config, Some(&q), &heights).unwrap();
+        let part = check_policy_until(&config, Policy::Table(&q), &heights, &paper, |_, w| !w).unwrap();
+        assert_eq!((part.ceiling, part.ceiling_no_fall), (full.ceiling, full.ceiling_no_fall));
+        let first_stop = full.walked_on.iter().position(|w| !w).unwrap_or(heights.len());
+        for i in (0..=first_stop.min(heights.len() - 1)).chain(paper.iter().copied()) {
+            assert_eq!(
+                (part.survived[i], part.walked_on[i], part.failures[i], part.steps[i]),
+                (full.survived[i], full.walked_on[i], full.failures[i], full.steps[i]),
+                "{} m",
+                heights[i]
+            );
+        }
+        assert_eq!(part.survived[..40].iter().all(|s| *s), full.survived[..40].iter().all(|s| *s));
+        let until_not_overcome = check_policy_until(&config, Policy::Table(&q), &heights, &[], |s, _| !s).unwrap();
+        assert_eq!(until_not_overcome.ceiling, full.ceiling);
     }
-    // Walked once per key, results in the order of the items; no table: walked each.
-    let calls = AtomicUsize::new(0);
-    let items = [Some(trained.clone()), Some(rule.clone()), Some(twice.clone()), None, None];
-    let out = per_greedy_policy(
-        &items,
-        |i| i.as_ref(),
-        |i| {
-            calls.fetch_add(1, Ordering::Relaxed);
-            i.as_ref().map(|q| q.values()[0])
-        },
-    );
-    assert_eq!(calls.load(Ordering::Relaxed), 4);
-    assert_eq!(out, vec![Some(trained.values()[0]), Some(rule.values()[0]), Some(trained.values()[0]), None, None]);
+    // The hand rule overcomes more than the first chunk, the barely trained table less: both
+    // branches of the walk are exercised.
 }
 
 #[test]

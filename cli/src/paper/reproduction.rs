@@ -12,8 +12,8 @@ use biped_core::study::analysis::{
     grid, stability_map_gain, stability_maps, MapGain, MapGrid, PdWalker, StabilityPoint, SurvivalRule, PAPER_HEIGHTS,
 };
 use biped_core::study::experiments::{
-    check_policy, feedback_rule_policy, millimetre_heights, run_scenario, LearningCurve, LearningExperiment,
-    PolicyCheck, Scenario, ScenarioResult,
+    check_policy, check_policy_until, feedback_rule_policy, millimetre_heights, run_scenario, LearningCurve,
+    LearningExperiment, Policy, PolicyCheck, Scenario, ScenarioResult,
 };
 use biped_core::study::{
     judge, promises_of, pulse_bound, recommend, ship_by_promises, variant, Protocol, PulseBound, PulseCheck,
@@ -462,7 +462,9 @@ pub fn reproduce(options: &ReproduceOptions, phase: &mut dyn FnMut(&str)) -> Res
                 let known = faithful_known.map(|i| &trained[i]);
                 let faithful = column("faithful", &config, &PAPER_HEIGHTS, options, Selection::MostRobust, known)?;
                 let rule = feedback_rule_policy(&config, 1.25);
-                let rule_ceiling = check_policy(&config, Some(&rule), &millimetre_heights(60))?.ceiling;
+                // The ceiling: walked until the first height not overcome.
+                let heights = millimetre_heights(60);
+                let rule_ceiling = check_policy_until(&config, Policy::Table(&rule), &heights, &[], |s, _| !s)?.ceiling;
                 Ok((faithful, rule_ceiling))
             })
         },

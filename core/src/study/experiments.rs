@@ -175,66 +175,10 @@ pub struct ExperimentRun {
 }
 
 impl ExperimentRun {
-    /// The Q-table of a table agent's run (None for a linear agent).
-    pub fn table(&self) -> Option<&QTable> {
-        self.weights.is_none().then_some(&self.q)
-    }
-
     /// The learned policy: the weights of a linear agent, else the Q-table.
     pub fn policy(&self) -> Policy<'_> {
         self.weights.as_ref().map_or(Policy::Table(&self.q), Policy::Linear)
     }
-}
-
-/// What a Q-table's greedy policy does and nothing more: per state, the actions tied at the
-/// row's largest value, and whether that value is 0 (`TieBreak::UnvisitedZero` gives action 0 to
-/// an all-zero row). A greedy controller (`AgentMode::Greedy`) reads no more of the table: its
-/// action is the single tied one or one index draw among the tied ones (`control::sarsa`'s
-/// `greedy_in_row`), so two tables with the same key walk the same on the same configuration —
-/// the same actions, the same draws, the same bits. The Fig. 9 policies of one configuration
-/// often share it (rows never visited tie everywhere), which lets their checks be walked once.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct GreedyKey {
-    n_actions: u32,
-    /// Per state: one flag per action (tied at the maximum), then whether the maximum is 0.
-    flags: Vec<bool>,
-}
-
-impl GreedyKey {
-    /// The key of `q`.
-    pub fn of(q: &QTable) -> Self {
-        let n_a = q.n_actions() as usize;
-        let mut flags = Vec::with_capacity(q.values().len() + q.n_states() as usize);
-        for row in q.values().chunks(n_a.max(1)) {
-            // The maximum as the greedy rule takes it (NaN-ignoring fold).
-            let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            flags.extend(row.iter().map(|v| *v == max));
-            flags.push(max == 0.0);
-        }
-        Self { n_actions: q.n_actions(), flags }
-    }
-}
-
-/// `f` of every item in parallel, in the order of `items`, computed once per distinct greedy
-/// policy: items whose `table` has the same [`GreedyKey`] share the first one's result (`f` must
-/// depend on the item only through the greedy walks of that table). Items without a table
-/// (`None`, e.g. a linear agent) are computed each.
-pub fn per_greedy_policy<T: Sync, R: Clone + Send>(
-    items: &[T],
-    table: impl Fn(&T) -> Option<&QTable>,
-    f: impl Fn(&T) -> R + Sync + Send,
-) -> Vec<R> {
-    let keys: Vec<Option<GreedyKey>> = items.iter().map(|i| table(i).map(GreedyKey::of)).collect();
-    // For each item, the first item with its key (itself when the key is new or absent).
-    let first: Vec<usize> = (0..items.len())
-        .map(|i| match &keys[i] {
-            Some(k) => keys[..i].iter().position(|o| o.as_ref() == Some(k)).unwrap_or(i),
-            None => i,
-        })
-        .collect();
-    let walked: Vec<usize> = (0..items.len()).filter(|&i| first[i] == i).collect();
-    let results = par_map(&walked, |&i| f(&items[i]));
-    (0..items.len()).map(|i| results[walked.binary_search(&first[i]).expect("a walked item")].clone()).collect()
 }
 
 /// A learned policy of either agent kind, as a greedy controller acts on it.
@@ -420,6 +364,64 @@ pub fn check_policy_of(
     })
 }
 
+/// Heights walked side by side by [`check_policy_until`] before it looks whether to go on.
+const CHECK_CHUNK: usize = 5;
+
+/// [`check_policy_of`] on `heights` (ascending), walking no more than a reader of the flags up to
+/// a first failure needs: the heights in order, a chunk at a time, until one for which
+/// `stop(survived, walked_on)` holds; above it only those of `always`. A height not walked counts
+/// as neither survived nor walked on (failure None, 0 steps, no pulse), so every flag up to the
+/// first stop and at `always` is that of the full check, and so are both ceilings when `stop`
+/// holds wherever a height is not walked on.
+pub fn check_policy_until(
+    config: &SimConfig,
+    policy: Policy<'_>,
+    heights: &[f64],
+    always: &[usize],
+    stop: impl Fn(bool, bool) -> bool,
+) -> Result<PolicyCheck, SimulationError> {
+    let n = heights.len();
+    let mut chk = PolicyCheck {
+        heights: heights.to_vec(),
+        survived: vec![false; n],
+        walked_on: vec![false; n],
+        failures: vec![None; n],
+        steps: vec![0; n],
+        largest_pulse: vec![0.0; n],
+        ceiling: 0.0,
+        ceiling_no_fall: 0.0,
+    };
+    let fill = |chk: &mut PolicyCheck, idx: &[usize]| -> Result<(), SimulationError> {
+        let hs: Vec<f64> = idx.iter().map(|&i| heights[i]).collect();
+        let part = check_policy_of(config, Some(policy), &hs)?;
+        for (k, &i) in idx.iter().enumerate() {
+            chk.survived[i] = part.survived[k];
+            chk.walked_on[i] = part.walked_on[k];
+            chk.failures[i] = part.failures[k];
+            chk.steps[i] = part.steps[k];
+            chk.largest_pulse[i] = part.largest_pulse[k];
+        }
+        Ok(())
+    };
+    let mut next = 0;
+    while next < n {
+        let chunk: Vec<usize> = (next..(next + CHECK_CHUNK).min(n)).collect();
+        fill(&mut chk, &chunk)?;
+        next += chunk.len();
+        if chunk.iter().any(|&i| stop(chk.survived[i], chk.walked_on[i])) {
+            break;
+        }
+    }
+    let rest: Vec<usize> = always.iter().copied().filter(|&i| i >= next).collect();
+    if !rest.is_empty() {
+        fill(&mut chk, &rest)?;
+    }
+    let ceiling_of =
+        |flags: &[bool]| flags.iter().zip(heights).take_while(|(f, _)| **f).last().map_or(0.0, |(_, h)| *h);
+    (chk.ceiling, chk.ceiling_no_fall) = (ceiling_of(&chk.survived), ceiling_of(&chk.walked_on));
+    Ok(chk)
+}
+
 /// One trial of the paper's protocol with no learning: on the nominal cycle, level steps
 /// (`config.trial.steps_before_drop`), a step-down of `drop` m, ending on a fall, on
 /// convergence or at the step cap; driven by a Q-table's greedy policy (`q`) or by the PD
@@ -493,7 +495,7 @@ pub fn select_best_policy(
     config: &SimConfig,
     curve: &LearningCurve,
 ) -> Result<(QTable, u32, PolicyCheck), SimulationError> {
-    let checks = per_greedy_policy(&curve.runs, |r| Some(&r.q), |r| check_policy(config, Some(&r.q), &PAPER_HEIGHTS));
+    let checks = par_map(&curve.runs, |r| check_policy(config, Some(&r.q), &PAPER_HEIGHTS));
     let mut best: Option<(QTable, u32, PolicyCheck, usize)> = None;
     for (run, check) in curve.runs.iter().zip(checks) {
         let check = check?;

@@ -3,13 +3,17 @@
 
 use crate::control::sarsa::QTable;
 use crate::sim::simulation::{SimConfig, SimulationError};
-use crate::study::experiments::{check_policy, millimetre_heights, run_scenario, ExperimentRun, Scenario};
+use crate::study::experiments::{
+    check_policy, check_policy_until, millimetre_heights, run_scenario, ExperimentRun, Policy, Scenario,
+};
 use serde::{Deserialize, Serialize};
 
 /// The two promises a greedy policy `q` keeps on `config`'s walker: (every step-down 1–40 mm
 /// (1 mm steps) overcome with a return to the cycle, the test scenario walked).
 pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), SimulationError> {
-    let heights = check_policy(config, Some(q), &millimetre_heights(40))?.survived.iter().all(|s| *s);
+    // Walked until the first height not overcome: the rest cannot make it true.
+    let chk = check_policy_until(config, Policy::Table(q), &millimetre_heights(40), &[], |survived, _| !survived)?;
+    let heights = chk.survived.iter().all(|s| *s);
     let scenario = run_scenario(config, Some(q), &Scenario::default())?.passed();
     Ok((heights, scenario))
 }
@@ -34,15 +38,10 @@ pub fn promises_of(
         let i = known_runs.iter().position(|k| k.index == run.index && k.weights.is_none() && k.q == run.q)?;
         promises.get(i).copied()
     };
-    // The promises are walked by the Q-table's greedy policy: once per distinct one.
-    crate::study::experiments::per_greedy_policy(
-        runs,
-        |r| Some(&r.q),
-        |run| match known_of(run) {
-            Some(p) => Ok(p),
-            None => keeps_promises(config, &run.q),
-        },
-    )
+    crate::study::analysis::par_map(runs, |run| match known_of(run) {
+        Some(p) => Ok(p),
+        None => keeps_promises(config, &run.q),
+    })
     .into_iter()
     .collect()
 }

@@ -65,8 +65,7 @@ pub fn ship_by_promises(
     let bound = pulse_bound(config)?;
     let keeping_runs: Vec<&ExperimentRun> =
         curve.runs.iter().zip(promises).filter(|(_, p)| **p == (true, true)).map(|(r, _)| r).collect();
-    let checks =
-        crate::study::experiments::per_greedy_policy(&keeping_runs, |r| Some(&r.q), |run| bound.check(config, &run.q));
+    let checks = crate::study::analysis::par_map(&keeping_runs, |run| bound.check(config, &run.q));
     let mut best: Option<ShippedPolicy> = None;
     let (mut keeping, mut forced_only) = (0, 0);
     for (run, pulses) in keeping_runs.into_iter().zip(checks) {

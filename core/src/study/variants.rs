@@ -7,7 +7,7 @@ use crate::sim::presets::{Preset, Semantics};
 use crate::sim::simulation::{nominal_cycle, SimConfig, SimulationError};
 use crate::study::analysis::{PdWalker, SurvivalRule, PAPER_HEIGHTS};
 use crate::study::experiments::{
-    check_policy_of, millimetre_heights, run_scenario_of, ExperimentRun, LearningCurve, LearningExperiment, Scenario,
+    check_policy_until, millimetre_heights, run_scenario_of, LearningCurve, LearningExperiment, Scenario,
 };
 use serde::{Deserialize, Serialize};
 
@@ -132,9 +132,10 @@ pub fn judge(
         falls: Vec::new(),
     };
     // Each policy's walks in parallel (they are independent), read in experiment order.
-    // A linear agent's policy has no greedy key: each is walked.
-    let walks = crate::study::experiments::per_greedy_policy(&curve.runs, ExperimentRun::table, |run| {
-        let chk = check_policy_of(config, Some(run.policy()), &heights)?;
+    let walks = crate::study::analysis::par_map(&curve.runs, |run| {
+        // Walked until the first fall (and on the paper's heights): none of the flags read below
+        // changes; a height not walked counts as neither survived nor walked on.
+        let chk = check_policy_until(config, run.policy(), &heights, &paper_index, |_, walked_on| !walked_on)?;
         let walked = run_scenario_of(config, Some(run.policy()), &sc)?.passed();
         Ok::<_, SimulationError>((chk, walked))
     });
