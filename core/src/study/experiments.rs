@@ -72,13 +72,34 @@ impl LearningExperiment {
 
     /// Runs every experiment (in parallel) and aggregates the learning curve.
     pub fn run(&self) -> Result<LearningCurve, SimulationError> {
+        self.run_reusing(None)
+    }
+
+    /// [`run`](Self::run), taking from `known` — the curve of an experiment that differs from
+    /// this one at most in its count of experiments — the runs the two share: experiment `e`
+    /// depends only on the configuration, the trials, the heights, the base seed, the mode and
+    /// `e`, so a shared run has the same bits. Any other `known` is ignored.
+    pub fn run_reusing(
+        &self,
+        known: Option<(&LearningExperiment, &LearningCurve)>,
+    ) -> Result<LearningCurve, SimulationError> {
         self.config.validate()?;
         let nominal = nominal_cycle(&self.config)?;
-        let indices: Vec<u32> = (0..self.experiments).collect();
-        let runs = par_map(&indices, |e| self.run_one(&nominal, *e));
-        let mut experiments = Vec::with_capacity(runs.len());
-        for r in runs {
-            experiments.push(r?);
+        let shared: &[ExperimentRun] = match known {
+            Some((exp, curve)) if LearningExperiment { experiments: self.experiments, ..exp.clone() } == *self => {
+                &curve.runs
+            }
+            _ => &[],
+        };
+        let reused = |e: u32| shared.iter().find(|r| r.index == e);
+        let missing: Vec<u32> = (0..self.experiments).filter(|e| reused(*e).is_none()).collect();
+        let mut computed = par_map(&missing, |e| self.run_one(&nominal, *e)).into_iter();
+        let mut experiments = Vec::with_capacity(self.experiments as usize);
+        for e in 0..self.experiments {
+            match reused(e) {
+                Some(r) => experiments.push(r.clone()),
+                None => experiments.push(computed.next().expect("one computed run per missing index")?),
+            }
         }
         Ok(LearningCurve::from_runs(experiments, nominal.omega_st))
     }
@@ -343,6 +364,64 @@ pub fn check_policy_of(
     })
 }
 
+/// Heights walked side by side by [`check_policy_until`] before it looks whether to go on.
+const CHECK_CHUNK: usize = 5;
+
+/// [`check_policy_of`] on `heights` (ascending), walking no more than a reader of the flags up to
+/// a first failure needs: the heights in order, a chunk at a time, until one for which
+/// `stop(survived, walked_on)` holds; above it only those of `always`. A height not walked counts
+/// as neither survived nor walked on (failure None, 0 steps, no pulse), so every flag up to the
+/// first stop and at `always` is that of the full check, and so are both ceilings when `stop`
+/// holds wherever a height is not walked on.
+pub fn check_policy_until(
+    config: &SimConfig,
+    policy: Policy<'_>,
+    heights: &[f64],
+    always: &[usize],
+    stop: impl Fn(bool, bool) -> bool,
+) -> Result<PolicyCheck, SimulationError> {
+    let n = heights.len();
+    let mut chk = PolicyCheck {
+        heights: heights.to_vec(),
+        survived: vec![false; n],
+        walked_on: vec![false; n],
+        failures: vec![None; n],
+        steps: vec![0; n],
+        largest_pulse: vec![0.0; n],
+        ceiling: 0.0,
+        ceiling_no_fall: 0.0,
+    };
+    let fill = |chk: &mut PolicyCheck, idx: &[usize]| -> Result<(), SimulationError> {
+        let hs: Vec<f64> = idx.iter().map(|&i| heights[i]).collect();
+        let part = check_policy_of(config, Some(policy), &hs)?;
+        for (k, &i) in idx.iter().enumerate() {
+            chk.survived[i] = part.survived[k];
+            chk.walked_on[i] = part.walked_on[k];
+            chk.failures[i] = part.failures[k];
+            chk.steps[i] = part.steps[k];
+            chk.largest_pulse[i] = part.largest_pulse[k];
+        }
+        Ok(())
+    };
+    let mut next = 0;
+    while next < n {
+        let chunk: Vec<usize> = (next..(next + CHECK_CHUNK).min(n)).collect();
+        fill(&mut chk, &chunk)?;
+        next += chunk.len();
+        if chunk.iter().any(|&i| stop(chk.survived[i], chk.walked_on[i])) {
+            break;
+        }
+    }
+    let rest: Vec<usize> = always.iter().copied().filter(|&i| i >= next).collect();
+    if !rest.is_empty() {
+        fill(&mut chk, &rest)?;
+    }
+    let ceiling_of =
+        |flags: &[bool]| flags.iter().zip(heights).take_while(|(f, _)| **f).last().map_or(0.0, |(_, h)| *h);
+    (chk.ceiling, chk.ceiling_no_fall) = (ceiling_of(&chk.survived), ceiling_of(&chk.walked_on));
+    Ok(chk)
+}
+
 /// One trial of the paper's protocol with no learning: on the nominal cycle, level steps
 /// (`config.trial.steps_before_drop`), a step-down of `drop` m, ending on a fall, on
 /// convergence or at the step cap; driven by a Q-table's greedy policy (`q`) or by the PD
@@ -416,9 +495,10 @@ pub fn select_best_policy(
     config: &SimConfig,
     curve: &LearningCurve,
 ) -> Result<(QTable, u32, PolicyCheck), SimulationError> {
+    let checks = par_map(&curve.runs, |r| check_policy(config, Some(&r.q), &PAPER_HEIGHTS));
     let mut best: Option<(QTable, u32, PolicyCheck, usize)> = None;
-    for run in &curve.runs {
-        let check = check_policy(config, Some(&run.q), &PAPER_HEIGHTS)?;
+    for (run, check) in curve.runs.iter().zip(checks) {
+        let check = check?;
         // Heights walked on without a fall count most, then returns to the nominal cycle.
         let score =
             100 * check.walked_on.iter().filter(|s| **s).count() + check.survived.iter().filter(|s| **s).count();

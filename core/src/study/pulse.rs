@@ -3,15 +3,47 @@
 
 use crate::control::sarsa::QTable;
 use crate::sim::simulation::{SimConfig, SimulationError};
-use crate::study::experiments::{check_policy, millimetre_heights, run_scenario, Scenario};
+use crate::study::experiments::{
+    check_policy, check_policy_until, millimetre_heights, run_scenario, ExperimentRun, Policy, Scenario,
+};
 use serde::{Deserialize, Serialize};
 
 /// The two promises a greedy policy `q` keeps on `config`'s walker: (every step-down 1–40 mm
 /// (1 mm steps) overcome with a return to the cycle, the test scenario walked).
 pub fn keeps_promises(config: &SimConfig, q: &QTable) -> Result<(bool, bool), SimulationError> {
-    let heights = check_policy(config, Some(q), &millimetre_heights(40))?.survived.iter().all(|s| *s);
+    // Walked until the first height not overcome: the rest cannot make it true.
+    let chk = check_policy_until(config, Policy::Table(q), &millimetre_heights(40), &[], |survived, _| !survived)?;
+    let heights = chk.survived.iter().all(|s| *s);
     let scenario = run_scenario(config, Some(q), &Scenario::default())?.passed();
     Ok((heights, scenario))
+}
+
+/// Known promises of Q-table policies: a configuration, runs trained on it and, per run, its
+/// promises as [`keeps_promises`] finds them (e.g. from [`crate::study::judge`]).
+pub type KnownPromises<'a> = (&'a SimConfig, &'a [ExperimentRun], &'a [(bool, bool)]);
+
+/// [`keeps_promises`] of the Q-table of every run of `runs` on `config`, walked in parallel, in
+/// the order of `runs`. A run of `known` on the same configuration with the same index and
+/// Q-table (both without linear weights) is not walked again: its promises are taken as known.
+pub fn promises_of(
+    config: &SimConfig,
+    runs: &[ExperimentRun],
+    known: Option<KnownPromises<'_>>,
+) -> Result<Vec<(bool, bool)>, SimulationError> {
+    let known_of = |run: &ExperimentRun| {
+        let (c, known_runs, promises) = known?;
+        if c != config || run.weights.is_some() {
+            return None;
+        }
+        let i = known_runs.iter().position(|k| k.index == run.index && k.weights.is_none() && k.q == run.q)?;
+        promises.get(i).copied()
+    };
+    crate::study::analysis::par_map(runs, |run| match known_of(run) {
+        Some(p) => Ok(p),
+        None => keeps_promises(config, &run.q),
+    })
+    .into_iter()
+    .collect()
 }
 
 /// Which of the heights 1–40 mm (1 mm steps) PD alone overcomes on `config`'s walker.
