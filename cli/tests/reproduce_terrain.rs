@@ -1,6 +1,6 @@
 //! `biped reproduce --terrain FILE`: the report quotes a `biped terrain` run in its section
-//! "Uneven floors (beyond the paper)" with the figures linked, summary.json carries its
-//! ceilings, and a bad file is a usage error (exit 2) before anything is written.
+//! "Uneven floors (beyond the paper)" with the figures linked, summary.json stays the claim
+//! table, and a bad file is a usage error (exit 2) before anything is written.
 
 use biped_core::sim::presets::recommended_config;
 use biped_core::sim::simulation::SimConfig;
@@ -93,18 +93,9 @@ fn the_report_quotes_the_terrain_run_and_links_its_figures() {
         let target = link.trim_end_matches(')');
         assert!(target.starts_with("../terrain/terrain_") && out_dir.join(target).is_file(), "{target}");
     }
-    // summary.json: the claims beside the terrain member.
+    // summary.json stays the claim table (one shape; the terrain numbers are in terrain.json).
     let summary: Value = serde_json::from_str(&fs::read_to_string(out_dir.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["claims"].as_array().unwrap().len(), 11);
-    let t = &summary["terrain"];
-    assert_eq!(t["source"], "../terrain/terrain.json");
-    for (a, b) in t["controllers"].as_array().unwrap().iter().zip(controllers) {
-        assert_eq!((&a["walker"], &a["controller"]), (&b["walker"], &b["controller"]));
-        assert_eq!(a["rough_ceiling_m"], b["ceiling_m"]);
-        assert_eq!(a["steps"], b["steps"]);
-        assert_eq!(a["mfpt"].as_array().unwrap().len(), b["mfpt"].as_array().unwrap().len());
-    }
-    assert_eq!(t["slopes"].as_array().unwrap().len(), 2);
+    assert_eq!(summary.as_array().unwrap().len(), 11);
     // Without --terrain: no section, and summary.json is the claim table alone.
     let plain = dir.join("plain");
     let out = biped(&[&REDUCED[..], &["--out"]].concat(), &[&plain]);

@@ -38,7 +38,7 @@ pub struct ReproduceArgs {
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub variant_experiments: u32,
     /// A `terrain.json` written by `biped terrain --out DIR`: REPORT.md gets the section "Uneven
-    /// floors (beyond the paper)" with its ceilings and figures, summary.json a `terrain` member.
+    /// floors (beyond the paper)" with its ceilings and figures (summary.json stays the claim table).
     #[arg(long, value_name = "FILE")]
     pub terrain: Option<PathBuf>,
 }
@@ -122,43 +122,6 @@ fn terrain_section(t: &TerrainInput) -> String {
     s
 }
 
-/// The `terrain` member of summary.json: the ceilings of each walker and controller and the
-/// slope ranges, m and rad.
-fn terrain_summary(t: &TerrainInput) -> serde_json::Value {
-    let controllers: Vec<serde_json::Value> = t
-        .report
-        .controllers
-        .iter()
-        .map(|c| {
-            serde_json::json!({
-                "walker": c.walker,
-                "controller": c.controller,
-                "steps": c.steps,
-                "rough_ceiling_m": c.ceiling_m,
-                "mfpt": c.mfpt.iter().map(|p| serde_json::json!({
-                    "h_m": p.h, "mfpt_steps": p.mfpt, "censored": p.censored, "floors": p.steps.len(), "cap": p.cap,
-                })).collect::<Vec<_>>(),
-            })
-        })
-        .collect();
-    let slopes: Vec<serde_json::Value> = t
-        .report
-        .slopes
-        .iter()
-        .map(|s| {
-            let branch = |b: &biped_core::study::terrain::SlopeBranch| {
-                serde_json::json!({ "stable_to_rad": b.stable_to, "reached_rad": b.reached, "end": b.end })
-            };
-            serde_json::json!({ "walker": s.walker, "uphill": branch(&s.range.uphill), "downhill": branch(&s.range.downhill) })
-        })
-        .collect();
-    serde_json::json!({
-        "source": in_folder(&t.folder, "terrain.json"),
-        "controllers": controllers,
-        "slopes": slopes,
-    })
-}
-
 /// Runs the reproduction and writes the report.
 pub fn run(args: &ReproduceArgs, global: &Global) -> Result<(), CliError> {
     let options = ReproduceOptions {
@@ -197,14 +160,8 @@ pub fn run(args: &ReproduceArgs, global: &Global) -> Result<(), CliError> {
     let total = start.elapsed().as_secs_f64();
     let report = report_markdown(&rep, compute, total, terrain.as_ref().map(terrain_section).as_deref());
     write_file(&args.out.join("REPORT.md"), &report)?;
-    // The claim table; with --terrain, beside the uneven-floor results.
-    let summary = match &terrain {
-        None => serde_json::to_string_pretty(&rep.claims),
-        Some(t) => {
-            serde_json::to_string_pretty(&serde_json::json!({ "claims": rep.claims, "terrain": terrain_summary(t) }))
-        }
-    }
-    .map_err(|e| CliError::Runtime(e.to_string()))?;
+    // The claim table, one shape with or without --terrain (whose numbers are in terrain.json).
+    let summary = serde_json::to_string_pretty(&rep.claims).map_err(|e| CliError::Runtime(e.to_string()))?;
     write_file(&args.out.join("summary.json"), &summary)?;
     let held = rep.claims.iter().filter(|c| c.holds).count();
     let held_rec = rep.claims.iter().filter(|c| c.recommended_holds).count();

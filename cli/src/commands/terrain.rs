@@ -138,7 +138,7 @@ pub struct ControllerReport {
 }
 
 /// PD alone (paper walker) with a constant push-off at every heel strike.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PushOffReport {
     /// The push-off along the trailing leg, N·s.
     pub impulse: f64,
@@ -186,6 +186,7 @@ pub struct TerrainReport {
     /// Slope ranges (PD gait; a policy that never fires on the cycle walks the same gait).
     pub slopes: Vec<SlopeReport>,
     /// PD with constant push-offs (paper walker).
+    #[serde(default)]
     pub push_off: Vec<PushOffReport>,
     /// The mixed-floor training (with --train-mixed).
     pub mixed: Option<MixedReport>,
