@@ -608,6 +608,23 @@ macro_rules! coded_out {
     };
 }
 
+/// A fixed Enumeration parameter: the code of one of the core's coded enums at `$($field).+` of
+/// the configuration (FMI range-checks the code first, so every code the setter sees is valid).
+macro_rules! coded_param {
+    ($name:literal, $vr:expr, $ty:ty, $desc:literal, $($field:ident).+) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            causality: P,
+            variability: FIXED,
+            meta: Meta::Coded { ty: enum_type::<$ty>(), description: $desc },
+            access: Access::Integer(|v| v.config.$($field).+.code(), |v, x| {
+                v.config.$($field).+ = <$ty>::from_code(i64::from(x)).unwrap_or_default()
+            }),
+        }
+    };
+}
+
 /// A Real input of the core's table the host sets between communication steps (a field of
 /// [`Values`]).
 macro_rules! real_input {
@@ -740,16 +757,7 @@ const TABLE: &[Variable] = &[
     spec_param!(45, learning.converge_threshold),
     spec_param!(46, learning.state_step),
     // --- controller mode, seed, flags, policy ---
-    Variable {
-        name: "controller_mode",
-        vr: 50,
-        causality: P,
-        variability: FIXED,
-        meta: Meta::Coded { ty: enum_type::<ControllerMode>(), description: "Which controller drives the hip set-point (pd, learned greedy policy, learning online with Sarsa(lambda), external set-point from input set_point_offset)" },
-        access: Access::Integer(|v| v.config.mode.code(), |v, x| {
-            v.config.mode = ControllerMode::from_code(i64::from(x)).unwrap_or_default()
-        }),
-    },
+    coded_param!("controller_mode", 50, ControllerMode, "Which controller drives the hip set-point (pd, learned greedy policy, learning online with Sarsa(lambda), external set-point from input set_point_offset)", mode),
     Variable {
         name: "seed",
         vr: 51,
@@ -787,28 +795,10 @@ const TABLE: &[Variable] = &[
     rule_flag!("chain_untriggered", 72, "Heel strikes at which the agent is not triggered are chained into the pending transition as one semi-Markov step (sum of gamma^j r_j, bootstrap gamma^n); false: skipped, the paper's reading", untriggered, Untriggered::Chain, Untriggered::Skip),
     rule_flag!("episode_per_drop", 73, "With several drops per trial, each drop starts a learning episode (the pending action is bootstrapped when the next drop comes); false: the trial is one episode", chained_episode, ChainedEpisode::Drop, ChainedEpisode::Trial),
     rule_flag!("reward_absolute_deviation", 74, "The step reward charges |omega_dv| instead of omega_dv (paper eq. 5: signed)", reward_deviation, RewardDeviation::Absolute, RewardDeviation::Signed),
-    Variable {
-        name: "tie_break",
-        vr: 75,
-        causality: P,
-        variability: FIXED,
-        meta: Meta::Coded { ty: enum_type::<TieBreak>(), description: "How greedy ties between actions are broken" },
-        access: Access::Integer(|v| v.config.learning.sarsa.tie_break.code(), |v, x| {
-            v.config.learning.sarsa.tie_break = TieBreak::from_code(i64::from(x)).unwrap_or_default()
-        }),
-    },
+    coded_param!("tie_break", 75, TieBreak, "How greedy ties between actions are broken", learning.sarsa.tie_break),
     // --- the learning agent (table or linear Sarsa(lambda); the linear agent's features are
     // its default, omega_dv and the step duration) ---
-    Variable {
-        name: "agent_kind",
-        vr: 76,
-        causality: P,
-        variability: FIXED,
-        meta: Meta::Coded { ty: enum_type::<AgentKind>(), description: "Which agent learns and acts in controller_modes 1 and 2: the Q-table (policy_file a biped-rl/q-table) or linear Sarsa(lambda) over tile-coded features (policy_file a biped-rl/linear-weights)" },
-        access: Access::Integer(|v| v.config.learning.agent_kind.code(), |v, x| {
-            v.config.learning.agent_kind = AgentKind::from_code(i64::from(x)).unwrap_or_default()
-        }),
-    },
+    coded_param!("agent_kind", 76, AgentKind, "Which agent learns and acts in controller_modes 1 and 2: the Q-table (policy_file a biped-rl/q-table) or linear Sarsa(lambda) over tile-coded features (policy_file a biped-rl/linear-weights)", learning.agent_kind),
     count_param!(77, learning.linear.tilings),
     count_param!(78, learning.linear.hash_size),
     spec_param!(79, learning.linear.width_omega_dv),
@@ -825,16 +815,7 @@ const TABLE: &[Variable] = &[
         meta: own(None, None, None, "Floor profile JSON (biped-rl/floor: segments of start, rise and slope), absolute or relative to the FMU resources; read and checked when it is set (a bad profile is an error naming its field and changes nothing); empty: a level floor. The step_down_<k> slots are added onto it"),
         access: Access::String(|v| v.floor_profile.as_str(), |v, x| v.floor_profile = x),
     },
-    Variable {
-        name: "contact_rule",
-        vr: 85,
-        causality: P,
-        variability: FIXED,
-        meta: Meta::Coded { ty: enum_type::<ContactRule>(), description: "What a step-up's vertical face does to the swing foot: footholds (ignored: the floor counts only where a foot lands) or faces (a swing sole passing a face below its top trips, failure_kind tripped)" },
-        access: Access::Integer(|v| v.config.options.contact_rule.code(), |v, x| {
-            v.config.options.contact_rule = ContactRule::from_code(i64::from(x)).unwrap_or_default()
-        }),
-    },
+    coded_param!("contact_rule", 85, ContactRule, "What a step-up's vertical face does to the swing foot: footholds (ignored: the floor counts only where a foot lands) or faces (a swing sole passing a face below its top trips, failure_kind tripped)", options.contact_rule),
     // --- inputs ---
     real_input!(100, table::EXTERNAL_OFFSET, Continuous, set_point_offset),
     real_input!(101, table::SCHEDULED_STEP_DOWN, Discrete, step_down_height),
