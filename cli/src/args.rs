@@ -6,6 +6,7 @@ use crate::error::CliError;
 use crate::params_file;
 use biped_core::sim::presets::Preset;
 use biped_core::sim::spec::{self as table, Kind, ParamSpec};
+use biped_core::util::coded::Coded;
 use biped_core::{ParamError, SimConfig};
 use clap::{Arg, ArgMatches};
 use serde::{Deserialize, Serialize};
@@ -40,7 +41,7 @@ pub struct ParamArgs {
     #[arg(
         long,
         value_name = "NAME",
-        value_parser = preset_parser(),
+        value_parser = coded_parser::<Preset>(),
         help = "Named parameter set applied before the file and the flags",
         help_heading = SOURCES
     )]
@@ -317,11 +318,12 @@ pub fn param_error(e: &ParamError) -> CliError {
     CliError::Usage(format!("{e}{hint}"))
 }
 
-/// `--preset NAME`: one of biped_core's presets by name (clap lists them in `--help`).
-fn preset_parser() -> impl clap::builder::TypedValueParser<Value = Preset> {
+/// A flag naming a value of one of the core's coded enums (`--preset NAME`, ...): clap lists the
+/// names in `--help` and refuses any other with exit 2.
+pub fn coded_parser<T: Coded + Send + Sync>() -> impl clap::builder::TypedValueParser<Value = T> {
     use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(Preset::ALL.map(Preset::name))
-        .map(|name| Preset::ALL.into_iter().find(|p| p.name() == name).unwrap_or_default())
+    clap::builder::PossibleValuesParser::new(T::all().iter().map(|v| v.name()))
+        .try_map(|name| T::from_name(&name).ok_or("not a name of the enum"))
 }
 
 #[cfg(test)]

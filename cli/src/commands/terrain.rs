@@ -92,8 +92,8 @@ pub struct TerrainArgs {
     pub mixed_heights: Vec<f64>,
     /// What the mixed-floor training's action drives: `hip_pulse` (the paper's) or `push_off`
     /// (an impulse along the trailing leg just before the next heel strike).
-    #[arg(long, value_name = "NAME", default_value = "hip_pulse")]
-    pub mixed_actuator: String,
+    #[arg(long, value_name = "NAME", default_value = "hip_pulse", value_parser = crate::args::coded_parser::<Actuator>())]
+    pub mixed_actuator: Actuator,
     /// Constant push-offs along the trailing leg at every heel strike to measure with PD alone
     /// (paper walker), N·s (comma-separated).
     #[arg(long, value_name = "NS,...", value_delimiter = ',', default_values_t = [0.1, 0.3, 0.5])]
@@ -267,10 +267,6 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             args.rough_slope
         )));
     }
-    let actuator = Actuator::from_name(&args.mixed_actuator).ok_or_else(|| {
-        let names: Vec<_> = Actuator::ALL.iter().map(|a| a.name()).collect();
-        CliError::Usage(format!("invalid --mixed-actuator `{}`: one of {}", args.mixed_actuator, names.join(", ")))
-    })?;
     if let Some(p) = args.push_offs.iter().find(|p| !biped_core::sim::spec::PUSH_OFF.admits(**p)) {
         return Err(CliError::Usage(format!("invalid --push-offs {p}: each must be a push-off in [0, 1] N·s")));
     }
@@ -312,7 +308,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
             drops: args.mixed_drops,
             heights: args.mixed_heights.iter().map(|h| h * 1e-3).collect(),
             seed: args.policy_seed,
-            actuator,
+            actuator: args.mixed_actuator,
         };
         let config = training.config(&paper_config);
         let policies = training.train(&paper_config).map_err(runtime)?;
