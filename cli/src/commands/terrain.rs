@@ -122,13 +122,9 @@ pub struct Tolerance {
     pub failed_m: f64,
 }
 
-/// One walker with one controller.
+/// What `biped terrain` measures of one controller on a walker.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct ControllerReport {
-    /// `paper` or `recommended`.
-    pub walker: String,
-    /// `pd` or `learned`.
-    pub controller: String,
+pub struct FloorMeasures {
     /// Step-down and step-up tolerances under each contact rule.
     pub steps: Vec<Tolerance>,
     /// First-passage times on rough floors, one per height.
@@ -137,17 +133,26 @@ pub struct ControllerReport {
     pub ceiling_m: (f64, f64),
 }
 
+/// One walker with one controller.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ControllerReport {
+    /// `paper` or `recommended`.
+    pub walker: String,
+    /// `pd` or `learned`.
+    pub controller: String,
+    /// What was measured.
+    #[serde(flatten)]
+    pub measures: FloorMeasures,
+}
+
 /// PD alone (paper walker) with a constant push-off at every heel strike.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PushOffReport {
     /// The push-off along the trailing leg, N·s.
     pub impulse: f64,
-    /// Step-down and step-up tolerances under each contact rule.
-    pub steps: Vec<Tolerance>,
-    /// First-passage times on rough floors, one per height.
-    pub mfpt: Vec<FirstPassage>,
-    /// Rough-floor ceiling (largest h passed, smallest failed), m.
-    pub ceiling_m: (f64, f64),
+    /// What was measured.
+    #[serde(flatten)]
+    pub measures: FloorMeasures,
 }
 
 /// The slope range of one walker's nominal gait.
@@ -286,16 +291,22 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
     })?;
     let study = RoughStudy { floors: args.floors, seed: args.seed, slope: args.rough_slope, ..RoughStudy::default() };
     let heights: Vec<f64> = args.heights.iter().map(|h| h * 1e-3).collect();
+    // Single steps, first passages and the ceiling, as every controller row has them.
+    let measure = |w: &FloorWalker| -> Result<FloorMeasures, CliError> {
+        Ok(FloorMeasures {
+            steps: step_tolerances(upper, resolution, args.steps, &|rise, rule| w.survives_step(rise, rule)),
+            mfpt: w.first_passage(&study, &heights, args.cap).map_err(runtime)?,
+            ceiling_m: w
+                .rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution)
+                .map_err(runtime)?,
+        })
+    };
     let mut controllers = Vec::new();
     for (name, config, q) in [("paper", &paper_config, paper_q), ("recommended", &recommended, rec_q)] {
         for (controller, q) in [("pd", None), ("learned", Some(q))] {
-            let w = FloorWalker::new(config, q).map_err(runtime)?;
-            let steps = step_tolerances(upper, resolution, args.steps, &|rise, rule| w.survives_step(rise, rule));
-            let mfpt = w.first_passage(&study, &heights, args.cap).map_err(runtime)?;
-            let ceiling_m =
-                w.rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution).map_err(runtime)?;
+            let measures = measure(&FloorWalker::new(config, q).map_err(runtime)?)?;
             let (walker, controller) = (name.to_string(), controller.to_string());
-            controllers.push(ControllerReport { walker, controller, steps, mfpt, ceiling_m });
+            controllers.push(ControllerReport { walker, controller, measures });
         }
     }
     let mixed = if args.train_mixed {
@@ -325,7 +336,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
         .map_err(runtime)?;
         let best = (0..ceilings_m.len()).fold(0, |b, i| if ceilings_m[i].0 > ceilings_m[b].0 { i } else { b });
         let best_mfpt = walkers[best].first_passage(&study, &heights, args.cap).map_err(runtime)?;
-        let pd_ceiling_m = controllers[0].ceiling_m;
+        let pd_ceiling_m = controllers[0].measures.ceiling_m;
         let ratio = ceilings_m[best].0 / pd_ceiling_m.0.max(1e-12);
         Some(MixedReport { training, ceilings_m, best, best_mfpt, pd_ceiling_m, ratio })
     } else {
@@ -334,11 +345,7 @@ pub fn run(args: &TerrainArgs, global: &Global) -> Result<(), CliError> {
     let mut push_off = Vec::new();
     for &impulse in if args.no_push_offs { &[][..] } else { &args.push_offs[..] } {
         let w = FloorWalker::new(&paper_config, None).and_then(|w| w.with_push_off(impulse)).map_err(runtime)?;
-        let steps = step_tolerances(upper, resolution, args.steps, &|rise, rule| w.survives_step(rise, rule));
-        let mfpt = w.first_passage(&study, &heights, args.cap).map_err(runtime)?;
-        let ceiling_m =
-            w.rough_ceiling(&study, args.ceiling_steps, 0.9, args.ceiling_upper, resolution).map_err(runtime)?;
-        push_off.push(PushOffReport { impulse, steps, mfpt, ceiling_m });
+        push_off.push(PushOffReport { impulse, measures: measure(&w)? });
     }
     let mut slopes = Vec::new();
     if !args.no_slopes {
@@ -398,7 +405,7 @@ pub fn markdown_body(r: &TerrainReport) -> String {
     ));
     out.push_str("| walker | controller | step-down footholds | step-up footholds | step-down faces | step-up faces | rough ceiling |\n|---|---|---|---|---|---|---|\n");
     for c in &r.controllers {
-        out.push_str(&format!("| {} | {} | {} |\n", c.walker, c.controller, step_cells(&c.steps, c.ceiling_m)));
+        out.push_str(&format!("| {} | {} | {} |\n", c.walker, c.controller, step_cells(&c.measures)));
     }
     out.push_str("\nMean first-passage time (steps; `≥ cap` when no floor was fallen on):\n\n| h (mm) |");
     for c in &r.controllers {
@@ -408,10 +415,10 @@ pub fn markdown_body(r: &TerrainReport) -> String {
     out.push_str(&"---|".repeat(r.controllers.len()));
     out.push('\n');
     if let Some(first) = r.controllers.first() {
-        for (i, p) in first.mfpt.iter().enumerate() {
+        for (i, p) in first.measures.mfpt.iter().enumerate() {
             out.push_str(&format!("| {:.1} |", 1e3 * p.h));
             for c in &r.controllers {
-                out.push_str(&format!(" {} |", mfpt_cell(&c.mfpt[i])));
+                out.push_str(&format!(" {} |", mfpt_cell(&c.measures.mfpt[i])));
             }
             out.push('\n');
         }
@@ -422,13 +429,9 @@ pub fn markdown_body(r: &TerrainReport) -> String {
              `--push-offs`):\n\n| push-off | step-down footholds | step-up footholds | step-down faces | step-up faces | rough ceiling | MFPT |\n|---|---|---|---|---|---|---|\n",
         );
         for p in &r.push_off {
-            let mfpt: Vec<_> = p.mfpt.iter().map(|f| format!("{:.1} mm: {}", 1e3 * f.h, mfpt_cell(f))).collect();
-            out.push_str(&format!(
-                "| {:.2} N·s | {} | {} |\n",
-                p.impulse,
-                step_cells(&p.steps, p.ceiling_m),
-                mfpt.join("; ")
-            ));
+            let mfpt: Vec<_> =
+                p.measures.mfpt.iter().map(|f| format!("{:.1} mm: {}", 1e3 * f.h, mfpt_cell(f))).collect();
+            out.push_str(&format!("| {:.2} N·s | {} | {} |\n", p.impulse, step_cells(&p.measures), mfpt.join("; ")));
         }
     }
     if let Some(m) = &r.mixed {
@@ -474,7 +477,8 @@ pub fn markdown_body(r: &TerrainReport) -> String {
 }
 
 /// The step tolerance cells (both directions under both rules) and the rough ceiling of a row.
-fn step_cells(steps: &[Tolerance], ceiling_m: (f64, f64)) -> String {
+fn step_cells(m: &FloorMeasures) -> String {
+    let (steps, ceiling_m) = (&m.steps, m.ceiling_m);
     let t = |d: &str, rule: &str| {
         steps
             .iter()

@@ -28,15 +28,15 @@ fn rows(r: &TerrainReport) -> Vec<Row<'_>> {
         .iter()
         .map(|c| Row {
             label: format!("{} {}", c.walker, c.controller),
-            ceiling_m: c.ceiling_m,
-            mfpt: &c.mfpt,
+            ceiling_m: c.measures.ceiling_m,
+            mfpt: &c.measures.mfpt,
             palette: usize::from(c.controller != "pd"),
         })
         .collect();
     rows.extend(r.push_off.iter().map(|p| Row {
         label: format!("paper PD + push-off {:.2} N·s", p.impulse),
-        ceiling_m: p.ceiling_m,
-        mfpt: &p.mfpt,
+        ceiling_m: p.measures.ceiling_m,
+        mfpt: &p.measures.mfpt,
         palette: 2,
     }));
     if let Some(m) = &r.mixed {
@@ -105,7 +105,7 @@ pub fn ceiling_plot(r: &TerrainReport) -> LinePlot {
 /// height: stick figures every 0.15 s, and the floor.
 pub fn walk_plot(r: &TerrainReport, config: &SimConfig) -> Result<LinePlot, CliError> {
     let runtime = |e: biped_core::sim::simulation::SimulationError| CliError::Runtime(e.to_string());
-    let h = r.controllers.first().map_or(0.004, |c| c.ceiling_m.0.max(0.001));
+    let h = r.controllers.first().map_or(0.004, |c| c.measures.ceiling_m.0.max(0.001));
     let w = FloorWalker::new(config, None).map_err(runtime)?;
     let segments = w.rough_floor(h, r.rough.slope, r.rough.spacing, 20, r.rough.seed).map_err(runtime)?;
     let frames = w.trace(segments.clone(), ContactRule::Footholds, 12, 0.15).map_err(runtime)?;
